@@ -1,0 +1,36 @@
+// Stage 6 (§4.4): skeleton-guided decomposition of the voxel model into parts.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "skelform/progress.h"
+#include "skelform/skeleton_graph.h"
+#include "skelform/surface_radii.h"
+#include "skelform/voxel_grid.h"
+
+namespace skelform {
+
+struct DecompositionOptions {
+  // Boundary search (Step 2.B): an SV is a boundary point when the radius grows faster than
+  // radius_jump_ratio between consecutive SVs (relative to the protruding part's radius).
+  double radius_jump_ratio = 0.35;
+  double search_offset = 1.0;            // epsilon of the delta1-eps..delta2+eps window (voxels)
+  double merge_angle_deg = 150.0;        // protruding/base angle >= this -> merge (nearly parallel)
+  bool split_at_turning_points = true;   // Step 2.C
+};
+
+struct PartDecomposition {
+  std::vector<int32_t> voxel_labels;           // per grid cell: part id, -1 for background
+  int num_parts = 0;
+  int base_part = -1;                           // Step 2.A
+  std::vector<int64_t> part_voxel_counts;       // per part
+  std::vector<std::vector<int>> part_skeletons; // per part: ordered SV indices of its skeleton polyline
+  std::vector<int32_t> sv_part;                 // per SV: its part (-1 for invalidated SVs)
+};
+
+PartDecomposition decompose_parts(const VoxelGrid& solid, const SkeletonGraph& skeleton,
+                                  const SurfaceAssignment& surface, const DecompositionOptions& options = {},
+                                  const Progress& progress = {});
+
+}  // namespace skelform

@@ -1,0 +1,63 @@
+// Stage 3 (§4.3.1): skeleton voxel classification, linking into groups, turning points.
+// The SkeletonGraph is the shared representation the refinement filters (§4.3.2), the radii
+// (Eq. 4.2-4.4) and the decomposition (§4.4) work on.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "skelform/voxel_grid.h"
+
+namespace skelform {
+
+enum class SvKind : uint8_t {
+  Orphan = 0,          // no neighbour
+  End = 1,             // one neighbour
+  Normal = 2,          // two neighbours, not a turning point
+  Joint = 3,           // more than two neighbours (after the re-classifying filter: cluster representative)
+  Peak = 4,            // turning point (two neighbours, local peak by the global-distance criterion)
+  RedundantJoint = 5,  // a joint of a cluster that is not its representative (re-classifying filter)
+};
+
+struct SkeletonGroup {
+  // Ordered SV indices along the path. First and last are End/Joint SVs (both the same joint
+  // for a loop through one joint); a closed loop without joints repeats its first SV at the
+  // end. A lone orphan SV is a group of one.
+  std::vector<int> svs;
+  // Positions (indices into svs) of turning points, ascending; never the first or last.
+  std::vector<int> turning_points;
+};
+
+struct SkeletonGraph {
+  GridGeometry geometry;                  // grid the voxel coordinates refer to
+  std::vector<Voxel> positions;           // SV voxel coordinates
+  std::vector<SvKind> kinds;              // one per SV
+  std::vector<std::pair<int, int>> edges; // undirected links (a < b), sorted; consecutive SVs of groups
+  std::vector<SkeletonGroup> groups;
+
+  std::size_t size() const { return positions.size(); }
+  // Group of every SV that lies inside exactly one group; -1 for joints shared by several.
+  std::vector<int> group_of_sv() const;
+};
+
+struct SkeletonGraphOptions {
+  // Turning points by the global-distance criterion (§4.3.1, Fig. 4.4). The dissertation gives
+  // no numbers; these are Skelform's choices, in voxels at resolution 80 (scaled linearly with
+  // the resolution by the pipeline).
+  double turning_distance = 3.0;          // min perpendicular distance to the chord (voxels)
+  double turning_angle_deg = 145.0;       // max angle end-SV-end at a candidate (180 = straight)
+  int curvature_window = 3;               // +-SVs searched for the local curvature maximum
+};
+
+// Classify SVs by 26-neighbour count, apply the re-classifying filter to joint clusters and
+// link SVs into groups between End/Joint SVs, then find turning points in every group.
+// Deterministic: depends only on the set of voxels, not their order.
+SkeletonGraph build_skeleton_graph(const std::vector<Voxel>& skeleton_voxels, const GridGeometry& geometry,
+                                   const SkeletonGraphOptions& options = {});
+
+// Global-distance turning points of one ordered polyline of voxel positions (recursive split,
+// then moved to the local curvature maximum). Returns ascending indices, never 0 or n-1.
+std::vector<int> find_turning_points(const std::vector<Voxel>& path, const SkeletonGraphOptions& options);
+
+}  // namespace skelform

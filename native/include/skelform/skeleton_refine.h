@@ -1,0 +1,28 @@
+// Stage 4 (§4.3.2): skeleton post-processing. The re-classifying filter lives in
+// build_skeleton_graph (it must act before linking); the filters here act on a linked graph.
+#pragma once
+
+#include "skelform/progress.h"
+#include "skelform/skeleton_graph.h"
+#include "skelform/surface_radii.h"
+#include "skelform/voxel_grid.h"
+
+namespace skelform {
+
+struct RefineOptions {
+  double replace_joint_distance = 5.0;  // replacing filter: joints joined by a path shorter than this merge (§4.3.2 "e.g. 5 voxels")
+  int smoothing_max_iterations = 50;    // bound of the feature-preserving smoothing loop
+  double smoothing_max_offset = 2.0;    // constraint II: an SV may move at most this far from its original place (voxels)
+  double sub_branch_min_angle_deg = 50.0;   // condition II of sub-branch removal
+  double sub_branch_max_angle_deg = 130.0;
+  bool replace_close_joints = true;
+  bool smooth = true;
+  bool remove_sub_branches = true;
+};
+
+// Replacing filter, smoothing, sub-branch removal with merging of the split groups; turning
+// points recomputed on the final groups. Deterministic.
+SkeletonGraph refine_skeleton(const SkeletonGraph& graph, const VoxelGrid& solid, const RefineOptions& options,
+                              const SkeletonGraphOptions& graph_options, const Progress& progress = {});
+
+}  // namespace skelform

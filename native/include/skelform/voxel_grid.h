@@ -1,0 +1,59 @@
+// Dense voxel grid with its placement in world space. Layout: x fastest, then y, then z
+// (linear index = i + nx * (j + ny * k)). Voxel (i, j, k) is centred at
+// origin + voxel_size * (i, j, k).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace skelform {
+
+using Voxel = std::array<int, 3>;
+
+struct GridGeometry {
+  std::array<int, 3> dims{0, 0, 0};
+  std::array<double, 3> origin{0.0, 0.0, 0.0};  // world position of voxel (0,0,0)'s centre
+  double voxel_size = 1.0;
+
+  std::size_t size() const { return std::size_t(dims[0]) * dims[1] * dims[2]; }
+  bool contains(int i, int j, int k) const {
+    return i >= 0 && j >= 0 && k >= 0 && i < dims[0] && j < dims[1] && k < dims[2];
+  }
+  std::size_t index(int i, int j, int k) const { return std::size_t(i) + std::size_t(dims[0]) * (j + std::size_t(dims[1]) * k); }
+  std::size_t index(const Voxel& v) const { return index(v[0], v[1], v[2]); }
+  Voxel voxel(std::size_t idx) const {
+    int i = int(idx % dims[0]);
+    std::size_t r = idx / dims[0];
+    return {i, int(r % dims[1]), int(r / dims[1])};
+  }
+  std::array<double, 3> world(const Voxel& v) const {
+    return {origin[0] + voxel_size * v[0], origin[1] + voxel_size * v[1], origin[2] + voxel_size * v[2]};
+  }
+};
+
+// Binary occupancy (1 = object voxel). Out-of-range reads are background.
+struct VoxelGrid {
+  GridGeometry geometry;
+  std::vector<uint8_t> cells;
+
+  VoxelGrid() = default;
+  explicit VoxelGrid(const GridGeometry& g) : geometry(g), cells(g.size(), 0) {}
+
+  bool at(int i, int j, int k) const { return geometry.contains(i, j, k) && cells[geometry.index(i, j, k)] != 0; }
+  bool at(const Voxel& v) const { return at(v[0], v[1], v[2]); }
+  void set(const Voxel& v, bool on) { cells[geometry.index(v)] = on ? 1 : 0; }
+  std::size_t count() const;
+  // Object voxels in increasing linear index order (deterministic).
+  std::vector<Voxel> object_voxels() const;
+};
+
+// The 26 neighbour offsets in a fixed order (z-major, then y, then x), excluding (0,0,0).
+const std::array<Voxel, 26>& neighbour_offsets_26();
+
+// Surface voxel (§4.3.2): an object voxel with at least one background voxel among its 26
+// neighbours.
+bool is_surface_voxel(const VoxelGrid& grid, const Voxel& v);
+
+}  // namespace skelform
