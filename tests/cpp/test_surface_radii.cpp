@@ -1,0 +1,160 @@
+// Stage 5 tests: line of sight (Eq. 4.2), nearest visible SV, Radius(K) (Eq. 4.4).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "skelform/surface_radii.h"
+#include "skelform/voxel_grid.h"
+
+namespace skelform {
+namespace {
+
+VoxelGrid grid(int nx, int ny, int nz) {
+  GridGeometry g;
+  g.dims = {nx, ny, nz};
+  return VoxelGrid(g);
+}
+
+void box(VoxelGrid& g, Voxel lo, Voxel hi) {
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i) g.set({i, j, k}, true);
+}
+
+// Solid cylinder along x, axis at (y, z) = (c, c).
+VoxelGrid cylinder(int length, double r, int* centre) {
+  const int c = int(std::ceil(r)) + 2;
+  VoxelGrid g = grid(length + 4, 2 * c + 1, 2 * c + 1);
+  for (int k = 0; k < 2 * c + 1; ++k)
+    for (int j = 0; j < 2 * c + 1; ++j)
+      if ((j - c) * (j - c) + (k - c) * (k - c) <= r * r)
+        for (int i = 2; i < length + 2; ++i) g.set({i, j, k}, true);
+  *centre = c;
+  return g;
+}
+
+TEST(StraightObjectPath, InsideABoxIsClear) {
+  VoxelGrid g = grid(20, 20, 20);
+  box(g, {2, 2, 2}, {17, 17, 17});
+  EXPECT_TRUE(straight_object_path(g, {2, 2, 2}, {17, 17, 17}));
+  EXPECT_TRUE(straight_object_path(g, {2, 17, 5}, {17, 3, 16}));
+  EXPECT_TRUE(straight_object_path(g, {9, 9, 9}, {9, 9, 9}));
+  // Symmetric for this segment and endpoint-sensitive: a background endpoint fails.
+  EXPECT_FALSE(straight_object_path(g, {1, 2, 2}, {17, 17, 17}));
+  EXPECT_FALSE(straight_object_path(g, {2, 2, 2}, {18, 17, 17}));
+}
+
+TEST(StraightObjectPath, BlockedAcrossAUGap) {
+  // U shape in the x-y plane: two prongs joined at the bottom, a background gap between.
+  VoxelGrid g = grid(30, 30, 5);
+  box(g, {2, 2, 1}, {27, 8, 3});    // bottom bar
+  box(g, {2, 2, 1}, {8, 27, 3});    // left prong
+  box(g, {21, 2, 1}, {27, 27, 3});  // right prong
+  EXPECT_FALSE(straight_object_path(g, {5, 25, 2}, {24, 25, 2}));   // across the gap
+  EXPECT_FALSE(straight_object_path(g, {5, 20, 2}, {24, 24, 2}));
+  EXPECT_TRUE(straight_object_path(g, {5, 5, 2}, {24, 5, 2}));      // along the bottom bar
+  EXPECT_TRUE(straight_object_path(g, {5, 25, 2}, {5, 5, 2}));      // down the left prong
+}
+
+TEST(AssignSurfaceVoxels, CylinderRadiusMatches) {
+  for (double r : {5.0, 7.0, 10.0, 14.0}) {
+    int c = 0;
+    const int length = 40;
+    VoxelGrid g = cylinder(length, r, &c);
+    std::vector<Voxel> axis;
+    for (int i = 2; i < length + 2; ++i) axis.push_back({i, c, c});
+    SurfaceAssignment sa = assign_surface_voxels(g, axis);
+    ASSERT_EQ(sa.sv_radius.size(), axis.size());
+    ASSERT_EQ(sa.nearest_sv.size(), sa.surface_voxels.size());
+    ASSERT_GT(sa.surface_voxels.size(), 0u);
+    // Away from the caps (whose flat faces map to the end SVs), Radius ~ r.
+    for (int s = 8; s < length - 8; ++s) {
+      EXPECT_GT(sa.sv_surface_count[s], 0);
+      EXPECT_NEAR(sa.sv_radius[s], r, 0.15 * r) << "r=" << r << " sv " << s;
+    }
+    for (std::size_t i = 0; i < sa.surface_voxels.size(); ++i) {
+      EXPECT_GE(sa.nearest_sv[i], 0);
+      EXPECT_TRUE(is_surface_voxel(g, sa.surface_voxels[i]));
+    }
+  }
+}
+
+TEST(AssignSurfaceVoxels, NearestIsExactAndVisible) {
+  // Brute force Eq. 4.2 on a U solid with SVs on both prongs: the hidden nearer prong must
+  // not win.
+  VoxelGrid g = grid(30, 30, 7);
+  box(g, {2, 2, 1}, {27, 8, 5});
+  box(g, {2, 2, 1}, {8, 27, 5});
+  box(g, {21, 2, 1}, {27, 27, 5});
+  std::vector<Voxel> svs;
+  for (int j = 5; j <= 25; ++j) svs.push_back({5, j, 3});
+  for (int j = 5; j <= 25; ++j) svs.push_back({24, j, 3});
+  for (int i = 6; i <= 23; ++i) svs.push_back({i, 5, 3});
+  SurfaceAssignment sa = assign_surface_voxels(g, svs);
+  for (std::size_t i = 0; i < sa.surface_voxels.size(); ++i) {
+    const Voxel& v = sa.surface_voxels[i];
+    double best = std::numeric_limits<double>::infinity();
+    for (const Voxel& s : svs) {
+      if (!straight_object_path(g, v, s)) continue;
+      const double d = std::sqrt(double((v[0] - s[0]) * (v[0] - s[0]) + (v[1] - s[1]) * (v[1] - s[1]) +
+                                        (v[2] - s[2]) * (v[2] - s[2])));
+      best = std::min(best, d);
+    }
+    ASSERT_GE(sa.nearest_sv[i], 0);
+    EXPECT_NEAR(sa.distance[i], best, 1e-9);
+    EXPECT_TRUE(straight_object_path(g, v, svs[sa.nearest_sv[i]]));
+  }
+  // Inner faces of the left prong (x = 8) belong to left-prong SVs (x = 5), not the right.
+  for (std::size_t i = 0; i < sa.surface_voxels.size(); ++i) {
+    const Voxel& v = sa.surface_voxels[i];
+    if (v[0] == 8 && v[1] > 12) {
+      EXPECT_EQ(svs[sa.nearest_sv[i]][0], 5);
+    }
+  }
+}
+
+TEST(AssignSurfaceVoxels, AllObjectVoxelsAndDeterminism) {
+  int c = 0;
+  VoxelGrid g = cylinder(30, 6.0, &c);
+  std::vector<Voxel> axis;
+  for (int i = 2; i < 32; ++i) axis.push_back({i, c, c});
+  SurfaceRadiiOptions o;
+  o.assign_all_object_voxels = true;
+  SurfaceAssignment a = assign_surface_voxels(g, axis, o);
+  SurfaceAssignment b = assign_surface_voxels(g, axis, o);
+  ASSERT_EQ(a.voxel_sv.size(), g.cells.size());
+  EXPECT_EQ(a.voxel_sv, b.voxel_sv);
+  EXPECT_EQ(a.nearest_sv, b.nearest_sv);
+  EXPECT_EQ(a.sv_radius, b.sv_radius);
+  for (std::size_t cidx = 0; cidx < g.cells.size(); ++cidx) {
+    if (!g.cells[cidx]) {
+      EXPECT_EQ(a.voxel_sv[cidx], -1);
+      continue;
+    }
+    const Voxel v = g.geometry.voxel(cidx);
+    ASSERT_GE(a.voxel_sv[cidx], 0);
+    // Nearest axis SV of an interior voxel of a cylinder is the one with the same x (clamped).
+    const int expect_x = std::min(std::max(v[0], 2), 31);
+    EXPECT_EQ(axis[a.voxel_sv[cidx]][0], expect_x);
+  }
+}
+
+TEST(AssignSurfaceVoxels, SearchLimitAndEmptySkeleton) {
+  int c = 0;
+  VoxelGrid g = cylinder(20, 8.0, &c);
+  std::vector<Voxel> axis;
+  for (int i = 2; i < 22; ++i) axis.push_back({i, c, c});
+  SurfaceRadiiOptions o;
+  o.max_search_distance = 3.0;  // the surface is ~8 away: nothing may be found
+  SurfaceAssignment sa = assign_surface_voxels(g, axis, o);
+  int assigned = 0;
+  for (int s : sa.nearest_sv) assigned += s >= 0;
+  EXPECT_LT(assigned, int(sa.nearest_sv.size()) / 4);  // only the cap faces are within 3
+  SurfaceAssignment none = assign_surface_voxels(g, {});
+  for (int s : none.nearest_sv) EXPECT_EQ(s, -1);
+  EXPECT_TRUE(none.sv_radius.empty());
+}
+
+}  // namespace
+}  // namespace skelform
