@@ -1,0 +1,140 @@
+#!/usr/bin/python3
+"""Per-stage timings and peak memory of the decomposition engine.
+
+Runs with Debian's /usr/bin/python3 (the interpreter Blender 3.4 uses and the native module is
+built for), after scripts/setup.sh. For every model and resolution a fresh child process
+decomposes the mesh `--repeat` times and reports the per-stage medians and its peak resident
+memory; scikit-image's skeletonize_3d (Lee et al. 1994, Debian python3-skimage) is timed on
+the very same occupancy grids as Skelform's thinning in the same child.
+
+    /usr/bin/python3 scripts/bench.py                       # all PSB models, 80/128/256
+    /usr/bin/python3 scripts/bench.py --resolutions 80 --models ../shared/data/psb/Human/1.off
+
+Prints a table and writes --json (default out/bench.json).
+"""
+import argparse
+import glob
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+DEFAULT_DATA = os.path.join(ROOT, "..", "shared", "data", "psb")
+
+
+def child(path, resolution, repeat, skimage_repeat):
+    """Measure one model at one resolution; print one JSON line."""
+    import numpy as np
+    from skelform import _native
+
+    verts, offsets, indices = _native.read_mesh(path)
+    tris, _ = _native.triangulate(offsets, indices)
+    opts = _native.DecomposeOptions()
+    opts.voxelize.resolution = resolution
+    stages = {}
+    totals = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = _native.decompose(verts, tris, opts)
+        totals.append((time.perf_counter() - t0) * 1000.0)
+        for name, ms in res.timings.items():
+            stages.setdefault(name, []).append(ms)
+    out = {
+        "model": os.path.relpath(path, ROOT),
+        "resolution": resolution,
+        "faces": int(len(offsets) - 1),
+        "parts": int(res.num_parts),
+        "stages_ms": {k: statistics.median(v) for k, v in stages.items()},
+        "pipeline_ms": statistics.median(totals),
+    }
+    occupancy, _, _ = _native.voxelize(verts, tris, resolution=resolution)
+    thin_ms = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        _native.thin(occupancy)
+        thin_ms.append((time.perf_counter() - t0) * 1000.0)
+    out["thin_only_ms"] = statistics.median(thin_ms)
+    out["object_voxels"] = int(np.count_nonzero(occupancy))
+    # Peak memory of our work, measured before skimage runs.
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    if skimage_repeat > 0:
+        from skimage.morphology import skeletonize_3d
+
+        sk_ms = []
+        for _ in range(skimage_repeat):
+            t0 = time.perf_counter()
+            skeletonize_3d(occupancy)
+            sk_ms.append((time.perf_counter() - t0) * 1000.0)
+        out["skimage_skeletonize_3d_ms"] = statistics.median(sk_ms)
+    print(json.dumps(out))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--models", nargs="*", help="mesh files (default: every .off under ../shared/data/psb)")
+    ap.add_argument("--resolutions", default="80,128,256")
+    ap.add_argument("--repeat", type=int, default=5, help="runs per measurement (median reported)")
+    ap.add_argument("--skimage-repeat", type=int, default=1, help="skeletonize_3d runs per grid (0 = skip)")
+    ap.add_argument("--json", default=os.path.join(ROOT, "out", "bench.json"))
+    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        child(args.child[0], int(args.child[1]), args.repeat, args.skimage_repeat)
+        return 0
+
+    models = args.models or sorted(glob.glob(os.path.join(DEFAULT_DATA, "*", "*.off")))
+    if not models:
+        print("no models found; pass --models or provide ../shared/data/psb", file=sys.stderr)
+        return 2
+    resolutions = [int(r) for r in args.resolutions.split(",")]
+    rows = []
+    for res in resolutions:
+        for path in models:
+            cmd = [sys.executable, os.path.abspath(__file__), "--child", path, str(res),
+                   "--repeat", str(args.repeat), "--skimage-repeat", str(args.skimage_repeat)]
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if proc.returncode != 0:
+                print(f"FAILED {path} @ {res}: {proc.stderr.strip().splitlines()[-1:]}", file=sys.stderr)
+                continue
+            row = json.loads(proc.stdout.strip().splitlines()[-1])
+            rows.append(row)
+            st = row["stages_ms"]
+            sk = row.get("skimage_skeletonize_3d_ms")
+            ratio = f"{sk / max(st.get('thin', row['thin_only_ms']), 1e-3):7.1f}x" if sk else "      -"
+            print(f"{res:4d} {row['model']:40s} pipeline {row['pipeline_ms']:8.1f} ms  "
+                  + " ".join(f"{k}={v:.1f}" for k, v in st.items())
+                  + f"  skimage {sk if sk else 0:8.1f} ms ({ratio})  peak {row['peak_rss_mb']:.0f} MB", flush=True)
+
+    print("\nSummary (medians over models):")
+    print(f"{'res':>4} {'models':>6} {'pipeline ms':>12} {'max ms':>9} {'thin ms':>8} {'skimage ms':>11} {'speed-up':>9} {'peak MB':>8}")
+    summary = []
+    for res in resolutions:
+        rr = [r for r in rows if r["resolution"] == res]
+        if not rr:
+            continue
+        pipe = statistics.median(r["pipeline_ms"] for r in rr)
+        thin = statistics.median(r["stages_ms"].get("thin", r["thin_only_ms"]) for r in rr)
+        sks = [r["skimage_skeletonize_3d_ms"] for r in rr if "skimage_skeletonize_3d_ms" in r]
+        sk = statistics.median(sks) if sks else float("nan")
+        speed = statistics.median(r["skimage_skeletonize_3d_ms"] / max(r["stages_ms"].get("thin", r["thin_only_ms"]), 1e-3)
+                                  for r in rr if "skimage_skeletonize_3d_ms" in r) if sks else float("nan")
+        peak = max(r["peak_rss_mb"] for r in rr)
+        mx = max(r["pipeline_ms"] for r in rr)
+        summary.append({"resolution": res, "models": len(rr), "median_pipeline_ms": pipe, "max_pipeline_ms": mx,
+                        "median_thin_ms": thin, "median_skimage_ms": sk, "median_thinning_speedup": speed,
+                        "max_peak_rss_mb": peak})
+        print(f"{res:4d} {len(rr):6d} {pipe:12.1f} {mx:9.1f} {thin:8.2f} {sk:11.1f} {speed:8.1f}x {peak:8.0f}")
+    os.makedirs(os.path.dirname(args.json), exist_ok=True)
+    with open(args.json, "w") as f:
+        json.dump({"machine": os.uname().nodename, "cpus": os.cpu_count(), "rows": rows, "summary": summary}, f, indent=1)
+    print(f"\nwrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
