@@ -193,33 +193,33 @@ NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vecto
   if (solid.cells.size() != g.size())
     throw InvalidInputError("voxel grid cells do not match its dimensions");
   NearestSvField out;
-  out.sv.assign(g.size(), -1);
-  out.dist2.assign(g.size(), -1);
-  if (sv_positions.empty()) return out;
-
-  std::vector<int32_t> edt, feat;
-  feature_transform(g, sv_positions, edt, feat);
+  if (sv_positions.empty()) {
+    out.sv.assign(g.size(), -1);
+    out.dist2.assign(g.size(), -1);
+    return out;
+  }
+  // The feature transform is computed in place in the output arrays (grid-sized allocations
+  // dominate the cost at 256^3), then every answered cell replaces its entry by Eq. 4.2.
+  feature_transform(g, sv_positions, out.dist2, out.sv);
   progress.update("radii", 0.4);
 
-  // Cells to answer: surface voxels (and interior ones when asked), in linear order.
-  std::vector<std::size_t> cells;
-  for (std::size_t c = 0; c < solid.cells.size(); ++c) {
-    if (!solid.cells[c]) continue;
-    if (all_object_voxels || is_surface_voxel(solid, g.voxel(c))) cells.push_back(c);
-  }
   const long long max_d2 =
       options.max_search_distance > 0.0 ? (long long)std::floor(options.max_search_distance * options.max_search_distance) : -1;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+  const std::size_t n = g.size();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
     progress.check_cancel();
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const std::size_t c = cells[i];
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      const int s = out.sv[c];
+      const long long d2c = out.dist2[c];
+      out.sv[c] = -1;
+      out.dist2[c] = -1;
+      if (!solid.cells[c] || s < 0) continue;
       const Voxel v = g.voxel(c);
-      const int s = feat[c];
-      if (s < 0) continue;
-      if (max_d2 >= 0 && (long long)edt[c] > max_d2) continue;  // even the nearest SV is beyond the limit
+      if (!all_object_voxels && !is_surface_voxel(solid, v)) continue;
+      if (max_d2 >= 0 && d2c > max_d2) continue;  // even the nearest SV is beyond the limit
       if (straight_object_path(solid, v, sv_positions[s])) {
         out.sv[c] = s;
-        out.dist2[c] = edt[c];
+        out.dist2[c] = int32_t(d2c);
         continue;
       }
       long long d2 = 0;
