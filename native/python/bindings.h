@@ -1,0 +1,151 @@
+// Shared helpers of the pybind11 layer (native/python/*.cpp). This layer only checks arrays,
+// converts types, releases the GIL and maps errors; no algorithm lives here (STYLE.md,
+// "a thin binding over a Python-free core").
+//
+// Other binding files (e.g. the thumbnail functions) define `void bind_xxx(py::module_& m)`
+// and module.cpp calls it from PYBIND11_MODULE.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "skelform/errors.h"
+#include "skelform/mesh.h"
+#include "skelform/pipeline.h"
+#include "skelform/progress.h"
+
+namespace skelform::python {
+
+namespace py = pybind11;
+
+// ---------------------------------------------------------------------------------------------
+// Input arrays
+
+// An owning copy of a triangle mesh taken from numpy arrays (so the GIL can be released and
+// Python threads may keep mutating their arrays meanwhile).
+struct MeshArrays {
+  std::vector<double> vertices;    // N x 3
+  std::vector<int32_t> triangles;  // M x 3
+  MeshView view() const { return MeshView{vertices.data(), vertices.size() / 3, triangles.data(), triangles.size() / 3}; }
+};
+
+// Strict boundary checks, all raising ValueError (through InvalidInputError) with an actionable
+// message: vertices must be a float32/float64 (N, 3) array with N >= 1 and finite values;
+// triangles an integer (M, 3) array with M >= 1 and every index in [0, N). Non-contiguous or
+// byte-swapped arrays are copied. `name` is used in messages.
+std::vector<double> convert_vertices(py::handle vertices, const char* name = "vertices");
+std::vector<int32_t> convert_index_array(py::handle array, const char* name, int columns, std::size_t num_vertices,
+                                         bool allow_empty = false);
+// Integer 1-D array -> int32 vector; every value in [lo, hi] (hi inclusive).
+std::vector<int32_t> convert_int_vector(py::handle array, const char* name, int64_t lo, int64_t hi);
+MeshArrays convert_mesh(py::handle vertices, py::handle triangles);
+
+// ---------------------------------------------------------------------------------------------
+// Output arrays
+
+// Moves a vector into a numpy array without copying (the capsule owns the storage).
+template <class T>
+py::array_t<T> to_array(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(values));
+  py::capsule owner(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owned->data(), owner);
+}
+template <class T>
+py::array_t<T> to_array(const std::vector<T>& values, std::vector<py::ssize_t> shape) {
+  return to_array(std::vector<T>(values), std::move(shape));
+}
+template <class T>
+py::array_t<T> to_array(std::vector<T>&& values) {
+  const py::ssize_t n = py::ssize_t(values.size());
+  return to_array(std::move(values), {n});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Progress, cancel and the GIL
+
+// Bridges skelform::Progress to an optional Python callable `progress(stage: str, fraction: float)`
+// and an optional CancelToken. The callback runs with the GIL re-acquired; calls are reduced
+// to stage changes and steps of >= 1 % so a hot loop cannot flood Python; per stage the
+// fractions passed on never decrease. An exception raised by the callback (or a pending
+// KeyboardInterrupt) cancels the native work and is re-raised by run().
+class ProgressBridge {
+ public:
+  ProgressBridge(py::object callback, py::object cancel);
+  ~ProgressBridge();
+  ProgressBridge(const ProgressBridge&) = delete;
+  ProgressBridge& operator=(const ProgressBridge&) = delete;
+
+  const Progress& progress() const { return progress_; }
+
+  // Runs fn(progress()) with the GIL released, then (GIL held again) re-raises the Python
+  // error the callback raised, or the native exception (translated by the module's exception
+  // translator).
+  template <class F>
+  auto run(F&& fn) -> decltype(fn(std::declval<const Progress&>())) {
+    using R = decltype(fn(std::declval<const Progress&>()));
+    std::exception_ptr native_error;
+    if constexpr (std::is_void_v<R>) {
+      {
+        py::gil_scoped_release release;
+        try {
+          fn(progress_);
+        } catch (...) {
+          native_error = std::current_exception();
+        }
+      }
+      finish(native_error);
+    } else {
+      std::unique_ptr<R> out;
+      {
+        py::gil_scoped_release release;
+        try {
+          out = std::make_unique<R>(fn(progress_));
+        } catch (...) {
+          native_error = std::current_exception();
+        }
+      }
+      finish(native_error);
+      return std::move(*out);
+    }
+  }
+
+ private:
+  void on_update(const std::string& stage, double fraction);
+  void finish(std::exception_ptr native_error);
+
+  py::object callback_;  // None or a callable
+  py::object cancel_object_;  // keeps the CancelToken alive
+  Progress progress_;
+  std::mutex mutex_;  // guards the fields below (updates may come from TBB worker threads)
+  std::string last_stage_;
+  double last_fraction_ = -1.0;
+  bool failed_ = false;
+  std::unique_ptr<py::error_already_set> python_error_;  // created and destroyed with the GIL held
+};
+
+// ---------------------------------------------------------------------------------------------
+// Decomposition result kept alive on the Python side (the thumbnail bindings start from it).
+
+struct PyDecomposeResult {
+  std::shared_ptr<const MeshArrays> mesh;             // the input, as the core saw it
+  std::shared_ptr<const DecomposeResult> native;      // everything the core produced
+  std::vector<int32_t> triangle_face;                 // empty unless triangle_face was given
+  int num_faces = 0;                                  // faces of the input (triangles when no map)
+  double pipeline_ms = 0.0;                           // arrays in -> labels out, measured in the binding
+  py::dict arrays;                                    // name -> numpy array / value (see module.cpp)
+};
+
+// Implemented by the thumbnail binding file (added with the thumbnail issue); module.cpp calls
+// it once it exists.
+void bind_thumbnail(py::module_& m);
+
+}  // namespace skelform::python
