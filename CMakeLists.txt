@@ -21,6 +21,11 @@ if(SKELFORM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(SKELFORM_FUZZ)
+  # The core library (not just the harnesses) gets libFuzzer's coverage instrumentation and the
+  # same sanitizers, otherwise the fuzzer is blind to the parser/engine code it should explore.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)

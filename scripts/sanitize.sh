@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UndefinedBehaviorSanitizer build of the C++ tests (issue 4), then ctest.
+# Builds into build-asan/ (override with BUILD_DIR); exits non-zero if the build or any test
+# fails, including any sanitizer report (every report aborts the test process).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${BUILD_DIR:-$ROOT/build-asan}"
+JOBS="${JOBS:-$(nproc)}"
+GENERATOR=()
+command -v ninja >/dev/null 2>&1 && GENERATOR=(-G Ninja)
+
+start=$(date +%s)
+# RelWithDebInfo: sanitizers work at -O2 and keep the suite fast enough for CI; -g gives
+# readable stacks. Python bindings off: the module is tested by pytest in the normal build.
+cmake -S "$ROOT" -B "$BUILD_DIR" "${GENERATOR[@]}" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DSKELFORM_SANITIZE=ON -DSKELFORM_BUILD_PYTHON=OFF -DSKELFORM_BUILD_TESTS=ON
+cmake --build "$BUILD_DIR" -j "$JOBS"
+
+# halt_on_error/abort_on_error: any finding fails the test. detect_leaks stays on.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+
+status=0
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout "${CTEST_TIMEOUT:-600}" || status=$?
+echo "sanitize.sh: ASan+UBSan ctest $([ $status -eq 0 ] && echo passed || echo FAILED) in $(( $(date +%s) - start )) s (build dir $BUILD_DIR)"
+exit $status
