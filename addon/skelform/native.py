@@ -1,0 +1,62 @@
+"""The compiled core, imported package-relative (``from . import _native``).
+
+Importing this module never fails: when the extension is missing or was built for another
+Python, ``available()`` is False, ``error_message()`` says what to do, and ``get()`` (or any
+attribute access such as ``native.decompose``) raises :class:`NativeModuleMissing`, an
+ImportError with that message. The add-on uses this to register anyway and show one
+actionable error instead of a traceback.
+"""
+
+import glob
+import os
+import sys
+
+try:
+    from . import _native  # built by scripts/setup.sh, copied next to this file
+    _IMPORT_ERROR = None
+except ImportError as exc:  # missing, or built for another Python / platform
+    _native = None
+    _IMPORT_ERROR = exc
+
+
+class NativeModuleMissing(ImportError):
+    """The compiled module ``skelform._native`` cannot be imported."""
+
+
+def available():
+    """True when the compiled module imported."""
+    return _native is not None
+
+
+def error_message():
+    """Why the compiled module is unavailable and how to fix it; None when it is available."""
+    if _native is not None:
+        return None
+    here = os.path.dirname(os.path.abspath(__file__))
+    found = sorted(os.path.basename(p) for p in glob.glob(os.path.join(here, "_native*")))
+    version = "%d.%d" % sys.version_info[:2]
+    lines = ["Skelform: the compiled module is missing; run scripts/setup.sh "
+             "(it builds native/ and copies _native*.so into addon/skelform/)."]
+    if found:
+        lines.append("Found %s in %s, but it does not load in this Python %s (%s). The module must be "
+                     "built for this exact Python minor version: run scripts/setup.sh with the matching "
+                     "python3-dev installed." % (", ".join(found), here, version, sys.executable))
+    else:
+        lines.append("No _native*.so in %s." % here)
+    if _IMPORT_ERROR is not None:
+        lines.append("Import error: %s" % _IMPORT_ERROR)
+    return "\n".join(lines)
+
+
+def get():
+    """The ``_native`` extension module, or NativeModuleMissing with an actionable message."""
+    if _native is None:
+        raise NativeModuleMissing(error_message()) from _IMPORT_ERROR
+    return _native
+
+
+def __getattr__(name):
+    # `from skelform.native import decompose` / `native.CancelToken()` forward to _native.
+    if name.startswith("__"):
+        raise AttributeError(name)
+    return getattr(get(), name)
