@@ -1,0 +1,698 @@
+"""Headless batch core: arguments, input discovery, per-model processing, outputs, report.json.
+
+bpy-free. Blender-only work (importing formats Blender reads, rendering PNG stills) is passed
+in as callables by the Blender side (skelform.blender.batch_backend), so everything here is
+testable with plain Python and a fake decomposition.
+
+Entry point: scripts/batch_thumbnails.py (inside Blender). Run flow:
+
+    options = parse_args(argv)
+    code = run_batch(options, backend)      # 0 = every model ok, 1 = some failed
+
+Per model, in DIR/<name>/:
+  parts.seg       one integer per input face, in the file's face order (Princeton .seg)
+  skeleton.json   the refined curve skeleton and per-part data (docs/formats.md)
+  parts.png       Workbench still, parts coloured, skeleton drawn (needs Blender)
+and DIR/report.json, rewritten atomically after every model so an interrupted run leaves a
+valid report of what finished.
+
+Isolation (--jobs N > 1 or --timeout-per-model): every model runs in a worker process (the
+backend says how to start one); a worker that crashes, hangs past the timeout or fails is
+recorded with an error and the run goes on. Re-runs skip models whose source hash, options and
+outputs match the previous report.json, unless --force.
+"""
+
+import argparse
+import dataclasses
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Callable, Dict, List, Optional, Sequence
+
+from . import palette
+
+REPORT_FORMAT = "skelform.batch_report"
+REPORT_VERSION = 1
+SKELETON_FORMAT = "skelform.skeleton"
+SKELETON_VERSION = 1
+
+# Formats the batch command can write now. The thumbnail issue adds json (shape/thumb
+# descriptors), glb, obj; "skeleton" is the skeleton.json of this issue, also selected by "json".
+KNOWN_FORMATS = ("seg", "json", "png")
+DEFAULT_FORMATS = ("seg", "json", "png")
+
+# Read by the native reader so faces come in the file's order exactly.
+NATIVE_EXTENSIONS = (".off", ".obj")
+# Read through Blender importers (BLENDER_NOTES.md: the operators that exist in 3.4).
+BLENDER_EXTENSIONS = (".stl", ".ply", ".fbx", ".glb", ".gltf", ".x3d", ".wrl", ".dae")
+ALL_EXTENSIONS = NATIVE_EXTENSIONS + BLENDER_EXTENSIONS
+
+RESOLUTION_MIN, RESOLUTION_MAX = 16, 512
+
+SV_KIND_NAMES = {0: "orphan", 1: "end", 2: "normal", 3: "joint", 4: "peak", 5: "redundant_joint"}
+
+
+class BatchError(Exception):
+    """A model could not be processed; the message is what report.json says."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Arguments
+
+
+@dataclasses.dataclass
+class BatchOptions:
+    inputs: List[str]
+    output: str
+    resolution: int = 80
+    formats: Sequence[str] = DEFAULT_FORMATS
+    render_size: int = 512
+    jobs: int = 1
+    timeout_per_model: Optional[float] = None
+    force: bool = False
+    # Internal: run exactly one model (the parent's isolation), write its record here.
+    worker_record: Optional[str] = None
+    worker_name: Optional[str] = None
+
+    def pipeline_options(self):
+        """Options that change the results; a model is up to date only if these match."""
+        return {"resolution": self.resolution}
+
+    def isolated(self):
+        return self.worker_record is None and (self.jobs > 1 or self.timeout_per_model is not None)
+
+
+def _formats(text):
+    items = [s.strip().lower() for s in text.split(",") if s.strip()]
+    if not items:
+        raise argparse.ArgumentTypeError("empty format list")
+    unknown = [s for s in items if s not in KNOWN_FORMATS]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"unknown format(s) {', '.join(unknown)}; choose from {','.join(KNOWN_FORMATS)}")
+    return tuple(dict.fromkeys(items))  # stable, no duplicates
+
+
+def _resolution(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"resolution must be an integer, got {text!r}")
+    if not RESOLUTION_MIN <= value <= RESOLUTION_MAX:
+        raise argparse.ArgumentTypeError(
+            f"resolution must be in {RESOLUTION_MIN}..{RESOLUTION_MAX} cells along the longest side, got {value}")
+    return value
+
+
+def _positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}")
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
+def build_parser(prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
+    ap = argparse.ArgumentParser(
+        prog=prog,
+        description="Decompose meshes into parts: per model parts.seg, skeleton.json, parts.png; "
+                    "and DIR/report.json. Exit status 1 if any model failed.")
+    ap.add_argument("--input", nargs="+", action="extend", required=True, metavar="PATH",
+                    help="mesh files or folders (searched recursively for " + " ".join(ALL_EXTENSIONS) + ")")
+    ap.add_argument("--output", required=True, metavar="DIR", help="output folder (created)")
+    ap.add_argument("--resolution", type=_resolution, default=80,
+                    help=f"voxels along the longest side ({RESOLUTION_MIN}-{RESOLUTION_MAX}, default 80)")
+    ap.add_argument("--formats", type=_formats, default=tuple(default_formats),
+                    help="comma-separated outputs: " + ",".join(KNOWN_FORMATS) + " (default: "
+                         + ",".join(default_formats) + ")")
+    ap.add_argument("--render-size", type=_positive_int, default=512, help="PNG width and height in pixels")
+    ap.add_argument("--jobs", type=_positive_int, default=1,
+                    help="models processed in parallel, each in its own worker process")
+    ap.add_argument("--timeout-per-model", type=_positive_float, default=None, metavar="SECONDS",
+                    help="run each model in a worker process and give up on it after this long")
+    ap.add_argument("--force", action="store_true", help="recompute models whose outputs are up to date")
+    ap.add_argument("--worker-record", help=argparse.SUPPRESS)
+    ap.add_argument("--worker-name", help=argparse.SUPPRESS)
+    return ap
+
+
+def parse_args(argv, prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
+    ns = build_parser(prog, default_formats).parse_args(argv)
+    return BatchOptions(inputs=list(ns.input), output=ns.output, resolution=ns.resolution, formats=ns.formats,
+                        render_size=ns.render_size, jobs=ns.jobs, timeout_per_model=ns.timeout_per_model,
+                        force=ns.force, worker_record=ns.worker_record, worker_name=ns.worker_name)
+
+
+# ---------------------------------------------------------------------------------------------
+# Input discovery
+
+
+@dataclasses.dataclass
+class ModelInput:
+    path: str   # absolute
+    name: str   # output sub-folder and report name; the stem, made unique within the run
+
+
+def discover_inputs(paths):
+    """Files named explicitly (any extension: an unsupported one is reported as that model's
+    error) and supported files under folders, recursively, sorted. Returns (models, missing):
+    missing = paths that do not exist (reported as failed models too)."""
+    files, missing = [], []
+    for p in paths:
+        if os.path.isdir(p):
+            found = []
+            for root, dirs, names in os.walk(p):
+                dirs.sort()
+                for n in names:
+                    if os.path.splitext(n)[1].lower() in ALL_EXTENSIONS:
+                        found.append(os.path.join(root, n))
+            files.extend(sorted(found))
+        elif os.path.exists(p):
+            files.append(p)
+        else:
+            missing.append(p)
+    seen, unique = set(), []
+    for f in files:
+        a = os.path.abspath(f)
+        if a not in seen:
+            seen.add(a)
+            unique.append(a)
+    return assign_names(unique), missing
+
+
+def assign_names(paths):
+    """Stem of each file; later files whose stem (case-insensitively) is taken get -2, -3..."""
+    used, models = set(), []
+    for p in paths:
+        stem = os.path.splitext(os.path.basename(p))[0] or "model"
+        name, k = stem, 2
+        while name.lower() in used:
+            name = f"{stem}-{k}"
+            k += 1
+        used.add(name.lower())
+        models.append(ModelInput(path=p, name=name))
+    return models
+
+
+# ---------------------------------------------------------------------------------------------
+# Mesh data and outputs
+
+
+@dataclasses.dataclass
+class MeshData:
+    """A polygon mesh as read from a file: faces in the file's order."""
+    vertices: "object"       # float64 (N, 3)
+    face_offsets: "object"   # int32 (F + 1,)
+    face_indices: "object"   # int32 (face_offsets[-1],)
+    # Display hint for renderers: the file's up axis ("Y" for OBJ/OFF, "Z" for Blender imports).
+    up_axis: str = "Z"
+
+    @property
+    def num_faces(self):
+        return len(self.face_offsets) - 1
+
+
+def atomic_write_bytes(path, data):
+    """Write to a temporary file in the same folder, then rename over path (atomic on POSIX):
+    readers never see a half-written file, an interrupted run leaves the old file or none."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; outputs get the usual mode
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _umask():
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write_text(path, text):
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_json(path, obj, indent=None):
+    text = json.dumps(obj, indent=indent, separators=(",", ":") if indent is None else (",", ": "),
+                      allow_nan=False)
+    atomic_write_text(path, text + "\n")
+
+
+def seg_text(face_labels):
+    """Princeton Segmentation Benchmark .seg: one integer per face, one per line."""
+    return "".join(f"{int(v)}\n" for v in face_labels)
+
+
+def file_sha256(path, chunk=1 << 20):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while True:
+            b = f.read(chunk)
+            if not b:
+                break
+            h.update(b)
+    return h.hexdigest()
+
+
+def _round(x, digits=6):
+    """Compact floats for JSON: 6 significant digits (well below a voxel at any resolution)."""
+    x = float(x)
+    if x == 0.0:
+        return 0.0
+    return float(f"{x:.{digits}g}")
+
+
+def skeleton_document(result, model_name, source_path, source_sha256, mesh, options):
+    """The skeleton.json document (docs/formats.md). `result` is the api.decompose result."""
+    import numpy as np
+
+    positions = np.asarray(result.sv_positions, dtype=float).reshape(-1, 3)
+    kinds = [int(k) for k in np.asarray(result.sv_kinds).reshape(-1)]
+    edges = np.asarray(result.edges, dtype=np.int64).reshape(-1, 2)
+    groups = []
+    turning = getattr(result, "turning_points", None)  # per group: SV indices of its turning points
+    for gi, g in enumerate(result.groups):
+        entry = {"svs": [int(v) for v in np.asarray(g).reshape(-1)]}
+        if turning is not None:
+            entry["turning_points"] = [int(t) for t in np.asarray(turning[gi]).reshape(-1)]
+        groups.append(entry)
+    counts = getattr(result, "part_voxel_counts", None)
+    counts = [int(c) for c in np.asarray(counts).reshape(-1)] if counts is not None else []
+    num_parts = int(result.num_parts)
+    sv_part = getattr(result, "sv_part", None)
+    part_svs = getattr(result, "part_skeletons", None)
+    radii = getattr(result, "sv_radius_world", None)
+    parts = []
+    for k in range(num_parts):
+        entry = {"id": k, "color": palette.part_color_bytes(k)}
+        if k < len(counts):
+            entry["voxels"] = counts[k]
+        if part_svs is not None and k < len(part_svs):
+            entry["svs"] = [int(v) for v in np.asarray(part_svs[k]).reshape(-1)]
+        parts.append(entry)
+    doc = {
+        "format": SKELETON_FORMAT,
+        "version": SKELETON_VERSION,
+        "name": model_name,
+        "source": {"path": source_path, "sha256": source_sha256, "vertices": int(len(mesh.vertices)),
+                   "faces": int(mesh.num_faces)},
+        "options": options,
+        "units": "input",
+        "voxel_size": _round(getattr(result, "voxel_size", 0.0) or 0.0),
+        "grid": _grid_entry(result),
+        "svs": {
+            "positions": [[_round(c) for c in p] for p in positions],
+            "kinds": [SV_KIND_NAMES.get(k, str(k)) for k in kinds],
+        },
+        "edges": [[int(a), int(b)] for a, b in edges],
+        "groups": groups,
+        "num_parts": num_parts,
+        "base_part": int(getattr(result, "base_part", -1) if getattr(result, "base_part", None) is not None else -1),
+        "parts": parts,
+    }
+    if sv_part is not None:
+        doc["svs"]["part"] = [int(v) for v in np.asarray(sv_part).reshape(-1)]
+    if radii is not None:
+        doc["svs"]["radius"] = [_round(r) for r in np.asarray(radii, dtype=float).reshape(-1)]
+    return doc
+
+
+def _grid_entry(result):
+    dims = getattr(result, "dims", None)
+    origin = getattr(result, "origin", None)
+    if dims is None or origin is None:
+        return None
+    return {"dims": [int(d) for d in dims], "origin": [_round(o) for o in origin]}
+
+
+# ---------------------------------------------------------------------------------------------
+# The decomposition call
+
+
+def _timings_dict(timings):
+    """api timings (dict, list of (stage, ms) or objects with .stage/.ms) -> {stage: ms}."""
+    if timings is None:
+        return {}
+    if isinstance(timings, dict):
+        return {str(k): round(float(v), 3) for k, v in timings.items()}
+    out = {}
+    for t in timings:
+        if isinstance(t, (tuple, list)):
+            out[str(t[0])] = round(float(t[1]), 3)
+        else:
+            out[str(t.stage)] = round(float(t.ms), 3)
+    return out
+
+
+def default_decompose(mesh, resolution, progress=None, cancel=None):
+    """Polygon mesh -> skelform.api.decompose (fan-triangulated natively, one label per face)."""
+    from . import api
+    return api.decompose(mesh.vertices, (mesh.face_offsets, mesh.face_indices), resolution=int(resolution),
+                         progress=progress, cancel=cancel)
+
+
+def default_read_native(path):
+    """OFF/OBJ through the native reader: faces in the file's order exactly."""
+    import numpy as np
+    from . import api
+    vertices, offsets, indices = api.read_mesh(path)
+    return MeshData(vertices=np.asarray(vertices, dtype=np.float64).reshape(-1, 3),
+                    face_offsets=np.asarray(offsets, dtype=np.int32), face_indices=np.asarray(indices, dtype=np.int32),
+                    up_axis="Y")
+
+
+def face_labels_of(result, num_faces):
+    import numpy as np
+    labels = getattr(result, "face_labels", None)
+    if labels is None:
+        labels = result.triangle_labels
+    labels = np.asarray(labels).reshape(-1)
+    if len(labels) != num_faces:
+        raise BatchError(f"internal: {len(labels)} labels for {num_faces} faces")
+    return labels
+
+
+# ---------------------------------------------------------------------------------------------
+# Backend: how to read formats and render, and how to start a worker (all optional)
+
+
+@dataclasses.dataclass
+class Backend:
+    # path -> MeshData for BLENDER_EXTENSIONS (None: those formats are reported as unsupported)
+    read_foreign: Optional[Callable] = None
+    # (path_png, model_name, mesh, face_labels, result, options) -> None
+    render_png: Optional[Callable] = None
+    # argv prefix that runs this batch command again (worker processes); None: no isolation
+    worker_command: Optional[List[str]] = None
+    read_native: Callable = default_read_native
+    decompose: Callable = default_decompose
+    log: Callable = lambda msg: print(msg, flush=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# One model
+
+
+def new_record(model):
+    return {"name": model.name, "input": model.path, "faces": None, "parts": None, "timings_ms": {},
+            "pipeline_ms": None, "error": None}
+
+
+def read_mesh(model, backend):
+    ext = os.path.splitext(model.path)[1].lower()
+    if ext in NATIVE_EXTENSIONS:
+        return backend.read_native(model.path)
+    if ext in BLENDER_EXTENSIONS:
+        if backend.read_foreign is None:
+            raise BatchError(f"{ext} files are read through Blender: run this command inside Blender")
+        return backend.read_foreign(model.path)
+    raise BatchError(f"unsupported file type {ext or '(none)'!r}; supported: {' '.join(ALL_EXTENSIONS)}")
+
+
+def process_model(model, options, backend):
+    """Read, decompose and write one model; returns its report record (never raises for a bad
+    model: the error goes into the record)."""
+    record = new_record(model)
+    out_dir = os.path.join(options.output, model.name)
+    stage = "read"
+    t_start = time.perf_counter()
+    try:
+        record["source_sha256"] = file_sha256(model.path)
+        record["options"] = options.pipeline_options()
+        mesh = read_mesh(model, backend)
+        record["faces"] = int(mesh.num_faces)
+        if mesh.num_faces == 0:
+            raise BatchError("the file has no faces")
+        read_ms = (time.perf_counter() - t_start) * 1000.0
+
+        stage = "decompose"
+        t0 = time.perf_counter()
+        result = backend.decompose(mesh, options.resolution)
+        wall_ms = (time.perf_counter() - t0) * 1000.0
+        labels = face_labels_of(result, mesh.num_faces)
+        record["parts"] = int(result.num_parts)
+        record["timings_ms"] = _timings_dict(getattr(result, "timings", None))
+        pipeline_ms = getattr(result, "pipeline_ms", None)
+        record["pipeline_ms"] = round(float(pipeline_ms if pipeline_ms is not None else wall_ms), 3)
+
+        io_ms = {"read": round(read_ms, 3)}
+        outputs = []
+        if "seg" in options.formats:
+            stage = "write parts.seg"
+            t0 = time.perf_counter()
+            atomic_write_text(os.path.join(out_dir, "parts.seg"), seg_text(labels))
+            io_ms["seg"] = round((time.perf_counter() - t0) * 1000.0, 3)
+            outputs.append("parts.seg")
+        if "json" in options.formats:
+            stage = "write skeleton.json"
+            t0 = time.perf_counter()
+            doc = skeleton_document(result, model.name, model.path, record["source_sha256"], mesh,
+                                    options.pipeline_options())
+            atomic_write_json(os.path.join(out_dir, "skeleton.json"), doc)
+            io_ms["json"] = round((time.perf_counter() - t0) * 1000.0, 3)
+            outputs.append("skeleton.json")
+        if "png" in options.formats:
+            stage = "render parts.png"
+            if backend.render_png is None:
+                raise BatchError("png output needs Blender: run this command inside Blender or drop png from --formats")
+            t0 = time.perf_counter()
+            backend.render_png(os.path.join(out_dir, "parts.png"), model.name, mesh, labels, result, options)
+            io_ms["png"] = round((time.perf_counter() - t0) * 1000.0, 3)
+            outputs.append("parts.png")
+        record["io_ms"] = io_ms
+        record["outputs"] = outputs
+    except Exception as e:  # a bad model never stops the run
+        record["error"] = f"{stage}: {_describe(e)}"
+    record["total_ms"] = round((time.perf_counter() - t_start) * 1000.0, 3)
+    return record
+
+
+def _describe(e):
+    msg = str(e).strip() or repr(e)
+    name = type(e).__name__
+    return msg if isinstance(e, BatchError) else f"{name}: {msg}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Up-to-date check
+
+
+def load_previous_report(output):
+    path = os.path.join(output, "report.json")
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+        return {m["input"]: m for m in doc.get("models", []) if isinstance(m, dict) and "input" in m}
+    except (OSError, ValueError, AttributeError, TypeError):
+        return {}
+
+
+def up_to_date(model, options, previous):
+    rec = previous.get(model.path)
+    if not rec or rec.get("error") is not None or rec.get("name") != model.name:
+        return None
+    if rec.get("options") != options.pipeline_options():
+        return None
+    wanted = {"seg": "parts.seg", "json": "skeleton.json", "png": "parts.png"}
+    needed = [wanted[f] for f in options.formats]
+    if not set(needed) <= set(rec.get("outputs", [])):
+        return None
+    out_dir = os.path.join(options.output, model.name)
+    if not all(os.path.isfile(os.path.join(out_dir, n)) for n in needed):
+        return None
+    try:
+        if file_sha256(model.path) != rec.get("source_sha256"):
+            return None
+    except OSError:
+        return None
+    kept = dict(rec)
+    kept["skipped"] = True
+    return kept
+
+
+# ---------------------------------------------------------------------------------------------
+# Worker processes
+
+
+def _worker_argv(backend, model, options, record_path):
+    argv = list(backend.worker_command) + [
+        "--input", model.path, "--output", options.output, "--resolution", str(options.resolution),
+        "--formats", ",".join(options.formats), "--render-size", str(options.render_size), "--force",
+        "--worker-record", record_path, "--worker-name", model.name]
+    return argv
+
+
+def run_isolated(models, options, backend, on_record):
+    """Every model in its own worker process, at most options.jobs at a time."""
+    if backend.worker_command is None:
+        raise BatchError("this backend cannot start worker processes")
+    pending = list(models)
+    running = []  # (model, Popen, record path, start time, log file)
+    tmpdir = tempfile.mkdtemp(prefix=".workers-", dir=options.output)
+    try:
+        while pending or running:
+            while pending and len(running) < options.jobs:
+                model = pending.pop(0)
+                rec_path = os.path.join(tmpdir, f"{len(running)}-{os.getpid()}-{model.name}.json")
+                log_path = rec_path[:-5] + ".log"
+                log = open(log_path, "wb")
+                proc = subprocess.Popen(_worker_argv(backend, model, options, rec_path), stdout=log,
+                                        stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+                running.append((model, proc, rec_path, time.monotonic(), log, log_path))
+            time.sleep(0.05)
+            still = []
+            for item in running:
+                model, proc, rec_path, started, log, log_path = item
+                code = proc.poll()
+                elapsed = time.monotonic() - started
+                if code is None and options.timeout_per_model is not None and elapsed > options.timeout_per_model:
+                    proc.kill()
+                    proc.wait()
+                    log.close()
+                    rec = new_record(model)
+                    rec["error"] = f"timeout: gave up after {options.timeout_per_model:g} s (--timeout-per-model)"
+                    rec["total_ms"] = round(elapsed * 1000.0, 3)
+                    on_record(rec)
+                    continue
+                if code is None:
+                    still.append(item)
+                    continue
+                log.close()
+                rec = None
+                try:
+                    with open(rec_path) as f:
+                        rec = json.load(f)
+                except (OSError, ValueError):
+                    pass
+                if rec is None:
+                    rec = new_record(model)
+                    how = f"signal {-code}" if code < 0 else f"exit status {code}"
+                    rec["error"] = f"worker: crashed ({how}) before finishing; {_tail(log_path)}"
+                    rec["total_ms"] = round(elapsed * 1000.0, 3)
+                on_record(rec)
+            running = still
+    finally:
+        for model, proc, *_ in running:
+            proc.kill()
+        for n in os.listdir(tmpdir):
+            try:
+                os.unlink(os.path.join(tmpdir, n))
+            except OSError:
+                pass
+        try:
+            os.rmdir(tmpdir)
+        except OSError:
+            pass
+
+
+def _tail(path, n=300):
+    try:
+        with open(path, "rb") as f:
+            data = f.read()[-n:].decode("utf-8", "replace").strip().replace("\n", " | ")
+        return f"last output: {data}" if data else "no output"
+    except OSError:
+        return "no output"
+
+
+# ---------------------------------------------------------------------------------------------
+# The run
+
+
+def write_report(output, records):
+    atomic_write_json(os.path.join(output, "report.json"),
+                      {"format": REPORT_FORMAT, "version": REPORT_VERSION, "models": records}, indent=1)
+
+
+def run_batch(options, backend=None):
+    """Process every input; returns the exit status (0 all ok, 1 any model failed)."""
+    backend = backend or Backend()
+    os.makedirs(options.output, exist_ok=True)
+    models, missing = discover_inputs(options.inputs)
+
+    if options.worker_record is not None:  # one model inside a worker process
+        if len(models) != 1:
+            raise BatchError("a worker processes exactly one input file")
+        model = ModelInput(path=models[0].path, name=options.worker_name or models[0].name)
+        rec = process_model(model, options, backend)
+        atomic_write_json(options.worker_record, rec)
+        return 0 if rec["error"] is None else 1
+
+    order = {m.path: i for i, m in enumerate(models)}
+    records = []
+    for p in missing:
+        rec = new_record(ModelInput(path=os.path.abspath(p), name=os.path.basename(p)))
+        rec["error"] = "read: no such file or folder"
+        records.append(rec)
+    if not models and not missing:
+        backend.log("skelform batch: no input files found")
+    previous = {} if options.force else load_previous_report(options.output)
+
+    todo = []
+    for m in models:
+        kept = up_to_date(m, options, previous)
+        if kept is not None:
+            records.append(kept)
+            backend.log(f"[skip] {m.name}: up to date")
+        else:
+            todo.append(m)
+
+    def on_record(rec):
+        records.append(rec)
+        records.sort(key=lambda r: order.get(r["input"], -1))
+        write_report(options.output, records)
+        status = "ok" if rec["error"] is None else "FAILED: " + rec["error"]
+        backend.log(f"[{len(records)}/{len(models) + len(missing)}] {rec['name']}: faces={rec['faces']} "
+                    f"parts={rec['parts']} pipeline_ms={rec['pipeline_ms']} {status}")
+
+    write_report(options.output, records)
+    if options.isolated() and todo:
+        run_isolated(todo, options, backend, on_record)
+    else:
+        for m in todo:
+            on_record(process_model(m, options, backend))
+
+    records.sort(key=lambda r: order.get(r["input"], -1))
+    write_report(options.output, records)
+    failed = [r for r in records if r["error"] is not None]
+    backend.log(f"skelform batch: {len(records) - len(failed)} ok, {len(failed)} failed; "
+                f"report: {os.path.join(os.path.abspath(options.output), 'report.json')}")
+    return 1 if failed else 0
+
+
+def main(argv=None):
+    """Plain-Python entry (no Blender): OFF/OBJ only, no PNG. `python3 -m skelform.batch -- ...`"""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "--":
+        argv = argv[1:]
+    options = parse_args(argv, prog="python3 -m skelform.batch", default_formats=("seg", "json"))
+    backend = Backend(worker_command=[sys.executable, "-m", "skelform.batch"])
+    return run_batch(options, backend)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

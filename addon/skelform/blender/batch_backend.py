@@ -1,0 +1,31 @@
+"""The Blender half of the batch command: importers for the formats only Blender reads, PNG
+stills, and the command line that starts a worker Blender (for --jobs / --timeout-per-model)."""
+
+import os
+
+import bpy
+
+from .. import batch
+from . import mesh_io, render
+
+
+def render_png(path, name, mesh, face_labels, result, options):
+    render.render_decomposition_png(path, name, mesh, face_labels, result, options.render_size)
+
+
+def worker_command(script_path):
+    """argv prefix that runs scripts/batch_thumbnails.py in a fresh background Blender."""
+    return [bpy.app.binary_path, "--background", "--factory-startup", "--python-exit-code", "1",
+            "--python", os.path.abspath(script_path), "--"]
+
+
+def make_backend(script_path, **overrides):
+    fields = dict(read_foreign=mesh_io.import_file, render_png=render_png, worker_command=worker_command(script_path))
+    fields.update(overrides)
+    return batch.Backend(**fields)
+
+
+def run(argv, script_path, **overrides):
+    """Parse the arguments after `--` and run the batch; returns the exit status."""
+    options = batch.parse_args(argv)
+    return batch.run_batch(options, make_backend(script_path, **overrides))

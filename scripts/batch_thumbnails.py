@@ -1,0 +1,33 @@
+"""Headless batch: meshes in, parts.seg / skeleton.json / parts.png per model and report.json.
+
+    blender --background --factory-startup --python-exit-code 1 \
+        --python scripts/batch_thumbnails.py -- --input PATH... --output DIR \
+        [--resolution 80] [--formats seg,json,png] [--render-size 512] \
+        [--jobs N] [--timeout-per-model SECONDS] [--force]
+
+Exit status 0 when every model succeeded, 1 when any failed (each failure is in report.json),
+2 for bad arguments. The logic lives in addon/skelform/batch.py (bpy-free) and
+addon/skelform/blender/batch_backend.py; this file only finds them and runs.
+"""
+
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "addon"))
+
+
+def main():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    from skelform.blender import batch_backend  # needs bpy: run this file inside Blender
+
+    try:
+        code = batch_backend.run(argv, __file__)
+    except SystemExit as e:  # argparse: --help (0) or bad arguments (2)
+        code = e.code if isinstance(e.code, int) else 2
+    sys.stdout.flush()
+    sys.exit(code)  # inside Blender this ends the process with `code` (BLENDER_NOTES: runner exit codes)
+
+
+if __name__ == "__main__":
+    main()
