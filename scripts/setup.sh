@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Skelform setup: install the Debian packages, build the C++ core + Python module (Release) into
+# build/, and copy the module into the add-on folder. Idempotent and fast when nothing changed:
+# apt-get runs only when a package is missing; the build is incremental.
+#
+# Environment: SKELFORM_BUILD_DIR (default <repo>/build), SKELFORM_JOBS (default: nproc).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="${SKELFORM_BUILD_DIR:-$ROOT/build}"
+JOBS="${SKELFORM_JOBS:-$(nproc)}"
+# Always Debian's /usr/bin/python3 (3.11): Blender 3.4 from Debian runs on it, so the module's
+# ABI must match it. A pyenv/venv python3 earlier on PATH would build an unloadable module.
+PYTHON=/usr/bin/python3
+
+PACKAGES=(
+  build-essential cmake ninja-build
+  libopenvdb-dev libeigen3-dev pybind11-dev libtbb-dev libgtest-dev libbenchmark-dev
+  nlohmann-json3-dev libimath-dev
+  python3-dev python3-numpy python3-pytest python3-scipy python3-skimage python3-pil
+  blender
+  clang libclang-rt-14-dev   # libFuzzer and sanitizer runtimes (hardening builds)
+)
+
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "setup: installing missing Debian packages: ${missing[*]}"
+  SUDO=()
+  if [[ "$(id -u)" -ne 0 ]]; then SUDO=(sudo); fi
+  "${SUDO[@]}" apt-get update
+  DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y --no-install-recommends "${PACKAGES[@]}"
+else
+  echo "setup: all ${#PACKAGES[@]} Debian packages present"
+fi
+
+if [[ ! -f "$BUILD/build.ninja" ]]; then
+  echo "setup: configuring $BUILD"
+  cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$PYTHON"
+fi
+echo "setup: building (Release, $JOBS jobs)"
+cmake --build "$BUILD" -j "$JOBS"
+
+# Put the module where the add-on imports it (`from . import _native`). Copy to a temporary name
+# and rename, so a Blender that has the old module loaded keeps its (unlinked) file intact.
+shopt -s nullglob
+modules=("$BUILD"/_native*.so)
+shopt -u nullglob
+if ((${#modules[@]} != 1)); then
+  echo "setup: expected one _native*.so in $BUILD, found ${#modules[@]}" >&2
+  exit 1
+fi
+dest="$ROOT/addon/skelform/$(basename "${modules[0]}")"
+cp "${modules[0]}" "$dest.tmp"
+mv -f "$dest.tmp" "$dest"
+"$PYTHON" -c "import sys; sys.path.insert(0, '$ROOT/addon'); from skelform import native; native.get()" \
+  || { echo "setup: the built module does not import with $PYTHON" >&2; exit 1; }
+echo "setup: done; module at ${dest#$ROOT/}"

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Runs every Skelform test: setup (build), ctest (GoogleTest), pytest outside Blender (native
+# module and bpy-free add-on code), pytest inside Blender 3.4. Prints each runner's summary and
+# exits non-zero if any runner failed (pytest's "no tests collected", exit 5, counts as failed).
+set -uo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="${SKELFORM_BUILD_DIR:-$ROOT/build}"
+# Debian's /usr/bin/python3 (3.11) has numpy/pytest/scipy/skimage and matches the module's ABI;
+# a pyenv python3 earlier on PATH has neither.
+PYTHON=/usr/bin/python3
+LOGS="$(mktemp -d "${TMPDIR:-/tmp}/skelform-test.XXXXXX")"
+cd "$ROOT"
+
+bash "$ROOT/scripts/setup.sh" || { echo "test: setup failed" >&2; exit 1; }
+
+declare -a NAMES=() CODES=() SUMMARIES=()
+record() {  # name, exit code, summary line
+  NAMES+=("$1"); CODES+=("$2"); SUMMARIES+=("$3")
+}
+last_match() {  # file, regex -> last matching line
+  grep -E "$2" "$1" | tail -n 1
+}
+
+echo; echo "=== ctest (GoogleTest)"
+ctest --test-dir "$BUILD" --output-on-failure --no-tests=error -j "${SKELFORM_JOBS:-$(nproc)}" 2>&1 | tee "$LOGS/ctest.log"
+rc=${PIPESTATUS[0]}
+record "ctest" "$rc" "$(last_match "$LOGS/ctest.log" 'tests passed|tests failed|No tests were found')"
+
+echo; echo "=== pytest (plain Python, $PYTHON)"
+"$PYTHON" -m pytest "$ROOT/tests/python" -q -p no:cacheprovider 2>&1 | tee "$LOGS/pytest.log"
+rc=${PIPESTATUS[0]}
+record "pytest" "$rc" "$(last_match "$LOGS/pytest.log" '(passed|failed|error|no tests ran|skipped)')"
+
+echo; echo "=== pytest inside Blender"
+blender --background --factory-startup --python-exit-code 1 \
+  --python "$ROOT/tests/blender/run_blender_tests.py" -- -q 2>&1 | tee "$LOGS/blender.log"
+rc=${PIPESTATUS[0]}
+record "blender pytest" "$rc" "$(last_match "$LOGS/blender.log" '(passed|failed|error|no tests ran|skipped)')"
+
+echo; echo "=== summary"
+status=0
+for i in "${!NAMES[@]}"; do
+  code=${CODES[$i]}
+  if [[ "$code" -eq 0 ]]; then verdict=PASS; else verdict="FAIL (exit $code)"; status=1; fi
+  if [[ "$code" -eq 5 && "${NAMES[$i]}" == *pytest* ]]; then verdict="FAIL (no tests collected)"; fi
+  printf '%-16s %-26s %s\n' "${NAMES[$i]}" "$verdict" "${SUMMARIES[$i]:-<no summary line>}"
+done
+echo "logs: $LOGS"
+exit $status
