@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "skelform/progress.h"
 #include "skelform/voxel_grid.h"
 
 namespace skelform {
@@ -48,16 +49,33 @@ struct SkeletonGraphOptions {
   double turning_distance = 3.0;          // min perpendicular distance to the chord (voxels)
   double turning_angle_deg = 145.0;       // max angle end-SV-end at a candidate (180 = straight)
   int curvature_window = 3;               // +-SVs searched for the local curvature maximum
+  // Discrete curvature at SV i of a jagged voxel path (Skelform's choice, the dissertation only
+  // says "local curvature"): the turning angle 180 - angle(p[i-s], p[i], p[i+s]) with
+  // s = curvature_step (clamped at the path ends). Looking s > 1 SVs away hides the 1-voxel
+  // staircase of digitised lines.
+  int curvature_step = 2;
+  // Re-classifying filter (§4.3.2 A): a path that leaves a joint cluster and re-enters the same
+  // cluster through at most this many non-joint SVs is a tiny loop of the clustered SVs, not
+  // a real loop; its SVs are absorbed into the cluster as redundant joints (no SV deleted).
+  int tiny_loop_max_svs = 2;
 };
 
 // Classify SVs by 26-neighbour count, apply the re-classifying filter to joint clusters and
 // link SVs into groups between End/Joint SVs, then find turning points in every group.
 // Deterministic: depends only on the set of voxels, not their order.
+// Duplicate voxels are ignored; SV indices follow increasing (z, y, x), i.e. linear index order.
+// Redundant joints are not group ends: a group leaving a cluster through a redundant joint J
+// starts [representative, J, ...] (J is passed through), so J may lie in several groups.
 SkeletonGraph build_skeleton_graph(const std::vector<Voxel>& skeleton_voxels, const GridGeometry& geometry,
-                                   const SkeletonGraphOptions& options = {});
+                                   const SkeletonGraphOptions& options = {}, const Progress& progress = {});
 
 // Global-distance turning points of one ordered polyline of voxel positions (recursive split,
 // then moved to the local curvature maximum). Returns ascending indices, never 0 or n-1.
+// A closed path (first == last position) has no chord: the distance to the chord is then the
+// distance to that end point and the angle condition always holds.
 std::vector<int> find_turning_points(const std::vector<Voxel>& path, const SkeletonGraphOptions& options);
+
+// Discrete curvature used above (degrees of turning, 0 = straight), see curvature_step.
+double path_curvature_deg(const std::vector<Voxel>& path, int i, int step);
 
 }  // namespace skelform

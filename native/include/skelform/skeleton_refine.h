@@ -2,6 +2,9 @@
 // build_skeleton_graph (it must act before linking); the filters here act on a linked graph.
 #pragma once
 
+#include <functional>
+#include <vector>
+
 #include "skelform/progress.h"
 #include "skelform/skeleton_graph.h"
 #include "skelform/surface_radii.h"
@@ -18,11 +21,24 @@ struct RefineOptions {
   bool replace_close_joints = true;
   bool smooth = true;
   bool remove_sub_branches = true;
+  // Additions (Skelform's choices, see smooth_skeleton.h / remove_sub_branches.h):
+  int smoothing_max_half_window = 0;  // 0 = the window grows up to the path length (§4.3.2 B)
+  int sub_branch_angle_svs = 4;       // SVs after the joint that define a branch direction for condition II
 };
+
+// Radius(K_i) (Eq. 4.4) of every SV at the given positions; refine_skeleton calls it after the
+// smoothing, when the positions of the sub-branch test are final.
+using SvRadiusFunction = std::function<std::vector<double>(const std::vector<Voxel>& sv_positions)>;
 
 // Replacing filter, smoothing, sub-branch removal with merging of the split groups; turning
 // points recomputed on the final groups. Deterministic.
+// Radii from assign_surface_voxels (surface_radii.h) on `solid`.
 SkeletonGraph refine_skeleton(const SkeletonGraph& graph, const VoxelGrid& solid, const RefineOptions& options,
                               const SkeletonGraphOptions& graph_options, const Progress& progress = {});
+
+// The same with the radii supplied by the caller (tests, or a cached radius computation).
+SkeletonGraph refine_skeleton(const SkeletonGraph& graph, const VoxelGrid& solid, const RefineOptions& options,
+                              const SkeletonGraphOptions& graph_options, const SvRadiusFunction& sv_radius,
+                              const Progress& progress = {});
 
 }  // namespace skelform
