@@ -107,7 +107,10 @@ PolygonMesh read_off(const std::string& text, const MeshReadOptions& options) {
     fail(kFmt, reader.line_no(), "vertex/face counts exceed the reader's limits");
 
   PolygonMesh mesh;
-  mesh.vertices.reserve(std::size_t(nv) * 3);
+  // Reserve no more than the text can hold (a vertex line takes about 6 characters, "0 0 0\n";
+  // a face line at least 8): a 30-byte file whose header claims 40 M vertices must not reserve
+  // a gigabyte before failing as truncated (issue 4, tests/cpp/test_bad_inputs.cpp).
+  mesh.vertices.reserve(std::min<std::size_t>(std::size_t(nv), text.size() / 6) * 3);
   for (long long v = 0; v < nv; ++v) {
     if (!reader.next_nonempty(line))
       fail(kFmt, reader.line_no(), "file ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices");
@@ -115,7 +118,7 @@ PolygonMesh read_off(const std::string& text, const MeshReadOptions& options) {
     if (tok.size() < 3) fail(kFmt, reader.line_no(), "a vertex needs 3 coordinates");
     for (int c = 0; c < 3; ++c) mesh.vertices.push_back(parse_double(tok[c], kFmt, reader.line_no()));
   }
-  mesh.face_offsets.reserve(std::size_t(nf) + 1);
+  mesh.face_offsets.reserve(std::min<std::size_t>(std::size_t(nf), text.size() / 8) + 1);
   mesh.face_offsets.push_back(0);
   for (long long f = 0; f < nf; ++f) {
     if (!reader.next_nonempty(line))
