@@ -278,6 +278,10 @@ void bind_options(py::module_& m) {
              "max angle end-SV-end at a turning-point candidate (180 = straight)")
       .field("curvature_window", &SkeletonGraphOptions::curvature_window,
              "+-SVs searched for the local curvature maximum")
+      .field("curvature_step", &SkeletonGraphOptions::curvature_step,
+             "discrete curvature at SV i uses the SVs i-s and i+s (hides the voxel staircase)")
+      .field("tiny_loop_max_svs", &SkeletonGraphOptions::tiny_loop_max_svs,
+             "re-classifying filter: loops leaving and re-entering a joint cluster through at most this many SVs are absorbed")
       .finish();
   OptionClass<RefineOptions>(m, "RefineOptions", "Stage 4 (skeleton refinement filters, §4.3.2).")
       .field("replace_joint_distance", &RefineOptions::replace_joint_distance,
@@ -290,10 +294,16 @@ void bind_options(py::module_& m) {
       .field("replace_close_joints", &RefineOptions::replace_close_joints, "run the replacing filter")
       .field("smooth", &RefineOptions::smooth, "run the feature-preserving smoothing")
       .field("remove_sub_branches", &RefineOptions::remove_sub_branches, "run sub-branch removal")
+      .field("smoothing_max_half_window", &RefineOptions::smoothing_max_half_window,
+             "smoothing window bound (SVs each side); 0 = grows up to the path length")
+      .field("sub_branch_angle_svs", &RefineOptions::sub_branch_angle_svs,
+             "SVs after the joint that define a branch direction (condition II)")
       .finish();
   OptionClass<SurfaceRadiiOptions>(m, "SurfaceRadiiOptions", "Stage 5 (surface voxels to skeleton, Eq. 4.2-4.4).")
       .field("max_search_distance", &SurfaceRadiiOptions::max_search_distance,
              "candidate search radius in voxels; 0 = no limit")
+      .field("assign_all_object_voxels", &SurfaceRadiiOptions::assign_all_object_voxels,
+             "also find the nearest visible SV of interior object voxels")
       .finish();
   OptionClass<DecompositionOptions>(m, "DecompositionOptions", "Stage 6 (part decomposition, §4.4).")
       .field("radius_jump_ratio", &DecompositionOptions::radius_jump_ratio,
@@ -574,12 +584,14 @@ void translate_exception(std::exception_ptr p) {
     PyErr_SetString(g_resource_limit, e.what());
   } catch (const Error& e) {
     PyErr_SetString(g_error, e.what());
+  } catch (const py::builtin_exception& e) {
+    e.set_error();  // pybind11's own TypeError/ValueError/... raised in binding code
   } catch (const std::bad_alloc&) {
     PyErr_SetString(PyExc_MemoryError,
                     "skelform ran out of memory: lower the resolution or free memory and try again");
   } catch (const std::exception& e) {
-    // py::error_already_set, py::builtin_exception etc. never reach here: pybind11 handles
-    // them before local translators. Anything else is a bug in the core.
+    // py::error_already_set never reaches here (pybind11 restores it before translators run);
+    // anything else that is not a skelform::Error is a bug in the core.
     PyErr_SetString(PyExc_RuntimeError,
                     (std::string("skelform internal error (please report it with the input that caused it): ") +
                      e.what())
