@@ -1,0 +1,67 @@
+// Stage 8 (§3.2.3.3, §3.3): coarse-to-fine approximation of every part by d-cylinders under a
+// primitive budget, from the shape descriptor alone (no mesh, no voxels), so any budget and any
+// weights can be re-fitted in milliseconds.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "skelform/dcylinder.h"
+#include "skelform/measure_parts.h"
+
+namespace skelform {
+
+// Part of a thumbnail (thumb_<B>.json): consecutive rings bound one d-cylinder.
+struct ThumbnailPart {
+  int id = 0;
+  std::array<int, 3> color{0, 0, 0};
+  PartFrame frame;
+  std::vector<Ring> rings;  // ascending x, >= 2
+};
+
+struct Thumbnail {
+  int budget = 0;                      // requested number of d-cylinders
+  std::vector<ThumbnailPart> parts;    // ascending id
+  std::vector<int> dropped_parts;      // ids dropped because budget < number of parts (ascending)
+
+  int num_dcylinders() const;
+};
+
+struct FitOptions {
+  int budget = 7;                                   // d-cylinders in total (> 0)
+  std::array<double, 3> weights{1.0 / 3, 1.0 / 3, 1.0 / 3};  // w1..w3 of Eq. 3.5 (normalised to sum 1)
+  // Stop splitting when the total distortion (mean E over all slices of the kept parts) falls
+  // below this (§3.2.3.3: "or the total distortion error is sufficiently small"). 0 = use the
+  // whole budget whenever a split is possible.
+  double tolerance = 1e-4;
+};
+
+struct FitResult {
+  Thumbnail thumbnail;
+  double total_error = 0.0;   // mean E over the slices of the kept parts, after the last split
+  double max_error = 0.0;     // max E over those slices
+  int splits = 0;             // d-cylinders added after the one-per-part start
+  // Distortion terms (psi1, psi2, psi3, E) of every slice of every kept part, in part order —
+  // for inspection, tests and reports.
+  std::vector<std::vector<std::array<double, 4>>> slice_errors;
+};
+
+// Ellipse semi-axes (alpha, beta) whose cross-section, sampled uniformly in arc length (as the
+// weighted samples of measure_parts are), has mean |dy| = rw and mean |dz| = rh. For a circle
+// of radius r, rw = rh = 2r/pi. Using RW, RH themselves as radii would shrink every part by
+// 2/pi; this inverts the measurement exactly for elliptic cross-sections.
+std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh);
+
+// The d-cylinder fit. Throws InvalidInputError for budget <= 0, bad weights (negative,
+// non-finite, all zero) or an empty descriptor. Deterministic.
+FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options = {});
+
+// All d-cylinders of a thumbnail as one mesh (one chain per part).
+DCylinderMesh thumbnail_mesh(const Thumbnail& thumbnail, const DCylinderMeshOptions& options = {});
+
+// Re-round a thumbnail's numbers the way fit_thumbnail does (lengths to `quantum`, a power of
+// ten; rotation to 4 decimals; colours clamped to 0..255). Idempotent.
+void quantize_thumbnail(Thumbnail& thumbnail, double quantum);
+
+}  // namespace skelform

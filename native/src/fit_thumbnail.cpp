@@ -1,0 +1,300 @@
+// Stage 8 (§3.2.3.3, §3.3): coarse-to-fine d-cylinder approximation from the shape descriptor.
+//
+// Start (Fig. 3.6a-b): one d-cylinder per part, its ellipses at the part's first and last
+// slice (placed at the part's extent x_min / x_max so the proxy is as long as the part), radii
+// from the body measurements there. Step (Fig. 3.6c): over ALL parts, the slice with maximum
+// E = w1 psi1 + w2 psi2 + w3 psi3 (Eq. 3.5) strictly inside a d-cylinder becomes a split point;
+// that d-cylinder is replaced by two sharing a ring at the slice. Repeat until the budget is met,
+// the total error (mean E) is below the tolerance, or no d-cylinder can be split.
+//
+// Distortion terms at slice L_i covered by d-cylinder C (centre and radii interpolated
+// linearly in x between C's rings):
+//  psi1 (Eq. 3.1-3.2): mean over the slice's surface samples of | |v - Center| - Radius(v) |,
+//       Radius(v) the ellipse radius in v's direction. The samples are represented by the
+//       slice's angular profile (BodySlice::profile, one point per sector at its mean distance),
+//       which is what lets a re-fit run without the mesh. The dissertation leaves psi1
+//       un-normalised while psi2, psi3 lie in [0, 1]; Skelform divides it by the largest
+//       ellipse radius over all parts so the default equal weights mean what they say.
+//  psi2 (Eq. 3.3): |SK_i - Center| / max over parts of maxCenterDistance(P_k) (largest pairwise
+//       distance of a part's slice centres in the slice plane). The denominator is floored at
+//       5 % of the largest radius: for a model of straight parts it would otherwise be sampling
+//       noise, and psi2 would amplify that noise to [0, 1].
+//  psi3 (Eq. 3.4): ((origSliceSize + cSliceSize) - 2 overlap) / (2 maxSliceSize), slice sizes
+//       and overlap from the bounding rectangles centre +- radii (the dissertation's estimate).
+#include "skelform/fit_thumbnail.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "skelform/compact_number.h"
+#include "skelform/errors.h"
+
+namespace skelform {
+
+int Thumbnail::num_dcylinders() const {
+  int n = 0;
+  for (const auto& p : parts) n += std::max(0, int(p.rings.size()) - 1);
+  return n;
+}
+
+std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh) {
+  rw = std::max(0.0, rw);
+  rh = std::max(0.0, rh);
+  const double k = M_PI / 2.0;
+  double a = k * rw, b = k * rh;
+  if (a <= 0.0 || b <= 0.0) return {a, b};
+  // Fixed point: scale (a, b) by measured / predicted until the arc-uniform mean |y|, |z| of the
+  // ellipse match (rw, rh). The map is close to linear, so a few iterations reach 1e-9.
+  constexpr int kSteps = 128;
+  for (int it = 0; it < 30; ++it) {
+    double len = 0, my = 0, mz = 0;
+    for (int s = 0; s < kSteps; ++s) {
+      const double t = 2.0 * M_PI * (s + 0.5) / kSteps;
+      const double ds = std::hypot(a * std::sin(t), b * std::cos(t));
+      len += ds;
+      my += ds * std::abs(a * std::cos(t));
+      mz += ds * std::abs(b * std::sin(t));
+    }
+    my /= len;
+    mz /= len;
+    const double fa = rw / my, fb = rh / mz;
+    a *= fa;
+    b *= fb;
+    if (std::abs(fa - 1.0) < 1e-10 && std::abs(fb - 1.0) < 1e-10) break;
+  }
+  return {a, b};
+}
+
+namespace {
+
+struct SliceGeom {
+  double x, cy, cz, a, b;
+};
+
+struct PartState {
+  const PartShape* shape = nullptr;
+  std::vector<SliceGeom> slices;
+  std::vector<double> ring_x;      // ring position when slice i becomes a ring
+  std::vector<int> rings;          // slice indices of the rings, ascending
+  std::vector<std::array<double, 4>> err;  // psi1, psi2, psi3, E per slice
+};
+
+double ellipse_radius(double a, double b, double dy, double dz) {
+  const double rho = std::hypot(dy, dz);
+  if (rho <= 0.0) return std::min(a, b);
+  const double c = dy / rho, s = dz / rho;
+  const double den = std::hypot(b * c, a * s);
+  return den > 0.0 ? a * b / den : 0.0;
+}
+
+struct Normalisers {
+  double n1 = 1, n2 = 1, n3 = 1;
+};
+
+void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, const std::array<double, 3>& w) {
+  const SliceGeom& A = st.slices[std::size_t(ra)];
+  const SliceGeom& B = st.slices[std::size_t(rb)];
+  const double xa = st.ring_x[std::size_t(ra)], xb = st.ring_x[std::size_t(rb)];
+  const std::vector<BodySlice>& body = st.shape->slices;
+  for (int j = ra; j <= rb; ++j) {
+    const SliceGeom& S = st.slices[std::size_t(j)];
+    double t = xb > xa ? (S.x - xa) / (xb - xa) : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double cy = A.cy + t * (B.cy - A.cy), cz = A.cz + t * (B.cz - A.cz);
+    const double ca = A.a + t * (B.a - A.a), cb = A.b + t * (B.b - A.b);
+    // psi1 from the sector profile.
+    const std::vector<double>& prof = body[std::size_t(j)].profile;
+    double psi1 = 0;
+    if (!prof.empty()) {
+      const int K = int(prof.size());
+      for (int k = 0; k < K; ++k) {
+        const double phi = 2.0 * M_PI * (k + 0.5) / K;
+        const double py = S.cy + prof[std::size_t(k)] * std::cos(phi), pz = S.cz + prof[std::size_t(k)] * std::sin(phi);
+        const double dy = py - cy, dz = pz - cz;
+        psi1 += std::abs(std::hypot(dy, dz) - ellipse_radius(ca, cb, dy, dz));
+      }
+      psi1 /= K;
+    }
+    psi1 /= nm.n1;
+    const double psi2 = std::hypot(S.cy - cy, S.cz - cz) / nm.n2;
+    const double orig = 4.0 * S.a * S.b, cyl = 4.0 * ca * cb;
+    const double oy = std::max(0.0, std::min(cy + ca, S.cy + S.a) - std::max(cy - ca, S.cy - S.a));
+    const double oz = std::max(0.0, std::min(cz + cb, S.cz + S.b) - std::max(cz - cb, S.cz - S.b));
+    const double psi3 = std::max(0.0, orig + cyl - 2.0 * oy * oz) / nm.n3;
+    st.err[std::size_t(j)] = {psi1, psi2, psi3, w[0] * psi1 + w[1] * psi2 + w[2] * psi3};
+  }
+}
+
+std::array<double, 3> validate_weights(const std::array<double, 3>& w) {
+  double sum = 0;
+  for (double v : w) {
+    if (!std::isfinite(v) || v < 0.0)
+      throw InvalidInputError("fit weights must be finite and non-negative (w1 surface, w2 location, w3 volume; default 1/3 each)");
+    sum += v;
+  }
+  if (!(sum > 0.0)) throw InvalidInputError("fit weights must not all be zero (default 1/3 each)");
+  return {w[0] / sum, w[1] / sum, w[2] / sum};
+}
+
+}  // namespace
+
+void quantize_thumbnail(Thumbnail& thumbnail, double quantum) {
+  for (auto& p : thumbnail.parts) {
+    for (auto& c : p.color) c = std::clamp(c, 0, 255);
+    for (auto& o : p.frame.origin) o = quantize(o, quantum);
+    for (auto& row : p.frame.rotation)
+      for (auto& v : row) v = quantize(v, 1e-4);
+    for (auto& r : p.rings) {
+      r.x = quantize(r.x, quantum);
+      r.cy = quantize(r.cy, quantum);
+      r.cz = quantize(r.cz, quantum);
+      r.ry = quantize(r.ry, quantum);
+      r.rz = quantize(r.rz, quantum);
+    }
+  }
+}
+
+FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options) {
+  if (options.budget <= 0)
+    throw InvalidInputError("budget must be a positive number of d-cylinders, got " + std::to_string(options.budget));
+  const std::array<double, 3> w = validate_weights(options.weights);
+  if (!std::isfinite(options.tolerance) || options.tolerance < 0.0)
+    throw InvalidInputError("fit tolerance must be finite and >= 0");
+  std::vector<const PartShape*> measurable;
+  for (const auto& p : shape.parts)
+    if (!p.slices.empty()) measurable.push_back(&p);
+  if (measurable.empty()) throw InvalidInputError("the shape descriptor has no part with slices: nothing to fit");
+
+  // Per-part geometry and the normalisers (over all parts of the descriptor).
+  std::vector<PartState> all(measurable.size());
+  Normalisers nm;
+  double max_radius = 0, max_center = 0, max_slice = 0;
+  std::vector<double> volume(measurable.size(), 0.0);
+  for (std::size_t p = 0; p < measurable.size(); ++p) {
+    PartState& st = all[p];
+    st.shape = measurable[p];
+    const auto& sl = st.shape->slices;
+    const int n = int(sl.size());
+    const double h = (st.shape->x_max - st.shape->x_min) / n;
+    for (int i = 0; i < n; ++i) {
+      const auto r = ellipse_radii_from_measurements(sl[std::size_t(i)].rw, sl[std::size_t(i)].rh);
+      st.slices.push_back({sl[std::size_t(i)].x, sl[std::size_t(i)].cy, sl[std::size_t(i)].cz, r[0], r[1]});
+      st.ring_x.push_back(sl[std::size_t(i)].x);
+      max_radius = std::max({max_radius, r[0], r[1]});
+      max_slice = std::max(max_slice, 4.0 * r[0] * r[1]);
+      volume[p] += M_PI * r[0] * r[1] * h;
+    }
+    st.ring_x.front() = st.shape->x_min;
+    if (n > 1) st.ring_x.back() = st.shape->x_max;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        max_center = std::max(max_center, std::hypot(st.slices[std::size_t(i)].cy - st.slices[std::size_t(j)].cy,
+                                                     st.slices[std::size_t(i)].cz - st.slices[std::size_t(j)].cz));
+    st.rings = {0, n - 1};
+    st.err.assign(std::size_t(n), {0, 0, 0, 0});
+  }
+  const double tiny = 1e-12;
+  nm.n1 = std::max(max_radius, tiny);
+  nm.n2 = std::max({max_center, 0.05 * max_radius, tiny});
+  nm.n3 = std::max(2.0 * max_slice, tiny);
+
+  // Budget below the part count: keep the largest parts by volume (ties: lower id kept).
+  FitResult result;
+  result.thumbnail.budget = options.budget;
+  std::vector<std::size_t> order(all.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<bool> keep(all.size(), true);
+  if (std::size_t(options.budget) < all.size()) {
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return volume[a] > volume[b]; });
+    for (std::size_t r = std::size_t(options.budget); r < order.size(); ++r) keep[order[r]] = false;
+  }
+  for (const auto& p : shape.parts)
+    if (p.slices.empty()) result.thumbnail.dropped_parts.push_back(p.id);
+  std::vector<PartState*> parts;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (keep[i]) {
+      parts.push_back(&all[i]);
+    } else {
+      result.thumbnail.dropped_parts.push_back(all[i].shape->id);
+    }
+  }
+  std::sort(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end());
+
+  std::size_t total_slices = 0;
+  for (PartState* st : parts) {
+    evaluate_segment(*st, 0, int(st->slices.size()) - 1, nm, w);
+    total_slices += st->slices.size();
+  }
+  int count = int(parts.size());
+  auto total_error = [&]() {
+    double s = 0;
+    for (PartState* st : parts)
+      for (const auto& e : st->err) s += e[3];
+    return s / double(std::max<std::size_t>(1, total_slices));
+  };
+  while (count < options.budget) {
+    if (total_error() < options.tolerance) break;
+    // Global argmax over every interior slice of every d-cylinder (ties: first part, first slice).
+    double best = 0.0;
+    PartState* best_part = nullptr;
+    int best_slice = -1;
+    for (PartState* st : parts) {
+      for (std::size_t r = 0; r + 1 < st->rings.size(); ++r)
+        for (int j = st->rings[r] + 1; j < st->rings[r + 1]; ++j)
+          if (st->err[std::size_t(j)][3] > best) {
+            best = st->err[std::size_t(j)][3];
+            best_part = st;
+            best_slice = j;
+          }
+    }
+    if (best_part == nullptr) break;  // nothing left to split
+    auto it = std::upper_bound(best_part->rings.begin(), best_part->rings.end(), best_slice);
+    const int ra = *(it - 1), rb = *it;
+    best_part->rings.insert(it, best_slice);
+    evaluate_segment(*best_part, ra, best_slice, nm, w);
+    evaluate_segment(*best_part, best_slice, rb, nm, w);
+    ++count;
+    ++result.splits;
+  }
+  result.total_error = total_error();
+  for (PartState* st : parts) {
+    for (const auto& e : st->err) result.max_error = std::max(result.max_error, e[3]);
+    result.slice_errors.push_back(st->err);
+    ThumbnailPart tp;
+    tp.id = st->shape->id;
+    tp.color = st->shape->color;
+    tp.frame = st->shape->frame;
+    for (int i : st->rings) {
+      const SliceGeom& g = st->slices[std::size_t(i)];
+      tp.rings.push_back({st->ring_x[std::size_t(i)], g.cy, g.cz, g.a, g.b});
+    }
+    if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
+    if (st->slices.size() == 1) {
+      tp.rings[0].x = st->shape->x_min;
+      tp.rings[1].x = st->shape->x_max;
+    }
+    result.thumbnail.parts.push_back(std::move(tp));
+  }
+  std::sort(result.thumbnail.parts.begin(), result.thumbnail.parts.end(),
+            [](const ThumbnailPart& a, const ThumbnailPart& b) { return a.id < b.id; });
+  // Thumbnail numbers: one decimal digit coarser than the shape descriptor (about 1e-3 of the
+  // model size), which keeps thumb_<B>.json small (SPEC size targets) and is far below a voxel.
+  const double q = shape.quantum > 0 ? shape.quantum * 10.0 : 1e-4;
+  quantize_thumbnail(result.thumbnail, decimal_quantum(q, 0));
+  return result;
+}
+
+DCylinderMesh thumbnail_mesh(const Thumbnail& thumbnail, const DCylinderMeshOptions& options) {
+  DCylinderMesh mesh;
+  int base = 0;
+  for (const auto& p : thumbnail.parts) {
+    if (p.rings.size() < 2) continue;
+    append_ring_chain(mesh, p.frame, p.rings, p.id, p.color, base, options);
+    base += int(p.rings.size()) - 1;
+  }
+  return mesh;
+}
+
+}  // namespace skelform

@@ -1,0 +1,97 @@
+// Procedural meshes for the thumbnail tests (measure_parts, fit_thumbnail, descriptor_io):
+// closed tubes with capped ends along arbitrary axes, and multi-part assemblies of them.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "skelform/mesh.h"
+
+namespace skelform::test {
+
+using P3 = std::array<double, 3>;
+
+struct TestMesh {
+  std::vector<double> vertices;
+  std::vector<int32_t> triangles;
+  std::vector<int32_t> labels;  // per triangle
+
+  MeshView view() const { return {vertices.data(), vertices.size() / 3, triangles.data(), triangles.size() / 3}; }
+};
+
+inline P3 sub3(P3 a, P3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+inline P3 add3(P3 a, P3 b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+inline P3 mul3(P3 a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+inline double dot3(P3 a, P3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline P3 cross3(P3 a, P3 b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+inline double norm3(P3 a) { return std::sqrt(dot3(a, a)); }
+inline P3 unit3(P3 a) { return mul3(a, 1.0 / norm3(a)); }
+
+// Closed frustum from a (radius ra) to b (radius rb): `around` vertices per ring, `along`
+// segments, flat caps; outward-oriented. Appended to m with label `label`.
+inline void add_frustum(TestMesh& m, P3 a, P3 b, double ra, double rb, int label, int around = 64, int along = 30) {
+  const P3 axis = unit3(sub3(b, a));
+  const P3 helper = std::abs(axis[0]) < 0.9 ? P3{1, 0, 0} : P3{0, 1, 0};
+  const P3 u = unit3(cross3(axis, helper));
+  const P3 v = cross3(axis, u);
+  const int32_t base = int32_t(m.vertices.size() / 3);
+  for (int k = 0; k <= along; ++k) {
+    const double t = double(k) / along;
+    const P3 c = add3(a, mul3(sub3(b, a), t));
+    const double r = ra + t * (rb - ra);
+    for (int j = 0; j < around; ++j) {
+      const double phi = 2 * M_PI * j / around;
+      const P3 p = add3(c, add3(mul3(u, r * std::cos(phi)), mul3(v, r * std::sin(phi))));
+      m.vertices.insert(m.vertices.end(), p.begin(), p.end());
+    }
+  }
+  const int32_t ca = int32_t(m.vertices.size() / 3);
+  m.vertices.insert(m.vertices.end(), a.begin(), a.end());
+  const int32_t cb = ca + 1;
+  m.vertices.insert(m.vertices.end(), b.begin(), b.end());
+  auto tri = [&](int32_t x, int32_t y, int32_t z) {
+    m.triangles.insert(m.triangles.end(), {x, y, z});
+    m.labels.push_back(label);
+  };
+  // (u, v, axis) is right-handed: quad (k,j) (k,j+1) (k+1,j+1) (k+1,j) faces outward.
+  for (int k = 0; k < along; ++k)
+    for (int j = 0; j < around; ++j) {
+      const int jn = (j + 1) % around;
+      const int32_t p0 = base + k * around + j, p1 = base + k * around + jn;
+      const int32_t q0 = base + (k + 1) * around + j, q1 = base + (k + 1) * around + jn;
+      tri(p0, p1, q1);
+      tri(p0, q1, q0);
+    }
+  for (int j = 0; j < around; ++j) {
+    const int jn = (j + 1) % around;
+    tri(ca, base + jn, base + j);
+    tri(cb, base + along * around + j, base + along * around + jn);
+  }
+}
+
+// Bent limb: two capped cylinders of radius r meeting at `knee` (one part, label 0).
+inline TestMesh bent_limb(P3 hip, P3 knee, P3 foot, double r) {
+  TestMesh m;
+  add_frustum(m, hip, knee, r, r, 0);
+  add_frustum(m, knee, foot, r, r, 0);
+  return m;
+}
+
+// A stick-figure-like assembly of 6 parts (voxel size ~1): torso 0, head 1, arms 2-3, legs 4-5;
+// the legs are bent at the knee.
+inline TestMesh stick_figure() {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {0, 0, 30}, 7, 6, 0);
+  add_frustum(m, {0, 0, 31}, {0, 0, 41}, 4.5, 4.5, 1);
+  add_frustum(m, {5, 0, 27}, {22, 0, 18}, 2.5, 2, 2);
+  add_frustum(m, {-5, 0, 27}, {-22, 0, 18}, 2.5, 2, 3);
+  add_frustum(m, {3, 0, -1}, {5, 2, -18}, 3, 2.5, 4);
+  add_frustum(m, {5, 2, -18}, {5, -2, -34}, 2.5, 2, 4);
+  add_frustum(m, {-3, 0, -1}, {-5, 2, -18}, 3, 2.5, 5);
+  add_frustum(m, {-5, 2, -18}, {-5, -2, -34}, 2.5, 2, 5);
+  return m;
+}
+
+}  // namespace skelform::test
