@@ -236,6 +236,14 @@ TEST(SkeletonGraph, TinyLoopThroughNormalSvIsAbsorbed) {
   EXPECT_EQ(g.kinds[sv_at(g, {x + 1, y - 1, z})], SvKind::RedundantJoint);
   ASSERT_EQ(g.groups.size(), 3u);
   for (const auto& grp : g.groups) EXPECT_NE(grp.svs.front(), grp.svs.back());
+  // Without the absorption the path J1-N-J2 would be a tiny loop group.
+  SkeletonGraphOptions keep;
+  keep.tiny_loop_max_svs = 0;
+  SkeletonGraph k = build_skeleton_graph(v, geometry(), keep);
+  int loops = 0;
+  for (const auto& grp : k.groups) loops += grp.svs.front() == grp.svs.back();
+  EXPECT_EQ(loops, 1);
+  EXPECT_EQ(k.groups.size(), 4u);
 }
 
 TEST(ReclassifyJointClusters, RepresentativeHasMostAdjacentJointsThenIsCentral) {
