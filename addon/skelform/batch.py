@@ -411,11 +411,20 @@ class Backend:
     worker_command: Optional[List[str]] = None
     read_native: Callable = default_read_native
     decompose: Callable = default_decompose
+    # () -> None or raises BatchError: checked once before any model (a missing native module
+    # is not a bad input file: stop with its one actionable message instead of failing each model)
+    preflight: Optional[Callable] = None
     log: Callable = lambda msg: print(msg, flush=True)
 
 
 # ---------------------------------------------------------------------------------------------
 # One model
+
+
+def native_preflight():
+    from . import native
+    if not native.available():
+        raise BatchError(native.error_message())
 
 
 def new_record(model):
@@ -630,7 +639,9 @@ def write_report(output, records):
 
 def run_batch(options, backend=None):
     """Process every input; returns the exit status (0 all ok, 1 any model failed)."""
-    backend = backend or Backend()
+    backend = backend or Backend(preflight=native_preflight)
+    if backend.preflight is not None:
+        backend.preflight()
     os.makedirs(options.output, exist_ok=True)
     models, missing = discover_inputs(options.inputs)
 
@@ -690,8 +701,12 @@ def main(argv=None):
     if argv and argv[0] == "--":
         argv = argv[1:]
     options = parse_args(argv, prog="python3 -m skelform.batch", default_formats=("seg", "json"))
-    backend = Backend(worker_command=[sys.executable, "-m", "skelform.batch"])
-    return run_batch(options, backend)
+    backend = Backend(worker_command=[sys.executable, "-m", "skelform.batch"], preflight=native_preflight)
+    try:
+        return run_batch(options, backend)
+    except BatchError as e:
+        print(f"skelform batch: {e}", file=sys.stderr, flush=True)
+        return 1
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 stills, and the command line that starts a worker Blender (for --jobs / --timeout-per-model)."""
 
 import os
+import sys
 
 import bpy
 
@@ -20,7 +21,8 @@ def worker_command(script_path):
 
 
 def make_backend(script_path, **overrides):
-    fields = dict(read_foreign=mesh_io.import_file, render_png=render_png, worker_command=worker_command(script_path))
+    fields = dict(read_foreign=mesh_io.import_file, render_png=render_png, worker_command=worker_command(script_path),
+                  preflight=batch.native_preflight)
     fields.update(overrides)
     return batch.Backend(**fields)
 
@@ -28,4 +30,8 @@ def make_backend(script_path, **overrides):
 def run(argv, script_path, **overrides):
     """Parse the arguments after `--` and run the batch; returns the exit status."""
     options = batch.parse_args(argv)
-    return batch.run_batch(options, make_backend(script_path, **overrides))
+    try:
+        return batch.run_batch(options, make_backend(script_path, **overrides))
+    except batch.BatchError as e:
+        print(f"skelform batch: {e}", file=sys.stderr, flush=True)
+        return 1

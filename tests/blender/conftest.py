@@ -1,0 +1,36 @@
+"""Shared fixtures of the in-Blender tests (run by tests/blender/run_blender_tests.py)."""
+
+import importlib.util
+import os
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ADDON_DIR = os.path.join(ROOT, "addon")
+if ADDON_DIR not in sys.path:
+    sys.path.insert(0, ADDON_DIR)
+BATCH_SCRIPT = os.path.join(ROOT, "scripts", "batch_thumbnails.py")
+
+
+def _load_make_samples():
+    spec = importlib.util.spec_from_file_location("make_samples", os.path.join(ROOT, "scripts", "make_samples.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# A quad-faced box with four legs (a small table/animal body), exact union of boxes: closed,
+# outward-oriented, every face a quad, so labels per *polygon* are what the tests check.
+BOX_WITH_LEGS = [((-0.5, 0.4, -0.3), (0.5, 0.7, 0.3))]
+BOX_WITH_LEGS += [((sx * 0.4 - 0.06, 0.0, sz * 0.2 - 0.06), (sx * 0.4 + 0.06, 0.4, sz * 0.2 + 0.06))
+                  for sx in (-1, 1) for sz in (-1, 1)]
+
+
+@pytest.fixture(scope="session")
+def quad_mesh():
+    """(vertices (N,3), quads (F,4)) of the box with legs."""
+    verts, faces = _load_make_samples().box_union_mesh(BOX_WITH_LEGS)
+    assert faces.shape[1] == 4
+    return verts, faces

@@ -1,0 +1,51 @@
+"""Writers for the small fixture meshes of the in-Blender tests (OBJ, OFF, PLY, STL)."""
+
+import numpy as np
+
+
+def write_obj(path, verts, faces):
+    with open(path, "w") as f:
+        f.write("# box with legs, quads\n")
+        for v in verts:
+            f.write("v %.6f %.6f %.6f\n" % tuple(v))
+        for face in faces:
+            f.write("f " + " ".join(str(i + 1) for i in face) + "\n")
+
+
+def write_off(path, verts, faces):
+    with open(path, "w") as f:
+        f.write("OFF\n%d %d 0\n" % (len(verts), len(faces)))
+        for v in verts:
+            f.write("%.6f %.6f %.6f\n" % tuple(v))
+        for face in faces:
+            f.write("%d %s\n" % (len(face), " ".join(str(i) for i in face)))
+
+
+def write_ply(path, verts, faces):
+    with open(path, "w") as f:
+        f.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+                "element face %d\nproperty list uchar int vertex_indices\nend_header\n" % (len(verts), len(faces)))
+        for v in verts:
+            f.write("%.6f %.6f %.6f\n" % tuple(v))
+        for face in faces:
+            f.write("%d %s\n" % (len(face), " ".join(str(i) for i in face)))
+
+
+def write_stl(path, verts, faces):
+    """ASCII STL of the fan-triangulated faces (STL has triangles only)."""
+    with open(path, "w") as f:
+        f.write("solid box\n")
+        for face in faces:
+            for k in range(1, len(face) - 1):
+                a, b, c = verts[face[0]], verts[face[k]], verts[face[k + 1]]
+                n = np.cross(b - a, c - a)
+                n = n / (np.linalg.norm(n) or 1.0)
+                f.write(" facet normal %.6f %.6f %.6f\n  outer loop\n" % tuple(n))
+                for p in (a, b, c):
+                    f.write("   vertex %.6f %.6f %.6f\n" % tuple(p))
+                f.write("  endloop\n endfacet\n")
+        f.write("endsolid box\n")
+
+
+def triangles_of(faces):
+    return sum(len(f) - 2 for f in faces)

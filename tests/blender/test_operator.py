@@ -1,0 +1,106 @@
+"""Decompose into Parts: a coloured copy and a skeleton; the source mesh is never modified."""
+
+import bpy
+import numpy as np
+import pytest
+
+import skelform
+from skelform.blender import mesh_io
+
+
+@pytest.fixture(scope="module")
+def registered():
+    skelform.register()
+    yield
+    skelform.unregister()
+
+
+def _new_object(name, verts, faces):
+    offsets = np.arange(0, faces.size + 1, faces.shape[1], dtype=np.int32)
+    me = mesh_io.new_mesh(name, verts, offsets, faces.ravel())
+    ob = bpy.data.objects.new(name, me)
+    bpy.context.scene.collection.objects.link(ob)
+    return ob
+
+
+def _snapshot(ob):
+    me = ob.data
+    co = np.empty(len(me.vertices) * 3)
+    me.vertices.foreach_get("co", co)
+    vi = np.empty(len(me.loops), dtype=np.int32)
+    me.loops.foreach_get("vertex_index", vi)
+    return {
+        "name": ob.name, "mesh": me.name, "co": co, "vi": vi, "faces": len(me.polygons),
+        "attributes": sorted(a.name for a in me.attributes), "colors": sorted(a.name for a in me.color_attributes),
+        "materials": len(me.materials), "matrix": np.array(ob.matrix_world), "modifiers": len(ob.modifiers),
+        "users": me.users, "props": sorted(ob.keys()),
+    }
+
+
+def _assert_same(a, b):
+    for k in a:
+        if isinstance(a[k], np.ndarray):
+            assert np.array_equal(a[k], b[k]), k
+        else:
+            assert a[k] == b[k], k
+
+
+def _select_only(obs):
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    for o in obs:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = obs[0]
+
+
+def test_operator_leaves_source_unchanged(registered, quad_mesh):
+    verts, faces = quad_mesh
+    ob = _new_object("LegBox", verts, faces)
+    ob.location = (1.0, 2.0, 0.5)
+    ob.rotation_euler = (0.3, 0.0, 0.7)
+    ob.scale = (2.0, 2.0, 2.0)
+    bpy.context.view_layer.update()
+    _select_only([ob])
+    before = _snapshot(ob)
+    assert bpy.ops.skelform.decompose_parts.poll()
+    assert bpy.ops.skelform.decompose_parts(resolution=40) == {"FINISHED"}
+    _assert_same(before, _snapshot(ob))
+
+    parts = bpy.data.objects["LegBox.parts"]
+    assert parts.data is not ob.data
+    assert len(parts.data.polygons) == len(faces)
+    assert np.allclose(np.array(parts.matrix_world), np.array(ob.matrix_world))
+    labels = np.empty(len(faces), dtype=np.int32)
+    parts.data.attributes["part_id"].data.foreach_get("value", labels)
+    num_parts = parts["skelform_num_parts"]
+    assert num_parts >= 1 and labels.min() >= 0 and labels.max() < num_parts
+    assert "skelform_parts" in parts.data.color_attributes
+    assert parts.data.color_attributes["skelform_parts"].domain == "CORNER"
+    skel = bpy.data.objects["LegBox.skeleton"]
+    assert skel.parent is parts and len(skel.data.vertices) > 0
+    # The skeleton lies inside the (transformed) model: its world bounds within the model's.
+    world = np.array(ob.matrix_world)
+    wverts = verts @ world[:3, :3].T + world[:3, 3]
+    sco = np.array([skel.matrix_world @ v.co for v in skel.data.vertices])
+    pad = 0.05 * np.linalg.norm(wverts.max(0) - wverts.min(0))
+    assert (sco.min(0) >= wverts.min(0) - pad).all() and (sco.max(0) <= wverts.max(0) + pad).all()
+
+
+def test_operator_rerun_replaces_its_result(registered, quad_mesh):
+    verts, faces = quad_mesh
+    ob = _new_object("LegBox2", verts, faces)
+    _select_only([ob])
+    assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
+    _select_only([ob])
+    assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
+    names = [o.name for o in bpy.data.objects if o.name.startswith("LegBox2.")]
+    assert sorted(names) == ["LegBox2.parts", "LegBox2.skeleton"], names
+
+
+def test_poll_needs_a_selected_mesh(registered):
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    cam = bpy.data.objects.new("JustACamera", bpy.data.cameras.new("JustACamera"))
+    bpy.context.scene.collection.objects.link(cam)
+    _select_only([cam])
+    assert not bpy.ops.skelform.decompose_parts.poll()
