@@ -220,7 +220,9 @@ class MeshData:
     vertices: "object"       # float64 (N, 3)
     face_offsets: "object"   # int32 (F + 1,)
     face_indices: "object"   # int32 (face_offsets[-1],)
-    # Display hint for renderers: the file's up axis ("Y" for OBJ/OFF, "Z" for Blender imports).
+    # Display hint for renderers: the file's up axis. "Y" for OBJ (the format's convention, what
+    # Blender's OBJ importer assumes); "Z" (as stored) for OFF, which has no convention, and for
+    # meshes Blender imported (already in its Z-up world).
     up_axis: str = "Z"
 
     @property
@@ -383,7 +385,7 @@ def default_read_native(path):
     vertices, offsets, indices = api.read_mesh(path)
     return MeshData(vertices=np.asarray(vertices, dtype=np.float64).reshape(-1, 3),
                     face_offsets=np.asarray(offsets, dtype=np.int32), face_indices=np.asarray(indices, dtype=np.int32),
-                    up_axis="Y")
+                    up_axis="Y" if path.lower().endswith(".obj") else "Z")
 
 
 def face_labels_of(result, num_faces):
@@ -570,8 +572,9 @@ def run_isolated(models, options, backend, on_record):
                 rec_path = os.path.join(tmpdir, f"{len(running)}-{os.getpid()}-{model.name}.json")
                 log_path = rec_path[:-5] + ".log"
                 log = open(log_path, "wb")
+                # Own process group, so a timeout also ends anything the worker started.
                 proc = subprocess.Popen(_worker_argv(backend, model, options, rec_path), stdout=log,
-                                        stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+                                        stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
                 running.append((model, proc, rec_path, time.monotonic(), log, log_path))
             time.sleep(0.05)
             still = []
@@ -580,11 +583,11 @@ def run_isolated(models, options, backend, on_record):
                 code = proc.poll()
                 elapsed = time.monotonic() - started
                 if code is None and options.timeout_per_model is not None and elapsed > options.timeout_per_model:
-                    proc.kill()
-                    proc.wait()
+                    _kill(proc)
                     log.close()
                     rec = new_record(model)
-                    rec["error"] = f"timeout: gave up after {options.timeout_per_model:g} s (--timeout-per-model)"
+                    rec["error"] = (f"timeout: gave up after {options.timeout_per_model:g} s (--timeout-per-model); "
+                                    f"{_tail(log_path)}")
                     rec["total_ms"] = round(elapsed * 1000.0, 3)
                     on_record(rec)
                     continue
@@ -607,7 +610,7 @@ def run_isolated(models, options, backend, on_record):
             running = still
     finally:
         for model, proc, *_ in running:
-            proc.kill()
+            _kill(proc)
         for n in os.listdir(tmpdir):
             try:
                 os.unlink(os.path.join(tmpdir, n))
@@ -617,6 +620,14 @@ def run_isolated(models, options, backend, on_record):
             os.rmdir(tmpdir)
         except OSError:
             pass
+
+
+def _kill(proc):
+    try:
+        os.killpg(proc.pid, 9)
+    except OSError:
+        proc.kill()
+    proc.wait()
 
 
 def _tail(path, n=300):

@@ -140,3 +140,66 @@ def test_atomic_write_replaces_and_leaves_no_temp(tmp_path):
 
 def test_seg_text_is_princeton_format():
     assert batch.seg_text(np.array([3, 0, 12])) == "3\n0\n12\n"
+
+
+# A worker process that imports only the batch core and numpy (fast to start on a loaded
+# machine), with the same fake reader and decomposition as above.
+WORKER = r'''
+import os, sys, time, types
+sys.path.insert(0, {addon!r})
+import numpy as np
+from skelform import batch
+
+def read(path):
+    text = open(path).read()
+    if "SLEEP" in text:
+        time.sleep(600)
+    if "CRASH" in text:
+        os.abort()
+    if "BROKEN" in text:
+        raise ValueError("line 2: bad number")
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0], [3, 0, 0]], float)
+    return batch.MeshData(v, np.array([0, 4, 8, 11], np.int32), np.array([0, 1, 2, 3, 1, 4, 5, 2, 4, 6, 5], np.int32))
+
+def decompose(mesh, resolution):
+    return types.SimpleNamespace(face_labels=np.arange(mesh.num_faces) % 2, num_parts=2, timings={{}}, pipeline_ms=1.0)
+
+opts = batch.parse_args(sys.argv[1:])
+sys.exit(batch.run_batch(opts, batch.Backend(read_native=read, decompose=decompose, log=lambda m: None)))
+'''
+
+
+@pytest.fixture
+def worker(tmp_path):
+    import sys
+    here = os.path.dirname(os.path.abspath(__file__))
+    addon = os.path.join(os.path.dirname(os.path.dirname(here)), "addon")
+    script = tmp_path / "worker.py"
+    script.write_text(WORKER.format(addon=addon))
+    return [sys.executable, str(script)]
+
+
+def test_isolated_workers_record_crash_and_success(tree, worker):
+    (tree / "in" / "sub" / "crash.obj").write_text("CRASH")
+    o = parse("--input", tree / "in", "--output", tree / "out", "--formats", "seg", "--jobs", "3")
+    assert o.isolated()
+    assert batch.run_batch(o, backend(worker_command=worker)) == 1
+    recs = json.load(open(tree / "out" / "report.json"))["models"]
+    # Records keep the input order whatever order the workers finished in.
+    assert [m["name"] for m in recs] == ["a", "a-2", "bad", "crash"]
+    recs = {m["name"]: m for m in recs}
+    assert recs["a"]["error"] is None and (tree / "out" / "a" / "parts.seg").read_text() == "0\n1\n0\n"
+    assert recs["a-2"]["error"] is None
+    assert "bad number" in recs["bad"]["error"]
+    assert "crashed (signal 6)" in recs["crash"]["error"]
+    assert not [n for n in os.listdir(tree / "out") if n.startswith(".")]
+
+
+def test_timeout_per_model_kills_a_hanging_worker(tree, worker):
+    (tree / "in" / "sub" / "sleep.obj").write_text("SLEEP")
+    o = parse("--input", tree / "in" / "sub" / "sleep.obj", "--output", tree / "out", "--formats", "seg",
+              "--timeout-per-model", "3")
+    assert batch.run_batch(o, backend(worker_command=worker)) == 1
+    rec = json.load(open(tree / "out" / "report.json"))["models"][0]
+    assert rec["error"].startswith("timeout: gave up after 3 s")
+    assert rec["total_ms"] < 60000

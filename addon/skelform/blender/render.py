@@ -1,8 +1,9 @@
 """PNG stills of a decomposed model (Workbench): parts coloured per face, skeleton drawn in
 front. One camera rule for every model so stills line up on a contact sheet:
 
-* the model is shown Z-up (OBJ/OFF files are Y-up by convention and are turned like Blender's
-  OBJ importer does: (x, y, z) -> (x, -z, y));
+* the model is shown Z-up: OBJ files are Y-up by convention and are turned like Blender's OBJ
+  importer does, (x, y, z) -> (x, -z, y); OFF files (no convention) and meshes Blender
+  imported are shown as stored;
 * its bounding sphere (centre of the bounding box, radius = farthest vertex) is framed by a
   perspective camera looking at the centre from a fixed 3/4 view: azimuth 35 degrees from
   the front (-Y) towards +X, elevation 20 degrees, distance so the sphere fills the frame.
