@@ -17,8 +17,9 @@
 //       ellipse radius over all parts so the default equal weights mean what they say.
 //  psi2 (Eq. 3.3): |SK_i - Center| / max over parts of maxCenterDistance(P_k) (largest pairwise
 //       distance of a part's slice centres in the slice plane). The denominator is floored at
-//       5 % of the largest radius: for a model of straight parts it would otherwise be sampling
-//       noise, and psi2 would amplify that noise to [0, 1].
+//       a quarter of the largest radius and at two voxels: for a model of straight parts it
+//       would otherwise be the sampling noise of the centres (~0.1 voxel), and psi2 would blow
+//       that noise up to [0, 1] and spend the budget on it.
 //  psi3 (Eq. 3.4): ((origSliceSize + cSliceSize) - 2 overlap) / (2 maxSliceSize), slice sizes
 //       and overlap from the bounding rectangles centre +- radii (the dissertation's estimate).
 #include "skelform/fit_thumbnail.h"
@@ -47,22 +48,25 @@ std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh) {
   if (a <= 0.0 || b <= 0.0) return {a, b};
   // Fixed point: scale (a, b) by measured / predicted until the arc-uniform mean |y|, |z| of the
   // ellipse match (rw, rh). The map is close to linear, so a few iterations reach 1e-9.
-  constexpr int kSteps = 128;
-  for (int it = 0; it < 30; ++it) {
+  // By symmetry one quadrant suffices; there the integrands are smooth, so Simpson's rule with
+  // 64 intervals is accurate to ~1e-9.
+  constexpr int kSteps = 64;
+  for (int it = 0; it < 40; ++it) {
     double len = 0, my = 0, mz = 0;
-    for (int s = 0; s < kSteps; ++s) {
-      const double t = 2.0 * M_PI * (s + 0.5) / kSteps;
+    for (int s = 0; s <= kSteps; ++s) {
+      const double t = 0.5 * M_PI * s / kSteps;
+      const double f = (s == 0 || s == kSteps) ? 1.0 : (s % 2 ? 4.0 : 2.0);
       const double ds = std::hypot(a * std::sin(t), b * std::cos(t));
-      len += ds;
-      my += ds * std::abs(a * std::cos(t));
-      mz += ds * std::abs(b * std::sin(t));
+      len += f * ds;
+      my += f * ds * a * std::cos(t);
+      mz += f * ds * b * std::sin(t);
     }
     my /= len;
     mz /= len;
     const double fa = rw / my, fb = rh / mz;
     a *= fa;
     b *= fb;
-    if (std::abs(fa - 1.0) < 1e-10 && std::abs(fb - 1.0) < 1e-10) break;
+    if (std::abs(fa - 1.0) < 1e-12 && std::abs(fb - 1.0) < 1e-12) break;
   }
   return {a, b};
 }
@@ -145,7 +149,7 @@ void quantize_thumbnail(Thumbnail& thumbnail, double quantum) {
     for (auto& c : p.color) c = std::clamp(c, 0, 255);
     for (auto& o : p.frame.origin) o = quantize(o, quantum);
     for (auto& row : p.frame.rotation)
-      for (auto& v : row) v = quantize(v, 1e-4);
+      for (auto& v : row) v = quantize(v, 1e-3);
     for (auto& r : p.rings) {
       r.x = quantize(r.x, quantum);
       r.cy = quantize(r.cy, quantum);
@@ -197,7 +201,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   }
   const double tiny = 1e-12;
   nm.n1 = std::max(max_radius, tiny);
-  nm.n2 = std::max({max_center, 0.05 * max_radius, tiny});
+  nm.n2 = std::max({max_center, 0.25 * max_radius, 2.0 * shape.voxel_size, tiny});
   nm.n3 = std::max(2.0 * max_slice, tiny);
 
   // Budget below the part count: keep the largest parts by volume (ties: lower id kept).
@@ -279,8 +283,10 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   }
   std::sort(result.thumbnail.parts.begin(), result.thumbnail.parts.end(),
             [](const ThumbnailPart& a, const ThumbnailPart& b) { return a.id < b.id; });
-  // Thumbnail numbers: one decimal digit coarser than the shape descriptor (about 1e-3 of the
-  // model size), which keeps thumb_<B>.json small (SPEC size targets) and is far below a voxel.
+  // Thumbnail numbers: one decimal digit coarser than the shape descriptor (lengths to
+  // 1e-4..1e-3 of the model size, i.e. <= 0.08 voxel at resolution 80; rotation entries to
+  // 3 decimals, <= 0.06 degrees), which keeps thumb_<B>.json small (issue size targets) while
+  // staying far below what a thumbnail can show.
   const double q = shape.quantum > 0 ? shape.quantum * 10.0 : 1e-4;
   quantize_thumbnail(result.thumbnail, decimal_quantum(q, 0));
   return result;

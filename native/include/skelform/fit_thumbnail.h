@@ -61,7 +61,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options 
 DCylinderMesh thumbnail_mesh(const Thumbnail& thumbnail, const DCylinderMeshOptions& options = {});
 
 // Re-round a thumbnail's numbers the way fit_thumbnail does (lengths to `quantum`, a power of
-// ten; rotation to 4 decimals; colours clamped to 0..255). Idempotent.
+// ten; rotation to 3 decimals; colours clamped to 0..255). Idempotent.
 void quantize_thumbnail(Thumbnail& thumbnail, double quantum);
 
 }  // namespace skelform

@@ -1,0 +1,176 @@
+// Stage 8 (§3.2.3.3, §3.3): d-cylinder fit from the shape descriptor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "skelform/descriptor_io.h"
+#include "skelform/errors.h"
+#include "skelform/fit_thumbnail.h"
+#include "skelform/measure_parts.h"
+#include "thumbnail_test_util.h"
+
+using namespace skelform;
+using namespace skelform::test;
+
+namespace {
+
+ShapeDescriptor measure(const TestMesh& m) { return measure_parts(m.view(), m.labels, 1.0); }
+
+P3 ring_world(const ThumbnailPart& p, const Ring& r) {
+  const auto w = p.frame.to_world(r.x, r.cy, r.cz);
+  return {w[0], w[1], w[2]};
+}
+
+FitResult fit(const ShapeDescriptor& s, int budget, double tolerance = 0.0) {
+  FitOptions o;
+  o.budget = budget;
+  o.tolerance = tolerance;
+  return fit_thumbnail(s, o);
+}
+
+}  // namespace
+
+TEST(FitThumbnail, StraightCylinderBudgetOne) {
+  TestMesh m;
+  const P3 a{-4, 1, 2}, dir = unit3({0.3, -1, 0.8});
+  const P3 b = add3(a, mul3(dir, 50));
+  add_frustum(m, a, b, 8, 8, 0);
+  const FitResult r = fit(measure(m), 1);
+  ASSERT_EQ(r.thumbnail.parts.size(), 1u);
+  const ThumbnailPart& p = r.thumbnail.parts[0];
+  ASSERT_EQ(p.rings.size(), 2u);
+  EXPECT_EQ(r.thumbnail.num_dcylinders(), 1);
+  for (const Ring& ring : p.rings) {
+    EXPECT_NEAR(ring.ry, 8.0, 0.05 * 8.0);
+    EXPECT_NEAR(ring.rz, 8.0, 0.05 * 8.0);
+  }
+  // The rings sit at the two ends of the cylinder (world), in either order.
+  const P3 w0 = ring_world(p, p.rings[0]), w1 = ring_world(p, p.rings[1]);
+  const double d00 = norm3(sub3(w0, a)) + norm3(sub3(w1, b)), d01 = norm3(sub3(w0, b)) + norm3(sub3(w1, a));
+  EXPECT_LT(std::min(d00, d01), 1.0);
+}
+
+TEST(FitThumbnail, ConeRadiiFallLinearly) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {40, 0, 0}, 10, 2, 0);
+  const ShapeDescriptor s = measure(m);
+  // Budget 1: the end radii of the cone.
+  {
+    const ThumbnailPart& p = fit(s, 1).thumbnail.parts[0];
+    EXPECT_NEAR(p.rings.front().ry, 10.0, 0.5);
+    EXPECT_NEAR(p.rings.back().ry, 2.0, 0.2);
+  }
+  // Budget 5: every ring on the line r(x) = 10 - 8 (x - x_min) / 40.
+  const ThumbnailPart p = fit(s, 5).thumbnail.parts[0];
+  ASSERT_EQ(p.rings.size(), 6u);
+  for (const Ring& ring : p.rings) {
+    const double t = (ring.x - p.rings.front().x) / (p.rings.back().x - p.rings.front().x);
+    const double truth = 10.0 - 8.0 * t;
+    EXPECT_NEAR(ring.ry, truth, 0.05 * truth + 0.1) << "x=" << ring.x;
+    EXPECT_NEAR(ring.rz, truth, 0.05 * truth + 0.1) << "x=" << ring.x;
+  }
+}
+
+TEST(FitThumbnail, BentLimbSplitsNearTheBend) {
+  const P3 hip{0, 0, 0}, knee{30, 0, 0}, foot{30 + 30 * std::cos(1.0), 30 * std::sin(1.0), 0};
+  const TestMesh m = bent_limb(hip, knee, foot, 3);
+  const FitResult r = fit(measure(m), 2);
+  const ThumbnailPart& p = r.thumbnail.parts[0];
+  ASSERT_EQ(p.rings.size(), 3u);
+  const P3 split = ring_world(p, p.rings[1]);
+  EXPECT_LT(norm3(sub3(split, knee)), 4.0) << "split at " << split[0] << "," << split[1] << "," << split[2];
+  // The two d-cylinders follow the two segments: the end rings near hip and foot.
+  const P3 e0 = ring_world(p, p.rings[0]), e1 = ring_world(p, p.rings[2]);
+  EXPECT_LT(std::min(norm3(sub3(e0, hip)) + norm3(sub3(e1, foot)), norm3(sub3(e0, foot)) + norm3(sub3(e1, hip))), 8.0);
+  // The error fell with the split.
+  EXPECT_LT(r.total_error, fit(measure(m), 1).total_error);
+}
+
+TEST(FitThumbnail, BudgetMetNeverExceededEveryPartKept) {
+  const ShapeDescriptor s = measure(stick_figure());
+  ASSERT_EQ(s.parts.size(), 6u);
+  for (int budget = 6; budget <= 60; budget += 3) {
+    const FitResult r = fit(s, budget);
+    EXPECT_EQ(r.thumbnail.num_dcylinders(), budget);
+    EXPECT_EQ(r.thumbnail.parts.size(), 6u);
+    EXPECT_TRUE(r.thumbnail.dropped_parts.empty());
+    for (const auto& p : r.thumbnail.parts) EXPECT_GE(p.rings.size(), 2u);
+  }
+  // Coarse to fine: far less error at 60 than at 6 (single splits may raise the mean a little).
+  EXPECT_LT(fit(s, 60).total_error, 0.5 * fit(s, 6).total_error);
+  // Splits are chosen globally: at 12 the bent legs (4, 5) get them, the straight arms (2, 3)
+  // keep one d-cylinder.
+  const FitResult r = fit(s, 12);
+  EXPECT_GE(r.thumbnail.parts[4].rings.size(), 3u);
+  EXPECT_GE(r.thumbnail.parts[5].rings.size(), 3u);
+  EXPECT_EQ(r.thumbnail.parts[2].rings.size(), 2u);
+  EXPECT_EQ(r.thumbnail.parts[3].rings.size(), 2u);
+}
+
+TEST(FitThumbnail, BudgetBelowPartCountDropsSmallestParts) {
+  const ShapeDescriptor s = measure(stick_figure());
+  const FitResult r = fit(s, 3);
+  EXPECT_EQ(r.thumbnail.num_dcylinders(), 3);
+  ASSERT_EQ(r.thumbnail.parts.size(), 3u);
+  // By volume: torso (~4000) > legs (~740 each) > head (~640) > arms (~310 each).
+  ASSERT_EQ(r.thumbnail.parts.size(), 3u);
+  EXPECT_EQ(r.thumbnail.parts[0].id, 0);
+  EXPECT_EQ(r.thumbnail.parts[1].id, 4);
+  EXPECT_EQ(r.thumbnail.parts[2].id, 5);
+  EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{1, 2, 3}));
+  const FitResult one = fit(s, 1);
+  ASSERT_EQ(one.thumbnail.parts.size(), 1u);
+  EXPECT_EQ(one.thumbnail.parts[0].id, 0);
+}
+
+TEST(FitThumbnail, ToleranceStopsEarlyOnPerfectShapes) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {0, 40, 0}, 5, 5, 0);
+  const ShapeDescriptor s = measure(m);
+  EXPECT_EQ(fit(s, 10, 0.05).thumbnail.num_dcylinders(), 1);
+  EXPECT_EQ(fit(s, 10, 0.0).thumbnail.num_dcylinders(), 10);
+}
+
+TEST(FitThumbnail, WeightsValidatedAndNormalised) {
+  const ShapeDescriptor s = measure(stick_figure());
+  FitOptions o;
+  o.budget = 12;
+  o.tolerance = 0;
+  const std::string base = write_thumbnail_json(fit_thumbnail(s, o).thumbnail);
+  o.weights = {2, 2, 2};
+  EXPECT_EQ(write_thumbnail_json(fit_thumbnail(s, o).thumbnail), base);
+  o.weights = {0, 0, 1};  // volume only: a different choice of splits
+  EXPECT_NE(write_thumbnail_json(fit_thumbnail(s, o).thumbnail), base);
+  for (std::array<double, 3> bad : {std::array<double, 3>{-1, 1, 1}, {0, 0, 0}, {std::nan(""), 1, 1}}) {
+    o.weights = bad;
+    EXPECT_THROW(fit_thumbnail(s, o), InvalidInputError);
+  }
+  o.weights = {1, 1, 1};
+  o.budget = 0;
+  EXPECT_THROW(fit_thumbnail(s, o), InvalidInputError);
+  o.budget = -3;
+  EXPECT_THROW(fit_thumbnail(s, o), InvalidInputError);
+  EXPECT_THROW(fit_thumbnail(ShapeDescriptor{}, FitOptions{}), InvalidInputError);
+}
+
+TEST(FitThumbnail, RefitFromShapeJsonEqualsInMemoryFit) {
+  const ShapeDescriptor s = measure(stick_figure());
+  const ShapeDescriptor back = read_shape_json(write_shape_json(s));
+  for (int budget : {4, 7, 20, 50}) {
+    FitOptions o;
+    o.budget = budget;
+    o.weights = {0.5, 0.3, 0.2};
+    const FitResult a = fit_thumbnail(s, o), b = fit_thumbnail(back, o);
+    EXPECT_EQ(write_thumbnail_json(a.thumbnail), write_thumbnail_json(b.thumbnail));
+    EXPECT_EQ(a.total_error, b.total_error);
+  }
+}
+
+TEST(FitThumbnail, EllipseInversion) {
+  // Circle: RW = 2r/pi exactly.
+  const auto c = ellipse_radii_from_measurements(2 * 5 / M_PI, 2 * 5 / M_PI);
+  EXPECT_NEAR(c[0], 5, 1e-6);
+  EXPECT_NEAR(c[1], 5, 1e-6);
+  const auto z = ellipse_radii_from_measurements(0, 1);
+  EXPECT_EQ(z[0], 0);
+}
