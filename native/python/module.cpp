@@ -312,6 +312,16 @@ void bind_options(py::module_& m) {
       .field("merge_angle_deg", &DecompositionOptions::merge_angle_deg,
              "protruding/base angle at or above which groups merge")
       .field("split_at_turning_points", &DecompositionOptions::split_at_turning_points, "Step 2.C")
+      .field("min_radius_jump", &DecompositionOptions::min_radius_jump,
+             "a radius jump must also exceed this many voxels (digitisation noise)")
+      .field("jump_search_factor", &DecompositionOptions::jump_search_factor,
+             "jump searched out to this multiple of delta2 + eps from the parent skeleton")
+      .field("merge_min_radius_ratio", &DecompositionOptions::merge_min_radius_ratio,
+             "merging also needs the protruding radius >= this x delta1")
+      .field("min_split_svs", &DecompositionOptions::min_split_svs,
+             "Step 2.C never cuts off a piece shorter than this many SVs")
+      .field("min_part_fraction", &DecompositionOptions::min_part_fraction,
+             "parts below this fraction of the object voxels merge into their largest skeleton neighbour")
       .finish();
   OptionClass<DecomposeOptions>(m, "DecomposeOptions", "All options of the decomposition pipeline (stages 1-6).")
       .field("voxelize", &DecomposeOptions::voxelize, "VoxelizeOptions")

@@ -89,12 +89,15 @@ def test_progress_fractions_increase(native, bar):
     calls = []
     native.decompose(v, t, options(native, 48), progress=lambda stage, f: calls.append((stage, f)))
     assert calls, "progress was never called"
-    last = {}
+    # A stage may run more than once (radii inside refinement and again after it); within each
+    # consecutive run of one stage the fraction never decreases.
+    prev_stage, prev = None, 0.0
     for stage, f in calls:
         assert isinstance(stage, str) and stage
         assert 0.0 <= f <= 1.0
-        assert f >= last.get(stage, 0.0), "fraction went backwards in stage %s" % stage
-        last[stage] = f
+        if stage == prev_stage:
+            assert f >= prev, "fraction went backwards in stage %s" % stage
+        prev_stage, prev = stage, f
     assert len(set(s for s, _ in calls)) >= 2  # several stages report
 
 
