@@ -250,18 +250,26 @@ class Decomposition:
         self.num_faces = int(num_faces)
         self.options = options
 
-    # Alternative names some callers use.
+    # Alternative names (used by the batch code, skelform.batch.skeleton_document).
     @property
     def grid_dims(self):
+        """= dims, (nx, ny, nz)."""
         return self.dims
 
     @property
     def grid_origin(self):
+        """= origin, world centre of voxel (0, 0, 0)."""
         return self.origin
 
     @property
     def sv_radii(self):
-        return self.sv_radius
+        """= sv_radius_world: Radius(K) in input (world) units."""
+        return self.sv_radius_world
+
+    @property
+    def group_turning_points(self):
+        """= turning_points: per group, SV indices (not positions within the group)."""
+        return self.turning_points
 
     @property
     def sv_kind_names(self):

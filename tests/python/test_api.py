@@ -144,7 +144,8 @@ def test_decompose_file_and_result_aliases(api):
 
     r = api.decompose_file(os.path.join(SAMPLES, "table.obj"), resolution=RES)
     assert r.num_faces == 86 and r.face_labels.shape == (86,)
-    assert r.grid_dims == r.dims and r.sv_radii is r.sv_radius
+    assert r.grid_dims == r.dims and r.sv_radii is r.sv_radius_world
+    assert r.group_turning_points is r.turning_points
     assert len(r.sv_kind_names) == len(r.sv_kinds)
     assert "Decomposition(" in repr(r)
 
