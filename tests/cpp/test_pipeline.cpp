@@ -1,0 +1,142 @@
+// Pipeline A stages 1-6 end to end, triangle labelling and face votes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "skelform/pipeline.h"
+#include "test_common.h"
+
+namespace skelform {
+namespace {
+
+TEST(FaceLabels, AreaWeightedVote) {
+  // Face 0 = a big triangle labelled 2 and two small ones labelled 1: area wins over count.
+  const std::vector<double> v = {0, 0, 0, 10, 0, 0, 0, 10, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1};
+  const std::vector<int32_t> t = {0, 1, 2, 3, 4, 5, 3, 5, 4, 0, 1, 2};
+  MeshView m{v.data(), 6, t.data(), 4};
+  const std::vector<int32_t> labels = {2, 1, 1, 3};
+  const std::vector<int32_t> face = {0, 0, 0, 1};
+  const std::vector<int32_t> f = face_labels_from_triangles(m, labels, face, 3);
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(f[0], 2);
+  EXPECT_EQ(f[1], 3);
+  EXPECT_EQ(f[2], -1);  // no triangle
+  // Equal areas tie to the lowest id.
+  const std::vector<int32_t> f2 = face_labels_from_triangles(m, {5, 4, 4, 3}, {1, 0, 0, 1}, 2);
+  EXPECT_EQ(f2[1], 3);  // areas 50 (label 5) vs 50 (label 3)
+  EXPECT_EQ(f2[0], 4);
+  EXPECT_THROW(face_labels_from_triangles(m, labels, {0, 0, 9, 1}, 3), InvalidInputError);
+  EXPECT_THROW(face_labels_from_triangles(m, {1}, face, 3), InvalidInputError);
+}
+
+TEST(LabelTriangles, MajorityOfTheVoxelsATriangleCovers) {
+  // Two labelled slabs; a triangle lying mostly over the right slab gets its label; a
+  // triangle floating outside the solid takes the nearest object voxel's label.
+  GridGeometry g;
+  g.dims = {20, 10, 10};
+  VoxelGrid solid(g);
+  test::fill_box(solid, {2, 2, 2}, {17, 7, 7});
+  std::vector<int32_t> labels(g.size(), -1);
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (solid.cells[c]) labels[c] = g.voxel(c)[0] < 8 ? 1 : 0;
+  const std::vector<double> v = {6, 2, 2, 17, 2, 2, 17, 7, 2,   // mostly x >= 8
+                                 2, 2, 7, 5, 2, 7, 2, 5, 7,     // x < 8
+                                 30, 4, 4, 31, 4, 4, 30, 5, 4}; // outside, beyond x = 17
+  const std::vector<int32_t> t = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+  MeshView m{v.data(), 9, t.data(), 3};
+  const std::vector<int32_t> out = label_triangles(m, solid, labels);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0], 0);
+  EXPECT_EQ(out[1], 1);
+  EXPECT_EQ(out[2], 0);
+  // No labelled voxel: -1 everywhere.
+  const std::vector<int32_t> none = label_triangles(m, solid, std::vector<int32_t>(g.size(), -1));
+  EXPECT_EQ(none, std::vector<int32_t>(3, -1));
+}
+
+// Closed capsule-union mesh of a stick quadruped: boxes are enough for a watertight input.
+TriangleMesh quadruped_mesh() {
+  TriangleMesh m;
+  auto add = [&](const TriangleMesh& b) {
+    const int32_t off = int32_t(m.vertices.size() / 3);
+    m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
+    for (int32_t i : b.triangulation.triangles) m.triangulation.triangles.push_back(i + off);
+    for (int32_t f : b.triangulation.triangle_face) m.triangulation.triangle_face.push_back(f + int32_t(m.num_faces));
+    m.num_faces += b.num_faces;
+  };
+  add(test::box_mesh({0, 0, 10}, {40, 10, 20}));   // torso
+  for (double x : {2.0, 34.0})
+    for (double y : {0.0, 7.0}) add(test::box_mesh({x, y, 0}, {x + 3.5, y + 3, 10.5}));  // legs
+  add(test::box_mesh({40, 3, 14}, {50, 7, 18}));   // head
+  return m;
+}
+
+TEST(Pipeline, StickQuadrupedEndToEnd) {
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 64;
+  std::vector<std::string> stages;
+  Progress p;
+  p.callback = [&](const std::string& s, double) {
+    if (stages.empty() || stages.back() != s) stages.push_back(s);
+  };
+  const DecomposeResult r = decompose_mesh(mesh.view(), o, p);
+  ASSERT_EQ(r.triangle_labels.size(), mesh.view().num_triangles);
+  for (int32_t l : r.triangle_labels) {
+    EXPECT_GE(l, 0);
+    EXPECT_LT(l, r.parts.num_parts);
+  }
+  EXPECT_GE(r.parts.num_parts, 4);
+  EXPECT_LE(r.parts.num_parts, 9);
+  const std::vector<std::string> expect = {"validate", "voxelize", "thin", "graph", "refine", "radii", "decompose", "label"};
+  ASSERT_EQ(r.timings.size(), expect.size());
+  for (std::size_t i = 0; i < expect.size(); ++i) {
+    EXPECT_EQ(r.timings[i].stage, expect[i]);
+    EXPECT_GE(r.timings[i].ms, 0.0);
+  }
+  for (const std::string& s : expect) EXPECT_NE(std::find(stages.begin(), stages.end(), s), stages.end()) << s;
+  // Deterministic.
+  const DecomposeResult r2 = decompose_mesh(mesh.view(), o);
+  EXPECT_EQ(r.triangle_labels, r2.triangle_labels);
+  EXPECT_EQ(r.parts.voxel_labels, r2.parts.voxel_labels);
+}
+
+TEST(Pipeline, CancelStopsIt) {
+  const TriangleMesh mesh = quadruped_mesh();
+  CancelToken token;
+  token.cancel();
+  Progress p;
+  p.cancel = &token;
+  EXPECT_THROW(decompose_mesh(mesh.view(), {}, p), CancelledError);
+}
+
+TEST(Pipeline, InvalidMeshIsRejected) {
+  MeshView empty;
+  EXPECT_THROW(decompose_mesh(empty), InvalidInputError);
+}
+
+void check_psb_model(const std::string& rel, int min_parts, int max_parts) {
+  const std::string path = test::shared_data(rel);
+  SKIP_IF_NO_SHARED_DATA(path);
+  const TriangleMesh mesh = test::load_test_mesh(path);
+  const DecomposeResult r = decompose_mesh(mesh.view());
+  EXPECT_GE(r.parts.num_parts, min_parts) << rel;
+  EXPECT_LE(r.parts.num_parts, max_parts) << rel;
+  ASSERT_EQ(r.triangle_labels.size(), mesh.view().num_triangles);
+  for (int32_t l : r.triangle_labels) ASSERT_GE(l, 0) << rel << ": every triangle gets a part";
+  const std::vector<int32_t> faces =
+      face_labels_from_triangles(mesh.view(), r.triangle_labels, mesh.triangulation.triangle_face, int(mesh.num_faces));
+  for (int32_t l : faces) ASSERT_GE(l, 0);
+  std::set<int32_t> used(r.triangle_labels.begin(), r.triangle_labels.end());
+  EXPECT_GE(int(used.size()), min_parts) << rel << ": parts must reach the surface";
+}
+
+TEST(Pipeline, PsbFourLeg) { check_psb_model("psb/FourLeg/381.off", 5, 14); }
+TEST(Pipeline, PsbHuman) { check_psb_model("psb/Human/1.off", 5, 18); }
+
+}  // namespace
+}  // namespace skelform
