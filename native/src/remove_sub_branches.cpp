@@ -20,6 +20,27 @@ std::vector<int> oriented_from(const SkeletonGroup& g, int joint) {
 
 }  // namespace
 
+void fill_undefined_radii(std::vector<double>& radius) {
+  // Eq. 4.4 is 0/0 for an SV whose List(K) is empty (its neighbours took all the surface
+  // voxels); take the value of the nearest SV along the path that has one (ties: earlier).
+  const int n = int(radius.size());
+  std::vector<double> out = radius;
+  for (int i = 0; i < n; ++i) {
+    if (radius[i] > 0.0) continue;
+    for (int d = 1; d < n; ++d) {
+      if (i - d >= 0 && radius[i - d] > 0.0) {
+        out[i] = radius[i - d];
+        break;
+      }
+      if (i + d < n && radius[i + d] > 0.0) {
+        out[i] = radius[i + d];
+        break;
+      }
+    }
+  }
+  radius = std::move(out);
+}
+
 double joint_angle_deg(const SkeletonGraph& graph, int joint, const SkeletonGroup& a, const SkeletonGroup& b,
                        int angle_svs) {
   auto direction = [&](const SkeletonGroup& g) {
@@ -69,20 +90,29 @@ SubBranchResult remove_sub_branches(const SkeletonGraph& input, const std::vecto
           if (!(g1.svs.size() < g2.svs.size())) continue;  // condition I
           double theta = joint_angle_deg(g, j, g1, g2, options.angle_svs);
           if (theta < options.min_angle_deg || theta > options.max_angle_deg) continue;  // condition II
-          bool inside = true;  // condition III, Eq. 4.1
+          // Condition III, Eq. 4.1: K_j ranges over all SVs of G2 (the joint included);
+          // undefined radii (empty List) are filled in along G2.
+          const std::vector<int>& candidates = g2.svs;
+          std::vector<double> radius2(candidates.size());
+          for (std::size_t p = 0; p < candidates.size(); ++p) radius2[p] = sv_radius[candidates[p]];
+          fill_undefined_radii(radius2);
+          bool inside = true;
           for (int ki : g1.svs) {
             // The joint (and junction SVs shared with G2) lie on G2 itself.
             if (ki == j || std::find(g2.svs.begin(), g2.svs.end(), ki) != g2.svs.end()) continue;
             double best = std::numeric_limits<double>::infinity();
             int kj = -1;
-            for (int c : g2.svs) {
+            double rj = 0.0;
+            for (std::size_t p = 0; p < candidates.size(); ++p) {
+              const int c = candidates[p];
               double d = detail::dist(g.positions[ki], g.positions[c]);
               if (d < best - 1e-12 || (std::abs(d - best) <= 1e-12 && c < kj)) {
                 best = d;
                 kj = c;
+                rj = radius2[p];
               }
             }
-            if (!(best < sv_radius[kj])) {
+            if (!(best < rj)) {
               inside = false;
               break;
             }

@@ -224,6 +224,20 @@ TEST(RemoveSubBranches, ShortSpurInsideThickBodyIsRemovedAndBodyMerged) {
                                         r.graph.positions[r.graph.groups[0].svs.front()][0] == 40, true);
 }
 
+TEST(RemoveSubBranches, UndefinedRadiiAreFilledAlongTheGroup) {
+  std::vector<double> r{0.0, 0.0, 3.0, 0.0, 5.0, 0.0};
+  fill_undefined_radii(r);
+  EXPECT_EQ(r, (std::vector<double>{3.0, 3.0, 3.0, 3.0, 5.0, 5.0}));
+  std::vector<double> none{0.0, 0.0};
+  fill_undefined_radii(none);
+  EXPECT_EQ(none, (std::vector<double>{0.0, 0.0}));
+  // A joint and its first body SVs without surface voxels (Radius 0) do not block the removal.
+  SkeletonGraph g = build_skeleton_graph(body_with_branch(3), test::make_grid(64, 64, 64).geometry);
+  std::vector<double> radius(g.size(), 6.0);
+  for (int x = 18; x <= 22; ++x) radius[sv_at(g, {x, 20, 20})] = 0.0;
+  EXPECT_EQ(remove_sub_branches(g, radius, {}).removed_branches, 1);
+}
+
 TEST(RemoveSubBranches, SpurReachingOutOfTheBodyIsKept) {
   // Condition III fails: the radius (2) is smaller than the spur's distance to the body.
   SkeletonGraph g = build_skeleton_graph(body_with_branch(3), test::make_grid(64, 64, 64).geometry);

@@ -31,6 +31,11 @@ struct SubBranchResult {
 double joint_angle_deg(const SkeletonGraph& graph, int joint, const SkeletonGroup& a, const SkeletonGroup& b,
                        int angle_svs);
 
+// Radius values along one group's path where Eq. 4.4 is undefined (<= 0: the SV got no surface
+// voxel) are replaced by the value of the nearest SV along the path that has one (ties: the
+// earlier one). All undefined -> unchanged.
+void fill_undefined_radii(std::vector<double>& radius_along_path);
+
 // Removal with the radii given: sv_radius[i] = Radius(K_i) of Eq. 4.4 for every SV of graph
 // (e.g. SurfaceAssignment::sv_radius). Process (the dissertation's steps I-III): the groups
 // ending at one Joint form a cluster; joints are visited in SV order, a cluster's groups from
@@ -39,7 +44,10 @@ double joint_angle_deg(const SkeletonGraph& graph, int joint, const SkeletonGrou
 //   I.  |G1| < |G2|,
 //   II. min_angle_deg <= theta(G1, G2) <= max_angle_deg,
 //   III. d(K_i, K_j) < Radius(K_j) for every K_i of G1 except the joint, K_j the SV of G2
-//        nearest to K_i (Euclidean, ties to the lower SV index).
+//        nearest to K_i (Euclidean, ties to the lower SV index; the joint is an SV of G2).
+//        Radius(K_j) undefined (0: empty List, typical for joints whose surface voxels all
+//        went to their branches) -> the nearest defined value along G2 (fill_undefined_radii).
+//        d is Euclidean; the line-of-sight part of Eq. 4.2 is not applied between SVs.
 // After a removal the joint's remaining groups are re-examined; a joint left with two groups is
 // dissolved and they are merged into one (step III), with one group it becomes an End.
 // Turning points of merged groups are cleared (refresh_turning_points recomputes them).
