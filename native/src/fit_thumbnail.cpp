@@ -49,24 +49,33 @@ std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh) {
   // Fixed point: scale (a, b) by measured / predicted until the arc-uniform mean |y|, |z| of the
   // ellipse match (rw, rh). The map is close to linear, so a few iterations reach 1e-9.
   // By symmetry one quadrant suffices; there the integrands are smooth, so Simpson's rule with
-  // 64 intervals is accurate to ~1e-9.
+  // 64 intervals is accurate to ~1e-9. The node table is computed once.
   constexpr int kSteps = 64;
-  for (int it = 0; it < 40; ++it) {
-    double len = 0, my = 0, mz = 0;
-    for (int s = 0; s <= kSteps; ++s) {
-      const double t = 0.5 * M_PI * s / kSteps;
-      const double f = (s == 0 || s == kSteps) ? 1.0 : (s % 2 ? 4.0 : 2.0);
-      const double ds = std::hypot(a * std::sin(t), b * std::cos(t));
-      len += f * ds;
-      my += f * ds * a * std::cos(t);
-      mz += f * ds * b * std::sin(t);
+  struct Node {
+    double c, s, f;
+  };
+  static const std::vector<Node> nodes = [] {
+    std::vector<Node> n;
+    for (int i = 0; i <= kSteps; ++i) {
+      const double t = 0.5 * M_PI * i / kSteps;
+      n.push_back({std::cos(t), std::sin(t), (i == 0 || i == kSteps) ? 1.0 : (i % 2 ? 4.0 : 2.0)});
     }
-    my /= len;
-    mz /= len;
+    return n;
+  }();
+  for (int it = 0; it < 60; ++it) {
+    double len = 0, my = 0, mz = 0;
+    for (const Node& nd : nodes) {
+      const double ds = nd.f * std::sqrt(a * a * nd.s * nd.s + b * b * nd.c * nd.c);
+      len += ds;
+      my += ds * nd.c;
+      mz += ds * nd.s;
+    }
+    my *= a / len;
+    mz *= b / len;
     const double fa = rw / my, fb = rh / mz;
     a *= fa;
     b *= fb;
-    if (std::abs(fa - 1.0) < 1e-12 && std::abs(fb - 1.0) < 1e-12) break;
+    if (std::abs(fa - 1.0) < 1e-10 && std::abs(fb - 1.0) < 1e-10) break;
   }
   return {a, b};
 }

@@ -334,6 +334,7 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
     progress.check_cancel();
     std::vector<Sample> samples;
     const double d = density[id];
+    samples.reserve(std::size_t(part_area[id] * d + double(tris.size())) + 16);
     for (std::size_t t : tris) {
       const int32_t* tri = mesh.triangles + 3 * t;
       const Vec3 a = vertex(mesh, tri[0]), b = vertex(mesh, tri[1]), c = vertex(mesh, tri[2]);

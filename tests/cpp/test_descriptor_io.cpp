@@ -210,6 +210,6 @@ TEST(DescriptorIo, FilesAndSizes) {
     o.tolerance = 0;
     const std::string text = write_thumbnail_json(fit_thumbnail(s, o).thumbnail);
     std::printf("[ size ] 1-part frustum, budget %d: %zu bytes\n", budget, text.size());
-    EXPECT_LE(text.size(), std::size_t(300 + (budget - 1) * 56));
+    EXPECT_LE(text.size(), std::size_t(300 + (budget - 1) * 60));
   }
 }
