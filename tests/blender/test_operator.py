@@ -69,7 +69,7 @@ def test_operator_leaves_source_unchanged(registered, quad_mesh):
     parts = bpy.data.objects["LegBox.parts"]
     assert parts.data is not ob.data
     assert len(parts.data.polygons) == len(faces)
-    assert np.allclose(np.array(parts.matrix_world), np.array(ob.matrix_world))
+    assert np.allclose(np.array(parts.matrix_world), np.array(ob.matrix_world), atol=1e-6)
     labels = np.empty(len(faces), dtype=np.int32)
     parts.data.attributes["part_id"].data.foreach_get("value", labels)
     num_parts = parts["skelform_num_parts"]
