@@ -56,6 +56,30 @@ double joint_angle_deg(const SkeletonGraph& graph, int joint, const SkeletonGrou
   return detail::angle_deg(direction(a), direction(b));
 }
 
+bool has_sub_branch_candidate(const SkeletonGraph& g, const SubBranchOptions& options) {
+  std::vector<std::vector<int>> at(g.size());
+  for (int gi = 0; gi < int(g.groups.size()); ++gi) {
+    const auto& s = g.groups[gi].svs;
+    if (s.size() < 2 || s.front() == s.back()) continue;
+    at[s.front()].push_back(gi);
+    at[s.back()].push_back(gi);
+  }
+  for (int j = 0; j < int(g.size()); ++j) {
+    if (g.kinds[j] != SvKind::Joint) continue;
+    for (int a : at[j]) {
+      const SkeletonGroup& g1 = g.groups[a];
+      const int tip = g1.svs.front() == j ? g1.svs.back() : g1.svs.front();
+      if (g.kinds[tip] != SvKind::End) continue;
+      for (int b : at[j]) {
+        if (b == a || !(g1.svs.size() < g.groups[b].svs.size())) continue;
+        double theta = joint_angle_deg(g, j, g1, g.groups[b], options.angle_svs);
+        if (theta >= options.min_angle_deg && theta <= options.max_angle_deg) return true;
+      }
+    }
+  }
+  return false;
+}
+
 SubBranchResult remove_sub_branches(const SkeletonGraph& input, const std::vector<double>& sv_radius,
                                     const SubBranchOptions& options, const Progress& progress) {
   if (sv_radius.size() != input.size())

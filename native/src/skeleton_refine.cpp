@@ -33,7 +33,9 @@ SkeletonGraph refine_skeleton(const SkeletonGraph& graph, const VoxelGrid& solid
     sb.min_angle_deg = options.sub_branch_min_angle_deg;
     sb.max_angle_deg = options.sub_branch_max_angle_deg;
     sb.angle_svs = options.sub_branch_angle_svs;
-    g = remove_sub_branches(g, sv_radius(g.positions), sb, progress).graph;
+    // Radius (Eq. 4.4) is by far the most expensive input; only compute it when conditions I
+    // and II leave something for condition III to decide.
+    if (has_sub_branch_candidate(g, sb)) g = remove_sub_branches(g, sv_radius(g.positions), sb, progress).graph;
   }
   progress.update("refine", 0.9);
   merge_groups_at_degree_two_joints(g);

@@ -329,6 +329,24 @@ TEST(RefineSkeleton, RadiusOverloadAndSwitches) {
   EXPECT_EQ(k.groups.size(), 3u);
 }
 
+TEST(RefineSkeleton, RadiiOnlyComputedWhenNeeded) {
+  VoxelGrid solid = full_grid(64);
+  int calls = 0;
+  auto counting = [&calls](const std::vector<Voxel>& p) {
+    ++calls;
+    return std::vector<double>(p.size(), 6.0);
+  };
+  // A straight line: no joint, no candidate.
+  SkeletonGraph line = build_skeleton_graph(ray({2, 20, 20}, {1, 0, 0}, 30), solid.geometry);
+  EXPECT_FALSE(has_sub_branch_candidate(line));
+  refine_skeleton(line, solid, {}, {}, counting);
+  EXPECT_EQ(calls, 0);
+  SkeletonGraph spur = build_skeleton_graph(body_with_branch(3), solid.geometry);
+  EXPECT_TRUE(has_sub_branch_candidate(spur));
+  refine_skeleton(spur, solid, {}, {}, counting);
+  EXPECT_EQ(calls, 1);
+}
+
 TEST(RefineSkeleton, DeterministicUnderInputOrder) {
   VoxelGrid solid = test::make_grid(64, 64, 48);
   test::fill_capsule(solid, {6, 20, 20}, {50, 20, 20}, 6.0);

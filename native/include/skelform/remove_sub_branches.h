@@ -36,6 +36,10 @@ double joint_angle_deg(const SkeletonGraph& graph, int joint, const SkeletonGrou
 // earlier one). All undefined -> unchanged.
 void fill_undefined_radii(std::vector<double>& radius_along_path);
 
+// True when some group pair at a joint passes conditions I and II (the cheap ones), i.e. when
+// the radii are needed at all; refine_skeleton skips computing them otherwise.
+bool has_sub_branch_candidate(const SkeletonGraph& graph, const SubBranchOptions& options = {});
+
 // Removal with the radii given: sv_radius[i] = Radius(K_i) of Eq. 4.4 for every SV of graph
 // (e.g. SurfaceAssignment::sv_radius). Process (the dissertation's steps I-III): the groups
 // ending at one Joint form a cluster; joints are visited in SV order, a cluster's groups from
