@@ -34,6 +34,25 @@ def read_seg(path):
     return np.array([int(s) for s in lines])
 
 
+def _export_with_blender(d, verts, faces):
+    """glTF binary and X3D copies written by Blender's own exporters (their importers need the
+    numpy.bool and 'rU' workarounds in skelform.blender.mesh_io)."""
+    from skelform.blender import mesh_io
+
+    offsets = np.arange(0, faces.size + 1, faces.shape[1], dtype=np.int32)
+    me = mesh_io.new_mesh("legbox_export", verts, offsets, faces.ravel())
+    ob = bpy.data.objects.new("legbox_export", me)
+    bpy.context.scene.collection.objects.link(ob)
+    for o in bpy.context.view_layer.objects:
+        o.select_set(o is ob)
+    try:
+        bpy.ops.export_scene.gltf(filepath=str(d / "legbox_glb.glb"), export_format="GLB", use_selection=True)
+        bpy.ops.export_scene.x3d(filepath=str(d / "legbox_x3d.x3d"), use_selection=True)
+    finally:
+        bpy.data.objects.remove(ob)
+        bpy.data.meshes.remove(me)
+
+
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory, quad_mesh):
     verts, faces = quad_mesh
@@ -42,6 +61,7 @@ def inputs(tmp_path_factory, quad_mesh):
     write_off(d / "legbox_off.off", verts, faces)
     write_ply(d / "legbox_ply.ply", verts, faces)
     write_stl(d / "legbox_stl.stl", verts, faces)
+    _export_with_blender(d, verts, faces)
     bad = d / "bad"
     bad.mkdir()
     off_text = (d / "legbox_off.off").read_text()
@@ -92,6 +112,15 @@ def test_stl_through_blender_importer(batch_run, quad_mesh):
     assert rec["error"] is None, (rec, log)
     assert rec["faces"] == triangles_of(quad_mesh[1])
     assert len(read_seg(os.path.join(out, "legbox_stl", "parts.seg"))) == rec["faces"]
+
+
+@pytest.mark.parametrize("name", ["legbox_glb", "legbox_x3d"])
+def test_gltf_and_x3d_through_blender_importers(batch_run, quad_mesh, name):
+    out, _, log = batch_run
+    rec = read_report(out)[name]
+    assert rec["error"] is None, (rec, log)
+    assert rec["faces"] in (len(quad_mesh[1]), triangles_of(quad_mesh[1]))  # quads, or triangulated on export
+    assert len(read_seg(os.path.join(out, name, "parts.seg"))) == rec["faces"]
 
 
 def test_skeleton_json(batch_run):

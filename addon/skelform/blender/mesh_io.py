@@ -67,6 +67,27 @@ def _numpy_bool_workaround():
         np.bool = bool  # noqa: E501 - deliberate compatibility shim
 
 
+def _x3d_open_mode_workaround():
+    # Blender 3.4's X3D/VRML importer opens files with mode 'rU', which Python 3.11 rejects;
+    # it prints the error and imports nothing. Give that module an `open` that drops the 'U'
+    # (universal newlines are the default in Python 3 anyway).
+    import builtins
+    import importlib
+
+    try:
+        module = importlib.import_module("io_scene_x3d.import_x3d")
+    except ImportError:
+        return
+    if getattr(module, "_skelform_open_patched", False):
+        return
+
+    def open_without_u(file, mode="r", *args, **kwargs):
+        return builtins.open(file, mode.replace("U", ""), *args, **kwargs)
+
+    module.open = open_without_u
+    module._skelform_open_patched = True
+
+
 def _importer(ext):
     ops = bpy.ops
     if ext == ".stl":
@@ -79,6 +100,7 @@ def _importer(ext):
         _numpy_bool_workaround()
         return ops.import_scene.gltf
     if ext in (".x3d", ".wrl"):
+        _x3d_open_mode_workaround()
         return ops.import_scene.x3d
     if ext == ".dae":
         return ops.wm.collada_import
@@ -124,8 +146,35 @@ def import_file(path):
 # Building
 
 
+def faces_without_repeats(face_offsets, face_indices):
+    """Bool mask of the faces whose vertex indices are all distinct. Faces that repeat a vertex
+    are legal in OFF/OBJ files but not in a Blender mesh (validate() would delete them and the
+    per-face labels would no longer line up), so they are left out of what Blender draws."""
+    offsets = np.asarray(face_offsets, dtype=np.int64)
+    indices = np.asarray(face_indices, dtype=np.int64)
+    sizes = np.diff(offsets)
+    face_of = np.repeat(np.arange(len(sizes)), sizes)
+    order = np.lexsort((indices, face_of))
+    same = (face_of[order][1:] == face_of[order][:-1]) & (indices[order][1:] == indices[order][:-1])
+    ok = np.ones(len(sizes), dtype=bool)
+    ok[face_of[order][1:][same]] = False
+    return ok
+
+
+def select_faces(face_offsets, face_indices, mask):
+    """(offsets, indices) of the faces where mask is True, in order."""
+    offsets = np.asarray(face_offsets, dtype=np.int64)
+    indices = np.asarray(face_indices)
+    sizes = np.diff(offsets)[mask]
+    keep = np.repeat(mask, np.diff(offsets))
+    new_offsets = np.zeros(len(sizes) + 1, dtype=np.int32)
+    np.cumsum(sizes, out=new_offsets[1:])
+    return new_offsets, indices[keep].astype(np.int32)
+
+
 def new_mesh(name, vertices, face_offsets, face_indices):
-    """bpy Mesh from polygon arrays with foreach_set (BLENDER_NOTES: ~4x faster than from_pydata)."""
+    """bpy Mesh from polygon arrays with foreach_set (BLENDER_NOTES: ~4x faster than from_pydata).
+    Faces must not repeat a vertex (see faces_without_repeats)."""
     me = bpy.data.meshes.new(name)
     vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
     offsets = np.asarray(face_offsets, dtype=np.int32)
@@ -140,7 +189,6 @@ def new_mesh(name, vertices, face_offsets, face_indices):
     if prop is not None and not prop.is_readonly:  # read-only (derived from loop_start) from 4.0 on
         me.polygons.foreach_set("loop_total", np.diff(offsets))
     me.update(calc_edges=True)
-    me.validate(clean_customdata=False)
     return me
 
 

@@ -117,8 +117,10 @@ def render_decomposition_png(path, name, mesh, face_labels, result, size):
     matrix = display_matrix(mesh.up_axis)
     verts = np.asarray(mesh.vertices, dtype=np.float64)
     centre, radius = bounding_sphere(verts)
-    me = mesh_io.new_mesh(name + ".parts", verts, mesh.face_offsets, mesh.face_indices)
-    mesh_io.color_faces_by_part(me, face_labels)
+    keep = mesh_io.faces_without_repeats(mesh.face_offsets, mesh.face_indices)
+    offsets, indices = mesh_io.select_faces(mesh.face_offsets, mesh.face_indices, keep)
+    me = mesh_io.new_mesh(name + ".parts", verts, offsets, indices)
+    mesh_io.color_faces_by_part(me, np.asarray(face_labels)[keep])
     mesh_io.shade_smooth(me)
     parts = bpy.data.objects.new(name + ".parts", me)
     parts.matrix_world = matrix
