@@ -47,25 +47,26 @@ def _remove_previous(name, source_name):
             bpy.data.meshes.remove(data)
 
 
-def decompose_object(context, source, resolution, with_skeleton=True):
-    """Decompose one mesh object (modifiers applied, world space) and add `<name>.parts` (a
-    coloured copy) and `<name>.skeleton`. The source object and its mesh are not modified."""
+def prepare_source(context, source):
+    """Main thread: the evaluated mesh of `source` (modifiers applied) copied into a new Mesh
+    datablock (the future `<name>.parts` data) and its world-space arrays for the core."""
     depsgraph = context.evaluated_depsgraph_get()
     ob_eval = source.evaluated_get(depsgraph)
     copy = bpy.data.meshes.new_from_object(ob_eval, preserve_all_data_layers=True, depsgraph=depsgraph)
-    try:
-        if len(copy.polygons) == 0:
-            raise batch.BatchError("the mesh has no faces")
-        verts, offsets, indices = mesh_io.mesh_arrays(copy, source.matrix_world)
-        mesh = batch.MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
-        result = batch.default_decompose(mesh, resolution)
-        labels = batch.face_labels_of(result, mesh.num_faces)
-        _remove_previous(source.name + PARTS_SUFFIX, source.name)
-        copy.name = source.name + PARTS_SUFFIX
-        mesh_io.color_faces_by_part(copy, labels)
-    except Exception:
+    if len(copy.polygons) == 0:
         bpy.data.meshes.remove(copy)
-        raise
+        raise batch.BatchError("the mesh has no faces")
+    verts, offsets, indices = mesh_io.mesh_arrays(copy, source.matrix_world)
+    return copy, batch.MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
+
+
+def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=True):
+    """Main thread: colour `copy` by part and add `<name>.parts` and `<name>.skeleton` next to
+    the source. The source object and its mesh are not modified."""
+    labels = batch.face_labels_of(result, mesh.num_faces)
+    _remove_previous(source.name + PARTS_SUFFIX, source.name)
+    copy.name = source.name + PARTS_SUFFIX
+    mesh_io.color_faces_by_part(copy, labels)
     parts = bpy.data.objects.new(source.name + PARTS_SUFFIX, copy)
     parts.matrix_world = source.matrix_world.copy()
     parts["skelform_source"] = source.name
@@ -78,7 +79,7 @@ def decompose_object(context, source, resolution, with_skeleton=True):
     skeleton = None
     if with_skeleton and len(np.asarray(result.sv_positions)):
         from .render import bounding_sphere
-        _, radius = bounding_sphere(verts)
+        _, radius = bounding_sphere(mesh.vertices)
         skel_me = mesh_io.skeleton_mesh(source.name + SKELETON_SUFFIX, result.sv_positions, result.edges,
                                         result.sv_kinds, tube_radius=radius * 0.006, marker_radius=radius * 0.016)
         skeleton = bpy.data.objects.new(source.name + SKELETON_SUFFIX, skel_me)
@@ -89,6 +90,19 @@ def decompose_object(context, source, resolution, with_skeleton=True):
         skeleton.parent = parts
         skeleton.matrix_parent_inverse = parts.matrix_world.inverted()
         skeleton.show_in_front = True
+    return parts, skeleton
+
+
+def decompose_object(context, source, resolution, with_skeleton=True):
+    """Synchronous: prepare, decompose, build. Returns (parts, skeleton, result)."""
+    copy, mesh = prepare_source(context, source)
+    try:
+        result = batch.default_decompose(mesh, resolution)
+        parts, skeleton = build_result_objects(source, copy, mesh, result, resolution, with_skeleton)
+    except Exception:
+        if copy.users == 0:
+            bpy.data.meshes.remove(copy)
+        raise
     return parts, skeleton, result
 
 
@@ -120,6 +134,7 @@ class SKELFORM_OT_decompose_parts(bpy.types.Operator):
         return True
 
     def execute(self, context):
+        """Synchronous path (background mode, scripts, redo panel)."""
         done, failed = [], []
         for source in selected_meshes(context):
             try:
@@ -129,6 +144,9 @@ class SKELFORM_OT_decompose_parts(bpy.types.Operator):
                 self.report({"ERROR"}, f"{source.name}: {e}")
                 continue
             done.append((source, parts, skeleton, result))
+        return self._finish(context, done, failed)
+
+    def _finish(self, context, done, failed):
         if not done:
             return {"CANCELLED"}
         for source, parts, skeleton, _ in done:
@@ -138,6 +156,94 @@ class SKELFORM_OT_decompose_parts(bpy.types.Operator):
         summary = ", ".join(f"{p.name}: {int(r.num_parts)} parts" for _, p, _, r in done)
         self.report({"WARNING"} if failed else {"INFO"}, summary)
         return {"FINISHED"}
+
+    # Interactive path: the native work runs on a worker thread (GIL released), a timer polls
+    # its progress into the status bar, Esc cancels (BLENDER_NOTES; FLIP Fluids' pattern).
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        from .. import jobs
+
+        self._prepared, self._failed = [], []
+        for source in selected_meshes(context):
+            try:
+                copy, mesh = prepare_source(context, source)
+            except Exception as e:
+                self._failed.append(source.name)
+                self.report({"ERROR"}, f"{source.name}: {e}")
+                continue
+            self._prepared.append((source, source.name, copy, mesh))
+        if not self._prepared:
+            return {"CANCELLED"}
+        meshes = [m for _, _, _, m in self._prepared]
+        resolution = self.resolution
+
+        def work(progress, cancel):
+            results = []
+            for i, mesh in enumerate(meshes):
+                try:
+                    results.append(batch.default_decompose(mesh, resolution, jobs.sequence_progress(progress, i, len(meshes)),
+                                                           cancel))
+                except Exception as e:
+                    if cancel.is_cancelled:
+                        raise
+                    results.append(e)  # this object failed; the others go on
+            return results
+
+        self._job = jobs.BackgroundJob(work).start()
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.progress_begin(0, 100)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self._job.cancel()
+            return {"RUNNING_MODAL"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        done, stage, fraction = self._job.poll()
+        context.window_manager.progress_update(int(100 * fraction))
+        if context.workspace is not None:
+            context.workspace.status_text_set(f"Skelform: {stage or 'starting'} {fraction:.0%}  (Esc to cancel)")
+        if not done:
+            return {"RUNNING_MODAL"}
+        self._end_modal(context)
+        if self._job.error is not None:
+            self._discard_copies()
+            if self._job.cancelled:
+                self.report({"WARNING"}, "Skelform: cancelled")
+            else:
+                self.report({"ERROR"}, f"Skelform: {self._job.error}")
+            return {"CANCELLED"}
+        finished = []
+        for (source, name, copy, mesh), result in zip(self._prepared, self._job.result):
+            try:
+                source.name  # the user may have deleted it meanwhile (ReferenceError)
+                if isinstance(result, Exception):
+                    raise result
+                parts, skeleton = build_result_objects(source, copy, mesh, result, self.resolution, self.show_skeleton)
+                finished.append((source, parts, skeleton, result))
+            except Exception as e:
+                if copy.users == 0:
+                    bpy.data.meshes.remove(copy)
+                self._failed.append(name)
+                self.report({"ERROR"}, f"{name}: {e}")
+        return self._finish(context, finished, self._failed)
+
+    def _end_modal(self, context):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+
+    def _discard_copies(self):
+        for _, _, copy, _ in self._prepared:
+            if copy.users == 0:
+                bpy.data.meshes.remove(copy)
 
 
 classes = (SKELFORM_OT_decompose_parts,)
