@@ -104,3 +104,59 @@ def test_poll_needs_a_selected_mesh(registered):
     bpy.context.scene.collection.objects.link(cam)
     _select_only([cam])
     assert not bpy.ops.skelform.decompose_parts.poll()
+
+
+def _fake_modal_operator(job, prepared, resolution):
+    """Stand-in for the operator instance, to drive modal() headless (Blender never runs modal
+    handlers in --background, so the timer tick is called directly)."""
+    import types
+
+    from skelform.blender import operators
+
+    op_cls = operators.SKELFORM_OT_decompose_parts
+    reports = []
+    fake = types.SimpleNamespace(_job=job, _prepared=prepared, _failed=[], resolution=resolution, show_skeleton=True,
+                                 report=lambda kind, msg: reports.append((set(kind), msg)))
+    fake._end_modal = lambda ctx: None
+    fake._discard_copies = lambda: op_cls._discard_copies(fake)
+    fake._finish = lambda ctx, d, f: op_cls._finish(fake, ctx, d, f)
+    tick = types.SimpleNamespace(type="TIMER", value="NOTHING")
+    return lambda: op_cls.modal(fake, bpy.context, tick), reports
+
+
+def test_modal_path_finishes_like_execute(registered, quad_mesh):
+    from skelform import batch, jobs
+    from skelform.blender import operators
+
+    verts, faces = quad_mesh
+    ob = _new_object("LegBoxModal", verts, faces)
+    _select_only([ob])
+    before = _snapshot(ob)
+    copy, mesh = operators.prepare_source(bpy.context, ob)
+    job = jobs.BackgroundJob(lambda p, c: [batch.default_decompose(mesh, 32, p, c)]).start()
+    assert job.wait(120)
+    tick, reports = _fake_modal_operator(job, [(ob, ob.name, copy, mesh)], 32)
+    assert tick() == {"FINISHED"}, reports
+    _assert_same(before, _snapshot(ob))
+    parts = bpy.data.objects["LegBoxModal.parts"]
+    assert parts.data is copy and len(copy.polygons) == len(faces)
+    assert "LegBoxModal.skeleton" in bpy.data.objects
+
+
+def test_modal_path_cancel_leaves_nothing_behind(registered, quad_mesh):
+    from skelform import batch, jobs
+    from skelform.blender import operators
+
+    verts, faces = quad_mesh
+    ob = _new_object("LegBoxCancel", verts, faces)
+    meshes_before = len(bpy.data.meshes)
+    copy, mesh = operators.prepare_source(bpy.context, ob)
+    job = jobs.BackgroundJob(lambda p, c: [batch.default_decompose(mesh, 512, p, c)])
+    job.cancel()  # cancelled before it starts: the native call raises CancelledError at once
+    job.start()
+    assert job.wait(60)
+    tick, reports = _fake_modal_operator(job, [(ob, ob.name, copy, mesh)], 512)
+    assert tick() == {"CANCELLED"}
+    assert any("cancelled" in msg for _, msg in reports), reports
+    assert len(bpy.data.meshes) == meshes_before
+    assert "LegBoxCancel.parts" not in bpy.data.objects
