@@ -445,12 +445,56 @@ def read_mesh(model, backend):
     raise BatchError(f"unsupported file type {ext or '(none)'!r}; supported: {' '.join(ALL_EXTENSIONS)}")
 
 
+@dataclasses.dataclass
+class ModelOutputs:
+    """What a writer gets: one decomposed model."""
+    model: ModelInput
+    options: BatchOptions
+    backend: "Backend"
+    mesh: MeshData
+    labels: "object"
+    result: "object"
+    record: dict
+    out_dir: str
+
+
+def _write_seg(m):
+    atomic_write_text(os.path.join(m.out_dir, "parts.seg"), seg_text(m.labels))
+
+
+def _write_skeleton(m):
+    doc = skeleton_document(m.result, m.model.name, m.model.path, m.record["source_sha256"], m.mesh,
+                            m.options.pipeline_options())
+    atomic_write_json(os.path.join(m.out_dir, "skeleton.json"), doc)
+
+
+def _write_png(m):
+    if m.backend.render_png is None:
+        raise BatchError("png output needs Blender: run this command inside Blender or drop png from --formats")
+    m.backend.render_png(os.path.join(m.out_dir, "parts.png"), m.model.name, m.mesh, m.labels, m.result, m.options)
+
+
+# format -> (files it writes given the options, writer). The thumbnail issue registers its
+# outputs here (shape.json and thumb_<B>.json under "json", thumb_<B>.glb under "glb", ...).
+OUTPUT_WRITERS = {
+    "seg": (lambda options: ["parts.seg"], _write_seg),
+    "json": (lambda options: ["skeleton.json"], _write_skeleton),
+    "png": (lambda options: ["parts.png"], _write_png),
+}
+
+
+def output_files(options):
+    return [name for f in options.formats for name in OUTPUT_WRITERS[f][0](options)]
+
+
 def process_model(model, options, backend):
     """Read, decompose and write one model; returns its report record (never raises for a bad
-    model: the error goes into the record)."""
+    model: the error goes into the record, and outputs of an earlier run that this run did not
+    rewrite are removed so the folder never pairs a failed model with stale results)."""
     record = new_record(model)
     out_dir = os.path.join(options.output, model.name)
     stage = "read"
+    written = []
     t_start = time.perf_counter()
     try:
         record["source_sha256"] = file_sha256(model.path)
@@ -472,33 +516,25 @@ def process_model(model, options, backend):
         record["pipeline_ms"] = round(float(pipeline_ms if pipeline_ms is not None else wall_ms), 3)
 
         io_ms = {"read": round(read_ms, 3)}
-        outputs = []
-        if "seg" in options.formats:
-            stage = "write parts.seg"
+        ctx = ModelOutputs(model, options, backend, mesh, labels, result, record, out_dir)
+        for fmt in options.formats:
+            files, writer = OUTPUT_WRITERS[fmt]
+            names = files(options)
+            stage = ("render " if fmt == "png" else "write ") + ", ".join(names)
             t0 = time.perf_counter()
-            atomic_write_text(os.path.join(out_dir, "parts.seg"), seg_text(labels))
-            io_ms["seg"] = round((time.perf_counter() - t0) * 1000.0, 3)
-            outputs.append("parts.seg")
-        if "json" in options.formats:
-            stage = "write skeleton.json"
-            t0 = time.perf_counter()
-            doc = skeleton_document(result, model.name, model.path, record["source_sha256"], mesh,
-                                    options.pipeline_options())
-            atomic_write_json(os.path.join(out_dir, "skeleton.json"), doc)
-            io_ms["json"] = round((time.perf_counter() - t0) * 1000.0, 3)
-            outputs.append("skeleton.json")
-        if "png" in options.formats:
-            stage = "render parts.png"
-            if backend.render_png is None:
-                raise BatchError("png output needs Blender: run this command inside Blender or drop png from --formats")
-            t0 = time.perf_counter()
-            backend.render_png(os.path.join(out_dir, "parts.png"), model.name, mesh, labels, result, options)
-            io_ms["png"] = round((time.perf_counter() - t0) * 1000.0, 3)
-            outputs.append("parts.png")
+            writer(ctx)
+            io_ms[fmt] = round((time.perf_counter() - t0) * 1000.0, 3)
+            written.extend(names)
         record["io_ms"] = io_ms
-        record["outputs"] = outputs
+        record["outputs"] = written
     except Exception as e:  # a bad model never stops the run
         record["error"] = f"{stage}: {_describe(e)}"
+        for name in output_files(options):
+            if name not in written:
+                try:
+                    os.unlink(os.path.join(out_dir, name))
+                except OSError:
+                    pass
     record["total_ms"] = round((time.perf_counter() - t_start) * 1000.0, 3)
     return record
 
@@ -529,8 +565,7 @@ def up_to_date(model, options, previous):
         return None
     if rec.get("options") != options.pipeline_options():
         return None
-    wanted = {"seg": "parts.seg", "json": "skeleton.json", "png": "parts.png"}
-    needed = [wanted[f] for f in options.formats]
+    needed = output_files(options)
     if not set(needed) <= set(rec.get("outputs", [])):
         return None
     out_dir = os.path.join(options.output, model.name)

@@ -203,3 +203,13 @@ def test_timeout_per_model_kills_a_hanging_worker(tree, worker):
     rec = json.load(open(tree / "out" / "report.json"))["models"][0]
     assert rec["error"].startswith("timeout: gave up after 3 s")
     assert rec["total_ms"] < 60000
+
+
+def test_failed_model_leaves_no_stale_outputs(tree):
+    args = ("--input", tree / "in" / "a.obj", "--output", tree / "out", "--formats", "seg,json")
+    assert batch.run_batch(parse(*args), backend()) == 0
+    assert (tree / "out" / "a" / "parts.seg").exists()
+    (tree / "in" / "a.obj").write_text("BROKEN now")
+    assert batch.run_batch(parse(*args), backend()) == 1
+    assert not (tree / "out" / "a" / "parts.seg").exists()
+    assert not (tree / "out" / "a" / "skeleton.json").exists()
