@@ -70,6 +70,27 @@ int merge_groups_at_degree_two_joints(SkeletonGraph& graph) {
       }
       // One group with both ends at j is now a closed loop without joints: j stays its start.
       graph.kinds[j] = SvKind::Normal;
+      // The redundant joints of j's cluster that the merged group passes through next to j are
+      // ordinary path SVs now (if no other group uses them).
+      std::vector<int> members(graph.size(), 0);
+      for (const SkeletonGroup& grp : graph.groups) {
+        std::vector<int> u = grp.svs;
+        std::sort(u.begin(), u.end());
+        u.erase(std::unique(u.begin(), u.end()), u.end());
+        for (int v : u) ++members[v];
+      }
+      for (const SkeletonGroup& grp : graph.groups) {
+        const auto& s = grp.svs;
+        for (std::size_t p = 0; p < s.size(); ++p) {
+          if (s[p] != j) continue;
+          for (int dir : {-1, 1})
+            for (long q = long(p) + dir; q >= 0 && q < long(s.size()); q += dir) {
+              const int v = s[q];
+              if (graph.kinds[v] != SvKind::RedundantJoint || members[v] != 1) break;
+              graph.kinds[v] = SvKind::Normal;
+            }
+        }
+      }
       changed = true;
       ++merged;
     }

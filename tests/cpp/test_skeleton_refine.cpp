@@ -216,12 +216,15 @@ TEST(RemoveSubBranches, ShortSpurInsideThickBodyIsRemovedAndBodyMerged) {
   EXPECT_EQ(r.removed_branches, 1);
   ASSERT_EQ(r.graph.groups.size(), 1u);  // the body is one group again
   EXPECT_EQ(count_kind(r.graph, SvKind::Joint), 0);
+  EXPECT_EQ(count_kind(r.graph, SvKind::RedundantJoint), 0);  // the junction is gone
   EXPECT_EQ(count_kind(r.graph, SvKind::End), 2);
   EXPECT_EQ(r.graph.size(), 39u);
   EXPECT_EQ(r.graph.groups[0].svs.size(), 39u);
   EXPECT_EQ(sv_at(r.graph, {20, 23, 20}), -1);
-  for (int a = 0; a < 3; ++a) EXPECT_EQ(r.graph.positions[r.graph.groups[0].svs.front()][0] == 2 ||
-                                        r.graph.positions[r.graph.groups[0].svs.front()][0] == 40, true);
+  const int x0 = r.graph.positions[r.graph.groups[0].svs.front()][0];
+  const int x1 = r.graph.positions[r.graph.groups[0].svs.back()][0];
+  EXPECT_EQ(std::min(x0, x1), 2);
+  EXPECT_EQ(std::max(x0, x1), 40);
 }
 
 TEST(RemoveSubBranches, UndefinedRadiiAreFilledAlongTheGroup) {
