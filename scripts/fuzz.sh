@@ -70,12 +70,15 @@ for h in "${harnesses[@]}"; do
   seed_shared "$h" "$work/corpus"
   dict=()
   [ -f "$ROOT/tests/fuzz/${h#fuzz_}.dict" ] && dict=(-dict="$ROOT/tests/fuzz/${h#fuzz_}.dict")
+  # Known crash inputs are replayed first (libFuzzer only writes new inputs to the first dir).
+  extra=()
+  [ -d "$ROOT/tests/fuzz/regressions/$h" ] && [ -n "$(ls -A "$ROOT/tests/fuzz/regressions/$h")" ] && extra=("$ROOT/tests/fuzz/regressions/$h")
   log="$work/fuzz.log"
   echo "== $h: ${FUZZ_SECONDS}s (rss ${FUZZ_RSS_MB} MB, timeout ${FUZZ_TIMEOUT}s per input)"
   start=$(date +%s)
   nice -n "$FUZZ_NICE" "$BUILD_DIR/$h" "${dict[@]}" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb="$FUZZ_RSS_MB" \
     -timeout="$FUZZ_TIMEOUT" -max_len="$(max_len_for "$h")" -print_final_stats=1 \
-    -artifact_prefix="$BUILD_DIR/artifacts/$h/" "$work/corpus" >"$log" 2>&1
+    -artifact_prefix="$BUILD_DIR/artifacts/$h/" "$work/corpus" "${extra[@]}" >"$log" 2>&1
   rc=$?
   secs=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)

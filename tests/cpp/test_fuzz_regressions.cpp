@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../fuzz/harness_descriptor_io.h"
 #include "../fuzz/harness_mesh_io.h"
 
 namespace fs = std::filesystem;
@@ -55,3 +56,7 @@ void replay(const std::string& harness, const std::function<void(const uint8_t*,
 }  // namespace
 
 TEST(FuzzRegressions, MeshIo) { replay("fuzz_mesh_io", skelform::fuzz::mesh_io_one_input); }
+
+#ifdef SKELFORM_FUZZ_HAVE_THUMBNAILS
+TEST(FuzzRegressions, DescriptorIo) { replay("fuzz_descriptor_io", skelform::fuzz::descriptor_io_one_input); }
+#endif

@@ -114,7 +114,22 @@ inline void decompose_one_input(const uint8_t* data, std::size_t size) {
   MeasureOptions mo;
   mo.min_samples_per_part = 200;  // keep each run short; the sampling logic is the same
   mo.max_samples = 20000;
-  ShapeDescriptor shape = measure_parts(m.view(), r, mo);
+  ShapeDescriptor shape;
+  try {
+    shape = measure_parts(m.view(), r, mo);
+  } catch (const InvalidInputError&) {
+    // Allowed only when no labelled triangle has area (nothing to sample).
+    for (std::size_t t = 0; t < r.triangle_labels.size(); ++t) {
+      if (r.triangle_labels[t] < 0) continue;
+      const double* a = &m.v[3 * std::size_t(m.t[3 * t])];
+      const double* b = &m.v[3 * std::size_t(m.t[3 * t + 1])];
+      const double* c = &m.v[3 * std::size_t(m.t[3 * t + 2])];
+      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+      SKELFORM_FUZZ_CHECK(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] == 0.0);
+    }
+    return;
+  }
   for (const PartShape& p : shape.parts) SKELFORM_FUZZ_CHECK(p.id >= 0 && p.id < r.parts.num_parts);
   check_shape_round_trip(shape);
   fit_and_check(shape, budget);

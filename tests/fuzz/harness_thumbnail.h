@@ -56,7 +56,15 @@ inline void fit_and_check(const ShapeDescriptor& shape, int budget) {
     SKELFORM_FUZZ_CHECK(refused);
     return;
   }
-  const FitResult fit = fit_thumbnail(shape, fo);
+  bool measurable = false;
+  for (const PartShape& p : shape.parts) measurable = measurable || !p.slices.empty();
+  FitResult fit;
+  try {
+    fit = fit_thumbnail(shape, fo);
+  } catch (const InvalidInputError&) {
+    SKELFORM_FUZZ_CHECK(!measurable);  // only "nothing to fit" may be refused at a positive budget
+    return;
+  }
   const Thumbnail& t = fit.thumbnail;
   SKELFORM_FUZZ_CHECK(t.num_dcylinders() <= budget);
   for (const ThumbnailPart& p : t.parts) SKELFORM_FUZZ_CHECK(p.rings.size() >= 2);
