@@ -197,13 +197,18 @@ def discover_inputs(paths):
 
 
 def assign_names(paths):
-    """Stem of each file; later files whose stem (case-insensitively) is taken get -2, -3..."""
+    """Stem of each file; a later file whose stem (case-insensitively) is taken gets
+    <stem>-<ext> (a.obj, a.off -> a, a-off), then -2, -3... Deterministic for a given input list."""
     used, models = set(), []
     for p in paths:
-        stem = os.path.splitext(os.path.basename(p))[0] or "model"
+        stem, ext = os.path.splitext(os.path.basename(p))
+        stem = stem or "model"
         name, k = stem, 2
+        if name.lower() in used and ext:
+            name = f"{stem}-{ext[1:]}"
+        base = name
         while name.lower() in used:
-            name = f"{stem}-{k}"
+            name = f"{base}-{k}"
             k += 1
         used.add(name.lower())
         models.append(ModelInput(path=p, name=name))

@@ -65,7 +65,7 @@ def test_arguments_validated():
 def test_discovery_recursive_sorted_unique_names(tree):
     models, missing = batch.discover_inputs([str(tree / "in"), str(tree / "nope.obj")])
     assert [os.path.relpath(m.path, tree / "in") for m in models] == ["a.obj", "sub/a.off", "sub/bad.off"]
-    assert [m.name for m in models] == ["a", "a-2", "bad"]
+    assert [m.name for m in models] == ["a", "a-off", "bad"]
     assert missing == [str(tree / "nope.obj")]
 
 
@@ -75,7 +75,7 @@ def test_run_writes_outputs_and_reports_failures(tree):
     assert batch.run_batch(o, backend()) == 1
     rep = json.load(open(out / "report.json"))
     recs = {m["name"]: m for m in rep["models"]}
-    assert set(recs) == {"a", "a-2", "bad", "notes"}
+    assert set(recs) == {"a", "a-off", "bad", "notes"}
     for key in ("name", "input", "faces", "parts", "timings_ms", "pipeline_ms", "error"):
         assert all(key in m for m in rep["models"])
     assert recs["a"]["error"] is None and recs["a"]["faces"] == 3 and recs["a"]["parts"] == 2
@@ -83,7 +83,7 @@ def test_run_writes_outputs_and_reports_failures(tree):
     assert "bad number" in recs["bad"]["error"]
     assert "unsupported file type" in recs["notes"]["error"]
     assert (out / "a" / "parts.seg").read_text() == "0\n1\n0\n"
-    doc = json.load(open(out / "a-2" / "skeleton.json"))
+    doc = json.load(open(out / "a-off" / "skeleton.json"))
     assert doc["format"] == "skelform.skeleton" and doc["version"] == 1
     assert doc["svs"]["kinds"] == ["end", "normal", "end"] and doc["parts"][1]["voxels"] == 7
     assert not (out / "bad").exists()
@@ -186,10 +186,10 @@ def test_isolated_workers_record_crash_and_success(tree, worker):
     assert batch.run_batch(o, backend(worker_command=worker)) == 1
     recs = json.load(open(tree / "out" / "report.json"))["models"]
     # Records keep the input order whatever order the workers finished in.
-    assert [m["name"] for m in recs] == ["a", "a-2", "bad", "crash"]
+    assert [m["name"] for m in recs] == ["a", "a-off", "bad", "crash"]
     recs = {m["name"]: m for m in recs}
     assert recs["a"]["error"] is None and (tree / "out" / "a" / "parts.seg").read_text() == "0\n1\n0\n"
-    assert recs["a-2"]["error"] is None
+    assert recs["a-off"]["error"] is None
     assert "bad number" in recs["bad"]["error"]
     assert "crashed (signal 6)" in recs["crash"]["error"]
     assert not [n for n in os.listdir(tree / "out") if n.startswith(".")]

@@ -88,25 +88,38 @@ def _x3d_open_mode_workaround():
     module._skelform_open_patched = True
 
 
+def _operator(path):
+    """bpy.ops operator by dotted name, or None when this Blender lacks it (bpy.ops returns a
+    wrapper for any attribute, so existence is checked with dir())."""
+    module, name = path.split(".")
+    sub = getattr(bpy.ops, module)
+    return getattr(sub, name) if name in dir(sub) else None
+
+
+# Importers by extension, first available wins (3.4 names first, then later Blender versions').
+IMPORTERS = {
+    ".stl": ("wm.stl_import", "import_mesh.stl"),
+    ".ply": ("import_mesh.ply", "wm.ply_import"),
+    ".fbx": ("import_scene.fbx",),
+    ".glb": ("import_scene.gltf",),
+    ".gltf": ("import_scene.gltf",),
+    ".x3d": ("import_scene.x3d",),
+    ".wrl": ("import_scene.x3d",),
+    ".dae": ("wm.collada_import",),
+    ".obj": ("wm.obj_import",),
+}
+
+
 def _importer(ext):
-    ops = bpy.ops
-    if ext == ".stl":
-        return ops.wm.stl_import if hasattr(ops.wm, "stl_import") else ops.import_mesh.stl
-    if ext == ".ply":
-        return ops.import_mesh.ply
-    if ext == ".fbx":
-        return ops.import_scene.fbx
     if ext in (".glb", ".gltf"):
         _numpy_bool_workaround()
-        return ops.import_scene.gltf
     if ext in (".x3d", ".wrl"):
         _x3d_open_mode_workaround()
-        return ops.import_scene.x3d
-    if ext == ".dae":
-        return ops.wm.collada_import
-    if ext == ".obj":
-        return ops.wm.obj_import
-    raise BatchError(f"no Blender importer for {ext!r}")
+    for path in IMPORTERS.get(ext, ()):
+        op = _operator(path)
+        if op is not None:
+            return op
+    raise BatchError(f"this Blender has no importer for {ext!r} files (is its add-on enabled?)")
 
 
 def clear_scene_data():
@@ -119,6 +132,18 @@ def clear_scene_data():
     bpy.data.orphans_purge(do_local_ids=True, do_linked_ids=True, do_recursive=True)
 
 
+def _importer_message(error):
+    """The useful line of an importer's RuntimeError: Python importers wrap a traceback and end
+    with 'Location: .../bpy/ops.py:113'; keep the exception line above it."""
+    lines = [ln.strip() for ln in str(error).strip().splitlines() if ln.strip()]
+    lines = [ln for ln in lines if not ln.startswith("Location:")]
+    for ln in reversed(lines):
+        head = ln.split(":", 1)[0]
+        if head.endswith(("Error", "Exception")) and " " not in head:
+            return ln
+    return lines[-1] if lines else str(error)
+
+
 def import_file(path):
     """Import `path` with Blender's importer into an emptied scene and return its geometry as
     one world-space MeshData (objects in name order, each mesh's polygons in Blender's order)."""
@@ -129,8 +154,7 @@ def import_file(path):
         status = importer(filepath=path)
     except RuntimeError as e:
         # Importer errors arrive as "Error: ..." strings with Python tracebacks; keep the last line.
-        lines = [ln for ln in str(e).strip().splitlines() if ln.strip()]
-        raise BatchError(f"Blender could not import the file: {lines[-1] if lines else e}") from None
+        raise BatchError(f"Blender could not import the file: {_importer_message(e)}") from None
     if "FINISHED" not in status:
         raise BatchError(f"Blender's {ext} importer gave up on the file ({', '.join(sorted(status))})")
     objects = sorted((ob for ob in bpy.context.scene.objects if ob.type in GEOMETRY_TYPES), key=lambda o: o.name)
