@@ -736,6 +736,12 @@ def run_batch(options, backend=None):
         run_isolated(todo, options, backend, on_record)
     else:
         for m in todo:
+            # In-process, a native crash ends the whole run; the placeholder makes report.json
+            # name the model that was being processed (isolate with --jobs/--timeout-per-model).
+            placeholder = new_record(m)
+            placeholder["error"] = ("interrupted: the batch process ended while processing this model "
+                                    "(crash or kill); rerun with --timeout-per-model to isolate it")
+            write_report(options.output, sorted(records + [placeholder], key=lambda r: order.get(r["input"], -1)))
             on_record(process_model(m, options, backend))
 
     records.sort(key=lambda r: order.get(r["input"], -1))

@@ -213,3 +213,16 @@ def test_failed_model_leaves_no_stale_outputs(tree):
     assert batch.run_batch(parse(*args), backend()) == 1
     assert not (tree / "out" / "a" / "parts.seg").exists()
     assert not (tree / "out" / "a" / "skeleton.json").exists()
+
+
+def test_report_names_the_model_a_crash_interrupted(tree):
+    seen = {}
+
+    def peeking(mesh, resolution):
+        seen.update({m["name"]: m["error"] for m in json.load(open(tree / "out" / "report.json"))["models"]})
+        return fake_decompose(mesh, resolution)
+
+    o = parse("--input", tree / "in" / "a.obj", "--output", tree / "out", "--formats", "seg")
+    assert batch.run_batch(o, backend(decompose=peeking)) == 0
+    assert seen["a"].startswith("interrupted:")  # what a crash at this point would leave behind
+    assert json.load(open(tree / "out" / "report.json"))["models"][0]["error"] is None
