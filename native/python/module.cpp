@@ -707,5 +707,6 @@ PYBIND11_MODULE(_native, m) {
   m.def("triangulate", &py_triangulate, py::arg("face_offsets"), py::arg("face_indices"), py::kw_only(),
         py::arg("num_vertices") = py::none(),
         "Fan-triangulate polygons -> (triangles (M, 3) int32, triangle_face (M,) int32).");
+  bind_thumbnail(m);  // thumbnail functions (native/python/bind_thumbnail.cpp, engineer E)
   m.attr("__version__") = "0.1.0";
 }

@@ -345,6 +345,9 @@ ShapeDescriptor read_shape_json(const std::string& text) {
       if (s.rw < 0 || s.rh < 0) fail(file, wi, "rw and rh must be >= 0");
       s.samples = int(integer(field(sl[i], "n", file, wi), file, sub(wi, "n"), 0, std::numeric_limits<int>::max()));
       const json& prof = array(field(sl[i], "profile", file, wi), file, sub(wi, "profile"), 0);
+      if (!prof.empty() && prof.size() != std::size_t(m.profile_sectors))
+        fail(file, sub(wi, "profile"), "expected options.profile_sectors = " + std::to_string(m.profile_sectors) +
+                                          " entries, got " + std::to_string(prof.size()));
       for (std::size_t k = 0; k < prof.size(); ++k) s.profile.push_back(number(prof[k], file, idx(sub(wi, "profile"), k)));
       if (i > 0 && s.x < part.slices.back().x) fail(file, wi, "slices must be in ascending x");
       part.slices.push_back(std::move(s));

@@ -40,44 +40,68 @@ int Thumbnail::num_dcylinders() const {
   return n;
 }
 
+namespace {
+
+// F(k) = (arc-length mean of |a cos t| over the ellipse (a cos t, k a sin t)) / a. By symmetry
+// one quadrant suffices, where the integrand is smooth: Simpson's rule with 64 intervals is
+// accurate to ~1e-9.
+double mean_abs_ratio(double k) {
+  constexpr int kSteps = 64;
+  double len = 0, m = 0;
+  for (int i = 0; i <= kSteps; ++i) {
+    const double t = 0.5 * M_PI * i / kSteps;
+    const double f = (i == 0 || i == kSteps) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    const double c = std::cos(t), s = std::sin(t);
+    const double ds = f * std::sqrt(s * s + k * k * c * c);
+    len += ds;
+    m += ds * c;
+  }
+  return m / len;
+}
+
+// Inversion table over the axis ratio k = b / a, log-spaced in [1e-3, 1e3]: the measured ratio
+// rh / rw = k F(1/k) / F(k) (mean |z| / mean |y|) grows monotonically with k, so k follows from
+// it by bisection plus linear interpolation, and then a = rw / F(k), b = k a. Built once.
+struct InversionTable {
+  static constexpr int kSize = 4097;
+  std::vector<double> log_k, ratio, f;
+  InversionTable() {
+    for (int i = 0; i < kSize; ++i) {
+      const double lk = std::log(1e-3) + (std::log(1e3) - std::log(1e-3)) * i / (kSize - 1);
+      const double k = std::exp(lk);
+      const double fk = mean_abs_ratio(k);
+      log_k.push_back(lk);
+      f.push_back(fk);
+      ratio.push_back(k * mean_abs_ratio(1.0 / k) / fk);
+    }
+  }
+};
+
+}  // namespace
+
 std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh) {
   rw = std::max(0.0, rw);
   rh = std::max(0.0, rh);
-  const double k = M_PI / 2.0;
-  double a = k * rw, b = k * rh;
-  if (a <= 0.0 || b <= 0.0) return {a, b};
-  // Fixed point: scale (a, b) by measured / predicted until the arc-uniform mean |y|, |z| of the
-  // ellipse match (rw, rh). The map is close to linear, so a few iterations reach 1e-9.
-  // By symmetry one quadrant suffices; there the integrands are smooth, so Simpson's rule with
-  // 64 intervals is accurate to ~1e-9. The node table is computed once.
-  constexpr int kSteps = 64;
-  struct Node {
-    double c, s, f;
-  };
-  static const std::vector<Node> nodes = [] {
-    std::vector<Node> n;
-    for (int i = 0; i <= kSteps; ++i) {
-      const double t = 0.5 * M_PI * i / kSteps;
-      n.push_back({std::cos(t), std::sin(t), (i == 0 || i == kSteps) ? 1.0 : (i % 2 ? 4.0 : 2.0)});
-    }
-    return n;
-  }();
-  for (int it = 0; it < 60; ++it) {
-    double len = 0, my = 0, mz = 0;
-    for (const Node& nd : nodes) {
-      const double ds = nd.f * std::sqrt(a * a * nd.s * nd.s + b * b * nd.c * nd.c);
-      len += ds;
-      my += ds * nd.c;
-      mz += ds * nd.s;
-    }
-    my *= a / len;
-    mz *= b / len;
-    const double fa = rw / my, fb = rh / mz;
-    a *= fa;
-    b *= fb;
-    if (std::abs(fa - 1.0) < 1e-10 && std::abs(fb - 1.0) < 1e-10) break;
+  if (rw <= 0.0 || rh <= 0.0) return {M_PI / 2.0 * rw, M_PI / 2.0 * rh};  // degenerate: a flat section
+  static const InversionTable table;
+  const double target = rh / rw;
+  const auto& r = table.ratio;
+  std::size_t hi = std::size_t(std::lower_bound(r.begin(), r.end(), target) - r.begin());
+  double lk, fk;
+  if (hi == 0) {
+    lk = table.log_k.front();
+    fk = table.f.front();
+  } else if (hi >= r.size()) {
+    lk = table.log_k.back();
+    fk = table.f.back();
+  } else {
+    const std::size_t lo = hi - 1;
+    const double t = (target - r[lo]) / (r[hi] - r[lo]);
+    lk = table.log_k[lo] + t * (table.log_k[hi] - table.log_k[lo]);
+    fk = table.f[lo] + t * (table.f[hi] - table.f[lo]);
   }
-  return {a, b};
+  const double a = rw / fk;
+  return {a, std::exp(lk) * a};
 }
 
 namespace {
@@ -94,17 +118,30 @@ struct PartState {
   std::vector<std::array<double, 4>> err;  // psi1, psi2, psi3, E per slice
 };
 
-double ellipse_radius(double a, double b, double dy, double dz) {
-  const double rho = std::hypot(dy, dz);
+// Radius of the ellipse (semi-axes a along y, b along z) in the direction (dy, dz), |(dy, dz)| = rho.
+double ellipse_radius(double a, double b, double dy, double dz, double rho) {
   if (rho <= 0.0) return std::min(a, b);
-  const double c = dy / rho, s = dz / rho;
-  const double den = std::hypot(b * c, a * s);
-  return den > 0.0 ? a * b / den : 0.0;
+  const double den = std::sqrt(b * b * dy * dy + a * a * dz * dz);
+  return den > 0.0 ? a * b * rho / den : 0.0;
 }
 
 struct Normalisers {
   double n1 = 1, n2 = 1, n3 = 1;
 };
+
+// Unit directions of the profile sectors' mid-angles (k + 1/2) * 2 pi / K, cached per K.
+const std::vector<std::array<double, 2>>& sector_directions(int K) {
+  static const std::vector<std::vector<std::array<double, 2>>> table = [] {
+    std::vector<std::vector<std::array<double, 2>>> t(65);
+    for (int n = 1; n <= 64; ++n)
+      for (int k = 0; k < n; ++k) {
+        const double phi = 2.0 * M_PI * (k + 0.5) / n;
+        t[std::size_t(n)].push_back({std::cos(phi), std::sin(phi)});
+      }
+    return t;
+  }();
+  return table[std::size_t(std::clamp(K, 1, 64))];
+}
 
 void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, const std::array<double, 3>& w) {
   const SliceGeom& A = st.slices[std::size_t(ra)];
@@ -122,11 +159,13 @@ void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, cons
     double psi1 = 0;
     if (!prof.empty()) {
       const int K = int(prof.size());
+      const std::vector<std::array<double, 2>>& dirs = sector_directions(K);
       for (int k = 0; k < K; ++k) {
-        const double phi = 2.0 * M_PI * (k + 0.5) / K;
-        const double py = S.cy + prof[std::size_t(k)] * std::cos(phi), pz = S.cz + prof[std::size_t(k)] * std::sin(phi);
+        const double py = S.cy + prof[std::size_t(k)] * dirs[std::size_t(k)][0];
+        const double pz = S.cz + prof[std::size_t(k)] * dirs[std::size_t(k)][1];
         const double dy = py - cy, dz = pz - cz;
-        psi1 += std::abs(std::hypot(dy, dz) - ellipse_radius(ca, cb, dy, dz));
+        const double rho = std::sqrt(dy * dy + dz * dz);
+        psi1 += std::abs(rho - ellipse_radius(ca, cb, dy, dz, rho));
       }
       psi1 /= K;
     }
@@ -176,8 +215,12 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   if (!std::isfinite(options.tolerance) || options.tolerance < 0.0)
     throw InvalidInputError("fit tolerance must be finite and >= 0");
   std::vector<const PartShape*> measurable;
-  for (const auto& p : shape.parts)
+  for (const auto& p : shape.parts) {
+    for (const auto& sl : p.slices)
+      if (sl.profile.size() > 64)
+        throw InvalidInputError("part " + std::to_string(p.id) + ": a slice profile has more than 64 sectors");
     if (!p.slices.empty()) measurable.push_back(&p);
+  }
   if (measurable.empty()) throw InvalidInputError("the shape descriptor has no part with slices: nothing to fit");
 
   // Per-part geometry and the normalisers (over all parts of the descriptor).

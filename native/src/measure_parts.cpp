@@ -335,6 +335,7 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
     std::vector<Sample> samples;
     const double d = density[id];
     samples.reserve(std::size_t(part_area[id] * d + double(tris.size())) + 16);
+    std::vector<int> pick;  // sub-triangle choice buffer, reused across triangles
     for (std::size_t t : tris) {
       const int32_t* tri = mesh.triangles + 3 * t;
       const Vec3 a = vertex(mesh, tri[0]), b = vertex(mesh, tri[1]), c = vertex(mesh, tri[2]);
@@ -351,7 +352,7 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
       const int m_grid = std::max(1, int(std::ceil(std::sqrt(double(count)))));
       const Vec3 du = (b - a) / m_grid, dv = (c - a) / m_grid;
       const int cells = m_grid * m_grid;
-      std::vector<int> pick(static_cast<std::size_t>(cells));
+      pick.resize(std::size_t(cells));
       for (int q = 0; q < cells; ++q) pick[std::size_t(q)] = q;
       for (int q = 0; q < count; ++q) {  // partial Fisher-Yates
         const int r = q + int(splitmix64(state) % uint64_t(cells - q));

@@ -1,0 +1,330 @@
+// Thumbnail functions of the `_native` module (pipeline stages 7-9): measure parts into a shape
+// descriptor, fit d-cylinders under a budget, d-cylinder mesh arrays, descriptor JSON. Only
+// argument conversion, GIL handling and array packing live here; the algorithms are in
+// native/src (measure_parts, fit_thumbnail, dcylinder, descriptor_io).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "bindings.h"
+#include "skelform/descriptor_io.h"
+#include "skelform/dcylinder.h"
+#include "skelform/fit_thumbnail.h"
+#include "skelform/measure_parts.h"
+#include "skelform/mesh_hash.h"
+
+namespace skelform::python {
+
+namespace {
+
+py::array_t<double> frame_rotation(const PartFrame& f) {
+  std::vector<double> r;
+  for (const auto& row : f.rotation) r.insert(r.end(), row.begin(), row.end());
+  return to_array(std::move(r), {3, 3});
+}
+
+py::array_t<double> frame_origin(const PartFrame& f) {
+  return to_array(std::vector<double>(f.origin.begin(), f.origin.end()), {3});
+}
+
+py::dict shape_part_dict(const PartShape& p) {
+  py::dict d;
+  d["id"] = p.id;
+  d["color"] = py::make_tuple(p.color[0], p.color[1], p.color[2]);
+  d["origin"] = frame_origin(p.frame);
+  d["rotation"] = frame_rotation(p.frame);
+  d["x_min"] = p.x_min;
+  d["x_max"] = p.x_max;
+  d["area"] = p.area;
+  d["samples"] = p.samples;
+  std::vector<double> sk;
+  for (const auto& q : p.skeleton) sk.insert(sk.end(), q.begin(), q.end());
+  d["skeleton"] = to_array(std::move(sk), {py::ssize_t(p.skeleton.size()), 3});
+  const py::ssize_t n = py::ssize_t(p.slices.size());
+  const py::ssize_t k = n ? py::ssize_t(p.slices[0].profile.size()) : 0;
+  std::vector<double> x, center, rw, rh, profile;
+  std::vector<int32_t> count;
+  for (const auto& s : p.slices) {
+    x.push_back(s.x);
+    center.insert(center.end(), {s.cy, s.cz});
+    rw.push_back(s.rw);
+    rh.push_back(s.rh);
+    count.push_back(s.samples);
+    for (py::ssize_t i = 0; i < k; ++i) profile.push_back(i < py::ssize_t(s.profile.size()) ? s.profile[std::size_t(i)] : 0.0);
+  }
+  d["slice_x"] = to_array(std::move(x), {n});
+  d["slice_center"] = to_array(std::move(center), {n, 2});
+  d["slice_rw"] = to_array(std::move(rw), {n});
+  d["slice_rh"] = to_array(std::move(rh), {n});
+  d["slice_samples"] = to_array(std::move(count), {n});
+  d["slice_profile"] = to_array(std::move(profile), {n, k});
+  return d;
+}
+
+py::dict thumb_part_dict(const ThumbnailPart& p) {
+  py::dict d;
+  d["id"] = p.id;
+  d["color"] = py::make_tuple(p.color[0], p.color[1], p.color[2]);
+  d["origin"] = frame_origin(p.frame);
+  d["rotation"] = frame_rotation(p.frame);
+  std::vector<double> rings;
+  for (const Ring& r : p.rings) rings.insert(rings.end(), {r.x, r.cy, r.cz, r.ry, r.rz});
+  d["rings"] = to_array(std::move(rings), {py::ssize_t(p.rings.size()), 5});
+  return d;
+}
+
+py::dict options_dict(const MeasureOptions& o) {
+  py::dict d;
+  d["slice_spacing"] = o.slice_spacing;
+  d["sample_density"] = o.sample_density;
+  d["min_samples_per_part"] = o.min_samples_per_part;
+  d["max_samples"] = o.max_samples;
+  d["profile_sectors"] = o.profile_sectors;
+  d["seed"] = o.seed;
+  return d;
+}
+
+MeasureOptions make_measure_options(double slice_spacing, double sample_density, int min_samples_per_part,
+                                    int64_t max_samples, int profile_sectors, uint64_t seed) {
+  MeasureOptions o;
+  o.slice_spacing = slice_spacing;
+  o.sample_density = sample_density;
+  o.min_samples_per_part = min_samples_per_part;
+  o.max_samples = max_samples;
+  o.profile_sectors = profile_sectors;
+  o.seed = seed;
+  return o;
+}
+
+// part_skeletons: None, or a sequence indexed by part id of (K, 3) world polylines (or None).
+std::vector<std::vector<std::array<double, 3>>> convert_skeletons(py::handle obj) {
+  std::vector<std::vector<std::array<double, 3>>> out;
+  if (obj.is_none()) return out;
+  if (!py::isinstance<py::sequence>(obj))
+    throw InvalidInputError("part_skeletons must be a list (indexed by part id) of (K, 3) arrays or None");
+  for (py::handle item : obj) {
+    out.emplace_back();
+    if (item.is_none()) continue;
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(item);
+    if (!a || (a.size() > 0 && (a.ndim() != 2 || a.shape(1) != 3)))
+      throw InvalidInputError("part_skeletons[" + std::to_string(out.size() - 1) + "] must be a (K, 3) float array");
+    for (py::ssize_t i = 0; a.size() > 0 && i < a.shape(0); ++i) {
+      const std::array<double, 3> p{a.at(i, 0), a.at(i, 1), a.at(i, 2)};
+      for (double c : p)
+        if (!std::isfinite(c)) throw InvalidInputError("part_skeletons holds a non-finite coordinate");
+      out.back().push_back(p);
+    }
+  }
+  return out;
+}
+
+py::dict mesh_dict(DCylinderMesh&& m) {
+  py::dict d;
+  const py::ssize_t nv = py::ssize_t(m.num_vertices()), nt = py::ssize_t(m.num_triangles()), nq = py::ssize_t(m.num_quads());
+  d["vertices"] = to_array(std::move(m.vertices), {nv, 3});
+  d["triangles"] = to_array(std::move(m.triangles), {nt, 3});
+  d["triangle_part"] = to_array(std::move(m.triangle_part), {nt});
+  d["triangle_dcylinder"] = to_array(std::move(m.triangle_dcylinder), {nt});
+  d["quads"] = to_array(std::move(m.quads), {nq, 4});
+  d["quad_part"] = to_array(std::move(m.quad_part), {nq});
+  d["quad_dcylinder"] = to_array(std::move(m.quad_dcylinder), {nq});
+  d["vertex_colors"] = to_array(std::move(m.vertex_colors), {nv, 3});
+  d["vertex_part"] = to_array(std::move(m.vertex_part), {nv});
+  return d;
+}
+
+}  // namespace
+
+void bind_thumbnail(py::module_& m) {
+  const MeasureOptions md;
+
+  py::class_<ShapeDescriptor>(m, "ShapeDescriptor",
+                              "Shape descriptor (§3.2.2.1): per-part PCA frames, skeleton polylines and body "
+                              "measurements. Re-fit any budget from it with fit_thumbnail().")
+      .def_readonly("voxel_size", &ShapeDescriptor::voxel_size)
+      .def_readonly("quantum", &ShapeDescriptor::quantum)
+      .def_readonly("mesh_hash", &ShapeDescriptor::mesh_hash)
+      .def_property_readonly("options", [](const ShapeDescriptor& s) { return options_dict(s.options); })
+      .def_property_readonly("num_parts", [](const ShapeDescriptor& s) { return s.parts.size(); })
+      .def_property_readonly("part_ids",
+                             [](const ShapeDescriptor& s) {
+                               std::vector<int> ids;
+                               for (const auto& p : s.parts) ids.push_back(p.id);
+                               return ids;
+                             })
+      .def_property_readonly("parts",
+                             [](const ShapeDescriptor& s) {
+                               py::list l;
+                               for (const auto& p : s.parts) l.append(shape_part_dict(p));
+                               return l;
+                             },
+                             "List of dicts: id, color, origin (3,), rotation (3, 3) (world = origin + rotation @ "
+                             "local), x_min, x_max, area, samples, skeleton (K, 3), slice_x (n,), slice_center (n, 2), "
+                             "slice_rw, slice_rh (n,), slice_samples (n,), slice_profile (n, sectors).")
+      .def("to_json", [](const ShapeDescriptor& s) { return write_shape_json(s); }, "shape.json text (deterministic).")
+      .def_static("from_json", [](const std::string& text) { return read_shape_json(text); }, py::arg("text"),
+                  "Parse shape.json text; FormatError when malformed or of an unknown major version.")
+      .def("__eq__", [](const ShapeDescriptor& a, const ShapeDescriptor& b) { return write_shape_json(a) == write_shape_json(b); })
+      .def("__repr__", [](const ShapeDescriptor& s) {
+        return "ShapeDescriptor(parts=" + std::to_string(s.parts.size()) + ", voxel_size=" + std::to_string(s.voxel_size) +
+               ", mesh_hash='" + s.mesh_hash + "')";
+      });
+
+  py::class_<Thumbnail>(m, "Thumbnail", "Thumbnail descriptor (thumb_<B>.json): d-cylinder rings per part.")
+      .def_readonly("budget", &Thumbnail::budget)
+      .def_readonly("dropped_parts", &Thumbnail::dropped_parts)
+      .def_property_readonly("num_dcylinders", &Thumbnail::num_dcylinders)
+      .def_property_readonly("parts",
+                             [](const Thumbnail& t) {
+                               py::list l;
+                               for (const auto& p : t.parts) l.append(thumb_part_dict(p));
+                               return l;
+                             },
+                             "List of dicts: id, color, origin (3,), rotation (3, 3), rings (R, 5) = x, center y, "
+                             "center z, radius y, radius z in the part frame; consecutive rings bound a d-cylinder.")
+      .def("to_json", [](const Thumbnail& t) { return write_thumbnail_json(t); }, "thumb_<B>.json text (deterministic).")
+      .def_static("from_json", [](const std::string& text) { return read_thumbnail_json(text); }, py::arg("text"),
+                  "Parse thumb_<B>.json text; FormatError when malformed or of an unknown major version.")
+      .def("__eq__", [](const Thumbnail& a, const Thumbnail& b) { return write_thumbnail_json(a) == write_thumbnail_json(b); })
+      .def("__repr__", [](const Thumbnail& t) {
+        return "Thumbnail(budget=" + std::to_string(t.budget) + ", parts=" + std::to_string(t.parts.size()) +
+               ", dcylinders=" + std::to_string(t.num_dcylinders()) + ", dropped=" + std::to_string(t.dropped_parts.size()) + ")";
+      });
+
+  py::class_<FitResult>(m, "FitResult", "fit_thumbnail() result: the thumbnail and its distortion figures.")
+      .def_readonly("thumbnail", &FitResult::thumbnail)
+      .def_readonly("total_error", &FitResult::total_error)
+      .def_readonly("max_error", &FitResult::max_error)
+      .def_readonly("splits", &FitResult::splits)
+      .def_property_readonly("slice_errors",
+                             [](const FitResult& r) {
+                               py::list l;
+                               for (const auto& part : r.slice_errors) {
+                                 std::vector<double> v;
+                                 for (const auto& e : part) v.insert(v.end(), e.begin(), e.end());
+                                 l.append(to_array(std::move(v), {py::ssize_t(part.size()), 4}));
+                               }
+                               return l;
+                             },
+                             "Per kept part an (n, 4) array: psi1, psi2, psi3, E per slice.");
+
+  m.def(
+      "measure_parts",
+      [](py::object vertices, py::object triangles, py::object triangle_labels, double voxel_size, py::object part_skeletons,
+         int base_part, double slice_spacing, double sample_density, int min_samples_per_part, int64_t max_samples,
+         int profile_sectors, uint64_t seed, py::object progress, py::object cancel) {
+        auto mesh = std::make_shared<MeshArrays>(convert_mesh(vertices, triangles));
+        std::vector<int32_t> labels = convert_int_vector(triangle_labels, "triangle_labels", -1, INT32_MAX);
+        auto skeletons = convert_skeletons(part_skeletons);
+        const MeasureOptions o = make_measure_options(slice_spacing, sample_density, min_samples_per_part, max_samples,
+                                                      profile_sectors, seed);
+        ProgressBridge bridge(progress, cancel);
+        return bridge.run([&](const Progress& p) {
+          return measure_parts(mesh->view(), labels, voxel_size, skeletons, base_part, o, p);
+        });
+      },
+      py::arg("vertices"), py::arg("triangles"), py::arg("triangle_labels"), py::arg("voxel_size"),
+      py::arg("part_skeletons") = py::none(), py::arg("base_part") = -1, py::kw_only(),
+      py::arg("slice_spacing") = md.slice_spacing, py::arg("sample_density") = md.sample_density,
+      py::arg("min_samples_per_part") = md.min_samples_per_part, py::arg("max_samples") = md.max_samples,
+      py::arg("profile_sectors") = md.profile_sectors, py::arg("seed") = md.seed, py::arg("progress") = py::none(),
+      py::arg("cancel") = py::none(),
+      "Stage 7 (§3.2.2): shape descriptor of the parts given by one label per triangle (-1 = none).\n"
+      "part_skeletons: optional list indexed by part id of (K, 3) world polylines. The GIL is released.");
+
+  m.def(
+      "measure_decomposition",
+      [](const PyDecomposeResult& r, double slice_spacing, double sample_density, int min_samples_per_part,
+         int64_t max_samples, int profile_sectors, uint64_t seed, py::object progress, py::object cancel) {
+        const MeasureOptions o = make_measure_options(slice_spacing, sample_density, min_samples_per_part, max_samples,
+                                                      profile_sectors, seed);
+        std::shared_ptr<const MeshArrays> mesh = r.mesh;
+        std::shared_ptr<const DecomposeResult> native = r.native;
+        if (!mesh || !native) throw InvalidInputError("empty DecomposeResult");
+        ProgressBridge bridge(progress, cancel);
+        return bridge.run([&](const Progress& p) { return measure_parts(mesh->view(), *native, o, p); });
+      },
+      py::arg("result"), py::kw_only(), py::arg("slice_spacing") = md.slice_spacing,
+      py::arg("sample_density") = md.sample_density, py::arg("min_samples_per_part") = md.min_samples_per_part,
+      py::arg("max_samples") = md.max_samples, py::arg("profile_sectors") = md.profile_sectors,
+      py::arg("seed") = md.seed, py::arg("progress") = py::none(), py::arg("cancel") = py::none(),
+      "Stage 7 from a decompose() result: its triangles, triangle labels, part skeletons, voxel size, base part.");
+
+  m.def(
+      "fit_thumbnail",
+      [](const ShapeDescriptor& shape, int budget, std::array<double, 3> weights, double tolerance) {
+        FitOptions o;
+        o.budget = budget;
+        o.weights = weights;
+        o.tolerance = tolerance;
+        py::gil_scoped_release release;
+        return fit_thumbnail(shape, o);
+      },
+      py::arg("shape"), py::arg("budget"), py::arg("weights") = std::array<double, 3>{1.0 / 3, 1.0 / 3, 1.0 / 3},
+      py::arg("tolerance") = FitOptions{}.tolerance,
+      "Stage 8 (§3.2.3, §3.3): coarse-to-fine d-cylinder fit from the shape descriptor alone -> FitResult.\n"
+      "weights (w1 surface, w2 location, w3 volume) are normalised; budget > 0.");
+
+  m.def(
+      "thumbnail_mesh",
+      [](const Thumbnail& t, int n_seg, bool quads, bool merge_part_rings) {
+        DCylinderMeshOptions o;
+        o.n_seg = n_seg;
+        o.quads = quads;
+        o.merge_part_rings = merge_part_rings;
+        DCylinderMesh mesh;
+        {
+          py::gil_scoped_release release;
+          mesh = thumbnail_mesh(t, o);
+        }
+        return mesh_dict(std::move(mesh));
+      },
+      py::arg("thumbnail"), py::kw_only(), py::arg("n_seg") = DCylinderMeshOptions{}.n_seg, py::arg("quads") = false,
+      py::arg("merge_part_rings") = true,
+      "All d-cylinders as one closed, outward-oriented mesh -> dict of numpy arrays: vertices (V, 3) float64, "
+      "triangles (T, 3) int32, triangle_part, triangle_dcylinder (T,), quads (Q, 4) (with quads=True; caps stay "
+      "triangles), quad_part, quad_dcylinder, vertex_colors (V, 3) uint8, vertex_part (V,).");
+
+  m.def(
+      "dcylinder_mesh",
+      [](py::object origin, py::object rotation, std::array<double, 5> lower, std::array<double, 5> upper,
+         std::array<int, 3> color, int n_seg, bool quads) {
+        DCylinder d;
+        if (!origin.is_none()) {
+          auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(origin);
+          if (!a || a.size() != 3) throw InvalidInputError("origin must have 3 values");
+          for (int i = 0; i < 3; ++i) d.frame.origin[std::size_t(i)] = a.data()[i];
+        }
+        if (!rotation.is_none()) {
+          auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(rotation);
+          if (!a || a.size() != 9) throw InvalidInputError("rotation must be a 3x3 matrix");
+          for (int i = 0; i < 9; ++i) d.frame.rotation[std::size_t(i / 3)][std::size_t(i % 3)] = a.data()[i];
+        }
+        d.lower = {lower[0], lower[1], lower[2], lower[3], lower[4]};
+        d.upper = {upper[0], upper[1], upper[2], upper[3], upper[4]};
+        d.color = color;
+        DCylinderMeshOptions o;
+        o.n_seg = n_seg;
+        o.quads = quads;
+        return mesh_dict(dcylinder_mesh(d, o));
+      },
+      py::arg("origin") = py::none(), py::arg("rotation") = py::none(), py::arg("lower") = std::array<double, 5>{0, 0, 0, 1, 1},
+      py::arg("upper") = std::array<double, 5>{1, 0, 0, 1, 1}, py::arg("color") = std::array<int, 3>{200, 200, 200},
+      py::arg("n_seg") = DCylinderMeshOptions{}.n_seg, py::arg("quads") = false,
+      "One d-cylinder (§3.2.3.2): rings (x, center y, center z, alpha, beta) in the frame -> mesh dict.");
+
+  m.def("mesh_hash",
+        [](py::object vertices, py::object triangles) {
+          const MeshArrays mesh = convert_mesh(vertices, triangles);
+          return mesh_hash_hex(mesh.view());
+        },
+        py::arg("vertices"), py::arg("triangles"), "FNV-1a 64 of the mesh arrays (float64 / int32), 16 hex digits.");
+  m.def("shape_from_json", [](const std::string& text) { return read_shape_json(text); }, py::arg("text"));
+  m.def("thumbnail_from_json", [](const std::string& text) { return read_thumbnail_json(text); }, py::arg("text"));
+}
+
+}  // namespace skelform::python
