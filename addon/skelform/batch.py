@@ -287,7 +287,8 @@ def file_sha256(path, chunk=1 << 20):
 
 
 def _round(x, digits=6):
-    """Compact floats for JSON: 6 significant digits (well below a voxel at any resolution)."""
+    """Compact floats for JSON: 6 significant digits (relative to the value: below a voxel at
+    resolution 512 unless the model sits > ~100 sizes away from the origin)."""
     x = float(x)
     if x == 0.0:
         return 0.0
