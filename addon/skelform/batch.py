@@ -74,6 +74,7 @@ class BatchOptions:
     jobs: int = 1
     timeout_per_model: Optional[float] = None
     force: bool = False
+    up_axis: str = "auto"  # PNG display only: which input axis points up ("auto": by file type)
     # Internal: run exactly one model (the parent's isolation), write its record here.
     worker_record: Optional[str] = None
     worker_name: Optional[str] = None
@@ -142,6 +143,8 @@ def build_parser(prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
                     help="comma-separated outputs: " + ",".join(KNOWN_FORMATS) + " (default: "
                          + ",".join(default_formats) + ")")
     ap.add_argument("--render-size", type=_positive_int, default=512, help="PNG width and height in pixels")
+    ap.add_argument("--up-axis", choices=("auto", "x", "y", "z"), default="auto",
+                    help="PNG stills: the input axis shown up (auto: y for OBJ, as stored otherwise)")
     ap.add_argument("--jobs", type=_positive_int, default=1,
                     help="models processed in parallel, each in its own worker process")
     ap.add_argument("--timeout-per-model", type=_positive_float, default=None, metavar="SECONDS",
@@ -156,7 +159,7 @@ def parse_args(argv, prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS
     ns = build_parser(prog, default_formats).parse_args(argv)
     return BatchOptions(inputs=list(ns.input), output=ns.output, resolution=ns.resolution, formats=ns.formats,
                         render_size=ns.render_size, jobs=ns.jobs, timeout_per_model=ns.timeout_per_model,
-                        force=ns.force, worker_record=ns.worker_record, worker_name=ns.worker_name)
+                        force=ns.force, up_axis=ns.up_axis, worker_record=ns.worker_record, worker_name=ns.worker_name)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -594,7 +597,8 @@ def up_to_date(model, options, previous):
 def _worker_argv(backend, model, options, record_path):
     argv = list(backend.worker_command) + [
         "--input", model.path, "--output", options.output, "--resolution", str(options.resolution),
-        "--formats", ",".join(options.formats), "--render-size", str(options.render_size), "--force",
+        "--formats", ",".join(options.formats), "--render-size", str(options.render_size),
+        "--up-axis", options.up_axis, "--force",
         "--worker-record", record_path, "--worker-name", model.name]
     return argv
 

@@ -52,3 +52,33 @@ def test_missing_native_module_registers_and_explains(monkeypatch):
         assert "setup.sh" in str(info.value)  # the poll message is the actionable one
     finally:
         skelform.unregister()
+
+
+def test_panel_draws_without_errors(monkeypatch):
+    """Panel.draw with a stand-in layout: the normal state shows the settings and the button,
+    the missing-module state shows the error (first line with the ERROR icon)."""
+    import types
+
+    calls = []
+
+    class Layout:
+        def __getattr__(self, name):
+            def record(*args, **kwargs):
+                calls.append((name, args, kwargs))
+                return types.SimpleNamespace() if name == "operator" else Layout()
+            return record
+
+    skelform.register()
+    try:
+        panel_cls = bpy.types.SKELFORM_PT_main
+        fake = types.SimpleNamespace(layout=Layout())
+        if native.available():
+            panel_cls.draw(fake, bpy.context)
+            assert any(c[0] == "operator" and c[1][0] == "skelform.decompose_parts" for c in calls), calls
+        calls.clear()
+        monkeypatch.setattr(native, "_native", None)
+        panel_cls.draw(fake, bpy.context)
+        assert any(c[0] == "label" and c[2].get("icon") == "ERROR" and "setup.sh" in c[2]["text"] for c in calls), calls
+        assert not any(c[0] == "operator" for c in calls)
+    finally:
+        skelform.unregister()

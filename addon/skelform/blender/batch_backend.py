@@ -11,7 +11,8 @@ from . import mesh_io, render
 
 
 def render_png(path, name, mesh, face_labels, result, options):
-    render.render_decomposition_png(path, name, mesh, face_labels, result, options.render_size)
+    render.render_decomposition_png(path, name, mesh, face_labels, result, options.render_size,
+                                    getattr(options, "up_axis", "auto"))
 
 
 def worker_command(script_path):

@@ -1,7 +1,7 @@
 """3D View sidebar tab "Skelform"."""
 
 import bpy
-from bpy.props import IntProperty, PointerProperty
+from bpy.props import BoolProperty, IntProperty, PointerProperty
 
 from .. import batch
 from .operators import SKELFORM_OT_decompose_parts, native_problem
@@ -10,6 +10,8 @@ from .operators import SKELFORM_OT_decompose_parts, native_problem
 class SkelformSettings(bpy.types.PropertyGroup):
     resolution: IntProperty(name="Resolution", description="Voxels along the longest side of each mesh",
                             default=80, min=batch.RESOLUTION_MIN, max=batch.RESOLUTION_MAX)
+    show_skeleton: BoolProperty(name="Skeleton Object", description="Also add the refined curve skeleton",
+                                default=True)
 
 
 class SKELFORM_PT_main(bpy.types.Panel):
@@ -30,9 +32,12 @@ class SKELFORM_PT_main(bpy.types.Panel):
                 box.label(text=line)
             return
         settings = context.scene.skelform
-        layout.prop(settings, "resolution")
+        col = layout.column()
+        col.prop(settings, "resolution")
+        col.prop(settings, "show_skeleton")
         op = layout.operator(SKELFORM_OT_decompose_parts.bl_idname, icon="MOD_EXPLODE")
         op.resolution = settings.resolution
+        op.show_skeleton = settings.show_skeleton
 
 
 classes = (SkelformSettings, SKELFORM_PT_main)

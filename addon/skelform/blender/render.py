@@ -28,8 +28,17 @@ SCENE_NAME = "skelform.render"
 Y_UP_TO_Z_UP = Euler((math.pi / 2, 0.0, 0.0)).to_matrix().to_4x4()
 
 
+X_UP_TO_Z_UP = Euler((0.0, -math.pi / 2, 0.0)).to_matrix().to_4x4()
+
+
 def display_matrix(up_axis):
-    return Y_UP_TO_Z_UP.copy() if up_axis == "Y" else Matrix.Identity(4)
+    """Rotation that shows the input's `up_axis` ("X", "Y" or "Z") pointing up (+Z)."""
+    up = up_axis.upper()
+    if up == "Y":
+        return Y_UP_TO_Z_UP.copy()
+    if up == "X":
+        return X_UP_TO_Z_UP.copy()
+    return Matrix.Identity(4)
 
 
 def bounding_sphere(points):
@@ -111,10 +120,11 @@ def render_objects_png(path, objects, size, frame_points):
         bpy.data.cameras.remove(cam_data)
 
 
-def render_decomposition_png(path, name, mesh, face_labels, result, size):
+def render_decomposition_png(path, name, mesh, face_labels, result, size, up_axis="auto"):
     """Build the coloured parts mesh and the skeleton for a MeshData + decompose result,
-    render them with the fixed camera, then delete them again."""
-    matrix = display_matrix(mesh.up_axis)
+    render them with the fixed camera, then delete them again. up_axis "auto" uses the file
+    type's convention (MeshData.up_axis)."""
+    matrix = display_matrix(mesh.up_axis if up_axis == "auto" else up_axis)
     verts = np.asarray(mesh.vertices, dtype=np.float64)
     centre, radius = bounding_sphere(verts)
     keep = mesh_io.faces_without_repeats(mesh.face_offsets, mesh.face_indices)
