@@ -160,3 +160,18 @@ def test_modal_path_cancel_leaves_nothing_behind(registered, quad_mesh):
     assert any("cancelled" in msg for _, msg in reports), reports
     assert len(bpy.data.meshes) == meshes_before
     assert "LegBoxCancel.parts" not in bpy.data.objects
+
+
+def test_modifiers_are_applied_to_the_copy_only(registered, quad_mesh):
+    verts, faces = quad_mesh
+    ob = _new_object("LegBoxSubsurf", verts, faces)
+    mod = ob.modifiers.new("Subdivision", "SUBSURF")
+    mod.levels = 1
+    _select_only([ob])
+    before = _snapshot(ob)
+    assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
+    _assert_same(before, _snapshot(ob))
+    assert ob.modifiers[0].name == "Subdivision"
+    parts = bpy.data.objects["LegBoxSubsurf.parts"]
+    assert len(parts.data.polygons) == 4 * len(faces)  # one level of subdivision: 4 quads per quad
+    assert len(parts.modifiers) == 0
