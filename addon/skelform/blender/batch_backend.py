@@ -31,6 +31,11 @@ def make_backend(script_path, **overrides):
 def run(argv, script_path, **overrides):
     """Parse the arguments after `--` and run the batch; returns the exit status."""
     options = batch.parse_args(argv)
+    if not bpy.app.background:
+        # The importers work on an emptied file; never do that to an interactive session.
+        print("skelform batch: run this with `blender --background ...`; it empties the open file "
+              "to import models, so it refuses to run in an interactive session", file=sys.stderr, flush=True)
+        return 1
     try:
         return batch.run_batch(options, make_backend(script_path, **overrides))
     except batch.BatchError as e:
