@@ -26,7 +26,11 @@ def main():
     except SystemExit as e:  # argparse: --help (0) or bad arguments (2)
         code = e.code if isinstance(e.code, int) else 2
     sys.stdout.flush()
-    sys.exit(code)  # inside Blender this ends the process with `code` (BLENDER_NOTES: runner exit codes)
+    import bpy
+
+    if bpy.app.background:
+        sys.exit(code)  # ends Blender with `code` (BLENDER_NOTES: exit codes of --python scripts)
+    # Run from an interactive session's text editor: never quit the user's Blender.
 
 
 if __name__ == "__main__":
