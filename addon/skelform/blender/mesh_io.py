@@ -231,6 +231,20 @@ def part_material(part_id):
     return mat
 
 
+def skeleton_material():
+    """Dark shared material so the skeleton reads in Solid mode's default (material) colours."""
+    name = "skelform.skeleton"
+    mat = bpy.data.materials.get(name)
+    if mat is None:
+        mat = bpy.data.materials.new(name)
+        mat.diffuse_color = (0.02, 0.02, 0.02, 1.0)
+        mat.use_nodes = True
+        bsdf = mat.node_tree.nodes.get("Principled BSDF")
+        if bsdf is not None:
+            bsdf.inputs["Base Color"].default_value = (0.02, 0.02, 0.02, 1.0)
+    return mat
+
+
 def _srgb_to_linear(rgb):
     return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb)
 

@@ -82,6 +82,7 @@ def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=T
         _, radius = bounding_sphere(mesh.vertices)
         skel_me = mesh_io.skeleton_mesh(source.name + SKELETON_SUFFIX, result.sv_positions, result.edges,
                                         result.sv_kinds, tube_radius=radius * 0.006, marker_radius=radius * 0.016)
+        skel_me.materials.append(mesh_io.skeleton_material())
         skeleton = bpy.data.objects.new(source.name + SKELETON_SUFFIX, skel_me)
         skeleton["skelform_source"] = source.name
         skeleton["skelform_result"] = "skeleton"
