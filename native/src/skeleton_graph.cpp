@@ -225,7 +225,9 @@ SkeletonGraph build_skeleton_graph(const std::vector<Voxel>& skeleton_voxels, co
   graph.positions = std::move(pos);
   graph.kinds = std::move(kinds);
   graph.groups = std::move(groups);
-  rebuild_edges(graph);
+  // A cluster with fewer than three ways out is no junction: one way out -> an End, two -> the
+  // two groups are one path through it, none -> an isolated blob (Orphan). Also rebuilds edges.
+  merge_groups_at_degree_two_joints(graph);
   progress.check_cancel();
   refresh_turning_points(graph, options);
   progress.update("skeleton_graph", 1.0);

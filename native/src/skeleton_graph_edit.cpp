@@ -53,7 +53,20 @@ int merge_groups_at_degree_two_joints(SkeletonGraph& graph) {
         ++merged;
         continue;
       }
-      if (ends[j] == 0) continue;  // not a group end (cannot happen for a linked graph)
+      if (ends[j] == 0) {
+        // A joint cluster with no way out (a blob that thinned to a few mutually adjacent SVs):
+        // it is an isolated piece of skeleton, represented like an orphan by its representative.
+        bool in_group = false;
+        for (const SkeletonGroup& grp : graph.groups)
+          in_group |= std::find(grp.svs.begin(), grp.svs.end(), j) != grp.svs.end();
+        if (!in_group) {
+          graph.kinds[j] = SvKind::Orphan;
+          graph.groups.push_back(SkeletonGroup{{j}, {}});
+          changed = true;
+          ++merged;
+        }
+        continue;
+      }
       std::vector<int> at;
       for (int g = 0; g < int(graph.groups.size()); ++g) {
         const auto& s = graph.groups[g].svs;

@@ -246,6 +246,31 @@ TEST(SkeletonGraph, TinyLoopThroughNormalSvIsAbsorbed) {
   EXPECT_EQ(k.groups.size(), 4u);
 }
 
+TEST(SkeletonGraph, BumpOnALineIsNoJoint) {
+  // (10,1) next to a straight line makes (9,0), (10,0), (11,0), (10,1) a joint cluster with two
+  // ways out: it is a thick spot of one path, not a junction.
+  std::vector<Voxel> v = ray({0, 5, 5}, {1, 0, 0}, 21);
+  v.push_back({10, 6, 5});
+  SkeletonGraph g = build_skeleton_graph(v, geometry());
+  expect_consistent(g);
+  EXPECT_EQ(count_kind(g, SvKind::Joint), 0);
+  EXPECT_EQ(count_kind(g, SvKind::End), 2);
+  ASSERT_EQ(g.groups.size(), 1u);
+  EXPECT_EQ(g.groups[0].svs.size(), 21u);
+  EXPECT_EQ(g.kinds[sv_at(g, {10, 6, 5})], SvKind::RedundantJoint);  // absorbed, in no group
+  EXPECT_EQ(g.kinds[sv_at(g, {9, 5, 5})], SvKind::Normal);
+}
+
+TEST(SkeletonGraph, ClusterWithoutExitsIsAnOrphanBlob) {
+  std::vector<Voxel> v{{10, 10, 10}, {11, 10, 10}, {10, 11, 10}, {11, 11, 10}};
+  SkeletonGraph g = build_skeleton_graph(v, geometry());
+  expect_consistent(g);
+  ASSERT_EQ(g.groups.size(), 1u);
+  ASSERT_EQ(g.groups[0].svs.size(), 1u);
+  EXPECT_EQ(g.kinds[g.groups[0].svs[0]], SvKind::Orphan);
+  EXPECT_EQ(count_kind(g, SvKind::RedundantJoint), 3);
+}
+
 TEST(ReclassifyJointClusters, RepresentativeHasMostAdjacentJointsThenIsCentral) {
   // A row of three joints: the middle one has two adjacent joints.
   std::vector<Voxel> pos{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {9, 9, 9}};

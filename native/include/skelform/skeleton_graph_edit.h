@@ -21,8 +21,10 @@ void refresh_turning_points(SkeletonGraph& graph, const SkeletonGraphOptions& op
 
 // Step III of sub-branch removal (§4.3.2 C), applied wherever it is due: a Joint SV with
 // exactly two group ends becomes Normal and its two groups are concatenated into one (a loop
-// group when both ends belong to the same group). A Joint with one group end becomes End.
-// Returns the number of joints dissolved.
+// group when both ends belong to the same group). A Joint with one group end becomes End; a
+// Joint in no group at all (a cluster without exits) becomes an Orphan with a group of one.
+// Redundant joints next to a dissolved joint that only the merged group uses become Normal.
+// Returns the number of joints changed.
 int merge_groups_at_degree_two_joints(SkeletonGraph& graph);
 
 // Removes the SVs with remove[i] true (their group entries are dropped too; groups that become
