@@ -438,8 +438,12 @@ std::size_t shell_and_close(const MeshView& mesh, const Prepared& p, VoxelGrid& 
       if ((++n & 0xffff) == 0) progress.check_cancel();
       const uint32_t idx = stack.back();
       stack.pop_back();
-      comp.push_back(idx);
-      if (!(flags[idx] & kNearShell)) deep = true;
+      if (!(flags[idx] & kNearShell) && !deep) {
+        deep = true;  // kept whatever else: stop recording its voxels (interiors can be huge)
+        comp.clear();
+        comp.shrink_to_fit();
+      }
+      if (!deep) comp.push_back(idx);
       // Gap cells never lie on the working-grid boundary (it is outside), so no bounds checks.
       for (std::ptrdiff_t o : {std::ptrdiff_t(-1), std::ptrdiff_t(1), -sy, sy, -sz, sz}) {
         const uint32_t q = uint32_t(idx + o);
