@@ -603,59 +603,74 @@ def _worker_argv(backend, model, options, record_path):
     return argv
 
 
+# A worker that has not begun its model this long after it was started is given up on
+# (Blender's own start-up is not counted against --timeout-per-model).
+WORKER_STARTUP_GRACE_S = 120.0
+
+
 def run_isolated(models, options, backend, on_record):
-    """Every model in its own worker process, at most options.jobs at a time."""
+    """Every model in its own worker process, at most options.jobs at a time. The per-model
+    timeout runs from the moment the worker begins the model (its `.started` marker), so the
+    worker's start-up time does not count."""
     if backend.worker_command is None:
         raise BatchError("this backend cannot start worker processes")
     pending = list(models)
-    running = []  # (model, Popen, record path, start time, log file)
+    running = []
     tmpdir = tempfile.mkdtemp(prefix=".workers-", dir=options.output)
     try:
         while pending or running:
             while pending and len(running) < options.jobs:
                 model = pending.pop(0)
-                rec_path = os.path.join(tmpdir, f"{len(running)}-{os.getpid()}-{model.name}.json")
+                rec_path = os.path.join(tmpdir, f"{model.name}.json")
                 log_path = rec_path[:-5] + ".log"
                 log = open(log_path, "wb")
                 # Own process group, so a timeout also ends anything the worker started.
                 proc = subprocess.Popen(_worker_argv(backend, model, options, rec_path), stdout=log,
                                         stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
-                running.append((model, proc, rec_path, time.monotonic(), log, log_path))
+                running.append({"model": model, "proc": proc, "rec": rec_path, "log": log, "log_path": log_path,
+                                "spawned": time.monotonic(), "began": None})
             time.sleep(0.05)
             still = []
-            for item in running:
-                model, proc, rec_path, started, log, log_path = item
-                code = proc.poll()
-                elapsed = time.monotonic() - started
-                if code is None and options.timeout_per_model is not None and elapsed > options.timeout_per_model:
-                    _kill(proc)
-                    log.close()
-                    rec = new_record(model)
-                    rec["error"] = (f"timeout: gave up after {options.timeout_per_model:g} s (--timeout-per-model); "
-                                    f"{_tail(log_path)}")
-                    rec["total_ms"] = round(elapsed * 1000.0, 3)
+            for w in running:
+                now = time.monotonic()
+                if w["began"] is None and os.path.exists(w["rec"] + ".started"):
+                    w["began"] = now
+                code = w["proc"].poll()
+                timeout = None
+                if code is None and w["began"] is None and now - w["spawned"] > WORKER_STARTUP_GRACE_S:
+                    timeout = f"worker: did not start within {WORKER_STARTUP_GRACE_S:g} s"
+                elif (code is None and w["began"] is not None and options.timeout_per_model is not None
+                      and now - w["began"] > options.timeout_per_model):
+                    timeout = f"timeout: gave up after {options.timeout_per_model:g} s (--timeout-per-model)"
+                if timeout is not None:
+                    _kill(w["proc"])
+                    w["log"].close()
+                    rec = new_record(w["model"])
+                    rec["error"] = f"{timeout}; {_tail(w['log_path'])}"
+                    rec["total_ms"] = round((now - (w["began"] or w["spawned"])) * 1000.0, 3)
                     on_record(rec)
                     continue
                 if code is None:
-                    still.append(item)
+                    still.append(w)
                     continue
-                log.close()
+                w["log"].close()
                 rec = None
                 try:
-                    with open(rec_path) as f:
+                    with open(w["rec"]) as f:
                         rec = json.load(f)
                 except (OSError, ValueError):
                     pass
                 if rec is None:
-                    rec = new_record(model)
+                    rec = new_record(w["model"])
                     how = f"signal {-code}" if code < 0 else f"exit status {code}"
-                    rec["error"] = f"worker: crashed ({how}) before finishing; {_tail(log_path)}"
-                    rec["total_ms"] = round(elapsed * 1000.0, 3)
+                    rec["error"] = f"worker: crashed ({how}) before finishing; {_tail(w['log_path'])}"
+                    rec["total_ms"] = round((now - w["spawned"]) * 1000.0, 3)
                 on_record(rec)
             running = still
     finally:
-        for model, proc, *_ in running:
-            _kill(proc)
+        for w in running:
+            _kill(w["proc"])
+            w["log"].close()
         for n in os.listdir(tmpdir):
             try:
                 os.unlink(os.path.join(tmpdir, n))
@@ -705,6 +720,8 @@ def run_batch(options, backend=None):
         if len(models) != 1:
             raise BatchError("a worker processes exactly one input file")
         model = ModelInput(path=models[0].path, name=options.worker_name or models[0].name)
+        with open(options.worker_record + ".started", "w"):
+            pass  # the parent's --timeout-per-model clock starts now, after this process's start-up
         rec = process_model(model, options, backend)
         atomic_write_json(options.worker_record, rec)
         return 0 if rec["error"] is None else 1

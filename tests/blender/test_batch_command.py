@@ -196,8 +196,11 @@ def test_isolated_workers_and_timeout(inputs, tmp_path_factory):
     rep = read_report(out)
     assert rep["legbox_off"]["error"] is None and rep["truncated"]["error"], rep
     assert len(read_seg(os.path.join(out, "legbox_off", "parts.seg"))) == num_faces
+    # The timeout clock starts when the worker begins the model (Blender's start-up is not
+    # counted): a 256-resolution biped takes far longer than 0.05 s.
     out2 = tmp_path_factory.mktemp("timeout_out")
-    code, log = run_batch("--input", d / "legbox_off.off", "--output", out2, "--formats", "seg",
-                          "--timeout-per-model", 0.2)
+    biped = os.path.join(os.path.dirname(BATCH_SCRIPT), "..", "samples", "biped.obj")
+    code, log = run_batch("--input", biped, "--output", out2, "--formats", "seg", "--resolution", 256,
+                          "--timeout-per-model", 0.05)
     assert code == 1, log
-    assert "timeout" in read_report(out2)["legbox_off"]["error"]
+    assert read_report(out2)["biped"]["error"].startswith("timeout: gave up after 0.05 s"), log

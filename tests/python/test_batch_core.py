@@ -150,6 +150,9 @@ sys.path.insert(0, {addon!r})
 import numpy as np
 from skelform import batch
 
+if "slowstart" in " ".join(sys.argv):
+    time.sleep(2.5)  # a slow worker start-up (like Blender's) must not count against the timeout
+
 def read(path):
     text = open(path).read()
     if "SLEEP" in text:
@@ -225,4 +228,12 @@ def test_report_names_the_model_a_crash_interrupted(tree):
     o = parse("--input", tree / "in" / "a.obj", "--output", tree / "out", "--formats", "seg")
     assert batch.run_batch(o, backend(decompose=peeking)) == 0
     assert seen["a"].startswith("interrupted:")  # what a crash at this point would leave behind
+    assert json.load(open(tree / "out" / "report.json"))["models"][0]["error"] is None
+
+
+def test_timeout_excludes_worker_startup(tree, worker):
+    (tree / "in" / "slowstart.obj").write_text("ok")
+    o = parse("--input", tree / "in" / "slowstart.obj", "--output", tree / "out", "--formats", "seg",
+              "--timeout-per-model", "1.5")
+    assert batch.run_batch(o, backend(worker_command=worker)) == 0
     assert json.load(open(tree / "out" / "report.json"))["models"][0]["error"] is None
