@@ -64,8 +64,16 @@ struct SkeletonGraphOptions {
 // link SVs into groups between End/Joint SVs, then find turning points in every group.
 // Deterministic: depends only on the set of voxels, not their order.
 // Duplicate voxels are ignored; SV indices follow increasing (z, y, x), i.e. linear index order.
-// Redundant joints are not group ends: a group leaving a cluster through a redundant joint J
-// starts [representative, J, ...] (J is passed through), so J may lie in several groups.
+// Linking treats a joint cluster as one node, its representative: walks start at every End and
+// representative and follow Normal SVs to the next End or cluster; steps between members of one
+// cluster are never walked (no redundant-to-redundant links). Redundant joints are not group
+// ends: a group leaving a cluster through a redundant joint J starts [representative, J, ...]
+// (J is passed through; the exit is taken from the representative itself when it touches it),
+// so J may lie in several groups, and members without an exit lie in none (group_of_sv -1).
+// A cluster with fewer than three ways out is no junction: one -> End, two -> its two groups
+// are joined into one path, none -> an isolated blob represented by an Orphan group of one.
+// Groups of a joint-free closed loop start at its lowest SV and go towards its lower-index
+// neighbour.
 SkeletonGraph build_skeleton_graph(const std::vector<Voxel>& skeleton_voxels, const GridGeometry& geometry,
                                    const SkeletonGraphOptions& options = {}, const Progress& progress = {});
 
