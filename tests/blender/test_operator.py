@@ -175,3 +175,20 @@ def test_modifiers_are_applied_to_the_copy_only(registered, quad_mesh):
     parts = bpy.data.objects["LegBoxSubsurf.parts"]
     assert len(parts.data.polygons) == 4 * len(faces)  # one level of subdivision: 4 quads per quad
     assert len(parts.modifiers) == 0
+
+
+def test_source_with_its_own_part_id_attribute(registered, quad_mesh):
+    verts, faces = quad_mesh
+    ob = _new_object("LegBoxAttr", verts, faces)
+    ob.data.attributes.new("part_id", "INT", "FACE").data.foreach_set("value", np.full(len(faces), 99, np.int32))
+    _select_only([ob])
+    assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
+    parts = bpy.data.objects["LegBoxAttr.parts"]
+    names = [a.name for a in parts.data.attributes]
+    assert names.count("part_id") == 1 and not any(n.startswith("part_id.") for n in names), names
+    labels = np.empty(len(faces), dtype=np.int32)
+    parts.data.attributes["part_id"].data.foreach_get("value", labels)
+    assert labels.max() < parts["skelform_num_parts"]
+    src = np.empty(len(faces), dtype=np.int32)
+    ob.data.attributes["part_id"].data.foreach_get("value", src)
+    assert (src == 99).all()

@@ -261,6 +261,10 @@ def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
     loop_total = np.empty(len(me.polygons), dtype=np.int32)
     me.polygons.foreach_get("loop_total", loop_total)
     corner_labels = np.repeat(np.where(labels < 0, num_parts, labels), loop_total)
+    for name in (attribute, "part_id"):  # a copy of an earlier result already has them
+        old = me.attributes.get(name)
+        if old is not None:
+            me.attributes.remove(old)
     attr = me.color_attributes.new(attribute, "BYTE_COLOR", "CORNER")
     attr.data.foreach_set("color_srgb", table[corner_labels].ravel())
     _make_active_color(me, attr)
