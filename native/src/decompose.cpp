@@ -323,6 +323,7 @@ std::vector<int> Decomposer::oriented(int g, int j) const {
 int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>& parent_svs, Mode mode,
                               int first_turn, double* delta1_out, double* child_radius_out) const {
   const int m = int(k.size()) - 1;
+  const bool far_is_joint = m > 0 && groups_of_sv_[k[m]].size() > 1;
   if (m <= 0 || parent_svs.empty()) {
     if (delta1_out) *delta1_out = 0;
     if (child_radius_out) *child_radius_out = 0;
@@ -359,7 +360,7 @@ int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>&
     delta2 = std::max(delta2, radius_[p]);
   }
   delta1 /= double(near_set.size());
-  const double lo = delta1 - opt_.search_offset, hi = delta2 + opt_.search_offset;
+  const double lo = opt_.search_lower_ratio * delta1 - opt_.search_offset, hi = delta2 + opt_.search_offset;
   if (delta1_out) *delta1_out = delta1;
   // Radius of the protruding part itself: its SVs outside the parent's window.
   {
@@ -389,6 +390,14 @@ int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>&
     for (int i = t; i >= 1; --i)
       if (jump(i)) return i;
     return t;
+  }
+  // Choice: a group between two joints whose far joint is still within delta2 + eps of the
+  // parent skeleton never leaves the parent's body (the knuckle-to-knuckle groups of a palm):
+  // it belongs to the parent whole, whatever its radii do.
+  if (mode == Mode::Invalidate && far_is_joint && d[m] <= hi) {
+    bool inside = true;
+    for (int i = 1; i <= m; ++i) inside = inside && d[i] <= hi;
+    if (inside) return m;
   }
   // K_e: the end of the run from the joint that stays within delta2 + eps of the parent.
   int run = 0;
@@ -648,15 +657,33 @@ void Decomposer::finish(PartDecomposition& out) {
     if (p >= 0) ++count[p];
     ++total;
   }
-  // Tiny parts are noise: merge each part below min_part_fraction of the volume into its
-  // skeleton neighbour with the most voxels (smallest first; repeat until none is left).
+  // Choice: a part's size for the tiny-part rule is its number of surface voxels (what the
+  // eye and the per-face labels see: a thin leg has little volume but a fair share of the
+  // surface). Tiny parts are noise: merge each part below min_part_fraction of the surface
+  // voxels into its skeleton neighbour with the most voxels (smallest first; repeat).
+  std::vector<int64_t> scount(np, 0);
+  int64_t stotal = 0;
+  {
+    auto add_surface = [&](const Voxel& v) {
+      const int p = part_of_cell[g.index(v)];
+      if (p >= 0) ++scount[p];
+      ++stotal;
+    };
+    if (!surface_.surface_voxels.empty()) {
+      for (const Voxel& v : surface_.surface_voxels)
+        if (solid_.at(v)) add_surface(v);
+    } else {
+      for (std::size_t c = 0; c < g.size(); ++c)
+        if (solid_.cells[c] && is_surface_voxel(solid_, g.voxel(c))) add_surface(g.voxel(c));
+    }
+  }
   std::vector<int> remap(np);
   std::iota(remap.begin(), remap.end(), 0);
   auto find = [&](int p) {
     while (remap[p] != p) p = remap[p] = remap[remap[p]];
     return p;
   };
-  const double min_count = opt_.min_part_fraction * double(total);
+  const double min_count = opt_.min_part_fraction * double(stotal);
   // The base of the largest component is never merged away.
   int main_base = -1;
   for (int p = 0; p < np; ++p)
@@ -665,8 +692,8 @@ void Decomposer::finish(PartDecomposition& out) {
     int victim = -1;
     for (int p = 0; p < np; ++p) {
       if (find(p) != p || p == main_base) continue;
-      if (double(count[p]) >= min_count) continue;
-      if (victim < 0 || count[p] < count[victim]) victim = p;
+      if (double(scount[p]) >= min_count) continue;
+      if (victim < 0 || scount[p] < scount[victim]) victim = p;
     }
     if (victim < 0) break;
     // Neighbours through skeleton edges.
@@ -701,6 +728,8 @@ void Decomposer::finish(PartDecomposition& out) {
     remap[victim] = best;
     count[best] += count[victim];
     count[victim] = 0;
+    scount[best] += scount[victim];
+    scount[victim] = 0;
   }
   // Contiguous ids: the base of the largest component first, then by lowest SV index.
   std::vector<int> roots;
@@ -871,7 +900,15 @@ PartDecomposition Decomposer::run() {
   for (int c = 0; c < ncomp; ++c) {
     if (comp_groups[c].empty()) continue;
     const int bg = choose_base(comp_groups[c]);
-    if (std::getenv("SKELFORM_DEBUG_DECOMPOSE")) std::fprintf(stderr, "component %d base group %d\n", c, bg);
+    if (std::getenv("SKELFORM_DEBUG_DECOMPOSE")) {
+      std::fprintf(stderr, "component %d base group %d\n", c, bg);
+      for (int gr : comp_groups[c]) {
+        const auto& sv = sk_.groups[gr].svs;
+        const Voxel &a = sk_.positions[sv.front()], &b = sk_.positions[sv.back()];
+        std::fprintf(stderr, "  group %d: %zu svs %d(%d,%d,%d) -> %d(%d,%d,%d) tps %zu\n", gr, sv.size(), sv.front(), a[0], a[1], a[2],
+                     sv.back(), b[0], b[1], b[2], sk_.groups[gr].turning_points.size());
+      }
+    }
     process_component(bg);
     // Groups the walk never reached (cannot happen on a connected component) start anew.
     for (int gr : comp_groups[c])

@@ -243,8 +243,11 @@ TEST(Decompose, TinyPartsMergeIntoTheirNeighbour) {
   const Decomposed d = run(solid, sk, o);
   check_consistent(solid, d.parts);
   EXPECT_LT(d.parts.num_parts, 7);
-  const int64_t total = solid.count();
-  for (int64_t c : d.parts.part_voxel_counts) EXPECT_GE(double(c), 0.08 * double(total));
+  // The rule counts surface voxels: every surviving part has >= 8 % of them.
+  std::vector<int64_t> surf(d.parts.num_parts, 0);
+  for (const Voxel& v : d.surface.surface_voxels) ++surf[d.parts.voxel_labels[solid.geometry.index(v)]];
+  for (int64_t c : surf) EXPECT_GE(double(c), 0.08 * double(d.surface.surface_voxels.size()));
+  EXPECT_EQ(label_at(solid, d.parts, {40, 20, 30}), d.parts.base_part);
 }
 
 TEST(Decompose, DeterministicAndSkeletonsConsistent) {

@@ -20,6 +20,7 @@ struct DecompositionOptions {
   bool split_at_turning_points = true;   // Step 2.C
   // Skelform additions (the dissertation gives no numbers for these):
   double min_radius_jump = 1.0;          // a radius jump must also exceed this many voxels (digitisation noise)
+  double search_lower_ratio = 0.5;       // window lower bound = this x delta1 - eps (the dissertation: delta1 - eps; bodies are not round)
   double jump_search_factor = 2.0;       // jump searched out to this multiple of delta2 + eps from the parent skeleton
   double merge_min_radius_ratio = 0.6;   // merging also needs the protruding radius >= this x delta1 (a trunk continuation, not a thin tail)
   int min_split_svs = 3;                 // Step 2.C never cuts off a piece shorter than this many SVs
