@@ -145,30 +145,35 @@ def parse_budgets(budgets):
     return tuple(out)
 
 
-def fit_result(shape, budget, weights=None, tolerance=None):
+def fit_result(shape, budget, weights=None, tolerance=None, ring_radii=None):
     """Like :func:`fit` but returns the native FitResult (thumbnail, total_error, max_error, splits, slice_errors)."""
     if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)):
         raise _n().InvalidInputError("budget must be a positive integer number of d-cylinders, got %r" % (budget,))
     w = parse_weights(weights)
     kwargs = {} if tolerance is None else {"tolerance": float(tolerance)}
+    if ring_radii is not None:
+        kwargs["ring_radii"] = str(ring_radii)
     return _n().fit_thumbnail(shape, int(budget), w, **kwargs)
 
 
-def fit(shape, budget, weights=None, tolerance=None):
+def fit(shape, budget, weights=None, tolerance=None, ring_radii=None):
     """Fit a thumbnail of at most ``budget`` d-cylinders to a shape descriptor (no mesh needed).
 
     weights: (w1, w2, w3) of Eq. 3.5 (surface, location, volume distortion), default 1/3 each;
     a "w1,w2,w3" string works too. tolerance: stop early when the mean distortion falls below it
     (default 1e-4; 0 always uses the whole budget when a split is possible). Every part keeps
     at least one d-cylinder; when budget < number of parts the smallest parts are dropped and
-    listed in ``thumbnail.dropped_parts``. Raises InvalidInputError (ValueError) for budget <= 0.
+    listed in ``thumbnail.dropped_parts``. ring_radii: "least_squares" (default; each part's radius
+    profile fitted piecewise-linearly through its rings) or "measured" (the body measurements at
+    the ring slices, literally §3.2.3.3 — tapering parts become spindles at low budgets).
+    Raises InvalidInputError (ValueError) for budget <= 0.
     """
-    return fit_result(shape, budget, weights, tolerance).thumbnail
+    return fit_result(shape, budget, weights, tolerance, ring_radii).thumbnail
 
 
-def fit_budgets(shape, budgets=None, weights=None, tolerance=None):
+def fit_budgets(shape, budgets=None, weights=None, tolerance=None, ring_radii=None):
     """{budget: Thumbnail} for several budgets (default 7, 20, 50)."""
-    return {b: fit(shape, b, weights, tolerance) for b in parse_budgets(budgets)}
+    return {b: fit(shape, b, weights, tolerance, ring_radii) for b in parse_budgets(budgets)}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -256,18 +256,28 @@ void bind_thumbnail(py::module_& m) {
 
   m.def(
       "fit_thumbnail",
-      [](const ShapeDescriptor& shape, int budget, std::array<double, 3> weights, double tolerance) {
+      [](const ShapeDescriptor& shape, int budget, std::array<double, 3> weights, double tolerance,
+         const std::string& ring_radii) {
         FitOptions o;
         o.budget = budget;
         o.weights = weights;
         o.tolerance = tolerance;
+        if (ring_radii == "least_squares") {
+          o.ring_radii = RingRadii::LeastSquares;
+        } else if (ring_radii == "measured") {
+          o.ring_radii = RingRadii::Measured;
+        } else {
+          throw InvalidInputError("ring_radii must be 'least_squares' (default) or 'measured', got '" + ring_radii + "'");
+        }
         py::gil_scoped_release release;
         return fit_thumbnail(shape, o);
       },
       py::arg("shape"), py::arg("budget"), py::arg("weights") = std::array<double, 3>{1.0 / 3, 1.0 / 3, 1.0 / 3},
-      py::arg("tolerance") = FitOptions{}.tolerance,
+      py::arg("tolerance") = FitOptions{}.tolerance, py::arg("ring_radii") = std::string("least_squares"),
       "Stage 8 (§3.2.3, §3.3): coarse-to-fine d-cylinder fit from the shape descriptor alone -> FitResult.\n"
-      "weights (w1 surface, w2 location, w3 volume) are normalised; budget > 0.");
+      "weights (w1 surface, w2 location, w3 volume) are normalised; budget > 0.\n"
+      "ring_radii: 'least_squares' (piecewise-linear fit of each part's radius profile) or 'measured' "
+      "(the body measurements at the ring slices, as §3.2.3.3 describes).");
 
   m.def(
       "thumbnail_mesh",

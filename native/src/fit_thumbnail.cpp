@@ -115,6 +115,7 @@ struct PartState {
   std::vector<SliceGeom> slices;
   std::vector<double> ring_x;      // ring position when slice i becomes a ring
   std::vector<int> rings;          // slice indices of the rings, ascending
+  std::vector<std::array<double, 2>> ring_radii;  // (alpha, beta) per ring
   std::vector<std::array<double, 4>> err;  // psi1, psi2, psi3, E per slice
 };
 
@@ -143,9 +144,66 @@ const std::vector<std::array<double, 2>>& sector_directions(int K) {
   return table[std::size_t(std::clamp(K, 1, 64))];
 }
 
+// Ring radii of a part. Measured: the body measurements at the ring slices (§3.2.3.3 as
+// written). LeastSquares: the piecewise-linear radius profile through the rings that best fits
+// every slice of the part (per axis; tridiagonal normal equations, Thomas algorithm). With the
+// measured radii a part whose ends taper (a torso, a head: every rounded end) becomes a spindle
+// between its two tip slices at low budgets; the least-squares rings keep its bulk.
+void solve_ring_radii(PartState& st, RingRadii mode) {
+  const std::size_t R = st.rings.size();
+  st.ring_radii.assign(R, {0.0, 0.0});
+  for (std::size_t k = 0; k < R; ++k) {
+    const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
+    st.ring_radii[k] = {g.a, g.b};
+  }
+  if (mode == RingRadii::Measured || R < 2 || st.rings.front() == st.rings.back()) return;
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<double> diag(R, 0.0), off(R, 0.0), rhs(R, 0.0);  // off[k] couples k and k+1
+    for (std::size_t k = 0; k + 1 < R; ++k) {
+      const int ja = st.rings[k], jb = st.rings[k + 1];
+      const double xa = st.ring_x[std::size_t(ja)], xb = st.ring_x[std::size_t(jb)];
+      // Slices ja..jb-1 belong to segment k (the last segment also takes jb).
+      const int last = (k + 2 == R) ? jb : jb - 1;
+      for (int j = ja; j <= last; ++j) {
+        const SliceGeom& g = st.slices[std::size_t(j)];
+        const double t = xb > xa ? std::clamp((g.x - xa) / (xb - xa), 0.0, 1.0) : 0.0;
+        const double r = axis == 0 ? g.a : g.b;
+        diag[k] += (1 - t) * (1 - t);
+        diag[k + 1] += t * t;
+        off[k] += (1 - t) * t;
+        rhs[k] += (1 - t) * r;
+        rhs[k + 1] += t * r;
+      }
+    }
+    // Thomas algorithm (symmetric tridiagonal, positive definite: every ring has a slice).
+    std::vector<double> c(R, 0.0), d(R, 0.0);
+    bool ok = true;
+    for (std::size_t k = 0; k < R; ++k) {
+      const double den = diag[k] - (k ? off[k - 1] * c[k - 1] : 0.0);
+      if (!(std::abs(den) > 1e-300)) {
+        ok = false;
+        break;
+      }
+      c[k] = k + 1 < R ? off[k] / den : 0.0;
+      d[k] = (rhs[k] - (k ? off[k - 1] * d[k - 1] : 0.0)) / den;
+    }
+    if (!ok) continue;  // keep the measured radii
+    std::vector<double> x(R, 0.0);
+    for (std::size_t k = R; k-- > 0;) x[k] = d[k] - (k + 1 < R ? c[k] * x[k + 1] : 0.0);
+    for (std::size_t k = 0; k < R; ++k) st.ring_radii[k][std::size_t(axis)] = std::max(0.0, x[k]);
+  }
+}
+
 void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, const std::array<double, 3>& w) {
-  const SliceGeom& A = st.slices[std::size_t(ra)];
-  const SliceGeom& B = st.slices[std::size_t(rb)];
+  const SliceGeom& A0 = st.slices[std::size_t(ra)];
+  const SliceGeom& B0 = st.slices[std::size_t(rb)];
+  const std::size_t ka = std::size_t(std::lower_bound(st.rings.begin(), st.rings.end(), ra) - st.rings.begin());
+  const std::size_t kb = (ra == rb) ? ka : ka + 1;
+  struct End {
+    double cy, cz, a, b;
+  };
+  const End A{A0.cy, A0.cz, st.ring_radii[ka][0], st.ring_radii[ka][1]};
+  const End B{B0.cy, B0.cz, st.ring_radii[kb][0], st.ring_radii[kb][1]};
   const double xa = st.ring_x[std::size_t(ra)], xb = st.ring_x[std::size_t(rb)];
   const std::vector<BodySlice>& body = st.shape->slices;
   for (int j = ra; j <= rb; ++j) {
@@ -279,8 +337,13 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   std::sort(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end());
 
   std::size_t total_slices = 0;
+  auto evaluate_part = [&](PartState& st) {
+    solve_ring_radii(st, options.ring_radii);
+    for (std::size_t k = 0; k + 1 < st.rings.size(); ++k) evaluate_segment(st, st.rings[k], st.rings[k + 1], nm, w);
+    if (st.rings.size() == 2 && st.rings[0] == st.rings[1]) evaluate_segment(st, 0, 0, nm, w);
+  };
   for (PartState* st : parts) {
-    evaluate_segment(*st, 0, int(st->slices.size()) - 1, nm, w);
+    evaluate_part(*st);
     total_slices += st->slices.size();
   }
   int count = int(parts.size());
@@ -307,10 +370,8 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     }
     if (best_part == nullptr) break;  // nothing left to split
     auto it = std::upper_bound(best_part->rings.begin(), best_part->rings.end(), best_slice);
-    const int ra = *(it - 1), rb = *it;
     best_part->rings.insert(it, best_slice);
-    evaluate_segment(*best_part, ra, best_slice, nm, w);
-    evaluate_segment(*best_part, best_slice, rb, nm, w);
+    evaluate_part(*best_part);  // least-squares rings move with every split of their part
     ++count;
     ++result.splits;
   }
@@ -322,9 +383,10 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     tp.id = st->shape->id;
     tp.color = st->shape->color;
     tp.frame = st->shape->frame;
-    for (int i : st->rings) {
+    for (std::size_t k = 0; k < st->rings.size(); ++k) {
+      const int i = st->rings[k];
       const SliceGeom& g = st->slices[std::size_t(i)];
-      tp.rings.push_back({st->ring_x[std::size_t(i)], g.cy, g.cz, g.a, g.b});
+      tp.rings.push_back({st->ring_x[std::size_t(i)], g.cy, g.cz, st->ring_radii[k][0], st->ring_radii[k][1]});
     }
     if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
     if (st->slices.size() == 1) {

@@ -174,3 +174,32 @@ TEST(FitThumbnail, EllipseInversion) {
   const auto z = ellipse_radii_from_measurements(0, 1);
   EXPECT_EQ(z[0], 0);
 }
+
+TEST(FitThumbnail, LeastSquaresRingsKeepTheBulkOfTaperingParts) {
+  // An ellipsoid 20 x 8 x 8: its end slices are tips. Measured radii (§3.2.3.3 literally) give a
+  // spindle between the tips at budget 1; least-squares rings give a d-cylinder of about the
+  // ellipsoid's volume.
+  const TestMesh m = ellipsoid(20, 8, 8);
+  const ShapeDescriptor s = measure(m);
+  FitOptions o;
+  o.budget = 1;
+  const double truth = 4.0 / 3.0 * M_PI * 20 * 8 * 8;
+  auto volume = [&](RingRadii mode) {
+    o.ring_radii = mode;
+    const Thumbnail t = fit_thumbnail(s, o).thumbnail;
+    DCylinderMeshOptions mo;
+    mo.n_seg = 72;
+    return signed_volume(thumbnail_mesh(t, mo));
+  };
+  const double lsq = volume(RingRadii::LeastSquares), measured = volume(RingRadii::Measured);
+  EXPECT_LT(measured, 0.3 * truth);
+  EXPECT_NEAR(lsq, truth, 0.2 * truth);
+  // More d-cylinders approach the ellipsoid in both modes.
+  o.budget = 12;
+  for (RingRadii mode : {RingRadii::LeastSquares, RingRadii::Measured}) {
+    o.ring_radii = mode;
+    DCylinderMeshOptions mo;
+    mo.n_seg = 72;
+    EXPECT_NEAR(signed_volume(thumbnail_mesh(fit_thumbnail(s, o).thumbnail, mo)), truth, 0.08 * truth);
+  }
+}

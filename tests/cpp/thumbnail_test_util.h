@@ -95,3 +95,38 @@ inline TestMesh stick_figure() {
 }
 
 }  // namespace skelform::test
+
+namespace skelform::test {
+
+// Closed UV ellipsoid with semi-axes (ax, ay, az) at the origin, label 0, outward-oriented.
+inline TestMesh ellipsoid(double ax, double ay, double az, int rings = 48, int around = 64) {
+  TestMesh m;
+  for (int i = 1; i < rings; ++i) {
+    const double th = M_PI * i / rings;
+    for (int j = 0; j < around; ++j) {
+      const double ph = 2 * M_PI * j / around;
+      m.vertices.insert(m.vertices.end(), {ax * std::cos(th), ay * std::sin(th) * std::cos(ph), az * std::sin(th) * std::sin(ph)});
+    }
+  }
+  const int32_t south = int32_t(m.vertices.size() / 3);
+  m.vertices.insert(m.vertices.end(), {ax, 0, 0});
+  const int32_t north = south + 1;
+  m.vertices.insert(m.vertices.end(), {-ax, 0, 0});
+  auto id = [&](int i, int j) { return int32_t((i - 1) * around + (j % around)); };
+  auto tri = [&](int32_t a, int32_t b, int32_t c) {
+    m.triangles.insert(m.triangles.end(), {a, b, c});
+    m.labels.push_back(0);
+  };
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < around; ++j) {
+      tri(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      tri(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  for (int j = 0; j < around; ++j) {
+    tri(south, id(1, j), id(1, j + 1));
+    tri(north, id(rings - 1, j + 1), id(rings - 1, j));
+  }
+  return m;
+}
+
+}  // namespace skelform::test

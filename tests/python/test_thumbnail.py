@@ -124,6 +124,9 @@ def test_bad_budget_and_weights(thumbnail, native, figure_shape):
     a = thumbnail.fit(figure_shape, 12, (1, 1, 1)).to_json()
     assert thumbnail.fit(figure_shape, 12, "3,3,3").to_json() == a
     assert thumbnail.parse_budgets("7, 20,50") == (7, 20, 50)
+    assert thumbnail.fit(figure_shape, 12, ring_radii="measured").to_json() != a
+    with pytest.raises(ValueError):
+        thumbnail.fit(figure_shape, 7, ring_radii="median")
     with pytest.raises(ValueError):
         thumbnail.parse_budgets("7,0")
 

@@ -28,6 +28,15 @@ struct Thumbnail {
   int num_dcylinders() const;
 };
 
+// How the radii of the rings are chosen (their positions and centres are always the slices').
+enum class RingRadii {
+  // Piecewise-linear least-squares fit of each part's radius profile through its rings
+  // (default: keeps the bulk of parts with tapering ends at low budgets).
+  LeastSquares = 0,
+  // The body measurements at the ring slices, as §3.2.3.3 describes.
+  Measured = 1,
+};
+
 struct FitOptions {
   int budget = 7;                                   // d-cylinders in total (> 0)
   std::array<double, 3> weights{1.0 / 3, 1.0 / 3, 1.0 / 3};  // w1..w3 of Eq. 3.5 (normalised to sum 1)
@@ -35,6 +44,7 @@ struct FitOptions {
   // below this (§3.2.3.3: "or the total distortion error is sufficiently small"). 0 = use the
   // whole budget whenever a split is possible.
   double tolerance = 1e-4;
+  RingRadii ring_radii = RingRadii::LeastSquares;
 };
 
 struct FitResult {
