@@ -377,6 +377,48 @@ TEST(RefineSkeleton, DeterministicUnderInputOrder) {
   }
 }
 
+// Random voxel sets are the worst case for the graph (huge joint clusters, tiny loops): the
+// graph and every filter must keep their invariants and terminate.
+TEST(RefineSkeleton, RandomVoxelSetsKeepInvariants) {
+  std::mt19937 rng(2024);
+  VoxelGrid solid = full_grid(16);
+  for (int trial = 0; trial < 300; ++trial) {
+    const double density = 0.03 + 0.3 * (trial % 10) / 10.0;
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Voxel> v;
+    for (int z = 2; z < 14; ++z)
+      for (int y = 2; y < 14; ++y)
+        for (int x = 2; x < 14; ++x)
+          if (u(rng) < density) v.push_back({x, y, z});
+    SkeletonGraph g = build_skeleton_graph(v, solid.geometry);
+    ASSERT_EQ(g.size(), v.size());
+    expect_consistent(g);
+    // Every SV is in a group unless it is a redundant joint.
+    std::vector<bool> in(g.size(), false);
+    for (const auto& grp : g.groups)
+      for (int sv : grp.svs) in[sv] = true;
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (!in[i]) EXPECT_EQ(g.kinds[i], SvKind::RedundantJoint);
+    auto radius = [](const std::vector<Voxel>& p) { return std::vector<double>(p.size(), 3.0); };
+    SkeletonGraph r = refine_skeleton(g, solid, {}, {}, radius);
+    expect_consistent(r);
+    for (const Voxel& p : r.positions) EXPECT_TRUE(solid.at(p));
+    if (HasFailure()) {
+      ADD_FAILURE() << "trial " << trial;
+      break;
+    }
+  }
+}
+
+TEST(RefineSkeleton, EmptyAndOrphanGraphs) {
+  VoxelGrid solid = full_grid(16);
+  SkeletonGraph e = refine_skeleton(build_skeleton_graph({}, solid.geometry), solid, {}, {});
+  EXPECT_EQ(e.size(), 0u);
+  SkeletonGraph o = refine_skeleton(build_skeleton_graph({{3, 3, 3}, {9, 9, 9}}, solid.geometry), solid, {}, {});
+  EXPECT_EQ(o.groups.size(), 2u);
+  EXPECT_EQ(count_kind(o, SvKind::Orphan), 2);
+}
+
 TEST(RefineSkeleton, CancelThrows) {
   VoxelGrid solid = full_grid(64);
   SkeletonGraph g = build_skeleton_graph(body_with_branch(3), solid.geometry);
