@@ -1,0 +1,379 @@
+"""Thumbnail quality against the original and against Blender's Decimate at equal bytes.
+
+Run inside Blender (Decimate is Blender's), after scripts/setup.sh:
+
+    blender --background --factory-startup --python-exit-code 1 --python scripts/eval_thumbnails.py -- \
+        [--models PATH...] [--budgets 7,20,50] [--grid 128] [--sheet out/eval/contact_sheet.png]
+
+Per model and budget B:
+* the Skelform thumbnail (decompose -> shape descriptor -> fit at B); its bytes = the size of
+  thumb_<B>.json as written;
+* Decimate (collapse) of the original down to the same bytes, counting a plain indexed mesh:
+  float32 positions (12 B a vertex) + 16-bit indices (6 B a triangle);
+* volumetric IoU against the original on one grid: the original voxelized by Skelform at
+  `--grid` cells along its longest side; the proxy's occupancy exactly from its d-cylinders
+  (point in the elliptic frustum between consecutive rings); Decimate's by generalized winding
+  number (>= 0.5), which stays meaningful when decimation opens the surface;
+* per-part coverage: every voxel of the original takes the human part label of its nearest
+  surface sample (PSB ground truth), and coverage of a part = fraction of its voxels inside the
+  proxy; the per-model figure is the minimum over the parts (>= 20 voxels), averaged over all
+  human segmentations of the model. Models without ground truth (classic/) report IoU only.
+Re-fit time = read shape.json + fit at B, against the full pipeline time (mesh arrays ->
+descriptor). Writes out/eval/thumbnails.json and a contact sheet
+(original | 7 | 20 | 50 | Decimate at 20's bytes).
+"""
+import argparse
+import glob
+import json
+import math
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+SHARED = os.path.join(ROOT, "..", "shared", "data")
+ARTICULATED = ["Human", "FourLeg", "Ant", "Octopus", "Teddy", "Hand", "Bird", "Armadillo", "Plier", "Airplane"]
+
+
+# ---------------------------------------------------------------------------------------------
+# Occupancy on a fixed grid
+
+
+def grid_points(shape_zyx, origin, voxel_size):
+    """World centres of all voxels, (nz, ny, nx, 3), matching the native x-fastest layout."""
+    nz, ny, nx = shape_zyx
+    k, j, i = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
+    pts = np.stack([i, j, k], axis=-1).astype(np.float64) * voxel_size + np.asarray(origin, np.float64)
+    return pts
+
+
+def thumbnail_occupancy(thumb, points):
+    """Boolean (len(points),): inside any d-cylinder of the thumbnail (dict in SPEC format).
+
+    Between consecutive rings the d-cylinder interpolates centre and radii linearly in local x
+    (ring planes are perpendicular to local X), so a point is inside when its local x is
+    between the rings and it lies in the interpolated ellipse."""
+    inside = np.zeros(len(points), dtype=bool)
+    for part in thumb["parts"]:
+        origin = np.asarray(part["frame"]["origin"], np.float64)
+        rot = np.asarray(part["frame"]["rotation"], np.float64)
+        rings = part["rings"]
+        xs = np.array([r["x"] for r in rings])
+        # Only points near the part's bounding box are transformed.
+        rmax = max(max(r["radii"]) for r in rings)
+        cs = np.array([[r["x"], *r["center"]] for r in rings])
+        lo_l = cs.min(axis=0) - rmax
+        hi_l = cs.max(axis=0) + rmax
+        corners = np.array([[a, b, c] for a in (lo_l[0], hi_l[0]) for b in (lo_l[1], hi_l[1]) for c in (lo_l[2], hi_l[2])])
+        wc = corners @ rot.T + origin
+        sel = np.all((points >= wc.min(axis=0)) & (points <= wc.max(axis=0)), axis=1)
+        idx = np.nonzero(sel)[0]
+        if not len(idx):
+            continue
+        local = (points[idx] - origin) @ rot  # rows: R^T (p - o)
+        for a, b in zip(rings[:-1], rings[1:]):
+            x1, x2 = a["x"], b["x"]
+            if x2 <= x1:
+                continue
+            t = (local[:, 0] - x1) / (x2 - x1)
+            m = (t >= 0) & (t <= 1)
+            if not m.any():
+                continue
+            tt = t[m]
+            cy = a["center"][0] + tt * (b["center"][0] - a["center"][0])
+            cz = a["center"][1] + tt * (b["center"][1] - a["center"][1])
+            ry = a["radii"][0] + tt * (b["radii"][0] - a["radii"][0])
+            rz = a["radii"][1] + tt * (b["radii"][1] - a["radii"][1])
+            ok = (ry > 0) & (rz > 0)
+            q = np.zeros(len(tt), dtype=bool)
+            q[ok] = ((local[m, 1][ok] - cy[ok]) / ry[ok]) ** 2 + ((local[m, 2][ok] - cz[ok]) / rz[ok]) ** 2 <= 1.0
+            sub = idx[m]
+            inside[sub[q]] = True
+    return inside
+
+
+def winding_occupancy(vertices, triangles, points, chunk=200000):
+    """Generalized winding number >= 0.5 (Jacobson et al. 2013), exact solid angles."""
+    v = np.asarray(vertices, np.float64)
+    t = np.asarray(triangles, np.int64)
+    out = np.zeros(len(points), dtype=bool)
+    for s in range(0, len(points), chunk):
+        p = points[s:s + chunk]
+        w = np.zeros(len(p))
+        for a_i, b_i, c_i in t:
+            A = v[a_i] - p
+            B = v[b_i] - p
+            C = v[c_i] - p
+            la = np.sqrt((A * A).sum(1))
+            lb = np.sqrt((B * B).sum(1))
+            lc = np.sqrt((C * C).sum(1))
+            num = (A * np.cross(B, C)).sum(1)
+            den = la * lb * lc + (A * B).sum(1) * lc + (B * C).sum(1) * la + (C * A).sum(1) * lb
+            w += np.arctan2(num, den)
+        out[s:s + chunk] = w / (2 * math.pi) >= 0.5
+    return out
+
+
+def iou(a, b):
+    union = np.count_nonzero(a | b)
+    return float(np.count_nonzero(a & b)) / union if union else 0.0
+
+
+def human_segmentations(mesh_path):
+    stem = os.path.splitext(os.path.basename(mesh_path))[0]
+    files = sorted(glob.glob(os.path.join(os.path.dirname(mesh_path), stem + "_seg", "*.seg")))
+    return [np.loadtxt(f, dtype=np.int64).reshape(-1) for f in files]
+
+
+def voxel_face_index(vertices, face_offsets, face_indices, points):
+    """Nearest face of every point, by surface samples (centroid + vertex-centroid midpoints)."""
+    from scipy.spatial import cKDTree
+
+    samples, owner = [], []
+    nf = len(face_offsets) - 1
+    for f in range(nf):
+        ids = face_indices[face_offsets[f]:face_offsets[f + 1]]
+        pts = vertices[ids]
+        c = pts.mean(axis=0)
+        samples.append(c)
+        owner.append(f)
+        for q in pts:
+            samples.append((q + c) / 2)
+            owner.append(f)
+    tree = cKDTree(np.asarray(samples))
+    _, nearest = tree.query(points)
+    return np.asarray(owner)[nearest]
+
+
+def min_part_coverage(inside, voxel_faces, seg, min_voxels=20):
+    labels = seg[voxel_faces]
+    worst = 1.0
+    for lab in np.unique(labels):
+        m = labels == lab
+        if np.count_nonzero(m) < min_voxels:
+            continue
+        worst = min(worst, float(np.count_nonzero(inside[m])) / np.count_nonzero(m))
+    return worst
+
+
+# ---------------------------------------------------------------------------------------------
+# Decimate (Blender)
+
+
+def indexed_mesh_bytes(num_vertices, num_triangles):
+    return 12 * num_vertices + 6 * num_triangles
+
+
+def decimate_to_bytes(vertices, triangles, target_bytes):
+    """Blender Decimate (collapse) with the ratio that meets target_bytes; returns (verts, tris, bytes)."""
+    import bpy
+
+    me = bpy.data.meshes.new("eval_src")
+    me.from_pydata(vertices.tolist(), [], triangles.tolist())
+    me.update()
+    ob = bpy.data.objects.new("eval_src", me)
+    bpy.context.scene.collection.objects.link(ob)
+    try:
+        # A closed triangle mesh has about twice as many faces as vertices: bytes ~ 12 F.
+        target_faces = max(4, target_bytes // 12)
+        ratio = min(1.0, target_faces / max(len(triangles), 1))
+        best = None
+        for _ in range(6):  # correct the ratio until the byte count is at or just under target
+            mod = ob.modifiers.new("dec", "DECIMATE")
+            mod.decimate_type = "COLLAPSE"
+            mod.ratio = ratio
+            mod.use_collapse_triangulate = True
+            dg = bpy.context.evaluated_depsgraph_get()
+            ev = ob.evaluated_get(dg)
+            m2 = ev.to_mesh()
+            nv = len(m2.vertices)
+            tri_list = []
+            m2.calc_loop_triangles()
+            tri = np.empty(len(m2.loop_triangles) * 3, np.int32)
+            m2.loop_triangles.foreach_get("vertices", tri)
+            co = np.empty(nv * 3)
+            m2.vertices.foreach_get("co", co)
+            ev.to_mesh_clear()
+            ob.modifiers.remove(mod)
+            nbytes = indexed_mesh_bytes(nv, len(tri) // 3)
+            cand = (co.reshape(-1, 3), tri.reshape(-1, 3), nbytes)
+            if nbytes <= target_bytes and (best is None or nbytes > best[2]):
+                best = cand
+            if abs(nbytes - target_bytes) <= 0.1 * target_bytes and nbytes <= target_bytes:
+                break
+            ratio = max(1e-5, ratio * target_bytes / max(nbytes, 1) * 0.98)
+        return best if best is not None else cand
+    finally:
+        bpy.data.objects.remove(ob)
+        bpy.data.meshes.remove(me)
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def evaluate_model(path, budgets, grid_res, thumbnail_api, native):
+    verts, offsets, indices = native.read_mesh(path)
+    verts = np.asarray(verts, np.float64)
+    tris, _ = native.triangulate(offsets, indices)
+    from skelform import api
+
+    t0 = time.perf_counter()
+    result = api.decompose(verts, tris)
+    shape = thumbnail_api.shape_from_decomposition(result)
+    thumbs = {b: thumbnail_api.fit(shape, b) for b in budgets}
+    pipeline_ms = (time.perf_counter() - t0) * 1000.0
+
+    shape_text = thumbnail_api.shape_to_json(shape)
+    refit = []
+    for b in budgets:
+        t1 = time.perf_counter()
+        thumbnail_api.fit(thumbnail_api.shape_from_json(shape_text), b)
+        refit.append((time.perf_counter() - t1) * 1000.0)
+
+    occ, origin, vsize = native.voxelize(verts, tris, resolution=grid_res)
+    ref = np.asarray(occ).astype(bool).reshape(-1)
+    pts = grid_points(occ.shape, origin, vsize).reshape(-1, 3)
+    segs = human_segmentations(path)
+    vf = voxel_face_index(verts, offsets, indices, pts[ref]) if segs else None
+
+    row = {"model": os.path.relpath(path, SHARED), "pipeline_ms": pipeline_ms,
+           "refit_ms": statistics.median(refit), "budgets": {}}
+    for b in budgets:
+        text = thumbnail_api.thumbnail_to_json(thumbs[b])
+        nbytes = len(text.encode())
+        thumb = json.loads(text)
+        ours = thumbnail_occupancy(thumb, pts)
+        dv, dt, dbytes = decimate_to_bytes(verts, np.asarray(tris), nbytes)
+        dec = winding_occupancy(dv, dt, pts)
+        entry = {"bytes": nbytes, "dcylinders": sum(len(p["rings"]) - 1 for p in thumb["parts"]),
+                 "iou": iou(ours, ref.reshape(-1)), "decimate_bytes": int(dbytes),
+                 "decimate_triangles": int(len(dt)), "decimate_iou": iou(dec, ref)}
+        if segs:
+            entry["min_coverage"] = statistics.mean(min_part_coverage(ours[ref], vf, s) for s in segs)
+            entry["decimate_min_coverage"] = statistics.mean(min_part_coverage(dec[ref], vf, s) for s in segs)
+        row["budgets"][str(b)] = entry
+    return row, (verts, offsets, indices, thumbs)
+
+
+def main(argv):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--models", nargs="*")
+    ap.add_argument("--budgets", default="7,20,50")
+    ap.add_argument("--grid", type=int, default=128)
+    ap.add_argument("--output", default=os.path.join(ROOT, "out", "eval"))
+    ap.add_argument("--sheet", default=None, help="contact sheet PNG (default OUTPUT/contact_sheet.png)")
+    ap.add_argument("--no-sheet", action="store_true")
+    args = ap.parse_args(argv)
+    budgets = [int(b) for b in args.budgets.split(",")]
+    models = args.models
+    if not models:
+        models = []
+        for cat in ARTICULATED:
+            models += sorted(glob.glob(os.path.join(SHARED, "psb", cat, "*.off")))
+        models += sorted(glob.glob(os.path.join(SHARED, "classic", "*.obj")))
+    from skelform import native as native_loader
+    from skelform import thumbnail as thumbnail_api
+
+    native = native_loader.get()
+    os.makedirs(args.output, exist_ok=True)
+    rows, visuals = [], []
+    for path in models:
+        try:
+            row, vis = evaluate_model(path, budgets, args.grid, thumbnail_api, native)
+        except Exception as exc:  # one bad model must not end the evaluation
+            print(f"FAILED {path}: {exc}", flush=True)
+            continue
+        rows.append(row)
+        visuals.append((path, vis))
+        cells = []
+        for b in budgets:
+            e = row["budgets"][str(b)]
+            cov = f" cov {e['min_coverage']:.2f}/{e['decimate_min_coverage']:.2f}" if "min_coverage" in e else ""
+            cells.append(f"B{b}: {e['bytes']}B IoU {e['iou']:.3f}/{e['decimate_iou']:.3f}{cov}")
+        print(f"{row['model']:32s} " + " | ".join(cells) + f" | refit {row['refit_ms']:.2f} ms of {row['pipeline_ms']:.0f} ms",
+              flush=True)
+
+    summary = {}
+    print("\nSummary (ours / Decimate at equal bytes):")
+    for b in budgets:
+        es = [r["budgets"][str(b)] for r in rows]
+        cov = [e for e in es if "min_coverage" in e]
+        s = {"models": len(es),
+             "mean_bytes": statistics.mean(e["bytes"] for e in es) if es else 0,
+             "max_bytes": max((e["bytes"] for e in es), default=0),
+             "mean_iou": statistics.mean(e["iou"] for e in es) if es else 0,
+             "mean_decimate_iou": statistics.mean(e["decimate_iou"] for e in es) if es else 0,
+             "coverage_models": len(cov),
+             "coverage_wins": sum(e["min_coverage"] > e["decimate_min_coverage"] for e in cov),
+             "mean_min_coverage": statistics.mean(e["min_coverage"] for e in cov) if cov else 0,
+             "mean_decimate_min_coverage": statistics.mean(e["decimate_min_coverage"] for e in cov) if cov else 0}
+        summary[str(b)] = s
+        print(f"B{b:3d}: bytes mean {s['mean_bytes']:.0f} max {s['max_bytes']}  IoU {s['mean_iou']:.3f} / "
+              f"{s['mean_decimate_iou']:.3f}  min-part coverage {s['mean_min_coverage']:.3f} / "
+              f"{s['mean_decimate_min_coverage']:.3f}, wins {s['coverage_wins']}/{s['coverage_models']}")
+    if rows:
+        ratio = statistics.median(r["refit_ms"] / r["pipeline_ms"] for r in rows)
+        summary["refit_over_pipeline_median"] = ratio
+        print(f"re-fit from shape.json / full pipeline: median {100 * ratio:.2f} %")
+    with open(os.path.join(args.output, "thumbnails.json"), "w") as f:
+        json.dump({"grid": args.grid, "rows": rows, "summary": summary}, f, indent=1)
+    if not args.no_sheet and visuals:
+        sheet = args.sheet or os.path.join(args.output, "contact_sheet.png")
+        contact_sheet(sheet, visuals, budgets, thumbnail_api)
+        print(f"contact sheet: {sheet}")
+    return 0
+
+
+def contact_sheet(path, visuals, budgets, thumbnail_api, cell=192):
+    """original | thumbnails at each budget | Decimate at the middle budget's bytes."""
+    import tempfile
+
+    import bpy
+    from PIL import Image
+
+    from skelform.blender import mesh_io, render
+
+    mid = budgets[len(budgets) // 2]
+    tmp = tempfile.mkdtemp(prefix="skelform_sheet_")
+    columns = 2 + len(budgets)
+    sheet = Image.new("RGB", (cell * columns, cell * len(visuals)), (255, 255, 255))
+    for r, (model_path, (verts, offsets, indices, thumbs)) in enumerate(visuals):
+        # OFF/OBJ are Y-up by convention: shown Z-up like the batch stills (render.py).
+        frame = np.stack([verts[:, 0], -verts[:, 2], verts[:, 1]], axis=1)
+        tris = np.asarray(thumbnail_api.native.get().triangulate(offsets, indices)[0])
+        objs = []
+        def obj(name, me):
+            ob = bpy.data.objects.new(name, me)
+            ob.matrix_world = render.display_matrix("Y")
+            return ob
+
+        objs.append([obj("orig", mesh_io.new_mesh("orig", verts, offsets, indices))])
+        for b in budgets:
+            m = thumbnail_api.thumbnail_mesh(thumbs[b])
+            toff = np.arange(0, 3 * len(m["triangles"]) + 1, 3, dtype=np.int32)
+            me = mesh_io.new_mesh(f"thumb{b}", m["vertices"], toff, m["triangles"].reshape(-1).astype(np.int32))
+            mesh_io.color_faces_by_part(me, m["triangle_part"])
+            objs.append([obj(f"thumb{b}", me)])
+        text = thumbnail_api.thumbnail_to_json(thumbs[mid])
+        dv, dt, _ = decimate_to_bytes(verts, tris, len(text.encode()))
+        doff = np.arange(0, 3 * len(dt) + 1, 3, dtype=np.int32)
+        objs.append([obj("decimate", mesh_io.new_mesh("decimate", dv, doff, dt.reshape(-1).astype(np.int32)))])
+        for c, group in enumerate(objs):
+            png = os.path.join(tmp, f"{r}_{c}.png")
+            render.render_objects_png(png, group, cell, frame)
+            sheet.paste(Image.open(png).convert("RGB"), (c * cell, r * cell))
+            for ob in group:
+                data = ob.data
+                bpy.data.objects.remove(ob)
+                bpy.data.meshes.remove(data)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    sheet.save(path)
+
+
+if __name__ == "__main__":
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    sys.exit(main(argv))
