@@ -348,6 +348,22 @@ TEST(TurningPoints, MovedToLocalCurvatureMaximum) {
   EXPECT_LE(std::abs(path[tp[0]][0] - 19), 1);
   EXPECT_LE(std::abs(path[tp[0]][1] - 0), 1);
   EXPECT_GT(path_curvature_deg(path, 19, 2), path_curvature_deg(path, 10, 2));
+
+  // An arch whose farthest SV from the chord is not where it bends most: without the local
+  // adjustment (curvature_window 0) the global pick stays; with it, it moves to the SV of
+  // largest curvature within the window.
+  std::vector<Voxel> arch;
+  for (int k = 0; k <= 12; ++k) arch.push_back({k, k, 0});
+  for (int k = 1; k <= 6; ++k) arch.push_back({12 + k, 12 + (k <= 3 ? 1 : 0), 0});
+  for (int k = 1; k <= 12; ++k) arch.push_back({18 + k, 12 - k, 0});
+  SkeletonGraphOptions global_only;
+  global_only.curvature_window = 0;
+  std::vector<int> g = find_turning_points(arch, global_only), a = find_turning_points(arch, {});
+  ASSERT_EQ(g.size(), 1u);
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_NE(g[0], a[0]);
+  EXPECT_LE(std::abs(g[0] - a[0]), SkeletonGraphOptions{}.curvature_window);
+  EXPECT_GT(path_curvature_deg(arch, a[0], 2), path_curvature_deg(arch, g[0], 2));
 }
 
 TEST(SkeletonGraph, BentGroupGetsAPeak) {
