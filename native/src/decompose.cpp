@@ -498,7 +498,7 @@ void Decomposer::run_frontier() {
         at_end = true;
         dir = base_end_dir_[j];
       }
-    } else {
+    } else if (opt_.merge_below_base) {
       const auto& pl = parts_[parent].polyline;
       if (!pl.empty() && pl.back() == j && pl.size() >= 2) {
         at_end = true;
@@ -523,7 +523,10 @@ void Decomposer::run_frontier() {
         if (ang >= best_angle) {
           double delta1 = 0, child_r = 0;
           find_boundary(k, parent_svs, Mode::Invalidate, -1, &delta1, &child_r);
-          if (child_r >= opt_.merge_min_radius_ratio * delta1) {
+          // Choice: the base direction must mean something: a base skeleton shorter than
+          // merge_min_base_length x delta1 (a plier's hinge) has none, and nothing merges.
+          const double dir_len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+          if (child_r >= opt_.merge_min_radius_ratio * delta1 && dir_len >= opt_.merge_min_base_length * delta1) {
             best_angle = ang + 1e-9;
             merge_g = g;
           }

@@ -14,15 +14,17 @@ namespace skelform {
 struct DecompositionOptions {
   // Boundary search (Step 2.B): an SV is a boundary point when the radius grows faster than
   // radius_jump_ratio between consecutive SVs (relative to the protruding part's radius).
-  double radius_jump_ratio = 0.35;
+  double radius_jump_ratio = 0.5;
   double search_offset = 1.0;            // epsilon of the delta1-eps..delta2+eps window (voxels)
   double merge_angle_deg = 150.0;        // protruding/base angle >= this -> merge (nearly parallel)
   bool split_at_turning_points = true;   // Step 2.C
   // Skelform additions (the dissertation gives no numbers for these):
-  double min_radius_jump = 1.0;          // a radius jump must also exceed this many voxels (digitisation noise)
+  double min_radius_jump = 1.5;          // a radius jump must also exceed this many voxels (above digitisation noise)
   double search_lower_ratio = 0.5;       // window lower bound = this x delta1 - eps (the dissertation: delta1 - eps; bodies are not round)
   double jump_search_factor = 2.0;       // jump searched out to this multiple of delta2 + eps from the parent skeleton
-  double merge_min_radius_ratio = 0.6;   // merging also needs the protruding radius >= this x delta1 (a trunk continuation, not a thin tail)
+  double merge_min_radius_ratio = 0.8;   // merging also needs the protruding radius >= this x delta1 (a trunk continuation, not a thin tail)
+  double merge_min_base_length = 4.0;    // merging also needs a base skeleton direction at least this x delta1 long
+  bool merge_below_base = false;         // also merge a parallel, equally thick continuation into a protruding parent
   int min_split_svs = 3;                 // Step 2.C never cuts off a piece shorter than this many SVs
   double min_part_fraction = 0.005;      // parts below this fraction of the object voxels merge into their largest skeleton neighbour
 };
