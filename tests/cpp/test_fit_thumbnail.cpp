@@ -56,7 +56,10 @@ TEST(FitThumbnail, ConeRadiiFallLinearly) {
   const ShapeDescriptor s = measure(m);
   // Budget 1: the end radii of the cone.
   {
-    const ThumbnailPart& p = fit(s, 1).thumbnail.parts[0];
+    // Keep the FitResult alive: a reference into the temporary was a heap-use-after-free
+    // under ASan (scripts/sanitize.sh, issue 4).
+    const FitResult r1 = fit(s, 1);
+    const ThumbnailPart& p = r1.thumbnail.parts[0];
     EXPECT_NEAR(p.rings.front().ry, 10.0, 0.5);
     EXPECT_NEAR(p.rings.back().ry, 2.0, 0.2);
   }
