@@ -42,8 +42,11 @@ SKELETON_VERSION = 1
 
 # Formats the batch command can write now. The thumbnail issue adds json (shape/thumb
 # descriptors), glb, obj; "skeleton" is the skeleton.json of this issue, also selected by "json".
-KNOWN_FORMATS = ("seg", "json", "png")
-DEFAULT_FORMATS = ("seg", "json", "png")
+KNOWN_FORMATS = ("seg", "json", "glb", "obj", "png")
+DEFAULT_FORMATS = ("json", "glb", "png", "seg")
+# Thumbnail budgets and Eq. 3.5 weights (proxy_outputs.py writes shape.json and thumb_<B>.*).
+DEFAULT_BUDGETS = (7, 20, 50)
+DEFAULT_WEIGHTS = (1.0 / 3, 1.0 / 3, 1.0 / 3)
 
 # Read by the native reader so faces come in the file's order exactly.
 NATIVE_EXTENSIONS = (".off", ".obj")
@@ -75,13 +78,18 @@ class BatchOptions:
     timeout_per_model: Optional[float] = None
     force: bool = False
     up_axis: str = "auto"  # PNG display only: which input axis points up ("auto": by file type)
+    budgets: Sequence[int] = DEFAULT_BUDGETS
+    weights: Sequence[float] = DEFAULT_WEIGHTS
     # Internal: run exactly one model (the parent's isolation), write its record here.
     worker_record: Optional[str] = None
     worker_name: Optional[str] = None
 
     def pipeline_options(self):
         """Options that change the results; a model is up to date only if these match."""
-        return {"resolution": self.resolution}
+        opts = {"resolution": self.resolution}
+        if tuple(self.budgets) != DEFAULT_BUDGETS or tuple(self.weights) != DEFAULT_WEIGHTS:
+            opts.update(budgets=list(self.budgets), weights=list(self.weights))  # thumbnails
+        return opts
 
     def isolated(self):
         return self.worker_record is None and (self.jobs > 1 or self.timeout_per_model is not None)
@@ -129,6 +137,22 @@ def _positive_float(text):
     return value
 
 
+def _budgets(text):
+    from . import thumbnail
+    try:
+        return thumbnail.parse_budgets(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e))
+
+
+def _weights(text):
+    from . import thumbnail
+    try:
+        return thumbnail.parse_weights(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e))
+
+
 def build_parser(prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
     ap = argparse.ArgumentParser(
         prog=prog,
@@ -142,6 +166,10 @@ def build_parser(prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
     ap.add_argument("--formats", type=_formats, default=tuple(default_formats),
                     help="comma-separated outputs: " + ",".join(KNOWN_FORMATS) + " (default: "
                          + ",".join(default_formats) + ")")
+    ap.add_argument("--budgets", type=_budgets, default=DEFAULT_BUDGETS,
+                    help="thumbnail budgets, d-cylinders per model (default 7,20,50)")
+    ap.add_argument("--weights", type=_weights, default=DEFAULT_WEIGHTS, metavar="W1,W2,W3",
+                    help="distortion weights of Eq. 3.5 (surface, location, volume; default 1/3 each)")
     ap.add_argument("--render-size", type=_positive_int, default=512, help="PNG width and height in pixels")
     ap.add_argument("--up-axis", choices=("auto", "x", "y", "z"), default="auto",
                     help="PNG stills: the input axis shown up (auto: y for OBJ, as stored otherwise)")
@@ -159,7 +187,8 @@ def parse_args(argv, prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS
     ns = build_parser(prog, default_formats).parse_args(argv)
     return BatchOptions(inputs=list(ns.input), output=ns.output, resolution=ns.resolution, formats=ns.formats,
                         render_size=ns.render_size, jobs=ns.jobs, timeout_per_model=ns.timeout_per_model,
-                        force=ns.force, up_axis=ns.up_axis, worker_record=ns.worker_record, worker_name=ns.worker_name)
+                        force=ns.force, up_axis=ns.up_axis, budgets=ns.budgets, weights=ns.weights,
+                        worker_record=ns.worker_record, worker_name=ns.worker_name)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -418,6 +447,10 @@ class Backend:
     read_foreign: Optional[Callable] = None
     # (path_png, model_name, mesh, face_labels, result, options) -> None
     render_png: Optional[Callable] = None
+    # (path_glb, object_name, thumbnail_mesh dict) -> None; (path_png, name, thumbnail_mesh, MeshData,
+    # options) -> None: the thumbnail proxies (skelform.blender.proxy)
+    export_proxy_glb: Optional[Callable] = None
+    render_proxy_png: Optional[Callable] = None
     # argv prefix that runs this batch command again (worker processes); None: no isolation
     worker_command: Optional[List[str]] = None
     read_native: Callable = default_read_native
@@ -492,6 +525,15 @@ OUTPUT_WRITERS = {
 }
 
 
+# (stage name, hook(ctx)) run after the decomposition, before the writers; they may add to
+# the record and to ctx (proxy_outputs.measure_and_fit).
+MODEL_HOOKS = []
+
+from . import proxy_outputs  # noqa: E402 - registers the thumbnail outputs and the measure/fit hook
+
+proxy_outputs.register(OUTPUT_WRITERS, MODEL_HOOKS)
+
+
 def output_files(options):
     return [name for f in options.formats for name in OUTPUT_WRITERS[f][0](options)]
 
@@ -526,6 +568,8 @@ def process_model(model, options, backend):
 
         io_ms = {"read": round(read_ms, 3)}
         ctx = ModelOutputs(model, options, backend, mesh, labels, result, record, out_dir)
+        for stage, hook in MODEL_HOOKS:  # the thumbnail issue: measure + fit (proxy_outputs)
+            hook(ctx)
         for fmt in options.formats:
             files, writer = OUTPUT_WRITERS[fmt]
             names = files(options)
@@ -599,6 +643,7 @@ def _worker_argv(backend, model, options, record_path):
         "--input", model.path, "--output", options.output, "--resolution", str(options.resolution),
         "--formats", ",".join(options.formats), "--render-size", str(options.render_size),
         "--up-axis", options.up_axis, "--force",
+        "--budgets", ",".join(str(b) for b in options.budgets), "--weights", ",".join(repr(float(w)) for w in options.weights),
         "--worker-record", record_path, "--worker-name", model.name]
     return argv
 

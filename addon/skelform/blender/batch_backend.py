@@ -7,7 +7,7 @@ import sys
 import bpy
 
 from .. import batch
-from . import mesh_io, render
+from . import mesh_io, proxy, render
 
 
 def render_png(path, name, mesh, face_labels, result, options):
@@ -23,7 +23,8 @@ def worker_command(script_path):
 
 def make_backend(script_path, **overrides):
     fields = dict(read_foreign=mesh_io.import_file, render_png=render_png, worker_command=worker_command(script_path),
-                  preflight=batch.native_preflight)
+                  preflight=batch.native_preflight,
+                  export_proxy_glb=proxy.backend_export_glb, render_proxy_png=proxy.backend_render_png)
     fields.update(overrides)
     return batch.Backend(**fields)
 

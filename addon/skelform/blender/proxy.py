@@ -1,0 +1,170 @@
+"""Thumbnail proxies in Blender: the proxy mesh (one mesh, d-cylinders coloured per part), its
+glTF binary export and its Workbench still. bpy code only; the d-cylinder meshes come from
+skelform.thumbnail.thumbnail_mesh (C++), the file names and report fields from
+skelform.proxy_outputs.
+
+A proxy mesh: body quads then cap triangles of every d-cylinder (thumbnail_mesh quads=True),
+positions in the descriptor's world coordinates; a CORNER byte colour attribute
+`skelform_parts` with the part colours (exported as glTF vertex colours), the INT face
+attribute `part_id`, and one material per part colour (`skelform.proxy.RRGGBB`).
+"""
+
+import os
+
+import bpy
+import numpy as np
+
+from . import mesh_io, render
+
+COLOR_ATTRIBUTE = "skelform_parts"
+
+
+def _srgb_to_linear(c):
+    c = np.asarray(c, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def proxy_material(rgb_bytes):
+    """Shared material of one part colour (0-255 sRGB): Solid-mode colour and Principled base colour."""
+    r, g, b = (int(c) for c in rgb_bytes)
+    name = "skelform.proxy.%02X%02X%02X" % (r, g, b)
+    mat = bpy.data.materials.get(name)
+    if mat is None:
+        mat = bpy.data.materials.new(name)
+        lin = tuple(float(v) for v in _srgb_to_linear(np.array([r, g, b]) / 255.0))
+        mat.diffuse_color = (*lin, 1.0)
+        mat.use_nodes = True
+        bsdf = mat.node_tree.nodes.get("Principled BSDF")
+        if bsdf is not None:
+            bsdf.inputs["Base Color"].default_value = (*lin, 1.0)
+            bsdf.inputs["Roughness"].default_value = 0.8
+    return mat
+
+
+def face_arrays(mesh):
+    """(face_offsets, face_indices, face_part, face_colors uint8) of a thumbnail_mesh dict:
+    quads first, then triangles (the order the OBJ writer uses too)."""
+    quads = np.asarray(mesh.get("quads", np.zeros((0, 4))), dtype=np.int32).reshape(-1, 4)
+    tris = np.asarray(mesh["triangles"], dtype=np.int32).reshape(-1, 3)
+    sizes = np.concatenate([np.full(len(quads), 4, np.int32), np.full(len(tris), 3, np.int32)])
+    offsets = np.zeros(len(sizes) + 1, np.int32)
+    np.cumsum(sizes, out=offsets[1:])
+    indices = np.concatenate([quads.ravel(), tris.ravel()]).astype(np.int32)
+    part = np.concatenate([np.asarray(mesh.get("quad_part", np.zeros(0)), np.int32).reshape(-1),
+                           np.asarray(mesh["triangle_part"], np.int32).reshape(-1)])
+    colors = np.concatenate([np.asarray(mesh.get("quad_colors", np.zeros((0, 3))), np.uint8).reshape(-1, 3),
+                             np.asarray(mesh["face_colors"], np.uint8).reshape(-1, 3)])
+    return offsets, indices, part, colors
+
+
+def build_proxy_mesh(name, mesh):
+    """bpy Mesh of a thumbnail_mesh dict (see the module docstring)."""
+    offsets, indices, part, colors = face_arrays(mesh)
+    me = mesh_io.new_mesh(name, np.asarray(mesh["vertices"], dtype=np.float64), offsets, indices)
+    loop_total = np.diff(offsets)
+    rgba = np.concatenate([colors.astype(np.float32) / 255.0, np.ones((len(colors), 1), np.float32)], axis=1)
+    attr = me.color_attributes.new(COLOR_ATTRIBUTE, "BYTE_COLOR", "CORNER")
+    attr.data.foreach_set("color_srgb", np.repeat(rgba, loop_total, axis=0).ravel())
+    mesh_io._make_active_color(me, attr)
+    pid = me.attributes.new("part_id", "INT", "FACE")
+    pid.data.foreach_set("value", part)
+    ids = sorted(set(part.tolist()))
+    color_of = {}
+    for p, c in zip(part.tolist(), colors.tolist()):
+        color_of.setdefault(p, c)
+    for k in ids:
+        me.materials.append(proxy_material(color_of[k]))
+    slot = {k: i for i, k in enumerate(ids)}
+    if len(part):
+        me.polygons.foreach_set("material_index", np.array([slot[p] for p in part.tolist()], dtype=np.int32))
+    # Smooth bodies, sharp cap rims (d-cylinder caps meet the body at ~90 degrees).
+    mesh_io.shade_smooth(me, angle_deg=50.0)
+    return me
+
+
+def replace_mesh_data(ob, mesh):
+    """Give `ob` a new proxy mesh of `mesh`, removing its old data when nothing else uses it."""
+    old = ob.data
+    me = build_proxy_mesh(old.name if old is not None else ob.name, mesh)
+    ob.data = me
+    if old is not None and old.users == 0:
+        bpy.data.meshes.remove(old)
+        me.name = ob.name
+    return me
+
+
+def _gltf_color_option():
+    """Name of the glTF exporter's vertex colour switch: export_colors (3.4) or its later name."""
+    props = bpy.ops.export_scene.gltf.get_rna_type().properties
+    for name in ("export_colors", "export_vertex_color"):
+        if name in props:
+            return name
+    return None
+
+
+def export_glb(path, name, mesh):
+    """One proxy mesh object -> a .glb (vertex colours + one material per part), atomically.
+    The object is linked into the current scene for the export, selected alone (use_selection),
+    and removed again; the selection of the other objects is restored."""
+    me = build_proxy_mesh(name, mesh)
+    ob = bpy.data.objects.new(name, me)
+    scene = bpy.context.scene
+    view_layer = bpy.context.view_layer
+    scene.collection.objects.link(ob)
+    selected = [o for o in view_layer.objects if o.select_get()]
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    tmp = os.path.join(folder, "." + os.path.basename(path) + ".partial.glb")
+    try:
+        for o in selected:
+            o.select_set(False)
+        ob.select_set(True)
+        props = bpy.ops.export_scene.gltf.get_rna_type().properties
+        kwargs = dict(export_format="GLB", use_selection=True, export_apply=False, export_materials="EXPORT",
+                      export_yup=True)
+        kwargs = {k: v for k, v in kwargs.items() if k in props}
+        color_opt = _gltf_color_option()
+        if color_opt == "export_vertex_color":  # newer Blender: an enum
+            kwargs[color_opt] = "ACTIVE"
+        elif color_opt is not None:
+            kwargs[color_opt] = True
+        status = bpy.ops.export_scene.gltf(filepath=tmp, **kwargs)
+        if "FINISHED" not in status or not os.path.exists(tmp):
+            raise RuntimeError("Blender's glTF exporter did not write %s" % path)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        bpy.data.objects.remove(ob)
+        bpy.data.meshes.remove(me)
+        for o in selected:
+            try:
+                o.select_set(True)
+            except (ReferenceError, RuntimeError):
+                pass
+
+
+def render_png(path, name, mesh, source, size, up_axis="auto"):
+    """Workbench still of a proxy with the parts.png camera rule: the ORIGINAL model's points
+    frame the view (render.render_decomposition_png), so stills of one model at any budget and
+    its parts.png line up on a contact sheet."""
+    matrix = render.display_matrix(source.up_axis if up_axis == "auto" else up_axis)
+    me = build_proxy_mesh(name, mesh)
+    ob = bpy.data.objects.new(name, me)
+    ob.matrix_world = matrix
+    m = np.array(matrix)
+    shown = np.asarray(source.vertices, dtype=np.float64).reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+    try:
+        render.render_objects_png(path, [ob], size, shown)
+    finally:
+        bpy.data.objects.remove(ob)
+        bpy.data.meshes.remove(me)
+
+
+# batch.Backend callables
+def backend_export_glb(path, name, mesh):
+    export_glb(path, name, mesh)
+
+
+def backend_render_png(path, name, mesh, source, options):
+    render_png(path, name, mesh, source, options.render_size, getattr(options, "up_axis", "auto"))
