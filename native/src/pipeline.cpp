@@ -59,67 +59,65 @@ class StageClock {
   std::vector<StageTiming>* out_;
 };
 
-// Label of the object voxel nearest to an arbitrary cell: direct when it is an object voxel,
-// else a small shell search, else (lazily) a breadth-first field over the whole grid.
+// Label of the object voxel nearest to an arbitrary cell. Surface samples land in object
+// voxels or at most a couple of cells outside them, so a breadth-first field (26-neighbour
+// steps, labels copied from the first labelled cell reaching a cell, in linear order) is
+// grown a few cells deep around the solid once; a sample outside it (a mesh part the
+// voxelization dropped) grows the field over the whole grid.
 class VoxelLabelLookup {
  public:
-  VoxelLabelLookup(const VoxelGrid& solid, const std::vector<int32_t>& labels) : solid_(solid), labels_(labels) {}
+  VoxelLabelLookup(const VoxelGrid& solid, const std::vector<int32_t>& labels) : solid_(solid), field_(labels) {
+    const GridGeometry& g = solid_.geometry;
+    const auto& offs = neighbour_offsets_26();
+    for (std::size_t c = 0; c < g.size(); ++c) {
+      if (field_[c] < 0) continue;
+      const Voxel v = g.voxel(c);
+      for (const Voxel& o : offs) {
+        const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
+        if (g.contains(x, y, z) && field_[g.index(x, y, z)] < 0) {
+          frontier_.push_back(c);
+          break;
+        }
+      }
+    }
+    grow(kShell);
+  }
 
   int at(Voxel v) {
     const auto& d = solid_.geometry.dims;
     for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
     const std::size_t c = solid_.geometry.index(v);
-    if (labels_[c] >= 0) return labels_[c];
-    // Nearest labelled voxel within 2 cells (surface samples are at most ~1 voxel outside).
-    int best = -1;
-    long best_d = 1 << 30;
-    for (int dz = -2; dz <= 2; ++dz)
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          const int x = v[0] + dx, y = v[1] + dy, z = v[2] + dz;
-          if (!solid_.geometry.contains(x, y, z)) continue;
-          const int l = labels_[solid_.geometry.index(x, y, z)];
-          if (l < 0) continue;
-          const long dd = dx * dx + dy * dy + dz * dz;
-          if (dd < best_d || (dd == best_d && l < best)) {
-            best_d = dd;
-            best = l;
-          }
-        }
-    if (best >= 0) return best;
-    if (field_.empty()) build_field();
+    if (field_[c] < 0 && !frontier_.empty()) grow(-1);
     return field_[c];
   }
 
  private:
-  void build_field() {
+  static constexpr int kShell = 3;
+
+  // Breadth-first growth by `layers` cells (-1: until the grid is full).
+  void grow(int layers) {
     const GridGeometry& g = solid_.geometry;
-    field_.assign(g.size(), -1);
-    std::deque<std::size_t> q;
-    for (std::size_t c = 0; c < g.size(); ++c)
-      if (labels_[c] >= 0) {
-        field_[c] = labels_[c];
-        q.push_back(c);
-      }
     const auto& offs = neighbour_offsets_26();
-    while (!q.empty()) {
-      const std::size_t c = q.front();
-      q.pop_front();
-      const Voxel v = g.voxel(c);
-      for (const Voxel& o : offs) {
-        const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
-        if (!g.contains(x, y, z)) continue;
-        const std::size_t n = g.index(x, y, z);
-        if (field_[n] >= 0) continue;
-        field_[n] = field_[c];
-        q.push_back(n);
+    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_.empty(); ++layer) {
+      std::vector<std::size_t> next;
+      for (std::size_t c : frontier_) {
+        const Voxel v = g.voxel(c);
+        for (const Voxel& o : offs) {
+          const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
+          if (!g.contains(x, y, z)) continue;
+          const std::size_t n = g.index(x, y, z);
+          if (field_[n] >= 0) continue;
+          field_[n] = field_[c];
+          next.push_back(n);
+        }
       }
+      frontier_.swap(next);
     }
   }
 
   const VoxelGrid& solid_;
-  const std::vector<int32_t>& labels_;
   std::vector<int32_t> field_;
+  std::vector<std::size_t> frontier_;
 };
 
 double triangle_area(const MeshView& mesh, std::size_t t) {
