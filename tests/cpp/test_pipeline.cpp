@@ -140,3 +140,57 @@ TEST(Pipeline, PsbHuman) { check_psb_model("psb/Human/1.off", 5, 18); }
 
 }  // namespace
 }  // namespace skelform
+
+namespace skelform {
+namespace {
+
+// The voxel stages of the pipeline on a synthetic solid (no mesh): thinning, graph,
+// refinement, radii, decomposition with the resolution-80 defaults.
+PartDecomposition decompose_solid(const VoxelGrid& solid) {
+  const DecomposeOptions o;
+  const ThinningResult thin = thin_curve_skeleton(solid, o.thinning);
+  const SkeletonGraph graph = build_skeleton_graph(thin.skeleton_voxels, solid.geometry, o.graph);
+  const SkeletonGraph refined = refine_skeleton(graph, solid, o.refine, o.graph);
+  SurfaceRadiiOptions ro = o.radii;
+  ro.assign_all_object_voxels = true;
+  const SurfaceAssignment sa = assign_surface_voxels(solid, refined.positions, ro);
+  return decompose_parts(solid, refined, sa, o.decomposition);
+}
+
+int label_at(const VoxelGrid& solid, const PartDecomposition& p, test::Point x) {
+  const Voxel v{int(std::lround(x[0])), int(std::lround(x[1])), int(std::lround(x[2]))};
+  return p.voxel_labels[solid.geometry.index(v)];
+}
+
+TEST(PipelineVoxelStages, QuadrupedSolidHasTorsoFourLegsHeadTail) {
+  const test::QuadrupedLayout q;
+  const VoxelGrid solid = test::quadruped_solid(q);
+  const PartDecomposition p = decompose_solid(solid);
+  EXPECT_EQ(p.num_parts, 7);
+  const int torso = label_at(solid, p, {40, 20, 30});
+  EXPECT_EQ(torso, p.base_part);
+  std::set<int> labels{torso};
+  for (int l = 0; l < 4; ++l) labels.insert(label_at(solid, p, {q.leg_top[l][0], q.leg_top[l][1], 14}));
+  labels.insert(label_at(solid, p, q.head_c));
+  labels.insert(label_at(solid, p, {8, 20, 36}));
+  EXPECT_EQ(labels.size(), 7u) << "torso, 4 legs, head, tail";
+  EXPECT_EQ(label_at(solid, p, {26, 20, 30}), torso);  // not split at the leg joints
+  EXPECT_EQ(label_at(solid, p, {54, 20, 30}), torso);
+}
+
+TEST(PipelineVoxelStages, StarSolidBaseIsTheCentre) {
+  const VoxelGrid solid = test::star_solid();
+  const PartDecomposition p = decompose_solid(solid);
+  EXPECT_EQ(label_at(solid, p, {32, 32, 12}), p.base_part);
+  std::set<int> arms;
+  for (int a = 0; a < 5; ++a) {
+    const double t = 2.0 * M_PI * a / 5.0;
+    const int l = label_at(solid, p, {32 + 21 * std::cos(t), 32 + 21 * std::sin(t), 12});
+    EXPECT_NE(l, p.base_part);
+    arms.insert(l);
+  }
+  EXPECT_EQ(arms.size(), 5u);
+}
+
+}  // namespace
+}  // namespace skelform
