@@ -314,6 +314,8 @@ void bind_options(py::module_& m) {
       .field("split_at_turning_points", &DecompositionOptions::split_at_turning_points, "Step 2.C")
       .field("min_radius_jump", &DecompositionOptions::min_radius_jump,
              "a radius jump must also exceed this many voxels (digitisation noise)")
+      .field("search_lower_ratio", &DecompositionOptions::search_lower_ratio,
+             "boundary window lower bound = this x delta1 - eps (the dissertation: delta1 - eps)")
       .field("jump_search_factor", &DecompositionOptions::jump_search_factor,
              "jump searched out to this multiple of delta2 + eps from the parent skeleton")
       .field("merge_min_radius_ratio", &DecompositionOptions::merge_min_radius_ratio,
