@@ -7,7 +7,7 @@ the panel shows the one actionable error (operators.native_problem).
 
 import bpy
 
-from . import operators, panel
+from . import operators, panel, proxy_operators
 
 # Registered in order, unregistered in reverse (property groups before what uses them).
 classes = (
@@ -26,9 +26,11 @@ def register():
         bpy.utils.register_class(cls)
     panel.register_properties()
     bpy.types.VIEW3D_MT_object.append(_menu_entry)
+    proxy_operators.register()  # thumbnail proxies: operators, Scene.skelform_proxy, sub-panel
 
 
 def unregister():
+    proxy_operators.unregister()
     bpy.types.VIEW3D_MT_object.remove(_menu_entry)
     panel.unregister_properties()
     for cls in reversed(classes):

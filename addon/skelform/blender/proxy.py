@@ -4,7 +4,7 @@ skelform.thumbnail.thumbnail_mesh (C++), the file names and report fields from
 skelform.proxy_outputs.
 
 A proxy mesh: body quads then cap triangles of every d-cylinder (thumbnail_mesh quads=True),
-positions in the descriptor's world coordinates; a CORNER byte colour attribute
+positions in the descriptor's world coordinates; a POINT byte colour attribute
 `skelform_parts` with the part colours (exported as glTF vertex colours), the INT face
 attribute `part_id`, and one material per part colour (`skelform.proxy.RRGGBB`).
 """
@@ -63,8 +63,18 @@ def build_proxy_mesh(name, mesh):
     me = mesh_io.new_mesh(name, np.asarray(mesh["vertices"], dtype=np.float64), offsets, indices)
     loop_total = np.diff(offsets)
     rgba = np.concatenate([colors.astype(np.float32) / 255.0, np.ones((len(colors), 1), np.float32)], axis=1)
-    attr = me.color_attributes.new(COLOR_ATTRIBUTE, "BYTE_COLOR", "CORNER")
-    attr.data.foreach_set("color_srgb", np.repeat(rgba, loop_total, axis=0).ravel())
+    corner_rgba = np.repeat(rgba, loop_total, axis=0)
+    # POINT-domain colours: every proxy vertex belongs to one part (thumbnail_mesh keeps parts'
+    # vertices apart), and Blender 3.4's glTF exporter reads CORNER colours by vertex index (a
+    # bug that mixes part colours), POINT colours correctly. CORNER only if a vertex were shared.
+    point_rgba = np.zeros((len(me.vertices), 4), np.float32)
+    point_rgba[indices] = corner_rgba
+    if np.array_equal(point_rgba[indices], corner_rgba):
+        attr = me.color_attributes.new(COLOR_ATTRIBUTE, "BYTE_COLOR", "POINT")
+        attr.data.foreach_set("color_srgb", point_rgba.ravel())
+    else:
+        attr = me.color_attributes.new(COLOR_ATTRIBUTE, "BYTE_COLOR", "CORNER")
+        attr.data.foreach_set("color_srgb", corner_rgba.ravel())
     mesh_io._make_active_color(me, attr)
     pid = me.attributes.new("part_id", "INT", "FACE")
     pid.data.foreach_set("value", part)
