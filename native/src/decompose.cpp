@@ -605,8 +605,21 @@ void Decomposer::run_frontier() {
 void Decomposer::split_turning_points() {
   if (!opt_.split_at_turning_points) return;
   const int np = int(parts_.size());
+  auto median_radius = [&](const std::vector<int>& svs) {
+    std::vector<double> r;
+    for (int s : svs) r.push_back(radius_[s]);
+    return median_of(r);
+  };
   for (int p = 0; p < np; ++p) {
     if (parts_[p].is_base) continue;
+    // Choice: Step 2.C cuts limbs ("legs can be decomposed by analysing the curvature"); a
+    // protruding part about as thick as its parent (a wrist below a palm, a thick neck) is
+    // body, and its bends are not joints.
+    const int par = parts_[p].parent;
+    if (par >= 0 && opt_.split_max_radius_ratio > 0) {
+      const std::vector<int> psv = parts_[par].is_base ? skeleton_svs_of(par) : parts_[par].polyline;
+      if (!psv.empty() && median_radius(parts_[p].polyline) > opt_.split_max_radius_ratio * median_radius(psv)) continue;
+    }
     std::vector<int> cuts = parts_[p].turning;
     std::sort(cuts.begin(), cuts.end());
     cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());

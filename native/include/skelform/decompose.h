@@ -25,6 +25,7 @@ struct DecompositionOptions {
   double merge_min_radius_ratio = 0.8;   // merging also needs the protruding radius >= this x delta1 (a trunk continuation, not a thin tail)
   double merge_min_base_length = 4.0;    // merging also needs a base skeleton direction at least this x delta1 long
   bool merge_below_base = false;         // also merge a parallel, equally thick continuation into a protruding parent
+  double split_max_radius_ratio = 0.8;   // Step 2.C only splits parts at most this x as thick as their parent (0 = always)
   int min_split_svs = 3;                 // Step 2.C never cuts off a piece shorter than this many SVs
   double min_part_fraction = 0.005;      // parts below this fraction of the object voxels merge into their largest skeleton neighbour
 };
