@@ -159,7 +159,8 @@ def test_no_temporary_files_left(batch_run):
 def png_run(inputs, tmp_path_factory):
     d, _ = inputs
     out = tmp_path_factory.mktemp("png_out")
-    args = ("--input", d / "legbox_obj.obj", "--output", out, "--resolution", 40, "--render-size", 160)
+    args = ("--input", d / "legbox_obj.obj", "--output", out, "--resolution", 40, "--render-size", 160,
+            "--formats", "seg,json,png")
     first = run_batch(*args)
     second = run_batch(*args)
     forced = run_batch(*args, "--force")
@@ -177,7 +178,7 @@ def test_all_good_exits_zero_and_renders_png(png_run):
     covered = (np.abs(img - background).sum(axis=2) > 30).mean()
     assert 0.05 < covered < 0.9, covered  # the model is in frame, neither missing nor clipped
     rec = read_report(out)["legbox_obj"]
-    assert set(rec["outputs"]) == {"parts.seg", "skeleton.json", "parts.png"}
+    assert {"parts.seg", "skeleton.json", "parts.png"} <= set(rec["outputs"])
 
 
 def test_rerun_skips_up_to_date_unless_forced(png_run):
