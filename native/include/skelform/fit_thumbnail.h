@@ -30,10 +30,11 @@ struct Thumbnail {
 
 // How the radii of the rings are chosen (their positions and centres are always the slices').
 enum class RingRadii {
-  // Piecewise-linear least-squares fit of each part's radius profile through its rings
-  // (default: keeps the bulk of parts with tapering ends at low budgets).
+  // Piecewise-linear least-squares fit of each part's radius profile through its rings, and of
+  // the two end rings' centres (default: keeps the bulk and the axis of parts with tapering
+  // ends at low budgets). Interior rings stay centred on their slices' skeleton points.
   LeastSquares = 0,
-  // The body measurements at the ring slices, as §3.2.3.3 describes.
+  // The body measurements and centres at the ring slices, as §3.2.3.3 describes.
   Measured = 1,
 };
 
