@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../fuzz/harness_decompose.h"
 #include "../fuzz/harness_descriptor_io.h"
 #include "../fuzz/harness_mesh_io.h"
 
@@ -54,6 +55,8 @@ void replay(const std::string& harness, const std::function<void(const uint8_t*,
 }
 
 }  // namespace
+
+TEST(FuzzRegressions, Decompose) { replay("fuzz_decompose", skelform::fuzz::decompose_one_input); }
 
 TEST(FuzzRegressions, MeshIo) { replay("fuzz_mesh_io", skelform::fuzz::mesh_io_one_input); }
 
