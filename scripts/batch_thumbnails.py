@@ -1,8 +1,10 @@
-"""Headless batch: meshes in, parts.seg / skeleton.json / parts.png per model and report.json.
+"""Headless batch: meshes in, parts.seg / skeleton.json / parts.png, shape.json and thumbnail
+proxies thumb_<B>.json / .glb / .obj / .png per model (docs/formats.md) and report.json.
 
     blender --background --factory-startup --python-exit-code 1 \
         --python scripts/batch_thumbnails.py -- --input PATH... --output DIR \
-        [--resolution 80] [--formats seg,json,png] [--render-size 512] \
+        [--budgets 7,20,50] [--weights w1,w2,w3] [--formats json,glb,obj,png,seg] \
+        [--resolution 80] [--render-size 512] \
         [--jobs N] [--timeout-per-model SECONDS] [--force]
 
 Exit status 0 when every model succeeded, 1 when any failed (each failure is in report.json),
