@@ -9,29 +9,41 @@
 //          go to the parent part) or, for the nearly parallel continuation of the base,
 //          merged into the base skeleton. The remainder is a protruding part.
 // Step 2.C protruding parts are split at their turning points.
-// Then parts below min_part_fraction of the volume are merged into their largest skeleton
+// Then parts below min_part_fraction of the surface are merged into their largest skeleton
 // neighbour (noise), and ids are made contiguous: base 0, the others by lowest SV index.
 //
-// Where the dissertation is vague, the choices made here (each marked "Choice:"):
+// Where the dissertation is vague, the choices made here (each also marked "Choice:" below):
 //  - Interior voxels use the same nearest-visible-SV rule as surface voxels; voxels with no
 //    visible SV take the label of their nearest labelled 26-neighbour (breadth-first fill).
-//  - Joint SVs (shared by several groups) count for no group in Eq. 4.5.
+//  - Joint SVs (shared by several groups) count for no group in Eq. 4.5; one base per
+//    skeleton component; the base of the largest component is part 0.
+//  - A base group that runs from a joint to an End-SV is trimmed at a radius jump (a star:
+//    the body is the joint region and every group an arm).
 //  - Boundary search window: delta1/delta2 are the mean/max radius of the parent SVs that
-//    are nearest to the protruding group's SVs (the base radii *where the group attaches*,
-//    not of the whole base, so a thick belly does not push the window up at a thin neck).
-//  - Merging needs, besides the ~180 deg angle at a base end joint, a protruding group at
-//    least merge_min_radius_ratio as thick as the base there: a thin tail parallel to the
-//    body is a part of its own, a thick continuation of the trunk is not. At most one group
-//    merges per base end (the base continues in one direction).
-//  - Below the base, the same trimming applies at every joint against the parent part (a
-//    finger's skeleton intrudes into the palm just as a leg's into the trunk), and a single
-//    nearly parallel, equally thick continuation is appended to its parent part (a spurious
-//    joint in the middle of a limb does not split the limb).
+//    are nearest to the protruding group's SVs (the base radii where the group attaches).
+//    The lower bound is search_lower_ratio x delta1 - eps, not delta1 - eps: bodies are not
+//    round, and a leg leaves a flat trunk well inside the trunk's mean radius. The jump is
+//    searched out to jump_search_factor x (delta2 + eps) (the parent skeleton stops short of
+//    its body's rounded ends); without a jump the boundary is K_e, the last SV within
+//    delta2 + eps. A jump: Radius(K_i) >= (1 + radius_jump_ratio) x the median radius of the
+//    next 3 SVs outward, and by at least min_radius_jump voxels; the outermost one counts.
+//    A joint-to-joint group that never leaves delta2 + eps of the parent is the parent's.
+//  - Merging needs, besides the angle >= merge_angle_deg at an end of the base skeleton, a
+//    protruding group at least merge_min_radius_ratio as thick as the base there and a base
+//    direction at least merge_min_base_length x delta1 long (a plier's short hinge has no
+//    direction to continue). At most one group merges per base end. Measured on the PSB
+//    models, looser merging swallows limbs (plier handles, ant bodies, a teddy's head).
+//  - Below the base the same trimming (invalidation) applies at every joint against the
+//    parent part (a finger's skeleton intrudes into the palm as a leg's into the trunk).
+//  - Step 2.C splits only parts at most split_max_radius_ratio as thick as their parent,
+//    never leaving a piece shorter than min_split_svs SVs.
+//  - Tiny parts: below min_part_fraction of the surface voxels (what the per-face labels see;
+//    a thin leg has little volume but a fair share of surface), merged smallest first into
+//    their skeleton neighbour with the most voxels (an isolated component: into the part of
+//    the nearest SV).
 #include "skelform/decompose.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -298,8 +310,6 @@ int Decomposer::choose_base(const std::vector<int>& comp_groups) const {
       const double dp = d[mid[b]];
       if (std::isfinite(dp)) rho += dp * double(group_size_[comp_groups[b]]);
     }
-    if (std::getenv("SKELFORM_DEBUG_DECOMPOSE"))
-      std::fprintf(stderr, "group %d size %lld mid %d rho %.1f\n", g, (long long)group_size_[g], mid[a], rho);
     if (rho < best_rho) {  // strict: ties go to the lowest group index
       best_rho = rho;
       best_g = g;
@@ -380,11 +390,6 @@ int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>&
     const double ref = median_of(w);
     return r[i] >= (1.0 + opt_.radius_jump_ratio) * ref && r[i] - ref >= opt_.min_radius_jump;
   };
-  if (std::getenv("SKELFORM_DEBUG_DECOMPOSE")) {
-    std::fprintf(stderr, "boundary mode %d m %d d1 %.2f d2 %.2f:", int(mode), m, delta1, delta2);
-    for (int i = 0; i <= m; ++i) std::fprintf(stderr, " [%d d%.1f r%.1f%s]", k[i], d[i], r[i], jump(i) ? "J" : "");
-    std::fprintf(stderr, "\n");
-  }
   if (mode == Mode::Merge) {
     const int t = first_turn > 0 ? std::min(first_turn, m) : m;
     for (int i = t; i >= 1; --i)
@@ -916,15 +921,6 @@ PartDecomposition Decomposer::run() {
   for (int c = 0; c < ncomp; ++c) {
     if (comp_groups[c].empty()) continue;
     const int bg = choose_base(comp_groups[c]);
-    if (std::getenv("SKELFORM_DEBUG_DECOMPOSE")) {
-      std::fprintf(stderr, "component %d base group %d\n", c, bg);
-      for (int gr : comp_groups[c]) {
-        const auto& sv = sk_.groups[gr].svs;
-        const Voxel &a = sk_.positions[sv.front()], &b = sk_.positions[sv.back()];
-        std::fprintf(stderr, "  group %d: %zu svs %d(%d,%d,%d) -> %d(%d,%d,%d) tps %zu\n", gr, sv.size(), sv.front(), a[0], a[1], a[2],
-                     sv.back(), b[0], b[1], b[2], sk_.groups[gr].turning_points.size());
-      }
-    }
     process_component(bg);
     // Groups the walk never reached (cannot happen on a connected component) start anew.
     for (int gr : comp_groups[c])

@@ -12,8 +12,8 @@
 namespace skelform {
 
 struct DecompositionOptions {
-  // Boundary search (Step 2.B): an SV is a boundary point when the radius grows faster than
-  // radius_jump_ratio between consecutive SVs (relative to the protruding part's radius).
+  // Boundary search (Step 2.B): walking in from the protruding part, an SV is a boundary point
+  // when its radius exceeds the median radius of the next 3 SVs outward by this ratio.
   double radius_jump_ratio = 0.5;
   double search_offset = 1.0;            // epsilon of the delta1-eps..delta2+eps window (voxels)
   double merge_angle_deg = 150.0;        // protruding/base angle >= this -> merge (nearly parallel)
@@ -27,7 +27,7 @@ struct DecompositionOptions {
   bool merge_below_base = false;         // also merge a parallel, equally thick continuation into a protruding parent
   double split_max_radius_ratio = 0.8;   // Step 2.C only splits parts at most this x as thick as their parent (0 = always)
   int min_split_svs = 3;                 // Step 2.C never cuts off a piece shorter than this many SVs
-  double min_part_fraction = 0.005;      // parts below this fraction of the object voxels merge into their largest skeleton neighbour
+  double min_part_fraction = 0.005;      // parts below this fraction of the surface voxels merge into their largest skeleton neighbour
 };
 
 struct PartDecomposition {
