@@ -156,8 +156,9 @@ def _weights(text):
 def build_parser(prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
     ap = argparse.ArgumentParser(
         prog=prog,
-        description="Decompose meshes into parts: per model parts.seg, skeleton.json, parts.png; "
-                    "and DIR/report.json. Exit status 1 if any model failed.")
+        description="Decompose meshes into parts and fit thumbnail proxies: per model parts.seg, skeleton.json, "
+                    "parts.png, shape.json, thumb_<B>.json/.glb/.obj/.png; and DIR/report.json. Exit status 1 if "
+                    "any model failed.")
     ap.add_argument("--input", nargs="+", action="extend", required=True, metavar="PATH",
                     help="mesh files or folders (searched recursively for " + " ".join(ALL_EXTENSIONS) + ")")
     ap.add_argument("--output", required=True, metavar="DIR", help="output folder (created)")
