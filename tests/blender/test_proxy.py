@@ -273,3 +273,31 @@ def test_refit_reports_a_bad_cache(registered):
     finally:
         bpy.data.objects.remove(ob)
         bpy.data.meshes.remove(me)
+
+
+def test_proxy_panel_draws_budget_and_buttons(registered, monkeypatch):
+    """The 'Thumbnail Proxy' sub-panel of the Skelform tab: budget, weights and both buttons;
+    hidden (poll False) when the compiled module is missing."""
+    import types
+
+    from skelform import native
+
+    calls = []
+
+    class Layout:
+        def __getattr__(self, name):
+            def record(*args, **kwargs):
+                calls.append((name, args, kwargs))
+                return types.SimpleNamespace() if name == "operator" else Layout()
+            return record
+
+    panel_cls = bpy.types.SKELFORM_PT_proxy
+    assert panel_cls.bl_parent_id == "SKELFORM_PT_main"
+    panel_cls.draw(types.SimpleNamespace(layout=Layout()), bpy.context)
+    ops = [c[1][0] for c in calls if c[0] == "operator"]
+    props = [c[1][1] for c in calls if c[0] == "prop"]
+    assert ops == ["skelform.generate_proxy", "skelform.refit_proxy"] and "budget" in props and "weights" in props
+    assert panel_cls.poll(bpy.context)
+    monkeypatch.setattr(native, "_native", None)
+    assert not panel_cls.poll(bpy.context)
+    assert not bpy.ops.skelform.generate_proxy.poll()
