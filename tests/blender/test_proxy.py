@@ -247,9 +247,10 @@ def test_generate_proxy_and_refit(registered):
     assert px["skelform_dcylinders"] == 50
     assert px[proxy_operators.SHAPE_PROPERTY] == cached
 
-    # generating again replaces the proxy instead of adding Quad.proxy.001
+    # generating again replaces the proxy instead of adding Quad.proxy.001 (INVOKE_DEFAULT runs
+    # execute in background mode: BLENDER_NOTES)
     _select_only(src)
-    assert bpy.ops.skelform.generate_proxy(budget=7) == {"FINISHED"}
+    assert bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT", budget=7) == {"FINISHED"}
     assert [o.name for o in bpy.data.objects if o.name.startswith("Quad.proxy")] == ["Quad.proxy"]
     assert bpy.data.objects["Quad.proxy"]["skelform_dcylinders"] == 7
     for o in (bpy.data.objects["Quad.proxy"], src):
@@ -301,3 +302,23 @@ def test_proxy_panel_draws_budget_and_buttons(registered, monkeypatch):
     monkeypatch.setattr(native, "_native", None)
     assert not panel_cls.poll(bpy.context)
     assert not bpy.ops.skelform.generate_proxy.poll()
+
+
+def test_compute_proxy_reports_progress_and_cancels(registered):
+    """The worker-thread half of Generate Thumbnail Proxy (interactive path): bpy-free, reports
+    progress through decompose and measure, and a cancelled token stops it."""
+    from skelform import native
+
+    verts, offsets, indices = api.read_mesh(SAMPLE)
+    mesh = skelform.batch.MeshData(vertices=np.asarray(verts), face_offsets=np.asarray(offsets),
+                                   face_indices=np.asarray(indices))
+    seen = []
+    result, shape, fr = proxy_operators.compute_proxy(mesh, 48, 9, thumbnail.DEFAULT_WEIGHTS,
+                                                      progress=lambda stage, f: seen.append((stage, f)),
+                                                      cancel=native.get().CancelToken())
+    assert fr.thumbnail.num_dcylinders == 9 and shape.num_parts == result.num_parts
+    assert len({s for s, _ in seen}) >= 3 and all(0.0 <= f <= 1.0 for _, f in seen)
+    token = native.get().CancelToken()
+    token.cancel()
+    with pytest.raises(native.get().CancelledError):
+        proxy_operators.compute_proxy(mesh, 48, 9, thumbnail.DEFAULT_WEIGHTS, cancel=token)

@@ -74,22 +74,33 @@ def _set_fit_properties(ob, thumb, fr, budget, weights):
     ob["skelform_fit_error"] = float(fr.total_error)
 
 
-def generate_proxy(context, source, resolution, budget, weights):
-    """Synchronous: source object -> `<source>.proxy` (replacing an earlier proxy of the same
-    source). Returns (proxy object, thumbnail)."""
+def prepare_source(context, source):
+    """Main thread: world-space arrays of the evaluated source (modifiers applied); nothing is
+    created or modified."""
     depsgraph = context.evaluated_depsgraph_get()
     verts, offsets, indices = mesh_io.evaluated_world_arrays([source], depsgraph)
     if len(offsets) < 2:
         raise batch.BatchError("the mesh has no faces")
-    mesh = batch.MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
-    result = batch.default_decompose(mesh, resolution)
-    shape = thumbnail.shape_from_decomposition(result)
-    fr = thumbnail.fit_result(shape, int(budget), weights)
+    return batch.MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
+
+
+def compute_proxy(mesh, resolution, budget, weights, progress=None, cancel=None):
+    """bpy-free (runs on a worker thread interactively): decompose -> shape descriptor -> fit.
+    Returns (decomposition, shape, FitResult)."""
+    result = batch.default_decompose(mesh, resolution, progress, cancel)
+    extra = {} if progress is None and cancel is None else {"progress": progress, "cancel": cancel}
+    shape = thumbnail.shape_from_decomposition(result, **extra)
+    return result, shape, thumbnail.fit_result(shape, int(budget), weights)
+
+
+def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
+    """Main thread: `<source>.proxy` (replacing an earlier proxy of the same source), linked
+    into the source's collections; world coordinates, identity transform."""
     thumb = fr.thumbnail
     name = source.name + PROXY_SUFFIX
     _remove_previous(name, source.name)
     me = proxy.build_proxy_mesh(name, thumbnail.thumbnail_mesh(thumb, n_seg=proxy_outputs_n_seg(), quads=True))
-    ob = bpy.data.objects.new(name, me)  # world coordinates: identity transform
+    ob = bpy.data.objects.new(name, me)
     ob["skelform_source"] = source.name
     ob["skelform_result"] = "proxy"
     ob["skelform_resolution"] = int(resolution)
@@ -97,7 +108,14 @@ def generate_proxy(context, source, resolution, budget, weights):
     ob[SHAPE_PROPERTY] = thumbnail.shape_to_json(shape)
     _set_fit_properties(ob, thumb, fr, budget, weights)
     _link_like(ob, source)
-    return ob, thumb
+    return ob
+
+
+def generate_proxy(context, source, resolution, budget, weights):
+    """Synchronous: source object -> `<source>.proxy`. Returns (proxy object, thumbnail)."""
+    mesh = prepare_source(context, source)
+    result, shape, fr = compute_proxy(mesh, resolution, budget, weights)
+    return build_proxy_object(source, result, shape, fr, resolution, budget, weights), fr.thumbnail
 
 
 def proxy_outputs_n_seg():
@@ -156,15 +174,20 @@ class SKELFORM_OT_generate_proxy(bpy.types.Operator):
 
     def invoke(self, context, event):
         settings = getattr(context.scene, "skelform_proxy", None)
-        if settings is not None:
-            self.budget = settings.budget
-            self.weights = settings.weights
+        if settings is not None:  # the panel's values unless the caller gave them
+            if not self.properties.is_property_set("budget"):
+                self.budget = settings.budget
+            if not self.properties.is_property_set("weights"):
+                self.weights = settings.weights
         main = getattr(context.scene, "skelform", None)
-        if main is not None:
+        if main is not None and not self.properties.is_property_set("resolution"):
             self.resolution = main.resolution
-        return self.execute(context)
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        return self._start_modal(context)
 
     def execute(self, context):
+        """Synchronous path (background mode, scripts, redo panel)."""
         try:
             weights = _weights(self.weights)
         except ValueError as e:
@@ -179,6 +202,89 @@ class SKELFORM_OT_generate_proxy(bpy.types.Operator):
                 self.report({"ERROR"}, f"{source.name}: {e}")
                 continue
             done.append((source, ob, thumb))
+        return self._finish(context, done, failed)
+
+    # Interactive path: decompose + measure + fit on a worker thread (GIL released in the native
+    # code), a timer polls progress into the status bar, Esc cancels (as Decompose into Parts).
+
+    def _start_modal(self, context):
+        from .. import jobs
+
+        try:
+            weights = _weights(self.weights)
+        except ValueError as e:
+            self.report({"ERROR"}, f"Skelform: {e}")
+            return {"CANCELLED"}
+        self._failed, self._prepared = [], []
+        for source in source_meshes(context):
+            try:
+                self._prepared.append((source, source.name, prepare_source(context, source)))
+            except Exception as e:
+                self._failed.append(source.name)
+                self.report({"ERROR"}, f"{source.name}: {e}")
+        if not self._prepared:
+            return {"CANCELLED"}
+        self._weights = weights
+        meshes = [m for _, _, m in self._prepared]
+        resolution, budget = self.resolution, self.budget
+
+        def work(progress, cancel):
+            results = []
+            for i, mesh in enumerate(meshes):
+                try:
+                    results.append(compute_proxy(mesh, resolution, budget, weights,
+                                                 jobs.sequence_progress(progress, i, len(meshes)), cancel))
+                except Exception as e:
+                    if cancel.is_cancelled:
+                        raise
+                    results.append(e)  # this object failed; the others go on
+            return results
+
+        self._job = jobs.BackgroundJob(work).start()
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.progress_begin(0, 100)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self._job.cancel()
+            return {"RUNNING_MODAL"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        done, stage, fraction = self._job.poll()
+        context.window_manager.progress_update(int(100 * fraction))
+        if context.workspace is not None:
+            context.workspace.status_text_set(f"Skelform proxy: {stage or 'starting'} {fraction:.0%}  (Esc to cancel)")
+        if not done:
+            return {"RUNNING_MODAL"}
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        if self._job.error is not None:
+            if self._job.cancelled:
+                self.report({"WARNING"}, "Skelform: cancelled")
+            else:
+                self.report({"ERROR"}, f"Skelform: {self._job.error}")
+            return {"CANCELLED"}
+        finished = []
+        for (source, name, _), res in zip(self._prepared, self._job.result):
+            try:
+                source.name  # the user may have deleted it meanwhile (ReferenceError)
+                if isinstance(res, Exception):
+                    raise res
+                result, shape, fr = res
+                ob = build_proxy_object(source, result, shape, fr, self.resolution, self.budget, self._weights)
+                finished.append((source, ob, fr.thumbnail))
+            except Exception as e:
+                self._failed.append(name)
+                self.report({"ERROR"}, f"{name}: {e}")
+        return self._finish(context, finished, self._failed)
+
+    def _finish(self, context, done, failed):
         if not done:
             return {"CANCELLED"}
         for source, ob, _ in done:
@@ -213,9 +319,11 @@ class SKELFORM_OT_refit_proxy(bpy.types.Operator):
 
     def invoke(self, context, event):
         settings = getattr(context.scene, "skelform_proxy", None)
-        if settings is not None:
-            self.budget = settings.budget
-            self.weights = settings.weights
+        if settings is not None:  # the panel's values unless the caller gave them
+            if not self.properties.is_property_set("budget"):
+                self.budget = settings.budget
+            if not self.properties.is_property_set("weights"):
+                self.weights = settings.weights
         return self.execute(context)
 
     def execute(self, context):
