@@ -124,7 +124,8 @@ class Decomposer {
   std::vector<std::vector<std::pair<int, double>>> adj_;  // SV graph
   std::vector<std::vector<int>> groups_of_sv_;
   std::vector<int> comp_of_sv_;
-  std::vector<int32_t> voxel_sv_;  // per cell
+  std::vector<int32_t> own_voxel_sv_;         // per cell, when the caller's field needs repairs
+  const std::vector<int32_t>* voxel_sv_ptr_ = nullptr;  // per cell: nearest visible SV (-1 background)
   std::vector<double> radius_;     // per SV, smoothed
   std::vector<int64_t> group_size_;
   std::vector<std::array<double, 3>> group_centre_;
@@ -183,12 +184,25 @@ void Decomposer::build_graph() {
 // Step 1: nearest visible SV of every object voxel.
 void Decomposer::assign_voxels_to_svs() {
   const GridGeometry& g = solid_.geometry;
+  // The caller's field is used in place when it needs no repair (grid-sized copies are
+  // expensive at 256^3).
   if (surface_.voxel_sv.size() == g.size()) {
-    voxel_sv_ = surface_.voxel_sv;
+    bool clean = true;
+    for (std::size_t c = 0; c < g.size() && clean; ++c) {
+      const int32_t s = surface_.voxel_sv[c];
+      clean = solid_.cells[c] ? (s >= 0 && s < n_) : s == -1;
+    }
+    if (clean) {
+      voxel_sv_ptr_ = &surface_.voxel_sv;
+      return;
+    }
+    own_voxel_sv_ = surface_.voxel_sv;
   } else {
     SurfaceRadiiOptions ro;
-    voxel_sv_ = nearest_visible_sv_field(solid_, sk_.positions, true, ro, progress_).sv;
+    own_voxel_sv_ = nearest_visible_sv_field(solid_, sk_.positions, true, ro, progress_).sv;
   }
+  voxel_sv_ptr_ = &own_voxel_sv_;
+  std::vector<int32_t>& voxel_sv_ = own_voxel_sv_;
   for (std::size_t c = 0; c < voxel_sv_.size(); ++c)
     if (!solid_.cells[c] || voxel_sv_[c] >= n_) voxel_sv_[c] = -1;
   // Choice: voxels without a visible SV take their first labelled 26-neighbour's SV,
@@ -667,12 +681,14 @@ void Decomposer::finish(PartDecomposition& out) {
   const GridGeometry& g = solid_.geometry;
   int np = int(parts_.size());
   // Voxel -> SV -> part (invalidated SVs hand their voxels to the part that owns them).
-  std::vector<int> part_of_cell(g.size(), -1);
+  // Internal part per cell, written straight into the output and renumbered at the end.
+  out.voxel_labels.assign(g.size(), -1);
+  std::vector<int32_t>& part_of_cell = out.voxel_labels;
   std::vector<int64_t> count(np, 0);
   int64_t total = 0;
   for (std::size_t c = 0; c < g.size(); ++c) {
     if (!solid_.cells[c]) continue;
-    const int s = voxel_sv_[c];
+    const int s = (*voxel_sv_ptr_)[c];
     const int p = s >= 0 ? owner_[s] : -1;
     part_of_cell[c] = p;
     if (p >= 0) ++count[p];
@@ -771,7 +787,6 @@ void Decomposer::finish(PartDecomposition& out) {
 
   out.num_parts = int(roots.size());
   out.base_part = base_root >= 0 ? 0 : -1;
-  out.voxel_labels.assign(g.size(), -1);
   out.part_voxel_counts.assign(out.num_parts, 0);
   for (std::size_t c = 0; c < g.size(); ++c) {
     const int p = part_of_cell[c];
@@ -884,7 +899,7 @@ PartDecomposition Decomposer::run() {
       cx += v[0];
       cy += v[1];
       cz += v[2];
-      const int s = voxel_sv_[c];
+      const int s = (*voxel_sv_ptr_)[c];
       const int gr = s >= 0 ? single_group[s] : -1;
       if (gr < 0) continue;
       ++group_size_[gr];
