@@ -322,3 +322,36 @@ def test_compute_proxy_reports_progress_and_cancels(registered):
     token.cancel()
     with pytest.raises(native.get().CancelledError):
         proxy_operators.compute_proxy(mesh, 48, 9, thumbnail.DEFAULT_WEIGHTS, cancel=token)
+
+
+def test_obj_and_mtl_import_into_blender(tmp_path):
+    """thumb_<B>.obj/.mtl as Blender's OBJ importer reads them: one object, one material per part
+    with the part colour, faces = quads + triangles of the proxy."""
+    from skelform import proxy_outputs
+
+    verts, offsets, indices = api.read_mesh(SAMPLE)
+    result = api.decompose(np.asarray(verts), (offsets, indices), resolution=48)
+    thumb = thumbnail.fit(thumbnail.shape_from_decomposition(result), 9)
+    mesh = thumbnail.thumbnail_mesh(thumb, n_seg=proxy_outputs.N_SEG, quads=True)
+    (tmp_path / "thumb_9.mtl").write_text(proxy_outputs.mtl_text(mesh["part_colors"]))
+    (tmp_path / "thumb_9.obj").write_text(proxy_outputs.obj_text(mesh, "thumb_9.mtl", name="q"))
+    before = set(bpy.data.objects)
+    bpy.ops.wm.obj_import(filepath=str(tmp_path / "thumb_9.obj"))
+    new = [o for o in bpy.data.objects if o not in before]
+    try:
+        assert len(new) == 1
+        me = new[0].data
+        assert len(me.polygons) == len(mesh["quads"]) + len(mesh["triangles"])
+        assert len(me.vertices) == len(mesh["vertices"])
+        assert sorted(m.name for m in me.materials) == sorted("part_%d" % k for k in mesh["part_colors"])
+        for m in me.materials:
+            k = int(m.name.split("_")[1])
+            bsdf = m.node_tree.nodes.get("Principled BSDF")
+            got = tuple(bsdf.inputs["Base Color"].default_value)[:3]
+            want = tuple(c / 255 for c in mesh["part_colors"][k])
+            assert got == pytest.approx(want, abs=2e-3), (m.name, got, want)
+    finally:
+        for o in new:
+            data = o.data
+            bpy.data.objects.remove(o)
+            bpy.data.meshes.remove(data)
