@@ -146,3 +146,21 @@ def test_batch_writes_descriptors_and_obj(tmp_path):
     fit_ms = rec["timings_ms"]["measure"] + sum(rec["timings_ms"]["fit_%d" % b] for b in (7, 20, 50))
     assert rec["pipeline_ms"] > fit_ms and rec["pipeline_ms"] >= decompose_ms  # decompose + measure + fits
     assert not [n for n in os.listdir(d) if n.startswith(".")], "temporary files left behind"
+
+
+@needs_native
+def test_budget_never_exceeded_at_any_budget():
+    from skelform import api, thumbnail
+
+    verts, offsets, indices = api.read_mesh(SAMPLE)
+    shape = thumbnail.shape_from_decomposition(api.decompose(verts, (offsets, indices), resolution=48))
+    for b in list(range(1, 25)) + [50, 100]:
+        thumb = thumbnail.fit(shape, b)
+        doc = json.loads(thumbnail.thumbnail_to_json(thumb))
+        used = sum(len(p["rings"]) - 1 for p in doc["parts"])
+        assert used == thumb.num_dcylinders <= b, b
+        assert all(len(p["rings"]) >= 2 for p in doc["parts"])  # every kept part has >= 1 d-cylinder
+        assert len(doc["parts"]) + len(thumb.dropped_parts) == shape.num_parts
+        mesh = thumbnail.thumbnail_mesh(thumb, quads=True)
+        text = proxy_outputs.obj_text(mesh, "m.mtl")
+        assert text.count("\nusemtl ") == len(doc["parts"])
