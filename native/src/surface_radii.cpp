@@ -34,16 +34,6 @@ constexpr int32_t kInf = std::numeric_limits<int32_t>::max();
 // Fallback bound: candidates tried per voxel whose feature-transform SV is hidden.
 constexpr int kMaxFallbackTests = 96;
 
-// Round-half-up of a + num/den for den > 0, exact in integers (no floating-point drift, so the
-// same segment always visits the same voxels).
-inline int lerp_round(int a, long long num, long long den) {
-  // floor((2*num + den) / (2*den))
-  long long n2 = 2 * num + den, d2 = 2 * den;
-  long long q = n2 / d2;
-  if ((n2 % d2 != 0) && ((n2 < 0) != (d2 < 0))) --q;
-  return a + int(q);
-}
-
 // One line of the separable squared-EDT with feature propagation. f: squared distance so far
 // (kInf = no site), feat: the site index. Lower envelope of parabolas (Felzenszwalb &
 // Huttenlocher). Ties: the earlier parabola in the envelope wins, deterministic per line.
@@ -141,6 +131,21 @@ void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std
   pass(2);
 }
 
+// is_surface_voxel with linear offsets away from the grid's outer layer (the hot test of
+// this stage).
+bool fast_is_surface(const VoxelGrid& solid, std::size_t c, const Voxel& v) {
+  const GridGeometry& g = solid.geometry;
+  if (v[0] <= 0 || v[1] <= 0 || v[2] <= 0 || v[0] >= g.dims[0] - 1 || v[1] >= g.dims[1] - 1 || v[2] >= g.dims[2] - 1)
+    return is_surface_voxel(solid, v);
+  const std::ptrdiff_t sx = 1, sy = g.dims[0], sz = std::ptrdiff_t(g.dims[0]) * g.dims[1];
+  const uint8_t* p = solid.cells.data() + c;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (!p[dz * sz + dy * sy + dx * sx]) return true;
+  return false;
+}
+
 inline long long dist2(const Voxel& a, const Voxel& b) {
   const long long dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
   return dx * dx + dy * dy + dz * dz;
@@ -173,15 +178,38 @@ int fallback_nearest_visible(const VoxelGrid& solid, const std::vector<Voxel>& s
 
 bool straight_object_path(const VoxelGrid& solid, const Voxel& a, const Voxel& b) {
   // Eq. 4.2: the voxels of segment ab "derived by interpolation": one sample per unit step of
-  // the dominant axis (a 26-connected digital line), each rounded to its voxel.
+  // the dominant axis (a 26-connected digital line), each coordinate a + round-half-up(d s /
+  // steps). Evaluated incrementally (quotient and remainder of 2 d s + steps over 2 steps), so
+  // it is exact integer arithmetic without a division per step.
+  const GridGeometry& g = solid.geometry;
+  if (!solid.at(a) || !solid.at(b)) return false;
   const int d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const int steps = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
-  if (!solid.at(a)) return false;
-  for (int s = 1; s <= steps; ++s) {
-    const int x = lerp_round(a[0], (long long)d[0] * s, steps);
-    const int y = lerp_round(a[1], (long long)d[1] * s, steps);
-    const int z = lerp_round(a[2], (long long)d[2] * s, steps);
-    if (!solid.at(x, y, z)) return false;
+  if (steps == 0) return true;
+  const long long den = 2LL * steps;
+  long long q[3], r[3];
+  for (int k = 0; k < 3; ++k) {
+    // s = 0: num = steps -> q = 0, r = steps (0 <= steps < den).
+    q[k] = 0;
+    r[k] = steps;
+  }
+  const std::size_t stride[3] = {1, std::size_t(g.dims[0]), std::size_t(g.dims[0]) * std::size_t(g.dims[1])};
+  const uint8_t* cells = solid.cells.data();
+  // Every sample lies in the box spanned by a and b, both inside the grid: no bounds checks.
+  for (int s = 1; s < steps; ++s) {
+    std::size_t idx = 0;
+    for (int k = 0; k < 3; ++k) {
+      r[k] += 2LL * d[k];
+      if (r[k] >= den) {
+        r[k] -= den;
+        ++q[k];
+      } else if (r[k] < 0) {
+        r[k] += den;
+        --q[k];
+      }
+      idx += std::size_t(a[k] + q[k]) * stride[k];
+    }
+    if (!cells[idx]) return false;
   }
   return true;
 }
@@ -215,7 +243,7 @@ NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vecto
       out.dist2[c] = -1;
       if (!solid.cells[c] || s < 0) continue;
       const Voxel v = g.voxel(c);
-      if (!all_object_voxels && !is_surface_voxel(solid, v)) continue;
+      if (!all_object_voxels && !fast_is_surface(solid, c, v)) continue;
       if (max_d2 >= 0 && d2c > max_d2) continue;  // even the nearest SV is beyond the limit
       if (straight_object_path(solid, v, sv_positions[s])) {
         out.sv[c] = s;
@@ -247,7 +275,7 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
   for (std::size_t c = 0; c < solid.cells.size(); ++c) {
     if (!solid.cells[c]) continue;
     const Voxel v = g.voxel(c);
-    if (!is_surface_voxel(solid, v)) continue;
+    if (!fast_is_surface(solid, c, v)) continue;
     out.surface_voxels.push_back(v);
     const int s = sv_positions.empty() ? -1 : field.sv[c];
     out.nearest_sv.push_back(s);
