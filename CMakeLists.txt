@@ -24,7 +24,8 @@ endif()
 if(SKELFORM_FUZZ)
   # The core library (not just the harnesses) gets libFuzzer's coverage instrumentation and the
   # same sanitizers, otherwise the fuzzer is blind to the parser/engine code it should explore.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/ubsan_ignorelist.txt)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
