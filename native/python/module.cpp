@@ -320,10 +320,16 @@ void bind_options(py::module_& m) {
              "jump searched out to this multiple of delta2 + eps from the parent skeleton")
       .field("merge_min_radius_ratio", &DecompositionOptions::merge_min_radius_ratio,
              "merging also needs the protruding radius >= this x delta1")
+      .field("merge_min_base_length", &DecompositionOptions::merge_min_base_length,
+             "merging also needs a base skeleton direction at least this x delta1 long")
+      .field("merge_below_base", &DecompositionOptions::merge_below_base,
+             "also merge a parallel, equally thick continuation into a protruding parent")
+      .field("split_max_radius_ratio", &DecompositionOptions::split_max_radius_ratio,
+             "Step 2.C only splits parts at most this x as thick as their parent (0 = always)")
       .field("min_split_svs", &DecompositionOptions::min_split_svs,
              "Step 2.C never cuts off a piece shorter than this many SVs")
       .field("min_part_fraction", &DecompositionOptions::min_part_fraction,
-             "parts below this fraction of the object voxels merge into their largest skeleton neighbour")
+             "parts below this fraction of the surface voxels merge into their largest skeleton neighbour")
       .finish();
   OptionClass<DecomposeOptions>(m, "DecomposeOptions", "All options of the decomposition pipeline (stages 1-6).")
       .field("voxelize", &DecomposeOptions::voxelize, "VoxelizeOptions")
