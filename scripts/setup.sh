@@ -17,8 +17,9 @@ PACKAGES=(
   build-essential cmake ninja-build
   libopenvdb-dev libeigen3-dev pybind11-dev libtbb-dev libgtest-dev libbenchmark-dev
   nlohmann-json3-dev libimath-dev
+  libboost-iostreams-dev      # Debian's FindOpenVDB.cmake requires Boost.Iostreams
   python3-dev python3-numpy python3-pytest python3-scipy python3-skimage python3-pil
-  blender
+  blender libgl1-mesa-dri      # Mesa llvmpipe: headless Workbench renders
   clang libclang-rt-14-dev   # libFuzzer and sanitizer runtimes (hardening builds)
 )
 
@@ -33,7 +34,7 @@ if ((${#missing[@]})); then
   SUDO=()
   if [[ "$(id -u)" -ne 0 ]]; then SUDO=(sudo); fi
   "${SUDO[@]}" apt-get update
-  DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y --no-install-recommends "${PACKAGES[@]}"
+  DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y "${PACKAGES[@]}"
 else
   echo "setup: all ${#PACKAGES[@]} Debian packages present"
 fi
