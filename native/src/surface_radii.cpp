@@ -82,7 +82,7 @@ void edt_line(const int32_t* f, const int32_t* feat, int n, int32_t* out_f, int3
 
 // Nearest SV of every grid cell (Euclidean, ignoring visibility). feat[cell] = SV index.
 void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std::vector<int32_t>& dist,
-                       std::vector<int32_t>& feat) {
+                       std::vector<int32_t>& feat, const Progress& progress) {
   const std::size_t n = g.size();
   dist.assign(n, kInf);
   feat.assign(n, -1);
@@ -102,6 +102,9 @@ void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std
     const int n1 = g.dims[a1], n2 = g.dims[a2];
     std::size_t stride[3] = {1, std::size_t(nx), std::size_t(nx) * ny};
     tbb::parallel_for(tbb::blocked_range<int>(0, n1 * n2), [&](const tbb::blocked_range<int>& r) {
+      // The three passes are most of this stage at 512^3: poll the token per chunk so a cancel
+      // returns within 1 s (tests/cpp/test_cancel.cpp, issue 4).
+      progress.check_cancel();
       std::vector<int32_t> lf(len), lfeat(len), of(len), ofeat(len);
       std::vector<int> v(len + 1);
       std::vector<double> z(len + 2);
@@ -228,7 +231,7 @@ NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vecto
   }
   // The feature transform is computed in place in the output arrays (grid-sized allocations
   // dominate the cost at 256^3), then every answered cell replaces its entry by Eq. 4.2.
-  feature_transform(g, sv_positions, out.dist2, out.sv);
+  feature_transform(g, sv_positions, out.dist2, out.sv, progress);
   progress.update("radii", 0.4);
 
   const long long max_d2 =

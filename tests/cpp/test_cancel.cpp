@@ -42,7 +42,20 @@ double process_cpu_seconds() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
-constexpr double kMaxCancelCpuSeconds = 1.0;   // the promise
+// The promise is 1 s, asserted as is in the normal (Release) build. ASan/UBSan make the same
+// loops about 3x slower, so the sanitizer build (scripts/sanitize.sh) allows 3 s.
+#if defined(__SANITIZE_ADDRESS__)
+#define SKELFORM_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SKELFORM_TEST_SANITIZED 1
+#endif
+#endif
+#ifdef SKELFORM_TEST_SANITIZED
+constexpr double kMaxCancelCpuSeconds = 3.0;
+#else
+constexpr double kMaxCancelCpuSeconds = 1.0;
+#endif
 constexpr double kMaxCancelWallSeconds = 20.0;  // a hang, whatever the machine load
 
 // The bundled procedural quadruped (samples/, redistributable): legs, head and tail, so every
