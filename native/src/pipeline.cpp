@@ -243,6 +243,19 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     validate_mesh(mesh);
     progress.update("validate", 1.0);
   });
+  // The whole pipeline's peak, not only the voxelizer's: the grids alive at once (solid,
+  // skeleton, the feature transform's distance + site, voxel -> SV field, part labels, the
+  // labelling field) come to ~14 bytes a cell measured (quadruped at 512: 21 M cells, 342 MB
+  // peak RSS with Python); 24 bytes a cell leaves headroom for the per-SV and per-voxel lists.
+  {
+    constexpr std::size_t kPipelineBytesPerCell = 24;
+    const std::size_t cells = voxel_grid_geometry(mesh, o.voxelize).size();
+    if (cells > o.voxelize.memory_limit_bytes / kPipelineBytesPerCell)
+      throw ResourceLimitError("decomposing at resolution " + std::to_string(o.voxelize.resolution) + " needs about " +
+                               std::to_string((cells * kPipelineBytesPerCell) >> 20) + " MB, above the limit of " +
+                               std::to_string(o.voxelize.memory_limit_bytes >> 20) +
+                               " MB: lower the resolution or raise memory_limit_bytes");
+  }
   r.voxels = clock.run("voxelize", [&] { return voxelize_mesh(mesh, o.voxelize, progress); });
   const VoxelGrid& solid = r.voxels.solid;
   ThinningResult thin = clock.run("thin", [&] { return thin_curve_skeleton(solid, o.thinning, progress); });

@@ -114,6 +114,24 @@ TEST(Pipeline, CancelStopsIt) {
   EXPECT_THROW(decompose_mesh(mesh.view(), {}, p), CancelledError);
 }
 
+TEST(Pipeline, MemoryLimitCoversTheWholePipeline) {
+  // A limit the voxelizer alone would accept (a few bytes a cell) but the pipeline's grids
+  // would not: refused before any grid is allocated, naming the pipeline.
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 64;
+  const std::size_t cells = voxel_grid_geometry(mesh.view(), o.voxelize).size();
+  o.voxelize.memory_limit_bytes = cells * 8;
+  try {
+    decompose_mesh(mesh.view(), o);
+    FAIL() << "expected ResourceLimitError";
+  } catch (const ResourceLimitError& e) {
+    EXPECT_NE(std::string(e.what()).find("decomposing at resolution 64"), std::string::npos) << e.what();
+  }
+  o.voxelize.memory_limit_bytes = cells * 32;
+  EXPECT_NO_THROW(decompose_mesh(mesh.view(), o));
+}
+
 TEST(Pipeline, InvalidMeshIsRejected) {
   MeshView empty;
   EXPECT_THROW(decompose_mesh(empty), InvalidInputError);
