@@ -429,6 +429,11 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
       tp.rings[0].x = st->shape->x_min;
       tp.rings[1].x = st->shape->x_max;
     }
+    // The thumbnail format requires ascending ring x. Ring positions come from the slices and
+    // the part's extent; a descriptor whose extent does not enclose its slices (read from a
+    // damaged or hand-edited shape.json; found by fuzzing) must not yield a thumbnail that our
+    // own reader then rejects. Quantizing afterwards is monotone, so the order survives it.
+    for (std::size_t k = 1; k < tp.rings.size(); ++k) tp.rings[k].x = std::max(tp.rings[k].x, tp.rings[k - 1].x);
     result.thumbnail.parts.push_back(std::move(tp));
   }
   std::sort(result.thumbnail.parts.begin(), result.thumbnail.parts.end(),
