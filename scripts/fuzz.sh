@@ -76,7 +76,8 @@ for h in "${harnesses[@]}"; do
   log="$work/fuzz.log"
   echo "== $h: ${FUZZ_SECONDS}s (rss ${FUZZ_RSS_MB} MB, timeout ${FUZZ_TIMEOUT}s per input)"
   start=$(date +%s)
-  nice -n "$FUZZ_NICE" "$BUILD_DIR/$h" "${dict[@]}" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb="$FUZZ_RSS_MB" \
+  # FUZZ_SEED (default 1) makes a CI run reproducible from its log; FUZZ_SEED=0 = random (long sessions).
+  nice -n "$FUZZ_NICE" "$BUILD_DIR/$h" "${dict[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb="$FUZZ_RSS_MB" \
     -timeout="$FUZZ_TIMEOUT" -max_len="$(max_len_for "$h")" -print_final_stats=1 \
     -artifact_prefix="$BUILD_DIR/artifacts/$h/" "$work/corpus" "${extra[@]}" >"$log" 2>&1
   rc=$?
