@@ -78,10 +78,14 @@ def test_cancel_without_progress_callback(native, biped):
     t0 = time.perf_counter()
     try:
         with pytest.raises(native.CancelledError):
-            native.decompose(v, t, options(native, 256), cancel=tok)
+            # Resolution 512 (a full run takes seconds) so the cancel always lands mid-run; at 256
+            # a fast, idle machine could finish before the timer fires.
+            native.decompose(v, t, options(native, 512), cancel=tok)
     finally:
         timer.cancel()
-    assert time.perf_counter() - t0 < 0.2 + 1.0
+    # Wall-clock bound with slack for a loaded machine; the 1 s CPU latency per stage is asserted
+    # precisely by the C++ test_cancel.
+    assert time.perf_counter() - t0 < 0.2 + 2.0
 
 
 def test_progress_fractions_increase(native, bar):
