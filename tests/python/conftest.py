@@ -47,6 +47,21 @@ def biped(native):
     return v, tris, tface, len(off) - 1
 
 
+def options(native, resolution=32):
+    """DecomposeOptions at the given resolution (small grids keep the tests fast)."""
+    o = native.DecomposeOptions()
+    o.voxelize.resolution = resolution
+    return o
+
+
+@pytest.fixture(scope="session")
+def bar(native):
+    """An elongated box (4 x 1 x 1) as triangles."""
+    v, q = box_quads((0, 0, 0), (4, 1, 1))
+    t, _ = quads_to_triangles(q)
+    return v, t
+
+
 # ---------------------------------------------------------------------------------------------
 # Synthetic meshes
 

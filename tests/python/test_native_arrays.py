@@ -4,23 +4,9 @@ import os
 import numpy as np
 import pytest
 
-from conftest import SAMPLES, box_quads, boxes, quads_to_triangles
+from conftest import SAMPLES, box_quads, boxes, options, quads_to_triangles
 
 RES = 32  # small grids keep these tests fast
-
-
-def options(native, resolution=RES):
-    o = native.DecomposeOptions()
-    o.voxelize.resolution = resolution
-    return o
-
-
-@pytest.fixture(scope="module")
-def bar(native):
-    """An elongated box (4 x 1 x 1) as triangles."""
-    v, q = box_quads((0, 0, 0), (4, 1, 1))
-    t, _ = quads_to_triangles(q)
-    return v, t
 
 
 def test_read_mesh_round_trip(native):

@@ -5,20 +5,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import box_quads, quads_to_triangles
-
-
-def options(native, resolution):
-    o = native.DecomposeOptions()
-    o.voxelize.resolution = resolution
-    return o
-
-
-@pytest.fixture(scope="module")
-def bar(native):
-    v, q = box_quads((0, 0, 0), (4, 1, 1))
-    t, _ = quads_to_triangles(q)
-    return v, t
+from conftest import box_quads, options, quads_to_triangles
 
 
 def test_cancel_token_api(native):
