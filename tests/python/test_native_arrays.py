@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import SAMPLES, box_quads, boxes, options, quads_to_triangles
+from conftest import SAMPLES, boxes, options, quads_to_triangles
 
 RES = 32  # small grids keep these tests fast
 

@@ -5,7 +5,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import box_quads, options, quads_to_triangles
+from conftest import options
 
 
 def test_cancel_token_api(native):
