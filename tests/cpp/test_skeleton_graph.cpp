@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <random>
 
+#include "skeleton_test_util.h"
 #include "skelform/reclassify_joint_clusters.h"
 #include "skelform/skeleton_graph.h"
 #include "test_common.h"
@@ -18,21 +19,10 @@ GridGeometry geometry(int n = 64) {
   return g;
 }
 
-int count_kind(const SkeletonGraph& g, SvKind k) { return int(std::count(g.kinds.begin(), g.kinds.end(), k)); }
-
-// Voxels p0 + k * step for k = 0..n-1.
-std::vector<Voxel> ray(Voxel p0, Voxel step, int n) {
-  std::vector<Voxel> out;
-  for (int k = 0; k < n; ++k) out.push_back({p0[0] + k * step[0], p0[1] + k * step[1], p0[2] + k * step[2]});
-  return out;
-}
-
-void append(std::vector<Voxel>& a, const std::vector<Voxel>& b) { a.insert(a.end(), b.begin(), b.end()); }
-
-int sv_at(const SkeletonGraph& g, Voxel v) {
-  auto it = std::find(g.positions.begin(), g.positions.end(), v);
-  return it == g.positions.end() ? -1 : int(it - g.positions.begin());
-}
+using test::append;
+using test::count_kind;
+using test::ray;
+using test::sv_at;
 
 // Every group's consecutive SVs are 26-adjacent, or both lie in the junction of one joint
 // (RedundantJoint passage next to a representative).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <random>
 
+#include "skeleton_test_util.h"
 #include "skelform/remove_sub_branches.h"
 #include "skelform/replace_close_joints.h"
 #include "skelform/skeleton_graph_edit.h"
@@ -15,19 +16,10 @@
 namespace skelform {
 namespace {
 
-int count_kind(const SkeletonGraph& g, SvKind k) { return int(std::count(g.kinds.begin(), g.kinds.end(), k)); }
-
-std::vector<Voxel> ray(Voxel p0, Voxel step, int n) {
-  std::vector<Voxel> out;
-  for (int k = 0; k < n; ++k) out.push_back({p0[0] + k * step[0], p0[1] + k * step[1], p0[2] + k * step[2]});
-  return out;
-}
-void append(std::vector<Voxel>& a, const std::vector<Voxel>& b) { a.insert(a.end(), b.begin(), b.end()); }
-
-int sv_at(const SkeletonGraph& g, Voxel v) {
-  auto it = std::find(g.positions.begin(), g.positions.end(), v);
-  return it == g.positions.end() ? -1 : int(it - g.positions.begin());
-}
+using test::append;
+using test::count_kind;
+using test::ray;
+using test::sv_at;
 
 VoxelGrid full_grid(int n) {
   VoxelGrid g = test::make_grid(n, n, n);
