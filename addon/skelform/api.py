@@ -229,7 +229,9 @@ class Decomposition:
       edges (E, 2) int32 SV index pairs; groups: list of int32 arrays of SV indices along each
       group; turning_points: per group, int32 SV indices of its turning points;
       part_skeletons: per part, int32 SV indices of its skeleton polyline.
-    Parts: num_parts, base_part, part_voxel_counts (P,) int64, triangle_labels (M,) int32,
+    Parts: num_parts, base_part, part_voxel_counts (P,) int64, part_limb (P,) int32 (the limb a
+      part belongs to: pieces cut at turning points share their body-side piece's id),
+      triangle_labels (M,) int32,
       face_labels (F,) int32 (per input face, in face order), voxel_labels (nz, ny, nx) int32
       read-only (-1 = background; voxel_labels[k, j, i] is centred at origin + voxel_size*(i, j, k)).
     Grid: origin (3,) float64, voxel_size float, dims (nx, ny, nz), object_voxel_count, watertight.

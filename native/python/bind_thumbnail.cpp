@@ -56,6 +56,7 @@ py::dict shape_part_dict(const PartShape& p) {
     count.push_back(s.samples);
     for (py::ssize_t i = 0; i < k; ++i) profile.push_back(i < py::ssize_t(s.profile.size()) ? s.profile[std::size_t(i)] : 0.0);
   }
+  if (!p.members.empty()) d["members"] = p.members;
   d["slice_x"] = to_array(std::move(x), {n});
   d["slice_center"] = to_array(std::move(center), {n, 2});
   d["slice_rw"] = to_array(std::move(rw), {n});
@@ -156,6 +157,14 @@ void bind_thumbnail(py::module_& m) {
                                for (const auto& p : s.parts) ids.push_back(p.id);
                                return ids;
                              })
+      .def_property_readonly("limbs",
+                             [](const ShapeDescriptor& s) {
+                               py::list l;
+                               for (const auto& p : s.limbs) l.append(shape_part_dict(p));
+                               return l;
+                             },
+                             "Limbs of two or more parts measured whole: dicts like `parts` plus members (part ids). "
+                             "fit() uses them when the budget is below the number of parts.")
       .def_property_readonly("parts",
                              [](const ShapeDescriptor& s) {
                                py::list l;

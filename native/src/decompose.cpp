@@ -88,6 +88,7 @@ struct Part {
   std::vector<int> turning;        // positions in polyline of turning points
   int parent = -1;
   bool is_base = false;
+  bool turning_piece = false;      // cut from `parent` at a turning point (Step 2.C): same limb
 };
 
 class Decomposer {
@@ -665,6 +666,7 @@ void Decomposer::split_turning_points() {
         const int q = int(parts_.size());
         parts_.push_back(Part{});
         parts_[q].parent = current;
+        parts_[q].turning_piece = true;
         parts_[q].polyline.assign(pl.begin() + start, pl.begin() + end);
         for (int i = start; i < end; ++i) owner_[pl[i]] = q;
         // Invalidated SVs owned by p beyond the piece are none: they lie at p's root.
@@ -797,6 +799,22 @@ void Decomposer::finish(PartDecomposition& out) {
   out.sv_part.assign(n_, -1);
   for (int s = 0; s < n_; ++s)
     if (owner_[s] >= 0 && !invalid_[s]) out.sv_part[s] = final_id[owner_[s]];
+  // Limbs: follow turning-point cuts back to the first piece. A piece whose chain reaches a
+  // part merged into the base (or into another limb's piece) keeps its own id: a limb never
+  // contains the body.
+  out.part_limb.assign(out.num_parts, -1);
+  for (int p = 0; p < np; ++p) {
+    if (find(p) != p) continue;
+    int root = p;
+    while (parts_[root].turning_piece && parts_[root].parent >= 0) root = parts_[root].parent;
+    int limb = final_id[root];
+    if (limb == out.base_part && final_id[p] != out.base_part) limb = final_id[p];
+    out.part_limb[final_id[p]] = limb;
+  }
+  for (int q = 0; q < out.num_parts; ++q) {
+    const int l = out.part_limb[q];
+    if (l < 0 || out.part_limb[l] != l) out.part_limb[q] = q;  // the limb's root piece was merged away
+  }
   // Part skeleton polyline: the longest path (Euclidean) through the part's skeleton SVs.
   out.part_skeletons.assign(out.num_parts, {});
   for (int p = 0; p < out.num_parts; ++p) {
@@ -873,6 +891,7 @@ PartDecomposition Decomposer::run() {
     out.base_part = 0;
     out.part_voxel_counts = {total};
     out.part_skeletons = {{}};
+    out.part_limb = {0};
     for (std::size_t c = 0; c < g.size(); ++c)
       if (solid_.cells[c]) out.voxel_labels[c] = 0;
     return out;

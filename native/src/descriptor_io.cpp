@@ -244,6 +244,91 @@ Thumbnail read_thumbnail_json(const std::string& text) {
   return t;
 }
 
+namespace {
+// One entry of "parts" or "limbs" (limbs add "members").
+void write_part_shape(Out& o, const PartShape& part) {
+  o.raw("{").key("id").integer(part.id).raw(",").key("color");
+  write_color(o, part.color);
+  o.raw(",");
+  write_frame(o, part.frame);
+  o.raw(",").key("extent").raw("[").num(part.x_min).raw(",").num(part.x_max).raw("]");
+  o.raw(",").key("area").num(part.area).raw(",").key("samples").integer(part.samples);
+  o.raw(",").key("skeleton").raw("[");
+  for (std::size_t i = 0; i < part.skeleton.size(); ++i) {
+    if (i) o.raw(",");
+    o.raw("[").num(part.skeleton[i][0]).raw(",").num(part.skeleton[i][1]).raw(",").num(part.skeleton[i][2]).raw("]");
+  }
+  o.raw("],").key("slices").raw("[");
+  for (std::size_t i = 0; i < part.slices.size(); ++i) {
+    const BodySlice& s = part.slices[i];
+    if (i) o.raw(",");
+    o.raw("{").key("x").num(s.x).raw(",").key("center").raw("[").num(s.cy).raw(",").num(s.cz).raw("],");
+    o.key("rw").num(s.rw).raw(",").key("rh").num(s.rh).raw(",").key("n").integer(s.samples).raw(",");
+    o.key("profile").raw("[");
+    for (std::size_t k = 0; k < s.profile.size(); ++k) {
+      if (k) o.raw(",");
+      o.num(s.profile[k]);
+    }
+    o.raw("]}");
+  }
+  o.raw("]");
+  if (!part.members.empty()) {
+    o.raw(",").key("members").raw("[");
+    for (std::size_t i = 0; i < part.members.size(); ++i) {
+      if (i) o.raw(",");
+      o.integer(part.members[i]);
+    }
+    o.raw("]");
+  }
+  o.raw("}");
+}
+
+// One entry of "parts" or "limbs" at `w` (e.g. "parts[3]").
+PartShape read_part_shape(const json& pj, const std::string& file, const std::string& w, int profile_sectors) {
+  PartShape part;
+  part.id = int(integer(field(pj, "id", file, w), file, sub(w, "id"), 0, std::numeric_limits<int>::max()));
+  part.color = read_color(field(pj, "color", file, w), file, sub(w, "color"));
+  part.frame = read_frame(pj, file, w);
+  const auto ext = numbers<2>(field(pj, "extent", file, w), file, sub(w, "extent"));
+  if (ext[1] < ext[0]) fail(file, sub(w, "extent"), "x_max < x_min");
+  part.x_min = ext[0];
+  part.x_max = ext[1];
+  part.area = number(field(pj, "area", file, w), file, sub(w, "area"));
+  part.samples = int(integer(field(pj, "samples", file, w), file, sub(w, "samples"), 0, std::numeric_limits<int>::max()));
+  const std::string wsk = sub(w, "skeleton");
+  const json& sk = array(field(pj, "skeleton", file, w), file, wsk, 0);
+  for (std::size_t i = 0; i < sk.size(); ++i) part.skeleton.push_back(numbers<3>(sk[i], file, idx(wsk, i)));
+  const std::string wsl = sub(w, "slices");
+  const json& sl = array(field(pj, "slices", file, w), file, wsl, 0);
+  for (std::size_t i = 0; i < sl.size(); ++i) {
+    const std::string wi = idx(wsl, i);
+    BodySlice s;
+    s.x = number(field(sl[i], "x", file, wi), file, sub(wi, "x"));
+    const auto c = numbers<2>(field(sl[i], "center", file, wi), file, sub(wi, "center"));
+    s.cy = c[0];
+    s.cz = c[1];
+    s.rw = number(field(sl[i], "rw", file, wi), file, sub(wi, "rw"));
+    s.rh = number(field(sl[i], "rh", file, wi), file, sub(wi, "rh"));
+    if (s.rw < 0 || s.rh < 0) fail(file, wi, "rw and rh must be >= 0");
+    s.samples = int(integer(field(sl[i], "n", file, wi), file, sub(wi, "n"), 0, std::numeric_limits<int>::max()));
+    const json& prof = array(field(sl[i], "profile", file, wi), file, sub(wi, "profile"), 0);
+    if (!prof.empty() && prof.size() != std::size_t(profile_sectors))
+      fail(file, sub(wi, "profile"), "expected options.profile_sectors = " + std::to_string(profile_sectors) +
+                                        " entries, got " + std::to_string(prof.size()));
+    for (std::size_t k = 0; k < prof.size(); ++k) s.profile.push_back(number(prof[k], file, idx(sub(wi, "profile"), k)));
+    if (i > 0 && s.x < part.slices.back().x) fail(file, wi, "slices must be in ascending x");
+    part.slices.push_back(std::move(s));
+  }
+  if (pj.contains("members")) {
+    const std::string wm = sub(w, "members");
+    const json& mem = array(pj["members"], file, wm, 0);
+    for (std::size_t i = 0; i < mem.size(); ++i)
+      part.members.push_back(int(integer(mem[i], file, idx(wm, i), 0, std::numeric_limits<int>::max())));
+  }
+  return part;
+}
+}  // namespace
+
 std::string write_shape_json(const ShapeDescriptor& shape) {
   Out o;
   o.raw("{").key("format").str("skelform.shape").raw(",").key("version").integer(kShapeFormatVersion);
@@ -258,35 +343,19 @@ std::string write_shape_json(const ShapeDescriptor& shape) {
   o.raw(",").key("seed").raw(std::to_string(m.seed).c_str()).raw("}");
   o.raw(",").key("parts").raw("[");
   for (std::size_t p = 0; p < shape.parts.size(); ++p) {
-    const PartShape& part = shape.parts[p];
     if (p) o.raw(",");
-    o.raw("{").key("id").integer(part.id).raw(",").key("color");
-    write_color(o, part.color);
-    o.raw(",");
-    write_frame(o, part.frame);
-    o.raw(",").key("extent").raw("[").num(part.x_min).raw(",").num(part.x_max).raw("]");
-    o.raw(",").key("area").num(part.area).raw(",").key("samples").integer(part.samples);
-    o.raw(",").key("skeleton").raw("[");
-    for (std::size_t i = 0; i < part.skeleton.size(); ++i) {
-      if (i) o.raw(",");
-      o.raw("[").num(part.skeleton[i][0]).raw(",").num(part.skeleton[i][1]).raw(",").num(part.skeleton[i][2]).raw("]");
-    }
-    o.raw("],").key("slices").raw("[");
-    for (std::size_t i = 0; i < part.slices.size(); ++i) {
-      const BodySlice& s = part.slices[i];
-      if (i) o.raw(",");
-      o.raw("{").key("x").num(s.x).raw(",").key("center").raw("[").num(s.cy).raw(",").num(s.cz).raw("],");
-      o.key("rw").num(s.rw).raw(",").key("rh").num(s.rh).raw(",").key("n").integer(s.samples).raw(",");
-      o.key("profile").raw("[");
-      for (std::size_t k = 0; k < s.profile.size(); ++k) {
-        if (k) o.raw(",");
-        o.num(s.profile[k]);
-      }
-      o.raw("]}");
-    }
-    o.raw("]}");
+    write_part_shape(o, shape.parts[p]);
   }
-  o.raw("]}");
+  o.raw("]");
+  if (!shape.limbs.empty()) {
+    o.raw(",").key("limbs").raw("[");
+    for (std::size_t p = 0; p < shape.limbs.size(); ++p) {
+      if (p) o.raw(",");
+      write_part_shape(o, shape.limbs[p]);
+    }
+    o.raw("]");
+  }
+  o.raw("}");
   return o.s;
 }
 
@@ -315,44 +384,14 @@ ShapeDescriptor read_shape_json(const std::string& text) {
   m.seed = seed.get<uint64_t>();
 
   const json& parts = array(field(j, "parts", file, ""), file, "parts", 0);
-  for (std::size_t p = 0; p < parts.size(); ++p) {
-    const std::string w = idx("parts", p);
-    const json& pj = parts[p];
-    PartShape part;
-    part.id = int(integer(field(pj, "id", file, w), file, sub(w, "id"), 0, std::numeric_limits<int>::max()));
-    part.color = read_color(field(pj, "color", file, w), file, sub(w, "color"));
-    part.frame = read_frame(pj, file, w);
-    const auto ext = numbers<2>(field(pj, "extent", file, w), file, sub(w, "extent"));
-    if (ext[1] < ext[0]) fail(file, sub(w, "extent"), "x_max < x_min");
-    part.x_min = ext[0];
-    part.x_max = ext[1];
-    part.area = number(field(pj, "area", file, w), file, sub(w, "area"));
-    part.samples = int(integer(field(pj, "samples", file, w), file, sub(w, "samples"), 0, std::numeric_limits<int>::max()));
-    const std::string wsk = sub(w, "skeleton");
-    const json& sk = array(field(pj, "skeleton", file, w), file, wsk, 0);
-    for (std::size_t i = 0; i < sk.size(); ++i) part.skeleton.push_back(numbers<3>(sk[i], file, idx(wsk, i)));
-    const std::string wsl = sub(w, "slices");
-    const json& sl = array(field(pj, "slices", file, w), file, wsl, 0);
-    for (std::size_t i = 0; i < sl.size(); ++i) {
-      const std::string wi = idx(wsl, i);
-      BodySlice s;
-      s.x = number(field(sl[i], "x", file, wi), file, sub(wi, "x"));
-      const auto c = numbers<2>(field(sl[i], "center", file, wi), file, sub(wi, "center"));
-      s.cy = c[0];
-      s.cz = c[1];
-      s.rw = number(field(sl[i], "rw", file, wi), file, sub(wi, "rw"));
-      s.rh = number(field(sl[i], "rh", file, wi), file, sub(wi, "rh"));
-      if (s.rw < 0 || s.rh < 0) fail(file, wi, "rw and rh must be >= 0");
-      s.samples = int(integer(field(sl[i], "n", file, wi), file, sub(wi, "n"), 0, std::numeric_limits<int>::max()));
-      const json& prof = array(field(sl[i], "profile", file, wi), file, sub(wi, "profile"), 0);
-      if (!prof.empty() && prof.size() != std::size_t(m.profile_sectors))
-        fail(file, sub(wi, "profile"), "expected options.profile_sectors = " + std::to_string(m.profile_sectors) +
-                                          " entries, got " + std::to_string(prof.size()));
-      for (std::size_t k = 0; k < prof.size(); ++k) s.profile.push_back(number(prof[k], file, idx(sub(wi, "profile"), k)));
-      if (i > 0 && s.x < part.slices.back().x) fail(file, wi, "slices must be in ascending x");
-      part.slices.push_back(std::move(s));
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    shape.parts.push_back(read_part_shape(parts[p], file, idx("parts", p), m.profile_sectors));
+  if (j.contains("limbs")) {
+    const json& limbs = array(j["limbs"], file, "limbs", 0);
+    for (std::size_t p = 0; p < limbs.size(); ++p) {
+      shape.limbs.push_back(read_part_shape(limbs[p], file, idx("limbs", p), m.profile_sectors));
+      if (shape.limbs.back().members.size() < 2) fail(file, idx("limbs", p), "a limb needs \"members\" with two or more part ids");
     }
-    shape.parts.push_back(std::move(part));
   }
   return shape;
 }

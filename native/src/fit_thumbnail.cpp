@@ -315,6 +315,29 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     if (!p.slices.empty()) measurable.push_back(&p);
   }
   if (measurable.empty()) throw InvalidInputError("the shape descriptor has no part with slices: nothing to fit");
+  // Budget below the number of parts: every limb cut at turning points (ShapeDescriptor::limbs)
+  // is fitted as one part instead of its pieces, so the budget goes to whole limbs rather than
+  // dropping a forearm here and a hand there (the coarse-to-fine splits below still find the
+  // bends when the budget allows). Only then are the smallest remaining parts dropped.
+  if (std::size_t(options.budget) < measurable.size() && !shape.limbs.empty()) {
+    std::vector<int> covered;
+    std::vector<const PartShape*> units;
+    for (const auto& limb : shape.limbs) {
+      if (limb.slices.empty() || limb.members.size() < 2) continue;
+      for (const auto& sl : limb.slices)
+        if (sl.profile.size() > 64)
+          throw InvalidInputError("limb " + std::to_string(limb.id) + ": a slice profile has more than 64 sectors");
+      bool overlaps = false;
+      for (int m : limb.members) overlaps = overlaps || std::find(covered.begin(), covered.end(), m) != covered.end();
+      if (overlaps) continue;  // a malformed descriptor: each part in one limb at most
+      covered.insert(covered.end(), limb.members.begin(), limb.members.end());
+      units.push_back(&limb);
+    }
+    for (const PartShape* p : measurable)
+      if (std::find(covered.begin(), covered.end(), p->id) == covered.end()) units.push_back(p);
+    std::stable_sort(units.begin(), units.end(), [](const PartShape* a, const PartShape* b) { return a->id < b->id; });
+    measurable = units;
+  }
 
   // Per-part geometry and the normalisers (over all parts of the descriptor).
   std::vector<PartState> all(measurable.size());
@@ -365,18 +388,29 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (keep[i]) {
       parts.push_back(&all[i]);
+    } else if (!all[i].shape->members.empty()) {
+      for (int m : all[i].shape->members) result.thumbnail.dropped_parts.push_back(m);
     } else {
       result.thumbnail.dropped_parts.push_back(all[i].shape->id);
     }
   }
   std::sort(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end());
+  result.thumbnail.dropped_parts.erase(std::unique(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end()),
+                                       result.thumbnail.dropped_parts.end());
 
   std::size_t total_slices = 0;
-  auto evaluate_part = [&](PartState& st) {
-    solve_ring_radii(st, options.ring_radii);
+  auto evaluate_part_with = [&](PartState& st, RingRadii mode) {
+    solve_ring_radii(st, mode);
     for (std::size_t k = 0; k + 1 < st.rings.size(); ++k) evaluate_segment(st, st.rings[k], st.rings[k + 1], nm, w);
     if (st.rings.size() == 2 && st.rings[0] == st.rings[1]) evaluate_segment(st, 0, 0, nm, w);
   };
+  // Split selection uses the measured ring radii (the dissertation's d-cylinders, Fig. 3.6);
+  // the requested ring radii are solved once the rings are placed. Selecting with least-squares
+  // rings instead concentrates E at the two tip slices of every rounded part, so the budget went
+  // to splits one slice from the tips (a sphere at 7 d-cylinders: IoU 0.73 that way, 0.98 this
+  // way; 28 PSB/classic models, mean IoU at 7 / 20 / 50: 0.60 / 0.72 / 0.77 -> 0.63 / 0.74 / 0.78).
+  const RingRadii select_mode = RingRadii::Measured;
+  auto evaluate_part = [&](PartState& st) { evaluate_part_with(st, select_mode); };
   for (PartState* st : parts) {
     evaluate_part(*st);
     total_slices += st->slices.size();
@@ -410,6 +444,8 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     ++count;
     ++result.splits;
   }
+  if (select_mode != options.ring_radii)
+    for (PartState* st : parts) evaluate_part_with(*st, options.ring_radii);
   result.total_error = total_error();
   for (PartState* st : parts) {
     for (const auto& e : st->err) result.max_error = std::max(result.max_error, e[3]);

@@ -247,7 +247,11 @@ void quantize_shape(ShapeDescriptor& shape) {
   }
   const double q = shape.quantum;
   shape.voxel_size = round_compact(shape.voxel_size);
-  for (auto& p : shape.parts) {
+  std::vector<PartShape*> all;
+  for (auto& p : shape.parts) all.push_back(&p);
+  for (auto& p : shape.limbs) all.push_back(&p);
+  for (PartShape* pp : all) {
+    PartShape& p = *pp;
     for (auto& o : p.frame.origin) o = quantize(o, q);
     for (auto& row : p.frame.rotation)
       for (auto& v : row) v = quantize(v, 1e-5);
@@ -269,9 +273,24 @@ void quantize_shape(ShapeDescriptor& shape) {
   shape.options.sample_density = round_compact(shape.options.sample_density);
 }
 
+namespace {
+ShapeDescriptor measure_labelled(const MeshView& mesh, const std::vector<int32_t>& triangle_labels, double voxel_size,
+                                 const std::vector<std::vector<std::array<double, 3>>>& part_skeletons, int base_part,
+                                 const MeasureOptions& options, const Progress& progress, double fixed_quantum);
+}  // namespace
+
 ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& triangle_labels, double voxel_size,
                               const std::vector<std::vector<std::array<double, 3>>>& part_skeletons, int base_part,
                               const MeasureOptions& options, const Progress& progress) {
+  return measure_labelled(mesh, triangle_labels, voxel_size, part_skeletons, base_part, options, progress, 0.0);
+}
+
+namespace {
+// fixed_quantum > 0: use it instead of the quantum of these samples' extent (the limbs of a
+// descriptor are stored at the quantum of its parts).
+ShapeDescriptor measure_labelled(const MeshView& mesh, const std::vector<int32_t>& triangle_labels, double voxel_size,
+                                 const std::vector<std::vector<std::array<double, 3>>>& part_skeletons, int base_part,
+                                 const MeasureOptions& options, const Progress& progress, double fixed_quantum) {
   validate_mesh(mesh);
   if (triangle_labels.size() != mesh.num_triangles)
     throw InvalidInputError("triangle_labels has " + std::to_string(triangle_labels.size()) +
@@ -388,7 +407,7 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
     all_samples.push_back(std::move(samples));
     ids.push_back(id);
   }
-  shape.quantum = decimal_quantum((hi - lo).norm(), 4);
+  shape.quantum = fixed_quantum > 0.0 ? fixed_quantum : decimal_quantum((hi - lo).norm(), 4);
 
   // Colour ranks: the base part first, then the others in id order.
   int rank = base_part >= 0 && part_tris.count(base_part) ? 1 : 0;
@@ -461,6 +480,7 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
   progress.update("measure", 1.0);
   return shape;
 }
+}  // namespace
 
 ShapeDescriptor measure_parts(const MeshView& mesh, const DecomposeResult& decomposition, const MeasureOptions& options,
                               const Progress& progress) {
@@ -473,7 +493,41 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const DecomposeResult& decom
         polylines[p].push_back(skeleton.geometry.world(skeleton.positions[std::size_t(sv)]));
   double voxel_size = decomposition.voxels.solid.geometry.voxel_size;
   if (!(voxel_size > 0.0)) voxel_size = skeleton.geometry.voxel_size;
-  return measure_parts(mesh, decomposition.triangle_labels, voxel_size, polylines, parts.base_part, options, progress);
+  ShapeDescriptor shape =
+      measure_parts(mesh, decomposition.triangle_labels, voxel_size, polylines, parts.base_part, options, progress);
+
+  // Limbs of two or more pieces, measured as one part each (same samples' seed, same quantum).
+  std::map<int, std::vector<int>> limb_members;
+  for (std::size_t p = 0; p < parts.part_limb.size(); ++p) {
+    const int l = parts.part_limb[p];
+    if (l >= 0 && l < parts.num_parts) limb_members[l].push_back(int(p));
+  }
+  std::vector<int32_t> limb_labels(decomposition.triangle_labels.size(), -1);
+  std::vector<std::vector<std::array<double, 3>>> limb_polylines(polylines.size());
+  bool any = false;
+  for (const auto& [l, members] : limb_members) {
+    if (members.size() < 2) continue;
+    any = true;
+    for (int m : members)  // stored for display only: the pieces' polylines in id order
+      limb_polylines[std::size_t(l)].insert(limb_polylines[std::size_t(l)].end(), polylines[std::size_t(m)].begin(),
+                                            polylines[std::size_t(m)].end());
+  }
+  if (!any) return shape;
+  for (std::size_t t = 0; t < limb_labels.size(); ++t) {
+    const int p = decomposition.triangle_labels[t];
+    if (p < 0 || std::size_t(p) >= parts.part_limb.size()) continue;
+    const int l = parts.part_limb[std::size_t(p)];
+    if (limb_members.count(l) && limb_members[l].size() >= 2) limb_labels[t] = l;
+  }
+  progress.check_cancel();
+  ShapeDescriptor limbs = measure_labelled(mesh, limb_labels, voxel_size, limb_polylines, -1, options, {}, shape.quantum);
+  for (PartShape& limb : limbs.parts) {
+    limb.members = limb_members[limb.id];
+    for (const PartShape& p : shape.parts)
+      if (p.id == limb.id) limb.color = p.color;  // the limb shows in its body-side piece's colour
+    shape.limbs.push_back(std::move(limb));
+  }
+  return shape;
 }
 
 }  // namespace skelform

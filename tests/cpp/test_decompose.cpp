@@ -227,11 +227,19 @@ TEST(Decompose, BentLimbSplitsAtTheBend) {
   EXPECT_NE(upper, d.parts.base_part);
   EXPECT_NE(lower, d.parts.base_part);
   EXPECT_EQ(label_at(solid, d.parts, {10, 40, 15}), label_at(solid, d.parts, {10, 30, 15}));  // straight: one part
+  // Both pieces of the bent limb belong to one limb, named by the body-side piece; every other
+  // part is its own limb.
+  ASSERT_EQ(d.parts.part_limb.size(), std::size_t(d.parts.num_parts));
+  EXPECT_EQ(d.parts.part_limb[std::size_t(upper)], upper);
+  EXPECT_EQ(d.parts.part_limb[std::size_t(lower)], upper);
+  for (int p = 0; p < d.parts.num_parts; ++p)
+    if (p != lower) EXPECT_EQ(d.parts.part_limb[std::size_t(p)], p) << p;
   DecompositionOptions no_split;
   no_split.split_at_turning_points = false;
   const Decomposed d2 = run(solid, sk, no_split);
   EXPECT_EQ(label_at(solid, d2.parts, {54, 15, 15}), label_at(solid, d2.parts, {60, 35, 15}));
   EXPECT_EQ(d2.parts.num_parts + 1, d.parts.num_parts);
+  for (int p = 0; p < d2.parts.num_parts; ++p) EXPECT_EQ(d2.parts.part_limb[std::size_t(p)], p);
 }
 
 TEST(Decompose, TinyPartsMergeIntoTheirNeighbour) {

@@ -126,6 +126,61 @@ TEST(FitThumbnail, BudgetBelowPartCountDropsSmallestParts) {
   EXPECT_EQ(one.thumbnail.parts[0].id, 0);
 }
 
+// A limb cut at a turning point (two parts) plus its measurement as one limb: below the part
+// count the limb is fitted whole instead of losing a piece; at or above it, piece by piece.
+TEST(FitThumbnail, BudgetBelowPartCountFitsLimbsWhole) {
+  TestMesh pieces;
+  add_frustum(pieces, {0, 0, 0}, {40, 0, 0}, 8, 8, 0);     // body
+  add_frustum(pieces, {40, 0, 0}, {60, 0, 0}, 3, 3, 1);    // limb, upper piece
+  add_frustum(pieces, {60, 0, 0}, {60, 25, 0}, 3, 3, 2);   // limb, lower piece (bent 90 degrees)
+  ShapeDescriptor s = measure(pieces);
+  TestMesh whole = pieces;
+  for (auto& l : whole.labels) l = l == 2 ? 1 : l;
+  const ShapeDescriptor merged = measure_parts(whole.view(), whole.labels, 1.0);
+  PartShape limb = merged.parts[1];
+  limb.members = {1, 2};
+  s.limbs.push_back(limb);
+  quantize_shape(s);
+  const FitResult two = fit(s, 2);
+  EXPECT_TRUE(two.thumbnail.dropped_parts.empty());
+  ASSERT_EQ(two.thumbnail.parts.size(), 2u);
+  EXPECT_EQ(two.thumbnail.parts[1].id, 1);
+  // The limb's d-cylinder reaches from the elbow region to the hand (world x ~ 40..60, y up to 25).
+  double max_y = -1e9;
+  for (const Ring& r : two.thumbnail.parts[1].rings) max_y = std::max(max_y, ring_world(two.thumbnail.parts[1], r)[1]);
+  EXPECT_GT(max_y, 8.0);
+  // Without the limb a piece of it is lost: the smaller one (the upper, 20 long).
+  ShapeDescriptor no_limbs = s;
+  no_limbs.limbs.clear();
+  EXPECT_EQ(fit(no_limbs, 2).thumbnail.dropped_parts, (std::vector<int>{1}));
+  // Budget 1: the body stays, the whole limb is listed as dropped.
+  EXPECT_EQ(fit(s, 1).thumbnail.dropped_parts, (std::vector<int>{1, 2}));
+  // Budget >= parts: the pieces, each with its own frame.
+  const FitResult three = fit(s, 3);
+  ASSERT_EQ(three.thumbnail.parts.size(), 3u);
+  EXPECT_TRUE(three.thumbnail.dropped_parts.empty());
+  // The limb survives a shape.json round trip.
+  const ShapeDescriptor back = read_shape_json(write_shape_json(s));
+  ASSERT_EQ(back.limbs.size(), 1u);
+  EXPECT_EQ(back.limbs[0].members, (std::vector<int>{1, 2}));
+  EXPECT_EQ(write_shape_json(back), write_shape_json(s));
+  EXPECT_EQ(write_thumbnail_json(fit(back, 2).thumbnail), write_thumbnail_json(two.thumbnail));
+}
+
+// Split selection follows the measured slices (Fig. 3.6): on a sphere the first splits go to the
+// bulk, not to the tips one slice at a time (which least-squares end rings would invite).
+TEST(FitThumbnail, SplitsOfARoundPartSpreadOverIt) {
+  const ShapeDescriptor s = measure(ellipsoid(20, 20, 20));
+  const ThumbnailPart p = fit(s, 3).thumbnail.parts[0];
+  ASSERT_EQ(p.rings.size(), 4u);
+  const double lo = p.rings.front().x, hi = p.rings.back().x;
+  for (std::size_t k = 1; k + 1 < p.rings.size(); ++k) {
+    const double t = (p.rings[k].x - lo) / (hi - lo);
+    EXPECT_GT(t, 0.15) << k;
+    EXPECT_LT(t, 0.85) << k;
+  }
+}
+
 TEST(FitThumbnail, ToleranceStopsEarlyOnPerfectShapes) {
   TestMesh m;
   add_frustum(m, {0, 0, 0}, {0, 40, 0}, 5, 5, 0);

@@ -37,6 +37,11 @@ struct PartDecomposition {
   std::vector<int64_t> part_voxel_counts;       // per part
   std::vector<std::vector<int>> part_skeletons; // per part: ordered SV indices of its skeleton polyline
   std::vector<int32_t> sv_part;                 // per SV: its part (-1 for invalidated SVs)
+  // Per part: the limb it belongs to. Step 2.C cuts one protruding part into pieces at its
+  // turning points (upper arm, forearm, hand); every piece gets the id of the piece nearest
+  // the body as its limb, every other part its own id. Thumbnails use it to fit a whole limb
+  // with one d-cylinder chain when the budget is below the number of parts (fit_thumbnail.h).
+  std::vector<int32_t> part_limb;
 };
 
 PartDecomposition decompose_parts(const VoxelGrid& solid, const SkeletonGraph& skeleton,

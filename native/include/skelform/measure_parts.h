@@ -48,6 +48,9 @@ struct PartShape {
   int samples = 0;                  // surface samples used
   std::vector<std::array<double, 3>> skeleton;  // the decomposition's skeleton polyline (world), may be empty
   std::vector<BodySlice> slices;    // ascending x, about one voxel apart, covering [x_min, x_max]
+  // Only in ShapeDescriptor::limbs: the part ids this limb measurement covers (ascending;
+  // id = the piece nearest the body). Empty for ordinary parts.
+  std::vector<int> members;
 };
 
 struct MeasureOptions {
@@ -67,6 +70,11 @@ struct ShapeDescriptor {
   std::string mesh_hash;            // mesh_hash_hex() of the source mesh
   MeasureOptions options;           // options used
   std::vector<PartShape> parts;     // ascending id
+  // Limbs cut into several parts at turning points (PartDecomposition::part_limb), measured
+  // once more as one part each (own PCA frame and slices): the fit uses them instead of their
+  // pieces when the budget is below the number of parts, so a limb keeps one d-cylinder
+  // instead of being dropped piece by piece. Ascending id; may be empty.
+  std::vector<PartShape> limbs;
 };
 
 // Measure the parts of `mesh` labelled by `triangle_labels` (one per triangle; negative =
@@ -81,7 +89,8 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
                               const Progress& progress = {});
 
 // The same from a decomposition (pipeline.h): triangle_labels, the parts' skeleton polylines
-// (skeleton.positions through the grid geometry), voxel size and base part.
+// (skeleton.positions through the grid geometry), voxel size and base part; plus `limbs` for
+// every limb of two or more parts (decomposition.parts.part_limb).
 ShapeDescriptor measure_parts(const MeshView& mesh, const DecomposeResult& decomposition,
                               const MeasureOptions& options = {}, const Progress& progress = {});
 
