@@ -319,11 +319,32 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   // is fitted as one part instead of its pieces, so the budget goes to whole limbs rather than
   // dropping a forearm here and a hand there (the coarse-to-fine splits below still find the
   // bends when the budget allows). Only then are the smallest remaining parts dropped.
+  // A limb is used only when it is tube-like: its slices' volume at most kMaxLimbVolumeRatio
+  // times its pieces' together. Pieces that meet at a sharp angle, or a flat piece with a leg
+  // (a table-top quarter whose leg Step 2.C cut off), measured as one part give one fat
+  // diagonal d-cylinder far outside the model (the sample table at 7: IoU 0.20 with it, the
+  // leg dropped instead without it); such limbs keep their pieces.
+  constexpr double kMaxLimbVolumeRatio = 1.5;
+  auto slice_volume = [](const PartShape& p) {
+    const int n = int(p.slices.size());
+    if (n == 0) return 0.0;
+    const double h = (p.x_max - p.x_min) / n;
+    double v = 0;
+    for (const auto& sl : p.slices) {
+      const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
+      v += M_PI * r[0] * r[1] * h;
+    }
+    return v;
+  };
   if (std::size_t(options.budget) < measurable.size() && !shape.limbs.empty()) {
     std::vector<int> covered;
     std::vector<const PartShape*> units;
     for (const auto& limb : shape.limbs) {
       if (limb.slices.empty() || limb.members.size() < 2) continue;
+      double pieces = 0;
+      for (const PartShape* p : measurable)
+        if (std::find(limb.members.begin(), limb.members.end(), p->id) != limb.members.end()) pieces += slice_volume(*p);
+      if (!(slice_volume(limb) <= kMaxLimbVolumeRatio * pieces)) continue;
       for (const auto& sl : limb.slices)
         if (sl.profile.size() > 64)
           throw InvalidInputError("limb " + std::to_string(limb.id) + ": a slice profile has more than 64 sectors");
@@ -349,15 +370,14 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     st.shape = measurable[p];
     const auto& sl = st.shape->slices;
     const int n = int(sl.size());
-    const double h = (st.shape->x_max - st.shape->x_min) / n;
     for (int i = 0; i < n; ++i) {
       const auto r = ellipse_radii_from_measurements(sl[std::size_t(i)].rw, sl[std::size_t(i)].rh);
       st.slices.push_back({sl[std::size_t(i)].x, sl[std::size_t(i)].cy, sl[std::size_t(i)].cz, r[0], r[1]});
       st.ring_x.push_back(sl[std::size_t(i)].x);
       max_radius = std::max({max_radius, r[0], r[1]});
       max_slice = std::max(max_slice, 4.0 * r[0] * r[1]);
-      volume[p] += M_PI * r[0] * r[1] * h;
     }
+    volume[p] = slice_volume(*st.shape);
     st.ring_x.front() = st.shape->x_min;
     if (n > 1) st.ring_x.back() = st.shape->x_max;
     for (int i = 0; i < n; ++i)

@@ -155,6 +155,13 @@ TEST(FitThumbnail, BudgetBelowPartCountFitsLimbsWhole) {
   EXPECT_EQ(fit(no_limbs, 2).thumbnail.dropped_parts, (std::vector<int>{1}));
   // Budget 1: the body stays, the whole limb is listed as dropped.
   EXPECT_EQ(fit(s, 1).thumbnail.dropped_parts, (std::vector<int>{1, 2}));
+  // A limb far fatter than its pieces (slab + leg measured whole) is not used: a piece is dropped.
+  ShapeDescriptor fat = s;
+  for (auto& sl : fat.limbs[0].slices) {
+    sl.rw *= 2;
+    sl.rh *= 2;
+  }
+  EXPECT_EQ(fit(fat, 2).thumbnail.dropped_parts, (std::vector<int>{1}));
   // Budget >= parts: the pieces, each with its own frame.
   const FitResult three = fit(s, 3);
   ASSERT_EQ(three.thumbnail.parts.size(), 3u);
