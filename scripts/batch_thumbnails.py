@@ -3,7 +3,7 @@ proxies thumb_<B>.json / .glb / .obj / .png per model (docs/formats.md) and repo
 
     blender --background --factory-startup --python-exit-code 1 \
         --python scripts/batch_thumbnails.py -- --input PATH... --output DIR \
-        [--budgets 7,20,50] [--weights w1,w2,w3] [--formats json,glb,obj,png,seg] \
+        [--budgets 7,20,50] [--weights w1,w2,w3] [--formats json,skt,glb,obj,png,seg] \
         [--resolution 80] [--render-size 512] \
         [--jobs N] [--timeout-per-model SECONDS] [--force]
 

@@ -40,9 +40,9 @@ REPORT_VERSION = 1
 SKELETON_FORMAT = "skelform.skeleton"
 SKELETON_VERSION = 1
 
-# Formats the batch command can write now. The thumbnail issue adds json (shape/thumb
-# descriptors), glb, obj; "skeleton" is the skeleton.json of this issue, also selected by "json".
-KNOWN_FORMATS = ("seg", "json", "glb", "obj", "png")
+# Formats the batch command can write: seg (parts.seg), json (skeleton.json, shape.json,
+# thumb_<B>.json), skt (thumb_<B>.skt, the compact binary descriptor), glb, obj, png.
+KNOWN_FORMATS = ("seg", "json", "skt", "glb", "obj", "png")
 DEFAULT_FORMATS = ("json", "glb", "png", "seg")
 # Thumbnail budgets and Eq. 3.5 weights (proxy_outputs.py writes shape.json and thumb_<B>.*).
 DEFAULT_BUDGETS = (7, 20, 50)

@@ -7,12 +7,14 @@ After the decomposition of a model, :func:`measure_and_fit` builds the shape des
     pipeline_ms        decompose + measure + every fit (arrays in -> descriptors out)
     shape_bytes        bytes of shape.json
     descriptor_bytes   {"<B>": bytes of thumb_<B>.json}
+    descriptor_binary_bytes {"<B>": bytes of thumb_<B>.skt} (always reported; written with skt)
     fit_errors         {"<B>": {"total": E, "max": E}}  (FitResult.total_error / max_error, Eq. 3.5)
     dcylinders         {"<B>": d-cylinders used}; dropped_parts {"<B>": [part ids]} (budget < parts)
 
 The writers registered in ``batch.OUTPUT_WRITERS`` (see :func:`register`):
 
     json  shape.json, thumb_<B>.json (next to the decomposition's skeleton.json)
+    skt   thumb_<B>.skt, the compact binary descriptor (docs/formats.md)
     obj   thumb_<B>.obj + thumb_<B>.mtl (written here: plain text, deterministic)
     glb   thumb_<B>.glb (Blender's glTF exporter: backend.export_proxy_glb)
     png   thumb_<B>.png (Workbench, the parts.png camera rule: backend.render_proxy_png)
@@ -37,6 +39,10 @@ def json_files(options):
     return ["shape.json"] + [thumb_name(b, "json") for b in options.budgets]
 
 
+def skt_files(options):
+    return [thumb_name(b, "skt") for b in options.budgets]
+
+
 def obj_files(options):
     out = []
     for b in options.budgets:
@@ -59,11 +65,12 @@ def png_files(options):
 class ProxyResults:
     """What the thumbnail writers share for one model."""
 
-    def __init__(self, shape, shape_json, thumbnails, thumbnail_json, fits):
+    def __init__(self, shape, shape_json, thumbnails, thumbnail_json, fits, thumbnail_binary):
         self.shape = shape
         self.shape_json = shape_json          # str
         self.thumbnails = thumbnails          # {B: Thumbnail}
         self.thumbnail_json = thumbnail_json  # {B: str}
+        self.thumbnail_binary = thumbnail_binary  # {B: bytes} (thumb_<B>.skt)
         self.fits = fits                      # {B: FitResult}
         self._meshes = {}
 
@@ -88,7 +95,8 @@ def compute(result, budgets, weights):
         fits[b] = fr
         thumbs[b] = fr.thumbnail
         texts[b] = thumbnail.thumbnail_to_json(fr.thumbnail)
-    return ProxyResults(shape, thumbnail.shape_to_json(shape), thumbs, texts, fits), timings
+    binary = {b: thumbnail.thumbnail_to_binary(t) for b, t in thumbs.items()}
+    return ProxyResults(shape, thumbnail.shape_to_json(shape), thumbs, texts, fits, binary), timings
 
 
 def report_fields(proxy, timings, decompose_pipeline_ms):
@@ -96,6 +104,7 @@ def report_fields(proxy, timings, decompose_pipeline_ms):
     out = {
         "shape_bytes": len(proxy.shape_json.encode("utf-8")),
         "descriptor_bytes": {str(b): len(t.encode("utf-8")) for b, t in proxy.thumbnail_json.items()},
+        "descriptor_binary_bytes": {str(b): len(t) for b, t in proxy.thumbnail_binary.items()},
         "fit_errors": {str(b): {"total": _r(fr.total_error), "max": _r(fr.max_error)} for b, fr in proxy.fits.items()},
         "dcylinders": {str(b): int(t.num_dcylinders) for b, t in proxy.thumbnails.items()},
         "dropped_parts": {str(b): [int(p) for p in t.dropped_parts] for b, t in proxy.thumbnails.items()},
@@ -200,6 +209,14 @@ def write_json(ctx):
         atomic_write_text(_path(ctx, thumb_name(b, "json")), ctx.proxy.thumbnail_json[b])
 
 
+def write_skt(ctx):
+    if ctx.proxy is None:
+        return
+    from .batch import atomic_write_bytes
+    for b in ctx.options.budgets:
+        atomic_write_bytes(_path(ctx, thumb_name(b, "skt")), ctx.proxy.thumbnail_binary[b])
+
+
 def write_obj(ctx):
     if ctx.proxy is None:
         return
@@ -251,6 +268,7 @@ def register(writers, hooks):
         writers[fmt] = (lambda options: old_files(options) + files(options), both)
 
     extend("json", json_files, write_json)
+    extend("skt", skt_files, write_skt)
     extend("glb", glb_files, write_glb)
     extend("obj", obj_files, write_obj)
     extend("png", png_files, write_png)

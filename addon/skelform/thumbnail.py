@@ -27,7 +27,7 @@ from . import native
 __all__ = [
     "DEFAULT_BUDGETS", "DEFAULT_WEIGHTS", "shape_from_decomposition", "shape_from_labels", "fit", "fit_result",
     "fit_budgets", "thumbnail_mesh", "dcylinder_mesh", "parse_weights", "parse_budgets", "shape_to_json",
-    "shape_from_json", "thumbnail_to_json", "thumbnail_from_json", "write_shape", "read_shape", "write_thumbnail",
+    "shape_from_json", "thumbnail_to_json", "thumbnail_from_json", "thumbnail_to_binary", "thumbnail_from_binary", "write_shape", "read_shape", "write_thumbnail",
     "read_thumbnail", "thumbnail_filename", "part_colors", "mesh_hash", "MEASURE_OPTION_NAMES",
 ]
 
@@ -222,9 +222,9 @@ def dcylinder_mesh(lower, upper, origin=None, rotation=None, color=(200, 200, 20
 # Files
 
 
-def thumbnail_filename(budget):
-    """'thumb_<B>.json'."""
-    return "thumb_%d.json" % int(budget)
+def thumbnail_filename(budget, binary=False):
+    """'thumb_<B>.json', or 'thumb_<B>.skt' for the compact binary descriptor."""
+    return "thumb_%d.%s" % (int(budget), "skt" if binary else "json")
 
 
 def shape_to_json(shape):
@@ -247,6 +247,18 @@ def thumbnail_from_json(text):
     return _n().thumbnail_from_json(_text(text, "thumbnail descriptor"))
 
 
+def thumbnail_to_binary(thumbnail):
+    """thumb_<B>.skt bytes: the compact binary descriptor (native/include/skelform/thumbnail_binary.h)."""
+    return _n().thumbnail_to_binary(thumbnail)
+
+
+def thumbnail_from_binary(data):
+    """Parse thumb_<B>.skt bytes -> Thumbnail; FormatError when invalid."""
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise TypeError("expected bytes, got %s" % type(data).__name__)
+    return _n().thumbnail_from_binary(bytes(data))
+
+
 def _text(text, what):
     if isinstance(text, (bytes, bytearray)):
         try:
@@ -263,7 +275,7 @@ def _write(path, text):
     folder = os.path.dirname(path)
     if folder:
         os.makedirs(folder, exist_ok=True)
-    data = text.encode("ascii")
+    data = text if isinstance(text, bytes) else text.encode("ascii")
     with open(path, "wb") as f:
         f.write(data)
     return len(data)
@@ -284,11 +296,21 @@ def read_shape(path):
     return shape_from_json(_read(path))
 
 
+def _is_binary_path(path):
+    return os.fspath(path).lower().endswith(".skt")
+
+
 def write_thumbnail(thumbnail, path):
-    """Write thumb_<B>.json (creating the folder); returns the number of bytes written."""
+    """Write thumb_<B>.json, or the binary descriptor when the path ends in .skt (creating the
+    folder); returns the number of bytes written."""
+    if _is_binary_path(path):
+        return _write(path, thumbnail_to_binary(thumbnail))
     return _write(path, thumbnail.to_json())
 
 
 def read_thumbnail(path):
-    """Read thumb_<B>.json -> Thumbnail (FormatError when invalid, OSError when unreadable)."""
+    """Read thumb_<B>.json (or a .skt binary descriptor) -> Thumbnail (FormatError when invalid,
+    OSError when unreadable)."""
+    if _is_binary_path(path):
+        return thumbnail_from_binary(_read(path))
     return thumbnail_from_json(_read(path))

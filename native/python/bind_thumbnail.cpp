@@ -16,6 +16,7 @@
 #include "skelform/fit_thumbnail.h"
 #include "skelform/measure_parts.h"
 #include "skelform/mesh_hash.h"
+#include "skelform/thumbnail_binary.h"
 
 namespace skelform::python {
 
@@ -344,6 +345,17 @@ void bind_thumbnail(py::module_& m) {
         py::arg("vertices"), py::arg("triangles"), "FNV-1a 64 of the mesh arrays (float64 / int32), 16 hex digits.");
   m.def("shape_from_json", [](const std::string& text) { return read_shape_json(text); }, py::arg("text"));
   m.def("thumbnail_from_json", [](const std::string& text) { return read_thumbnail_json(text); }, py::arg("text"));
+  m.def(
+      "thumbnail_to_binary", [](const Thumbnail& t) { return py::bytes(write_thumbnail_binary(t)); }, py::arg("thumbnail"),
+      "thumb_<B>.skt bytes (compact binary descriptor, thumbnail_binary.h; deterministic).");
+  m.def(
+      "thumbnail_from_binary",
+      [](const py::bytes& data) {
+        std::string bytes = data;
+        py::gil_scoped_release release;
+        return read_thumbnail_binary(bytes).thumbnail;
+      },
+      py::arg("data"), "Parse thumb_<B>.skt bytes -> Thumbnail; FormatError when malformed or of an unknown version.");
 }
 
 }  // namespace skelform::python

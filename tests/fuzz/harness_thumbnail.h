@@ -16,8 +16,22 @@
 #include "skelform/errors.h"
 #include "skelform/fit_thumbnail.h"
 #include "skelform/measure_parts.h"
+#include "skelform/thumbnail_binary.h"
 
 namespace skelform::fuzz {
+
+// The binary encoding of a thumbnail: it may refuse values that do not fit 16 bits
+// (InvalidInputError), but what it writes must read back and re-encode to the same bytes.
+inline void check_binary_round_trip(const Thumbnail& t) {
+  std::string bytes;
+  try {
+    bytes = write_thumbnail_binary(t);
+  } catch (const InvalidInputError&) {
+    return;
+  }
+  const ThumbnailBinary back = read_thumbnail_binary(bytes);  // must not throw
+  SKELFORM_FUZZ_CHECK(write_thumbnail_binary(back.thumbnail, back.encoding) == bytes);
+}
 
 // A thumbnail the core produced or accepted: mesh it, write it, read it back, write again --
 // the bytes must be a fixed point (the reader accepts everything the writer emits).
@@ -32,6 +46,7 @@ inline void check_thumbnail_round_trip(const Thumbnail& t) {
   const Thumbnail t2 = read_thumbnail_json(a);  // must not throw: the writer's own output
   const std::string b = write_thumbnail_json(t2);
   SKELFORM_FUZZ_CHECK(write_thumbnail_json(read_thumbnail_json(b)) == b);
+  check_binary_round_trip(t);
 }
 
 inline void check_shape_round_trip(const ShapeDescriptor& s) {

@@ -11,7 +11,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 
-from skelform import batch, native, proxy_outputs  # noqa: E402
+from skelform import batch, native, proxy_outputs, thumbnail  # noqa: E402
 
 needs_native = pytest.mark.skipif(not native.available(), reason="compiled module not built (scripts/setup.sh)")
 SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
@@ -87,11 +87,13 @@ def test_report_fields_sum_timings_and_sizes():
 
     proxy = proxy_outputs.ProxyResults(shape=None, shape_json="x" * 123, thumbnails={7: Thumb(7, [4]), 20: Thumb(18, [])},
                                        thumbnail_json={7: "a" * 400, 20: "b" * 800},
-                                       fits={7: Fit(0.25, 0.5), 20: Fit(0.125, 1 / 3)})
+                                       fits={7: Fit(0.25, 0.5), 20: Fit(0.125, 1 / 3)},
+                                       thumbnail_binary={7: b"s" * 150, 20: b"t" * 300})
     timings = {"measure": 10.0, "fit_7": 1.5, "fit_20": 2.25}
     f = proxy_outputs.report_fields(proxy, timings, 100.0)
     assert f["shape_bytes"] == 123
     assert f["descriptor_bytes"] == {"7": 400, "20": 800}
+    assert f["descriptor_binary_bytes"] == {"7": 150, "20": 300}
     assert f["fit_errors"] == {"7": {"total": 0.25, "max": 0.5}, "20": {"total": 0.125, "max": 0.333333}}
     assert f["dcylinders"] == {"7": 7, "20": 18} and f["dropped_parts"] == {"7": [4], "20": []}
     assert f["pipeline_ms"] == pytest.approx(113.75)
@@ -118,7 +120,7 @@ def test_cli_flags_and_files():
 @needs_native
 def test_batch_writes_descriptors_and_obj(tmp_path):
     out = tmp_path / "out"
-    o = batch.parse_args(["--input", SAMPLE, "--output", str(out), "--formats", "json,obj,seg"])
+    o = batch.parse_args(["--input", SAMPLE, "--output", str(out), "--formats", "json,obj,seg,skt"])
     assert batch.run_batch(o, batch.Backend(preflight=batch.native_preflight, log=lambda m: None)) == 0
     rec = json.load(open(out / "report.json"))["models"][0]
     assert rec["error"] is None
@@ -130,6 +132,9 @@ def test_batch_writes_descriptors_and_obj(tmp_path):
         assert 0 < rec["dcylinders"][str(b)] <= b
         doc = json.load(open(d / ("thumb_%d.json" % b)))
         assert doc["budget"] == b and sum(len(p["rings"]) - 1 for p in doc["parts"]) <= b
+        skt = (d / ("thumb_%d.skt" % b)).read_bytes()
+        assert rec["descriptor_binary_bytes"][str(b)] == len(skt) < rec["descriptor_bytes"][str(b)]
+        assert thumbnail.thumbnail_from_binary(skt).num_dcylinders == rec["dcylinders"][str(b)]
         err = rec["fit_errors"][str(b)]
         assert 0 <= err["total"] <= err["max"] + 1e-9
         assert rec["timings_ms"]["fit_%d" % b] >= 0

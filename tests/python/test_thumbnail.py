@@ -151,6 +151,34 @@ def test_files_round_trip_and_refit(thumbnail, figure_shape, tmp_path):
         assert size == len(path.read_bytes())
 
 
+def test_binary_descriptor_round_trip_and_size(thumbnail, native, figure_shape, tmp_path):
+    for budget in (7, 20, 50):
+        t = thumbnail.fit(figure_shape, budget)
+        path = tmp_path / thumbnail.thumbnail_filename(budget, binary=True)
+        assert path.name == "thumb_%d.skt" % budget
+        size = thumbnail.write_thumbnail(t, path)
+        data = path.read_bytes()
+        assert size == len(data) and data[:4] == b"SKTH" and data[4] == 1
+        assert len(data) <= {7: 450, 20: 850, 50: 2048}[budget]  # the size targets (6 parts)
+        back = thumbnail.read_thumbnail(path)
+        assert thumbnail.thumbnail_to_binary(back) == data  # same bytes again
+        a, b = json.loads(t.to_json()), json.loads(back.to_json())
+        assert [p["id"] for p in a["parts"]] == [p["id"] for p in b["parts"]]
+        for pa, pb in zip(a["parts"], b["parts"]):
+            assert pa["color"] == pb["color"] and len(pa["rings"]) == len(pb["rings"])
+            assert np.allclose(pa["frame"]["origin"], pb["frame"]["origin"], atol=1e-2)
+            assert np.allclose(pa["frame"]["rotation"], pb["frame"]["rotation"], atol=2e-3)
+            for ra, rb in zip(pa["rings"], pb["rings"]):
+                assert np.allclose([ra["x"], *ra["center"], *ra["radii"]], [rb["x"], *rb["center"], *rb["radii"]],
+                                   atol=1e-2)
+    good = thumbnail.thumbnail_to_binary(thumbnail.fit(figure_shape, 7))
+    for bad in (b"", good[:20], good[:-1], good + b"\0", b"SKTH\x02" + good[5:], b"{" + good[1:]):
+        with pytest.raises(native.FormatError):
+            thumbnail.thumbnail_from_binary(bad)
+    with pytest.raises(TypeError):
+        thumbnail.thumbnail_from_binary("SKTH")
+
+
 def test_two_runs_byte_identical(thumbnail):
     v, t, l = figure()
     a = thumbnail.shape_from_labels(v, t, l, 1.0)

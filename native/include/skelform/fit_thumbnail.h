@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "skelform/dcylinder.h"
@@ -20,10 +21,19 @@ struct ThumbnailPart {
   std::vector<Ring> rings;  // ascending x, >= 2
 };
 
+// How thumb_<B>.skt stores lengths (thumbnail_binary.h).
+struct ThumbnailBinaryEncoding {
+  int unit_exponent = 0;                   // unit = 2^unit_exponent, in -126..127
+  std::array<double, 3> offset{0, 0, 0};   // world point the origins are stored from (multiple of unit)
+};
+
 struct Thumbnail {
   int budget = 0;                      // requested number of d-cylinders
   std::vector<ThumbnailPart> parts;    // ascending id
   std::vector<int> dropped_parts;      // ids dropped because budget < number of parts (ascending)
+  // Set by read_thumbnail_binary: the file's encoding, which write_thumbnail_binary then reuses
+  // so a thumbnail read from a .skt file is written back byte for byte. Not part of the JSON.
+  std::optional<ThumbnailBinaryEncoding> binary_encoding;
 
   int num_dcylinders() const;
 };

@@ -1,0 +1,158 @@
+// Compact binary thumbnail descriptor (thumb_<B>.skt): round trips, sizes, bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "skelform/errors.h"
+#include "skelform/fit_thumbnail.h"
+#include "skelform/measure_parts.h"
+#include "skelform/thumbnail_binary.h"
+#include "thumbnail_test_util.h"
+
+using namespace skelform;
+using namespace skelform::test;
+
+namespace {
+
+Thumbnail fitted(int budget) {
+  static const ShapeDescriptor shape = [] {
+    const TestMesh m = stick_figure();
+    return measure_parts(m.view(), m.labels, 1.0);
+  }();
+  FitOptions o;
+  o.budget = budget;
+  o.tolerance = 0;
+  return fit_thumbnail(shape, o).thumbnail;
+}
+
+double unit_of(const std::string& bytes) { return std::ldexp(1.0, int(int8_t(uint8_t(bytes[5])))); }
+
+void expect_close(const Thumbnail& a, const Thumbnail& b, double unit) {
+  ASSERT_EQ(a.parts.size(), b.parts.size());
+  EXPECT_EQ(a.budget, b.budget);
+  EXPECT_EQ(a.dropped_parts, b.dropped_parts);
+  for (std::size_t p = 0; p < a.parts.size(); ++p) {
+    const ThumbnailPart &pa = a.parts[p], &pb = b.parts[p];
+    EXPECT_EQ(pa.id, pb.id);
+    EXPECT_EQ(pa.color, pb.color);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(pa.frame.origin[c], pb.frame.origin[c], 0.51 * unit);
+    // The JSON rotation is rounded to 3 decimals; the quaternion keeps it to ~1e-3 as well.
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(pa.frame.rotation[r][c], pb.frame.rotation[r][c], 2e-3);
+    ASSERT_EQ(pa.rings.size(), pb.rings.size());
+    for (std::size_t k = 0; k < pa.rings.size(); ++k) {
+      EXPECT_NEAR(pa.rings[k].x, pb.rings[k].x, 0.51 * unit);
+      EXPECT_NEAR(pa.rings[k].cy, pb.rings[k].cy, 0.51 * unit);
+      EXPECT_NEAR(pa.rings[k].cz, pb.rings[k].cz, 0.51 * unit);
+      EXPECT_NEAR(pa.rings[k].ry, pb.rings[k].ry, 0.51 * unit);
+      EXPECT_NEAR(pa.rings[k].rz, pb.rings[k].rz, 0.51 * unit);
+    }
+  }
+}
+
+}  // namespace
+
+TEST(ThumbnailBinary, RoundTripWithinOneUnitAndSameBytesAgain) {
+  for (int budget : {1, 3, 7, 20, 50}) {
+    const Thumbnail t = fitted(budget);
+    const std::string bytes = write_thumbnail_binary(t);
+    EXPECT_EQ(bytes, write_thumbnail_binary(t)) << "deterministic";
+    const ThumbnailBinary back = read_thumbnail_binary(bytes);
+    expect_close(t, back.thumbnail, unit_of(bytes));
+    EXPECT_EQ(write_thumbnail_binary(back.thumbnail, back.encoding), bytes) << budget;
+    EXPECT_EQ(write_thumbnail_binary(back.thumbnail), bytes) << "the thumbnail remembers its encoding";
+    // Precision: the unit is below 1/16000 of the largest stored length (~60 here).
+    EXPECT_LT(unit_of(bytes), 60.0 / 16000 * 2);
+  }
+}
+
+TEST(ThumbnailBinary, SizeIsHeaderPlusPartsPlusRings) {
+  for (int budget : {7, 20, 50}) {
+    const Thumbnail t = fitted(budget);
+    std::size_t rings = 0;
+    for (const auto& p : t.parts) rings += p.rings.size();
+    const std::string bytes = write_thumbnail_binary(t);
+    EXPECT_EQ(bytes.size(), 38 + 2 * t.dropped_parts.size() + 19 * t.parts.size() + 10 * rings);
+  }
+  // The size targets, on a 6-part figure.
+  EXPECT_LE(write_thumbnail_binary(fitted(7)).size(), 450u);
+  EXPECT_LE(write_thumbnail_binary(fitted(20)).size(), 850u);
+  EXPECT_LE(write_thumbnail_binary(fitted(50)).size(), 2048u);
+}
+
+TEST(ThumbnailBinary, FarFromTheOriginAndTiny) {
+  for (double scale : {1e-9, 1.0, 1e9}) {
+    Thumbnail t = fitted(7);
+    for (auto& p : t.parts) {
+      for (auto& o : p.frame.origin) o = 1e12 * (scale > 1 ? 1 : 0) + o * scale;
+      for (auto& r : p.rings) {
+        r.x *= scale;
+        r.cy *= scale;
+        r.cz *= scale;
+        r.ry *= scale;
+        r.rz *= scale;
+      }
+    }
+    const std::string bytes = write_thumbnail_binary(t);
+    const ThumbnailBinary back = read_thumbnail_binary(bytes);
+    expect_close(t, back.thumbnail, unit_of(bytes));
+    EXPECT_EQ(write_thumbnail_binary(back.thumbnail, back.encoding), bytes);
+  }
+}
+
+TEST(ThumbnailBinary, MalformedBytesAreFormatErrors) {
+  const std::string good = write_thumbnail_binary(fitted(7));
+  ASSERT_NO_THROW(read_thumbnail_binary(good));
+  // Every truncation, and one trailing byte.
+  for (std::size_t n = 0; n < good.size(); ++n) EXPECT_THROW(read_thumbnail_binary(good.substr(0, n)), FormatError) << n;
+  EXPECT_THROW(read_thumbnail_binary(good + '\0'), FormatError);
+  std::string b = good;
+  b[0] = 'X';
+  EXPECT_THROW(read_thumbnail_binary(b), FormatError);  // magic
+  b = good;
+  b[4] = 2;
+  try {
+    read_thumbnail_binary(b);
+    ADD_FAILURE() << "version 2 accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("unsupported major version 2"), std::string::npos) << e.what();
+  }
+  b = good;
+  b[10] = char(0xFF);  // part count 255+: exceeds the file
+  b[11] = char(0xFF);
+  EXPECT_THROW(read_thumbnail_binary(b), FormatError);
+  // First part's ring count (header 38 + 17 bytes in) set to 1.
+  b = good;
+  b[38 + 17] = 1;
+  b[38 + 18] = 0;
+  EXPECT_THROW(read_thumbnail_binary(b), FormatError);
+  // First part's second ring before its first (x of ring 1 := -32768).
+  b = good;
+  b[38 + 19 + 10] = 0;
+  b[38 + 19 + 11] = char(0x80);
+  EXPECT_THROW(read_thumbnail_binary(b), FormatError);
+  // A rotation that is no unit quaternion (x = y = 1).
+  b = good;
+  for (int k : {38 + 11, 38 + 13}) {
+    b[std::size_t(k)] = char(0xFF);
+    b[std::size_t(k) + 1] = char(0x7F);
+  }
+  EXPECT_THROW(read_thumbnail_binary(b), FormatError);
+}
+
+TEST(ThumbnailBinary, ValuesThatDoNotFitAreInvalidInput) {
+  Thumbnail t = fitted(7);
+  t.parts[0].id = 70000;
+  EXPECT_THROW(write_thumbnail_binary(t), InvalidInputError);
+  t = fitted(7);
+  t.parts[0].frame.origin[1] = std::nan("");
+  EXPECT_THROW(write_thumbnail_binary(t), InvalidInputError);
+  t = fitted(7);
+  t.parts[0].rings.resize(1);
+  EXPECT_THROW(write_thumbnail_binary(t), InvalidInputError);
+  t = fitted(7);
+  ThumbnailBinaryEncoding enc = thumbnail_binary_encoding(t);
+  enc.unit_exponent -= 4;  // 16x finer than the data allow: lengths overflow 16 bits
+  EXPECT_THROW(write_thumbnail_binary(t, enc), InvalidInputError);
+}
