@@ -7,9 +7,10 @@ Run inside Blender (Decimate is Blender's), after scripts/setup.sh:
 
 Per model and budget B:
 * the Skelform thumbnail (decompose -> shape descriptor -> fit at B); its bytes = the size of
-  thumb_<B>.json as written;
+  thumb_<B>.json as written, and of the compact binary thumb_<B>.skt (also json.gz, reported);
 * Decimate (collapse) of the original down to the same bytes, counting a plain indexed mesh:
-  float32 positions (12 B a vertex) + 16-bit indices (6 B a triangle);
+  float32 positions (12 B a vertex) + 16-bit indices (6 B a triangle) — once at the JSON's
+  bytes, once at the .skt's bytes;
 * volumetric IoU against the original on one grid: the original voxelized by Skelform at
   `--grid` cells along its longest side; the proxy's occupancy exactly from its d-cylinders
   (point in the elliptic frustum between consecutive rings); Decimate's by generalized winding
@@ -20,10 +21,11 @@ Per model and budget B:
   human segmentations of the model. Models without ground truth (classic/) report IoU only.
 Re-fit time = read shape.json + fit at B, against the full pipeline time (mesh arrays ->
 descriptor). Writes out/eval/thumbnails.json and a contact sheet
-(original | 7 | 20 | 50 | Decimate at 20's bytes).
+(original | 7 | 20 | 50 | Decimate at 20's JSON bytes | Decimate at 20's .skt bytes).
 """
 import argparse
 import glob
+import gzip
 import json
 import math
 import os
@@ -96,25 +98,34 @@ def thumbnail_occupancy(thumb, points):
     return inside
 
 
-def winding_occupancy(vertices, triangles, points, chunk=200000):
-    """Generalized winding number >= 0.5 (Jacobson et al. 2013), exact solid angles."""
+def winding_occupancy(vertices, triangles, points, chunk=65536, batch=32):
+    """Generalized winding number >= 0.5 (Jacobson et al. 2013), exact solid angles.
+
+    Points outside the mesh's bounding box are outside (winding number < 0.5 there for any
+    closed or nearly closed surface); the rest are summed over batches of triangles at once."""
     v = np.asarray(vertices, np.float64)
     t = np.asarray(triangles, np.int64)
     out = np.zeros(len(points), dtype=bool)
-    for s in range(0, len(points), chunk):
-        p = points[s:s + chunk]
-        w = np.zeros(len(p))
-        for a_i, b_i, c_i in t:
-            A = v[a_i] - p
-            B = v[b_i] - p
-            C = v[c_i] - p
-            la = np.sqrt((A * A).sum(1))
-            lb = np.sqrt((B * B).sum(1))
-            lc = np.sqrt((C * C).sum(1))
-            num = (A * np.cross(B, C)).sum(1)
-            den = la * lb * lc + (A * B).sum(1) * lc + (B * C).sum(1) * la + (C * A).sum(1) * lb
-            w += np.arctan2(num, den)
-        out[s:s + chunk] = w / (2 * math.pi) >= 0.5
+    if not len(t):
+        return out
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    idx = np.nonzero(np.all((points >= lo) & (points <= hi), axis=1))[0]
+    A0, B0, C0 = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    for s in range(0, len(idx), chunk):
+        sel = idx[s:s + chunk]
+        p = points[sel][:, None, :]
+        w = np.zeros(len(sel))
+        for b in range(0, len(t), batch):
+            A = A0[None, b:b + batch] - p
+            B = B0[None, b:b + batch] - p
+            C = C0[None, b:b + batch] - p
+            la = np.sqrt((A * A).sum(2))
+            lb = np.sqrt((B * B).sum(2))
+            lc = np.sqrt((C * C).sum(2))
+            num = (A * np.cross(B, C)).sum(2)
+            den = la * lb * lc + (A * B).sum(2) * lc + (B * C).sum(2) * la + (C * A).sum(2) * lb
+            w += np.arctan2(num, den).sum(1)
+        out[sel] = w / (2 * math.pi) >= 0.5
     return out
 
 
@@ -242,19 +253,27 @@ def evaluate_model(path, budgets, grid_res, thumbnail_api, native):
 
     row = {"model": os.path.relpath(path, SHARED), "pipeline_ms": pipeline_ms,
            "refit_ms": statistics.median(refit), "budgets": {}}
+    tris = np.asarray(tris)
     for b in budgets:
         text = thumbnail_api.thumbnail_to_json(thumbs[b])
         nbytes = len(text.encode())
+        skt_bytes = len(thumbnail_api.thumbnail_to_binary(thumbs[b]))
         thumb = json.loads(text)
         ours = thumbnail_occupancy(thumb, pts)
-        dv, dt, dbytes = decimate_to_bytes(verts, np.asarray(tris), nbytes)
-        dec = winding_occupancy(dv, dt, pts)
-        entry = {"bytes": nbytes, "dcylinders": sum(len(p["rings"]) - 1 for p in thumb["parts"]),
-                 "iou": iou(ours, ref.reshape(-1)), "decimate_bytes": int(dbytes),
-                 "decimate_triangles": int(len(dt)), "decimate_iou": iou(dec, ref)}
+        entry = {"bytes": nbytes, "skt_bytes": skt_bytes, "gzip_bytes": len(gzip.compress(text.encode(), 9)),
+                 "dcylinders": sum(len(p["rings"]) - 1 for p in thumb["parts"]),
+                 "dropped_parts": thumb.get("dropped_parts", []), "iou": iou(ours, ref)}
         if segs:
             entry["min_coverage"] = statistics.mean(min_part_coverage(ours[ref], vf, s) for s in segs)
-            entry["decimate_min_coverage"] = statistics.mean(min_part_coverage(dec[ref], vf, s) for s in segs)
+        # Decimate at the JSON's bytes and at the binary descriptor's bytes.
+        for tag, target in (("decimate", nbytes), ("decimate_skt", skt_bytes)):
+            dv, dt, dbytes = decimate_to_bytes(verts, tris, target)
+            dec = winding_occupancy(dv, dt, pts)
+            entry[tag + "_bytes"] = int(dbytes)
+            entry[tag + "_triangles"] = int(len(dt))
+            entry[tag + "_iou"] = iou(dec, ref)
+            if segs:
+                entry[tag + "_min_coverage"] = statistics.mean(min_part_coverage(dec[ref], vf, s) for s in segs)
         row["budgets"][str(b)] = entry
     return row, (verts, offsets, indices, thumbs)
 
@@ -292,33 +311,44 @@ def main(argv):
         cells = []
         for b in budgets:
             e = row["budgets"][str(b)]
-            cov = f" cov {e['min_coverage']:.2f}/{e['decimate_min_coverage']:.2f}" if "min_coverage" in e else ""
-            cells.append(f"B{b}: {e['bytes']}B IoU {e['iou']:.3f}/{e['decimate_iou']:.3f}{cov}")
+            cov = (f" cov {e['min_coverage']:.2f}/{e['decimate_min_coverage']:.2f}/{e['decimate_skt_min_coverage']:.2f}"
+                   if "min_coverage" in e else "")
+            cells.append(f"B{b}: {e['bytes']}|{e['skt_bytes']}B IoU {e['iou']:.3f}/{e['decimate_iou']:.3f}/"
+                         f"{e['decimate_skt_iou']:.3f}{cov}")
         print(f"{row['model']:32s} " + " | ".join(cells) + f" | refit {row['refit_ms']:.2f} ms of {row['pipeline_ms']:.0f} ms",
               flush=True)
 
     summary = {}
-    print("\nSummary (ours / Decimate at equal bytes):")
+    print("\nSummary (ours / Decimate at the JSON's bytes / Decimate at the .skt's bytes):")
     for b in budgets:
         es = [r["budgets"][str(b)] for r in rows]
         cov = [e for e in es if "min_coverage" in e]
-        s = {"models": len(es),
-             "mean_bytes": statistics.mean(e["bytes"] for e in es) if es else 0,
-             "max_bytes": max((e["bytes"] for e in es), default=0),
-             "mean_iou": statistics.mean(e["iou"] for e in es) if es else 0,
-             "mean_decimate_iou": statistics.mean(e["decimate_iou"] for e in es) if es else 0,
+        mean = lambda k, xs=es: statistics.mean(e[k] for e in xs) if xs else 0  # noqa: E731
+        s = {"models": len(es), "mean_bytes": mean("bytes"), "max_bytes": max((e["bytes"] for e in es), default=0),
+             "mean_skt_bytes": mean("skt_bytes"), "max_skt_bytes": max((e["skt_bytes"] for e in es), default=0),
+             "mean_gzip_bytes": mean("gzip_bytes"),
+             "mean_iou": mean("iou"), "mean_decimate_iou": mean("decimate_iou"),
+             "mean_decimate_skt_iou": mean("decimate_skt_iou"),
              "coverage_models": len(cov),
              "coverage_wins": sum(e["min_coverage"] > e["decimate_min_coverage"] for e in cov),
-             "mean_min_coverage": statistics.mean(e["min_coverage"] for e in cov) if cov else 0,
-             "mean_decimate_min_coverage": statistics.mean(e["decimate_min_coverage"] for e in cov) if cov else 0}
+             "coverage_wins_skt": sum(e["min_coverage"] > e["decimate_skt_min_coverage"] for e in cov),
+             "mean_min_coverage": mean("min_coverage", cov), "mean_decimate_min_coverage": mean("decimate_min_coverage", cov),
+             "mean_decimate_skt_min_coverage": mean("decimate_skt_min_coverage", cov),
+             "models_with_dropped_parts": sum(bool(e["dropped_parts"]) for e in es)}
         summary[str(b)] = s
-        print(f"B{b:3d}: bytes mean {s['mean_bytes']:.0f} max {s['max_bytes']}  IoU {s['mean_iou']:.3f} / "
-              f"{s['mean_decimate_iou']:.3f}  min-part coverage {s['mean_min_coverage']:.3f} / "
-              f"{s['mean_decimate_min_coverage']:.3f}, wins {s['coverage_wins']}/{s['coverage_models']}")
+        print(f"B{b:3d}: bytes json mean {s['mean_bytes']:.0f} max {s['max_bytes']}, skt mean {s['mean_skt_bytes']:.0f} "
+              f"max {s['max_skt_bytes']}, json.gz mean {s['mean_gzip_bytes']:.0f}")
+        print(f"      IoU {s['mean_iou']:.3f} / {s['mean_decimate_iou']:.3f} / {s['mean_decimate_skt_iou']:.3f}  "
+              f"min-part coverage {s['mean_min_coverage']:.3f} / {s['mean_decimate_min_coverage']:.3f} / "
+              f"{s['mean_decimate_skt_min_coverage']:.3f}, wins {s['coverage_wins']}/{s['coverage_models']} (json bytes), "
+              f"{s['coverage_wins_skt']}/{s['coverage_models']} (skt bytes); models with dropped parts "
+              f"{s['models_with_dropped_parts']}/{s['models']}")
     if rows:
         ratio = statistics.median(r["refit_ms"] / r["pipeline_ms"] for r in rows)
         summary["refit_over_pipeline_median"] = ratio
-        print(f"re-fit from shape.json / full pipeline: median {100 * ratio:.2f} %")
+        summary["refit_ms_median"] = statistics.median(r["refit_ms"] for r in rows)
+        print(f"re-fit from shape.json / full pipeline: median {100 * ratio:.2f} % "
+              f"(re-fit median {summary['refit_ms_median']:.2f} ms)")
     with open(os.path.join(args.output, "thumbnails.json"), "w") as f:
         json.dump({"grid": args.grid, "rows": rows, "summary": summary}, f, indent=1)
     if not args.no_sheet and visuals:
@@ -329,7 +359,7 @@ def main(argv):
 
 
 def contact_sheet(path, visuals, budgets, thumbnail_api, cell=192):
-    """original | thumbnails at each budget | Decimate at the middle budget's bytes."""
+    """original | thumbnails at each budget | Decimate at the middle budget's JSON bytes | at its .skt bytes."""
     import tempfile
 
     import bpy
@@ -339,7 +369,7 @@ def contact_sheet(path, visuals, budgets, thumbnail_api, cell=192):
 
     mid = budgets[len(budgets) // 2]
     tmp = tempfile.mkdtemp(prefix="skelform_sheet_")
-    columns = 2 + len(budgets)
+    columns = 3 + len(budgets)
     sheet = Image.new("RGB", (cell * columns, cell * len(visuals)), (255, 255, 255))
     for r, (model_path, (verts, offsets, indices, thumbs)) in enumerate(visuals):
         # OFF/OBJ are Y-up by convention: shown Z-up like the batch stills (render.py).
@@ -359,9 +389,10 @@ def contact_sheet(path, visuals, budgets, thumbnail_api, cell=192):
             mesh_io.color_faces_by_part(me, m["triangle_part"])
             objs.append([obj(f"thumb{b}", me)])
         text = thumbnail_api.thumbnail_to_json(thumbs[mid])
-        dv, dt, _ = decimate_to_bytes(verts, tris, len(text.encode()))
-        doff = np.arange(0, 3 * len(dt) + 1, 3, dtype=np.int32)
-        objs.append([obj("decimate", mesh_io.new_mesh("decimate", dv, doff, dt.reshape(-1).astype(np.int32)))])
+        for target in (len(text.encode()), len(thumbnail_api.thumbnail_to_binary(thumbs[mid]))):
+            dv, dt, _ = decimate_to_bytes(verts, tris, target)
+            doff = np.arange(0, 3 * len(dt) + 1, 3, dtype=np.int32)
+            objs.append([obj("decimate", mesh_io.new_mesh("decimate", dv, doff, dt.reshape(-1).astype(np.int32)))])
         for c, group in enumerate(objs):
             png = os.path.join(tmp, f"{r}_{c}.png")
             render.render_objects_png(png, group, cell, frame)
