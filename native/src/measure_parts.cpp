@@ -31,6 +31,7 @@
 
 #include "skelform/compact_number.h"
 #include "skelform/errors.h"
+#include "skelform/fit_thumbnail.h"
 #include "skelform/mesh_hash.h"
 #include "skelform/pipeline.h"
 
@@ -155,6 +156,26 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
     }
   }
   const double two_pi = 2.0 * M_PI;
+  // Pass 2: RW/RH about the centroid, and the normal equations of the axis-aligned conic
+  // A dy^2 + B dz^2 + D dy + E dz = 1 through the weighted samples (dy, dz relative to the
+  // centroid; weighted algebraic least squares).
+  //
+  // Why a conic fit: mean |dy|, |dz| (and the centroid) describe an ellipse only when the
+  // slice's samples go all the way round it. A part's surface is open wherever it meets another
+  // part: a palm whose sides belong to the fingers leaves two parallel sheets (mean |dy| ~
+  // mean |dz|, a circle instead of a flat ellipse; the sample hand's palm slices had 2-D IoU
+  // ~0.57), a limb's slices at its junction keep only part of their ring. Points of any arc of
+  // an ellipse lie exactly on the conic, so the fit recovers the ellipse from open and closed
+  // rings alike; its semi-axes are clamped to the samples' extent from the fitted centre, which
+  // bounds the degenerate cases (two parallel lines fit A -> 0, an unbounded semi-axis). The
+  // ellipse is stored as the RW/RH it would measure (ellipse_measurements_from_radii), so the
+  // descriptor format and the fit's inversion are unchanged. Measured (IoU vs the solid, 128^3,
+  // 7 models: biped, hand, PSB Human 1, Teddy 165, FourLeg 381, Hand 185, Armadillo 281), mean
+  // at 7 / 20 / 50 / 400 d-cylinders: 0.642 / 0.710 / 0.749 / 0.763 -> 0.711 / 0.791 / 0.853 /
+  // 0.878. A failed fit (not an ellipse, centre outside the samples' box) keeps RW/RH.
+  std::vector<Eigen::Matrix4d> cm(std::size_t(n), Eigen::Matrix4d::Zero());
+  std::vector<Eigen::Vector4d> cr(std::size_t(n), Eigen::Vector4d::Zero());
+  std::vector<std::array<double, 4>> ext(std::size_t(n), {0, 0, 0, 0});  // min dy, max dy, min dz, max dz
   for (std::size_t s = 0; s < local.size(); ++s) {
     if (weight[s] <= 0) continue;
     Share sh[2];
@@ -166,6 +187,49 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
       const double dy = local[s].y() - slices[i].cy, dz = local[s].z() - slices[i].cz;
       sum_dy[i] += w * std::abs(dy);
       sum_dz[i] += w * std::abs(dz);
+      const Eigen::Vector4d phi(dy * dy, dz * dz, dy, dz);
+      cm[i] += w * phi * phi.transpose();
+      cr[i] += w * phi;
+      if (sh[q].f >= 0.5) {  // the slice's own samples (as BodySlice::samples counts them)
+        ext[i][0] = std::min(ext[i][0], dy);
+        ext[i][1] = std::max(ext[i][1], dy);
+        ext[i][2] = std::min(ext[i][2], dz);
+        ext[i][3] = std::max(ext[i][3], dz);
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!valid[std::size_t(i)]) continue;
+    BodySlice& sl = slices[std::size_t(i)];
+    const double w = acc[std::size_t(i)].w;
+    sl.rw = sum_dy[std::size_t(i)] / w;
+    sl.rh = sum_dz[std::size_t(i)] / w;
+    const Eigen::Vector4d c = cm[std::size_t(i)].ldlt().solve(cr[std::size_t(i)]);
+    const double A = c[0], B = c[1];
+    if (!c.allFinite() || !(A > 0 && B > 0)) continue;
+    const double y0 = -c[2] / (2 * A), z0 = -c[3] / (2 * B);
+    const double M = 1 + A * y0 * y0 + B * z0 * z0;
+    const auto& e = ext[std::size_t(i)];
+    if (!(M > 0) || y0 < e[0] || y0 > e[1] || z0 < e[2] || z0 > e[3]) continue;
+    const double a = std::min(std::sqrt(M / A), std::max(e[1] - y0, y0 - e[0]));
+    const double b = std::min(std::sqrt(M / B), std::max(e[3] - z0, z0 - e[2]));
+    if (!(a > 0 && b > 0)) continue;
+    sl.cy += y0;
+    sl.cz += z0;
+    const auto m = ellipse_measurements_from_radii(a, b);
+    sl.rw = m[0];
+    sl.rh = m[1];
+  }
+  // Pass 3: the sector profile about the final centre.
+  for (std::size_t s = 0; s < local.size(); ++s) {
+    if (weight[s] <= 0) continue;
+    Share sh[2];
+    const int nsh = shares(local[s].x(), sh);
+    for (int q = 0; q < nsh; ++q) {
+      const std::size_t i = std::size_t(sh[q].i);
+      if (!valid[i]) continue;
+      const double w = weight[s] * sh[q].f;
+      const double dy = local[s].y() - slices[i].cy, dz = local[s].z() - slices[i].cz;
       double ang = std::atan2(dz, dy);
       if (ang < 0) ang += two_pi;
       const int k = std::min(sectors - 1, int(ang / two_pi * sectors));
@@ -177,9 +241,6 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
     BodySlice& sl = slices[std::size_t(i)];
     sl.profile.assign(std::size_t(sectors), 0.0);
     if (!valid[std::size_t(i)]) continue;
-    const double w = acc[std::size_t(i)].w;
-    sl.rw = sum_dy[std::size_t(i)] / w;
-    sl.rh = sum_dz[std::size_t(i)] / w;
     // Sector means; empty sectors (an open mesh, a few samples) take the mean of their nearest
     // non-empty sectors on both sides, circularly.
     std::vector<int> have;

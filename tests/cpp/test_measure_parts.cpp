@@ -132,7 +132,14 @@ TEST(MeasureParts, Deterministic) {
   MeasureOptions o;
   o.seed = 7;
   const ShapeDescriptor c = measure_parts(m.view(), m.labels, 1.0, {}, -1, o);
-  EXPECT_NE(a.parts[0].slices[3].rw, c.parts[0].slices[3].rw);
+  // (Compared over all slices and fields: the conic fit of the radii is exact enough on this
+  // 64-gon that a single slice's rw can agree to the quantum.)
+  bool differs = false;
+  for (std::size_t i = 0; i < a.parts[0].slices.size() && i < c.parts[0].slices.size(); ++i) {
+    const BodySlice &s = a.parts[0].slices[i], &t = c.parts[0].slices[i];
+    differs = differs || s.samples != t.samples || s.rw != t.rw || s.cy != t.cy || s.profile != t.profile;
+  }
+  EXPECT_TRUE(differs);
 }
 
 TEST(MeasureParts, RejectsBadInput) {

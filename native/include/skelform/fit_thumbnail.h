@@ -74,6 +74,10 @@ struct FitResult {
 // 2/pi; this inverts the measurement exactly for elliptic cross-sections.
 std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh);
 
+// The forward map: (rw, rh) = arc-length means of |dy|, |dz| over the ellipse with semi-axes
+// (alpha along y, beta along z); ellipse_radii_from_measurements inverts it.
+std::array<double, 2> ellipse_measurements_from_radii(double alpha, double beta);
+
 // The d-cylinder fit. Throws InvalidInputError for budget <= 0, bad weights (negative,
 // non-finite, all zero) or an empty descriptor. Deterministic.
 FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options = {});
