@@ -13,8 +13,9 @@ Per model and budget B:
   bytes, once at the .skt's bytes;
 * volumetric IoU against the original on one grid: the original voxelized by Skelform at
   `--grid` cells along its longest side; the proxy's occupancy exactly from its d-cylinders
-  (point in the elliptic frustum between consecutive rings); Decimate's by generalized winding
-  number (>= 0.5), which stays meaningful when decimation opens the surface;
+  (point in the elliptic frustum between consecutive rings); Decimate's by ray parity along x,
+  y and z with a majority vote (exact for closed meshes; the vote absorbs an occasional hole),
+  or with --occupancy winding by the generalized winding number (>= 0.5; slow);
 * per-part coverage: every voxel of the original takes the human part label of its nearest
   surface sample (PSB ground truth), and coverage of a part = fraction of its voxels inside the
   proxy; the per-model figure is the minimum over the parts (>= 20 voxels), averaged over all
@@ -129,6 +130,56 @@ def winding_occupancy(vertices, triangles, points, chunk=65536, batch=32):
     return out
 
 
+def ray_parity_occupancy(vertices, triangles, shape_zyx, origin, voxel_size):
+    """Inside test of every voxel centre by ray parity along x, y and z, majority of the three.
+
+    Exact for closed meshes; the vote keeps an occasional hole or fin of a decimated mesh from
+    filling or emptying a whole column. Rays are offset by a tiny irrational fraction of a voxel
+    so they never pass exactly through a vertex or an edge. Returns (nz, ny, nx) bool, same
+    layout as grid_points. Orders of magnitude faster than the winding number on a full grid."""
+    v = np.asarray(vertices, np.float64)
+    t = np.asarray(triangles, np.int64)
+    nz, ny, nx = shape_zyx
+    dims = (nx, ny, nz)
+    origin = np.asarray(origin, np.float64)
+    votes = np.zeros((nz, ny, nx), np.int8)
+    jitter = (1.2345e-4, 2.3456e-4)
+    for axis in range(3):
+        a1, a2 = [k for k in range(3) if k != axis]
+        toggles = np.zeros((dims[a2], dims[a1], dims[axis] + 1), np.int32)
+        P = v[t]  # (T, 3, 3)
+        for tri in P:
+            u, w = tri[:, a1], tri[:, a2]
+            lo1 = int(np.ceil((u.min() - origin[a1]) / voxel_size - jitter[0]))
+            hi1 = int(np.floor((u.max() - origin[a1]) / voxel_size - jitter[0]))
+            lo2 = int(np.ceil((w.min() - origin[a2]) / voxel_size - jitter[1]))
+            hi2 = int(np.floor((w.max() - origin[a2]) / voxel_size - jitter[1]))
+            lo1, lo2 = max(lo1, 0), max(lo2, 0)
+            hi1, hi2 = min(hi1, dims[a1] - 1), min(hi2, dims[a2] - 1)
+            if lo1 > hi1 or lo2 > hi2:
+                continue
+            i1, i2 = np.meshgrid(np.arange(lo1, hi1 + 1), np.arange(lo2, hi2 + 1), indexing="ij")
+            pu = origin[a1] + (i1 + jitter[0]) * voxel_size
+            pw = origin[a2] + (i2 + jitter[1]) * voxel_size
+            d = (u[1] - u[0]) * (w[2] - w[0]) - (u[2] - u[0]) * (w[1] - w[0])
+            if d == 0:
+                continue
+            l1 = ((u[1] - pu) * (w[2] - pw) - (u[2] - pu) * (w[1] - pw)) / d
+            l2 = ((u[2] - pu) * (w[0] - pw) - (u[0] - pu) * (w[2] - pw)) / d
+            l3 = 1.0 - l1 - l2
+            m = (l1 >= 0) & (l2 >= 0) & (l3 >= 0)
+            if not m.any():
+                continue
+            hit = l1[m] * tri[0, axis] + l2[m] * tri[1, axis] + l3[m] * tri[2, axis]
+            k = np.clip(np.ceil((hit - origin[axis]) / voxel_size), 0, dims[axis]).astype(np.int64)
+            np.add.at(toggles, (i2[m], i1[m], k), 1)
+        inside = (np.cumsum(toggles, axis=2)[:, :, :dims[axis]] % 2).astype(np.int8)  # (d2, d1, d_axis)
+        # Back to (z, y, x): inside[c2, c1, ca] with a1 < a2 the two other axes.
+        order = {axis: 2, a1: 1, a2: 0}  # array axis of each grid axis
+        votes += np.transpose(inside, (order[2], order[1], order[0]))
+    return votes >= 2
+
+
 def iou(a, b):
     union = np.count_nonzero(a | b)
     return float(np.count_nonzero(a & b)) / union if union else 0.0
@@ -226,7 +277,7 @@ def decimate_to_bytes(vertices, triangles, target_bytes):
 # ---------------------------------------------------------------------------------------------
 
 
-def evaluate_model(path, budgets, grid_res, thumbnail_api, native):
+def evaluate_model(path, budgets, grid_res, thumbnail_api, native, occupancy="rays"):
     verts, offsets, indices = native.read_mesh(path)
     verts = np.asarray(verts, np.float64)
     tris, _ = native.triangulate(offsets, indices)
@@ -268,7 +319,10 @@ def evaluate_model(path, budgets, grid_res, thumbnail_api, native):
         # Decimate at the JSON's bytes and at the binary descriptor's bytes.
         for tag, target in (("decimate", nbytes), ("decimate_skt", skt_bytes)):
             dv, dt, dbytes = decimate_to_bytes(verts, tris, target)
-            dec = winding_occupancy(dv, dt, pts)
+            if occupancy == "winding":
+                dec = winding_occupancy(dv, dt, pts)
+            else:
+                dec = ray_parity_occupancy(dv, dt, occ.shape, origin, vsize).reshape(-1)
             entry[tag + "_bytes"] = int(dbytes)
             entry[tag + "_triangles"] = int(len(dt))
             entry[tag + "_iou"] = iou(dec, ref)
@@ -283,6 +337,9 @@ def main(argv):
     ap.add_argument("--models", nargs="*")
     ap.add_argument("--budgets", default="7,20,50")
     ap.add_argument("--grid", type=int, default=128)
+    ap.add_argument("--occupancy", choices=("rays", "winding"), default="rays",
+                    help="inside test of the Decimate meshes: ray parity along x, y, z with a majority vote "
+                         "(default, fast) or the generalized winding number (slow)")
     ap.add_argument("--output", default=os.path.join(ROOT, "out", "eval"))
     ap.add_argument("--sheet", default=None, help="contact sheet PNG (default OUTPUT/contact_sheet.png)")
     ap.add_argument("--no-sheet", action="store_true")
@@ -302,7 +359,7 @@ def main(argv):
     rows, visuals = [], []
     for path in models:
         try:
-            row, vis = evaluate_model(path, budgets, args.grid, thumbnail_api, native)
+            row, vis = evaluate_model(path, budgets, args.grid, thumbnail_api, native, args.occupancy)
         except Exception as exc:  # one bad model must not end the evaluation
             print(f"FAILED {path}: {exc}", flush=True)
             continue
