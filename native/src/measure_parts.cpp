@@ -156,6 +156,20 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
     }
   }
   const double two_pi = 2.0 * M_PI;
+  // visit(slice, weight, dy, dz, share) for every share of a sample in a valid slice, dy and dz
+  // relative to that slice's current centre (the passes below).
+  auto for_each_share = [&](auto&& visit) {
+    for (std::size_t s = 0; s < local.size(); ++s) {
+      if (weight[s] <= 0) continue;
+      Share sh[2];
+      const int nsh = shares(local[s].x(), sh);
+      for (int q = 0; q < nsh; ++q) {
+        const std::size_t i = std::size_t(sh[q].i);
+        if (!valid[i]) continue;
+        visit(i, weight[s] * sh[q].f, local[s].y() - slices[i].cy, local[s].z() - slices[i].cz, sh[q].f);
+      }
+    }
+  };
   // Pass 2: RW/RH about the centroid, and the normal equations of the axis-aligned conic
   // A dy^2 + B dz^2 + D dy + E dz = 1 through the weighted samples (dy, dz relative to the
   // centroid; weighted algebraic least squares).
@@ -176,28 +190,19 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
   std::vector<Eigen::Matrix4d> cm(std::size_t(n), Eigen::Matrix4d::Zero());
   std::vector<Eigen::Vector4d> cr(std::size_t(n), Eigen::Vector4d::Zero());
   std::vector<std::array<double, 4>> ext(std::size_t(n), {0, 0, 0, 0});  // min dy, max dy, min dz, max dz
-  for (std::size_t s = 0; s < local.size(); ++s) {
-    if (weight[s] <= 0) continue;
-    Share sh[2];
-    const int nsh = shares(local[s].x(), sh);
-    for (int q = 0; q < nsh; ++q) {
-      const std::size_t i = std::size_t(sh[q].i);
-      if (!valid[i]) continue;
-      const double w = weight[s] * sh[q].f;
-      const double dy = local[s].y() - slices[i].cy, dz = local[s].z() - slices[i].cz;
-      sum_dy[i] += w * std::abs(dy);
-      sum_dz[i] += w * std::abs(dz);
-      const Eigen::Vector4d phi(dy * dy, dz * dz, dy, dz);
-      cm[i] += w * phi * phi.transpose();
-      cr[i] += w * phi;
-      if (sh[q].f >= 0.5) {  // the slice's own samples (as BodySlice::samples counts them)
-        ext[i][0] = std::min(ext[i][0], dy);
-        ext[i][1] = std::max(ext[i][1], dy);
-        ext[i][2] = std::min(ext[i][2], dz);
-        ext[i][3] = std::max(ext[i][3], dz);
-      }
+  for_each_share([&](std::size_t i, double w, double dy, double dz, double f) {
+    sum_dy[i] += w * std::abs(dy);
+    sum_dz[i] += w * std::abs(dz);
+    const Eigen::Vector4d phi(dy * dy, dz * dz, dy, dz);
+    cm[i] += w * phi * phi.transpose();
+    cr[i] += w * phi;
+    if (f >= 0.5) {  // the slice's own samples (as BodySlice::samples counts them)
+      ext[i][0] = std::min(ext[i][0], dy);
+      ext[i][1] = std::max(ext[i][1], dy);
+      ext[i][2] = std::min(ext[i][2], dz);
+      ext[i][3] = std::max(ext[i][3], dz);
     }
-  }
+  });
   for (int i = 0; i < n; ++i) {
     if (!valid[std::size_t(i)]) continue;
     BodySlice& sl = slices[std::size_t(i)];
@@ -221,22 +226,13 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
     sl.rh = m[1];
   }
   // Pass 3: the sector profile about the final centre.
-  for (std::size_t s = 0; s < local.size(); ++s) {
-    if (weight[s] <= 0) continue;
-    Share sh[2];
-    const int nsh = shares(local[s].x(), sh);
-    for (int q = 0; q < nsh; ++q) {
-      const std::size_t i = std::size_t(sh[q].i);
-      if (!valid[i]) continue;
-      const double w = weight[s] * sh[q].f;
-      const double dy = local[s].y() - slices[i].cy, dz = local[s].z() - slices[i].cz;
-      double ang = std::atan2(dz, dy);
-      if (ang < 0) ang += two_pi;
-      const int k = std::min(sectors - 1, int(ang / two_pi * sectors));
-      sec_w[i][std::size_t(k)] += w;
-      sec_r[i][std::size_t(k)] += w * std::hypot(dy, dz);
-    }
-  }
+  for_each_share([&](std::size_t i, double w, double dy, double dz, double /*share*/) {
+    double ang = std::atan2(dz, dy);
+    if (ang < 0) ang += two_pi;
+    const int k = std::min(sectors - 1, int(ang / two_pi * sectors));
+    sec_w[i][std::size_t(k)] += w;
+    sec_r[i][std::size_t(k)] += w * std::hypot(dy, dz);
+  });
   for (int i = 0; i < n; ++i) {
     BodySlice& sl = slices[std::size_t(i)];
     sl.profile.assign(std::size_t(sectors), 0.0);
