@@ -81,10 +81,17 @@ const json& field(const json& obj, const char* k, const std::string& file, const
 std::string sub(const std::string& where, const char* k) { return where.empty() ? std::string(k) : where + "." + k; }
 std::string idx(const std::string& where, std::size_t i) { return where + "[" + std::to_string(i) + "]"; }
 
-double number(const json& v, const std::string& file, const std::string& where) {
+// Lengths and coordinates beyond 1e15 cannot come from a mesh Skelform accepts (its input
+// limit); refusing them here keeps the fit's arithmetic finite (a fuzzed profile of 1e307 made
+// the distortion NaN). The surface area (a square of lengths) is read with max_abs = infinity.
+constexpr double kMaxDescriptorMagnitude = 1e15;
+
+double number(const json& v, const std::string& file, const std::string& where,
+              double max_abs = kMaxDescriptorMagnitude) {
   if (!v.is_number()) fail(file, where, "expected a number");
   const double d = v.get<double>();
   if (!std::isfinite(d)) fail(file, where, "expected a finite number");
+  if (std::abs(d) > max_abs) fail(file, where, "magnitude above 1e15");
   return d;
 }
 
@@ -293,7 +300,7 @@ PartShape read_part_shape(const json& pj, const std::string& file, const std::st
   if (ext[1] < ext[0]) fail(file, sub(w, "extent"), "x_max < x_min");
   part.x_min = ext[0];
   part.x_max = ext[1];
-  part.area = number(field(pj, "area", file, w), file, sub(w, "area"));
+  part.area = number(field(pj, "area", file, w), file, sub(w, "area"), std::numeric_limits<double>::infinity());
   part.samples = int(integer(field(pj, "samples", file, w), file, sub(w, "samples"), 0, std::numeric_limits<int>::max()));
   const std::string wsk = sub(w, "skeleton");
   const json& sk = array(field(pj, "skeleton", file, w), file, wsk, 0);

@@ -500,6 +500,14 @@ std::string replace_array(std::string s, const std::string& key, const std::stri
   return s.replace(at + key.size(), i - (at + key.size()), value);
 }
 
+// The first element of the array after `key` (e.g. "\"profile\":") replaced by `value`.
+std::string replace_first_element(std::string s, const std::string& key, const std::string& value) {
+  const std::size_t at = s.find(key + "[");
+  if (at == std::string::npos) throw std::logic_error("test setup: no array after " + key);
+  const std::size_t from = at + key.size() + 1, to = s.find_first_of(",]", from);
+  return s.replace(from, to - from, value);
+}
+
 std::vector<DescriptorRow> descriptor_rows() {
   using O = Outcome;
   const std::string shape = write_shape_json(sample_shape());
@@ -531,6 +539,9 @@ std::vector<DescriptorRow> descriptor_rows() {
       {"thumb_json_radius_overflows_double", false, replace_once(thumb, "\"radii\":[", "\"radii\":[1e400,"), O::Format},
       {"shape_json_slice_field_wrong_type", true, replace_once(shape, "\"rw\":", "\"rw\":\"wide\",\"x_\":"), O::Format},
       {"shape_json_trailing_garbage", true, shape + "}}", O::Format},
+      // Finite but beyond any mesh Skelform accepts: a fuzzed profile of 1e307 made the fit NaN.
+      {"shape_json_profile_1e307", true, replace_first_element(shape, "\"profile\":", "1.8e307"), O::Format},
+      {"thumb_json_radius_1e16", false, replace_first_element(thumb, "\"radii\":", "1e16"), O::Format},
       {"json_nested_100k_deep", true, deep, O::Format},
       {"json_random_bytes", false, random_bytes(4096, 3), O::Format},
       {"json_nul_bytes", true, std::string(32, '\0'), O::Format},
