@@ -230,7 +230,8 @@ class Decomposition:
       group; turning_points: per group, int32 SV indices of its turning points;
       part_skeletons: per part, int32 SV indices of its skeleton polyline.
     Parts: num_parts, base_part, part_voxel_counts (P,) int64, part_limb (P,) int32 (the limb a
-      part belongs to: pieces cut at turning points share their body-side piece's id),
+      part belongs to: pieces cut at turning points share their body-side piece's id), part_parent
+      (P,) int32 (the part it protrudes from or was cut from, -1 for the base),
       triangle_labels (M,) int32,
       face_labels (F,) int32 (per input face, in face order), voxel_labels (nz, ny, nx) int32
       read-only (-1 = background; voxel_labels[k, j, i] is centred at origin + voxel_size*(i, j, k)).

@@ -365,7 +365,7 @@ const char* kResultFields[] = {
     "sv_voxels",        "sv_positions",   "sv_kinds",       "sv_radius",    "sv_radius_world", "sv_part",
     "edges",            "groups",         "turning_points", "part_skeletons", "triangle_labels", "face_labels",
     "part_voxel_counts", "num_parts",     "base_part",      "voxel_labels", "origin",          "voxel_size",
-    "dims",             "object_voxel_count", "watertight", "timings",      "pipeline_ms",     "part_limb",
+    "dims",             "object_voxel_count", "watertight", "timings",      "pipeline_ms",     "part_limb",     "part_parent",
 };
 
 void fill_result_arrays(PyDecomposeResult& r, std::vector<int32_t>&& face_labels, bool have_faces) {
@@ -426,6 +426,7 @@ void fill_result_arrays(PyDecomposeResult& r, std::vector<int32_t>&& face_labels
   a["face_labels"] = have_faces ? py::object(to_array(std::move(face_labels))) : py::none();
   a["part_voxel_counts"] = to_array(std::vector<int64_t>(d.parts.part_voxel_counts));
   a["part_limb"] = to_array(std::vector<int32_t>(d.parts.part_limb));
+  a["part_parent"] = to_array(std::vector<int32_t>(d.parts.part_parent));
   a["num_parts"] = d.parts.num_parts;
   a["base_part"] = d.parts.base_part;
 

@@ -811,6 +811,12 @@ void Decomposer::finish(PartDecomposition& out) {
     if (limb == out.base_part && final_id[p] != out.base_part) limb = final_id[p];
     out.part_limb[final_id[p]] = limb;
   }
+  out.part_parent.assign(out.num_parts, -1);
+  for (int p = 0; p < np; ++p) {
+    if (find(p) != p || parts_[p].parent < 0) continue;
+    const int q = final_id[p], par = final_id[find(parts_[p].parent)];
+    if (par != q) out.part_parent[q] = par;
+  }
   for (int q = 0; q < out.num_parts; ++q) {
     const int l = out.part_limb[q];
     if (l < 0 || out.part_limb[l] != l) out.part_limb[q] = q;  // the limb's root piece was merged away
@@ -892,6 +898,7 @@ PartDecomposition Decomposer::run() {
     out.part_voxel_counts = {total};
     out.part_skeletons = {{}};
     out.part_limb = {0};
+    out.part_parent = {-1};
     for (std::size_t c = 0; c < g.size(); ++c)
       if (solid_.cells[c]) out.voxel_labels[c] = 0;
     return out;

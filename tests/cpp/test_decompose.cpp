@@ -232,6 +232,10 @@ TEST(Decompose, BentLimbSplitsAtTheBend) {
   ASSERT_EQ(d.parts.part_limb.size(), std::size_t(d.parts.num_parts));
   EXPECT_EQ(d.parts.part_limb[std::size_t(upper)], upper);
   EXPECT_EQ(d.parts.part_limb[std::size_t(lower)], upper);
+  ASSERT_EQ(d.parts.part_parent.size(), std::size_t(d.parts.num_parts));
+  EXPECT_EQ(d.parts.part_parent[std::size_t(lower)], upper);
+  EXPECT_EQ(d.parts.part_parent[std::size_t(upper)], d.parts.base_part);
+  EXPECT_EQ(d.parts.part_parent[std::size_t(d.parts.base_part)], -1);
   for (int p = 0; p < d.parts.num_parts; ++p)
     if (p != lower) EXPECT_EQ(d.parts.part_limb[std::size_t(p)], p) << p;
   DecompositionOptions no_split;

@@ -42,6 +42,9 @@ struct PartDecomposition {
   // the body as its limb, every other part its own id. Thumbnails use it to fit a whole limb
   // with one d-cylinder chain when the budget is below the number of parts (fit_thumbnail.h).
   std::vector<int32_t> part_limb;
+  // Per part: the part it protrudes from (Step 2.B) or was cut from (Step 2.C); -1 for the base
+  // parts and when that part was merged into this one.
+  std::vector<int32_t> part_parent;
 };
 
 PartDecomposition decompose_parts(const VoxelGrid& solid, const SkeletonGraph& skeleton,
