@@ -81,10 +81,8 @@ const json& field(const json& obj, const char* k, const std::string& file, const
 std::string sub(const std::string& where, const char* k) { return where.empty() ? std::string(k) : where + "." + k; }
 std::string idx(const std::string& where, std::size_t i) { return where + "[" + std::to_string(i) + "]"; }
 
-// Lengths and coordinates beyond 1e15 cannot come from a mesh Skelform accepts (its input
-// limit); refusing them here keeps the fit's arithmetic finite (a fuzzed profile of 1e307 made
-// the distortion NaN). The surface area (a square of lengths) is read with max_abs = infinity.
-constexpr double kMaxDescriptorMagnitude = 1e15;
+// kMaxDescriptorMagnitude (descriptor_io.h): a fuzzed profile of 1e307 made the fit's
+// distortion NaN. The surface area (a square of lengths) is read with max_abs = infinity.
 
 double number(const json& v, const std::string& file, const std::string& where,
               double max_abs = kMaxDescriptorMagnitude) {

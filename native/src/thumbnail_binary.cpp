@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 
+#include "skelform/descriptor_io.h"
 #include "skelform/errors.h"
 
 namespace skelform {
@@ -122,9 +123,13 @@ std::array<double, 4> decode_quaternion(int qx, int qy, int qz) {
   return {x / n, y / n, z / n, w / n};
 }
 
+// Values are refused above kMaxDescriptorMagnitude less one unit, so that even rounded up they
+// stay within what the readers (this one and the JSON's) accept.
+bool too_large(double v, double unit) { return !(std::abs(v) <= kMaxDescriptorMagnitude - unit); }
+
 int to_units(double v, double unit, const char* what) {
   const double u = std::round(v / unit);
-  if (!std::isfinite(v) || std::abs(u) > 32767.0)
+  if (!std::isfinite(v) || std::abs(u) > 32767.0 || too_large(v, unit))
     throw InvalidInputError(std::string("binary thumbnail: ") + what + " " + std::to_string(v) +
                             " does not fit 16 bits at this encoding's unit");
   return int(u);
@@ -132,7 +137,7 @@ int to_units(double v, double unit, const char* what) {
 
 unsigned to_unsigned_units(double v, double unit, const char* what) {
   const double u = std::round(v / unit);
-  if (!std::isfinite(v) || u < 0.0 || u > 65535.0)
+  if (!std::isfinite(v) || u < 0.0 || u > 65535.0 || too_large(v, unit))
     throw InvalidInputError(std::string("binary thumbnail: ") + what + " " + std::to_string(v) +
                             " does not fit 16 bits unsigned at this encoding's unit");
   return unsigned(u);
@@ -205,7 +210,11 @@ std::string write_thumbnail_binary(const Thumbnail& t, const ThumbnailBinaryEnco
   for (const auto& p : t.parts) {
     w.u16(check_u16(p.id, "part id"));
     for (int c : p.color) w.u8(unsigned(std::clamp(c, 0, 255)));
-    for (int c = 0; c < 3; ++c) w.i16(to_units(p.frame.origin[std::size_t(c)] - enc.offset[std::size_t(c)], unit, "part origin"));
+    for (int c = 0; c < 3; ++c) {
+      if (too_large(p.frame.origin[std::size_t(c)], unit))
+        throw InvalidInputError("binary thumbnail: part origin beyond " + std::to_string(kMaxDescriptorMagnitude));
+      w.i16(to_units(p.frame.origin[std::size_t(c)] - enc.offset[std::size_t(c)], unit, "part origin"));
+    }
     for (const auto& row : p.frame.rotation)
       for (double v : row)
         if (!std::isfinite(v)) throw InvalidInputError("binary thumbnail: non-finite rotation entry");
@@ -255,7 +264,11 @@ ThumbnailBinary read_thumbnail_binary(const std::string& bytes) {
     ThumbnailPart part;
     part.id = int(r.u16("part id"));
     for (int& c : part.color) c = int(r.u8("colour"));
-    for (int c = 0; c < 3; ++c) part.frame.origin[std::size_t(c)] = out.encoding.offset[std::size_t(c)] + r.i16("origin") * unit;
+    for (int c = 0; c < 3; ++c) {
+      part.frame.origin[std::size_t(c)] = out.encoding.offset[std::size_t(c)] + r.i16("origin") * unit;
+      if (!(std::abs(part.frame.origin[std::size_t(c)]) <= kMaxDescriptorMagnitude))
+        bad("part " + std::to_string(part.id) + ": origin beyond 1e15");
+    }
     const int qx = r.i16("rotation"), qy = r.i16("rotation"), qz = r.i16("rotation");
     const double sq = double(qx) * qx + double(qy) * qy + double(qz) * qz;
     if (sq > kQuatScale * kQuatScale * (1.0 + 1e-3)) bad("part " + std::to_string(part.id) + ": rotation is not a unit quaternion");
@@ -272,6 +285,8 @@ ThumbnailBinary read_thumbnail_binary(const std::string& bytes) {
       ring.cz = r.i16("ring") * unit;
       ring.ry = r.u16("ring") * unit;
       ring.rz = r.u16("ring") * unit;
+      for (double v : {ring.x, ring.cy, ring.cz, ring.ry, ring.rz})
+        if (!(std::abs(v) <= kMaxDescriptorMagnitude)) bad("part " + std::to_string(part.id) + ": a ring value beyond 1e15");
       if (k > 0 && ring.x < part.rings.back().x) bad("part " + std::to_string(part.id) + ": rings must be in ascending x");
       part.rings.push_back(ring);
     }

@@ -34,6 +34,11 @@
 
 namespace skelform {
 
+// Largest magnitude of a length or coordinate the readers accept (and the binary writer
+// writes): a mesh Skelform accepts has no coordinate beyond it (the input limit), and bounded
+// numbers keep the fit's arithmetic finite. Areas are exempt.
+constexpr double kMaxDescriptorMagnitude = 1e15;
+
 constexpr int kThumbnailFormatVersion = 1;
 constexpr int kShapeFormatVersion = 1;
 

@@ -17,8 +17,9 @@
 //            (<= 3e-5 per component, ~0.004 degrees); ring x ascending, >= 2 rings.
 // Precision: unit is the smallest power of two with every stored length <= 16000 units, i.e.
 // better than 1/16000 of the largest coordinate (the JSON stores 1e-3..1e-4 of the model).
-// Reading rejects a wrong magic, an unknown version, truncation, trailing bytes and counts or
-// rings that break the rules above with FormatError. Writing then reading and writing again
+// Reading rejects a wrong magic, an unknown version, truncation, trailing bytes, counts or
+// rings that break the rules above and values beyond kMaxDescriptorMagnitude (1e15, as the JSON
+// readers) with FormatError. Writing then reading and writing again
 // gives the same bytes.
 #pragma once
 
