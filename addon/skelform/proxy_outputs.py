@@ -10,6 +10,7 @@ After the decomposition of a model, :func:`measure_and_fit` builds the shape des
     descriptor_binary_bytes {"<B>": bytes of thumb_<B>.skt} (always reported; written with skt)
     fit_errors         {"<B>": {"total": E, "max": E}}  (FitResult.total_error / max_error, Eq. 3.5)
     dcylinders         {"<B>": d-cylinders used}; dropped_parts {"<B>": [part ids]} (budget < parts)
+    merged_parts       {"<B>": [[part id, id of the thumbnail part now covering it], ...]} (budget < parts)
 
 The writers registered in ``batch.OUTPUT_WRITERS`` (see :func:`register`):
 
@@ -108,6 +109,8 @@ def report_fields(proxy, timings, decompose_pipeline_ms):
         "fit_errors": {str(b): {"total": _r(fr.total_error), "max": _r(fr.max_error)} for b, fr in proxy.fits.items()},
         "dcylinders": {str(b): int(t.num_dcylinders) for b, t in proxy.thumbnails.items()},
         "dropped_parts": {str(b): [int(p) for p in t.dropped_parts] for b, t in proxy.thumbnails.items()},
+        "merged_parts": {str(b): [[int(a), int(c)] for a, c in getattr(fr, "merged_parts", [])]
+                         for b, fr in proxy.fits.items()},
         "timings_ms": {k: round(float(v), 3) for k, v in timings.items()},
     }
     pipeline = float(decompose_pipeline_ms or 0.0) + sum(float(v) for v in timings.values())

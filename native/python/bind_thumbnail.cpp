@@ -210,6 +210,14 @@ void bind_thumbnail(py::module_& m) {
       .def_readonly("total_error", &FitResult::total_error)
       .def_readonly("max_error", &FitResult::max_error)
       .def_readonly("splits", &FitResult::splits)
+      .def_property_readonly("merged_parts",
+                             [](const FitResult& r) {
+                               std::vector<std::pair<int, int>> v;
+                               for (const auto& m : r.merged_parts) v.push_back({m[0], m[1]});
+                               return v;
+                             },
+                             "[(part id, id of the thumbnail part covering it)]: parts merged into their parent "
+                             "because the budget was below the number of parts.")
       .def_property_readonly("slice_errors",
                              [](const FitResult& r) {
                                py::list l;

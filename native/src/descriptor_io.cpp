@@ -277,6 +277,7 @@ void write_part_shape(Out& o, const PartShape& part) {
     o.raw("]}");
   }
   o.raw("]");
+  if (part.parent >= 0) o.raw(",").key("parent").integer(part.parent);
   if (!part.members.empty()) {
     o.raw(",").key("members").raw("[");
     for (std::size_t i = 0; i < part.members.size(); ++i) {
@@ -324,6 +325,8 @@ PartShape read_part_shape(const json& pj, const std::string& file, const std::st
     if (i > 0 && s.x < part.slices.back().x) fail(file, wi, "slices must be in ascending x");
     part.slices.push_back(std::move(s));
   }
+  if (pj.contains("parent"))
+    part.parent = int(integer(pj["parent"], file, sub(w, "parent"), -1, std::numeric_limits<int>::max()));
   if (pj.contains("members")) {
     const std::string wm = sub(w, "members");
     const json& mem = array(pj["members"], file, wm, 0);

@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <string>
 
@@ -332,6 +333,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   // diagonal d-cylinder far outside the model (the sample table at 7: IoU 0.20 with it, the
   // leg dropped instead without it); such limbs keep their pieces.
   constexpr double kMaxLimbVolumeRatio = 1.5;
+  constexpr double kMaxMergeVolumeRatio = 1.5;
   auto slice_volume = [](const PartShape& p) {
     const int n = int(p.slices.size());
     if (n == 0) return 0.0;
@@ -367,6 +369,68 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     measurable = units;
   }
 
+  // Still more parts than d-cylinders: merge the smallest part whose parent is a limb (not a
+  // body) into that parent's unit (measured anew from both parts' slices, merge_part_shapes),
+  // repeatedly. A
+  // merged ear or finger keeps part of its volume covered where dropping it would cover none
+  // ("every significant part survives at 7 primitives", SPEC); what has no parent is dropped
+  // below. Ties: the lower id merges first.
+  FitResult result;
+  std::deque<PartShape> merged_store;  // stable addresses for `measurable`
+  if (options.merge_into_parents) {
+    auto ids_of = [](const PartShape* p) { return p->members.empty() ? std::vector<int>{p->id} : p->members; };
+    std::vector<std::array<int, 2>> refused;  // (part id, host id) merges that failed the guard
+    while (std::size_t(options.budget) < measurable.size()) {
+      // Candidates: parts whose parent is in another unit, smallest first.
+      std::vector<std::pair<double, std::size_t>> order;
+      std::vector<std::size_t> host_of(measurable.size(), measurable.size());
+      for (std::size_t u = 0; u < measurable.size(); ++u) {
+        const int par = measurable[u]->parent;
+        if (par < 0) continue;
+        for (std::size_t q = 0; q < measurable.size() && host_of[u] == measurable.size(); ++q) {
+          if (q == u) continue;
+          const std::vector<int> ids = ids_of(measurable[q]);
+          if (std::find(ids.begin(), ids.end(), par) != ids.end()) host_of[u] = q;
+        }
+        if (host_of[u] != measurable.size()) order.push_back({slice_volume(*measurable[u]), u});
+      }
+      std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      bool done = false;
+      for (const auto& cand : order) {
+        const std::size_t best = cand.second, into = host_of[best];
+        const std::array<int, 2> key{measurable[best]->id, measurable[into]->id};
+        if (std::find(refused.begin(), refused.end(), key) != refused.end()) continue;
+        // Never into a body (a part without a parent: the base part of a component): one
+        // d-cylinder through a body and a limb hanging from it is neither (an octopus head with
+        // two tentacles became a frustum four times the head's volume, IoU at 7 0.51 -> 0.17).
+        if (measurable[into]->parent < 0) continue;
+        PartShape merged = merge_part_shapes(*measurable[into], *measurable[best], shape);
+        // Guard, as for limbs: a merge that is far fatter than its two parts (a tentacle merged
+        // into the head turns the head's axis along the tentacle) covers little of either and
+        // fills the space between them; then the part is dropped instead.
+        if (!(slice_volume(merged) <= kMaxMergeVolumeRatio * (slice_volume(*measurable[into]) + cand.first))) {
+          refused.push_back(key);
+          continue;
+        }
+        merged.parent = measurable[into]->parent;
+        for (int id : ids_of(measurable[best])) result.merged_parts.push_back({id, merged.id});
+        merged_store.push_back(std::move(merged));
+        measurable[into] = &merged_store.back();
+        measurable.erase(measurable.begin() + std::ptrdiff_t(best));
+        done = true;
+        break;
+      }
+      if (!done) break;
+    }
+    // Merges into a part that was merged itself later name the final host.
+    for (auto& m : result.merged_parts)
+      for (const PartShape* p : measurable) {
+        const std::vector<int> ids = ids_of(p);
+        if (std::find(ids.begin(), ids.end(), m[0]) != ids.end()) m[1] = p->id;
+      }
+    std::sort(result.merged_parts.begin(), result.merged_parts.end());
+  }
+
   // Per-part geometry and the normalisers (over all parts of the descriptor).
   std::vector<PartState> all(measurable.size());
   Normalisers nm;
@@ -400,7 +464,6 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   nm.n3 = std::max(2.0 * max_slice, tiny);
 
   // Budget below the part count: keep the largest parts by volume (ties: lower id kept).
-  FitResult result;
   result.thumbnail.budget = options.budget;
   std::vector<std::size_t> order(all.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;

@@ -343,6 +343,121 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
 }
 
 namespace {
+// PCA frame (§3.2.2) of the points — mean and covariance, axes by decreasing variance, signs
+// fixed, right-handed — quantised to `quantum` before the local coordinates are taken (so the
+// stored frame and slices agree exactly), then the slices. With normals, a point's slice weight
+// is sqrt(1 - (n . X)^2) (arc length of the cross-section; flat caps weigh nothing), else 1.
+void frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
+                      double quantum, double voxel_size, const MeasureOptions& options) {
+  Vec3 mean = Vec3::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= double(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Vec3 d = p - mean;
+    cov += d * d.transpose();
+  }
+  cov /= double(points.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Vec3 e1 = eig.eigenvectors().col(2), e2 = eig.eigenvectors().col(1);
+  fix_sign(e1);
+  e2 = (e2 - e2.dot(e1) * e1).normalized();
+  fix_sign(e2);
+  const Vec3 e3 = e1.cross(e2);  // right-handed
+  Eigen::Matrix3d R;
+  R.col(0) = e1;
+  R.col(1) = e2;
+  R.col(2) = e3;
+  for (int r = 0; r < 3; ++r) {
+    part.frame.origin[std::size_t(r)] = quantize(mean[r], quantum);
+    for (int c = 0; c < 3; ++c) part.frame.rotation[std::size_t(r)][std::size_t(c)] = quantize(R(r, c), 1e-5);
+  }
+  Eigen::Matrix3d Rq;
+  Vec3 origin_q;
+  for (int r = 0; r < 3; ++r) {
+    origin_q[r] = part.frame.origin[std::size_t(r)];
+    for (int c = 0; c < 3; ++c) Rq(r, c) = part.frame.rotation[std::size_t(r)][std::size_t(c)];
+  }
+  const Eigen::Matrix3d Rinv = Rq.inverse();
+
+  std::vector<Vec3> local(points.size());
+  std::vector<double> weight(points.size(), 1.0);
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
+  for (std::size_t s = 0; s < points.size(); ++s) {
+    local[s] = Rinv * (points[s] - origin_q);
+    if (normals) {
+      const double nx = (*normals)[s].dot(e1);
+      weight[s] = std::sqrt(std::max(0.0, 1.0 - nx * nx));
+    }
+    x_min = std::min(x_min, local[s].x());
+    x_max = std::max(x_max, local[s].x());
+  }
+  part.x_min = x_min;
+  part.x_max = x_max;
+  const double spacing = options.slice_spacing * voxel_size;
+  part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
+  if (part.slices.empty()) {
+    // Only caps (every normal along X): plain sample means instead of nothing.
+    std::fill(weight.begin(), weight.end(), 1.0);
+    part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
+  }
+}
+
+}  // namespace
+
+PartShape merge_part_shapes(const PartShape& a, const PartShape& b, const ShapeDescriptor& shape) {
+  // Each slice's cross-section as points: 16 directions, the radius in each interpolated
+  // linearly between the sector profile's mid-angles (the ellipse of RW/RH without a profile).
+  constexpr int kDirections = 16;
+  std::vector<Vec3> points;
+  for (const PartShape* p : {&a, &b}) {
+    for (const BodySlice& sl : p->slices) {
+      const int K = int(sl.profile.size());
+      const auto ab = ellipse_radii_from_measurements(sl.rw, sl.rh);
+      for (int d = 0; d < kDirections; ++d) {
+        const double phi = 2.0 * M_PI * (d + 0.5) / kDirections;
+        double r;
+        if (K > 0) {
+          const double u = phi / (2.0 * M_PI) * K - 0.5;  // sector k's mid-angle at u = k
+          const int k0 = int(std::floor(u));
+          const double f = u - k0;
+          r = (1 - f) * sl.profile[std::size_t(((k0 % K) + K) % K)] + f * sl.profile[std::size_t(((k0 + 1) % K + K) % K)];
+        } else {
+          const double c = std::cos(phi), s = std::sin(phi);
+          const double den = std::sqrt(ab[1] * ab[1] * c * c + ab[0] * ab[0] * s * s);
+          r = den > 0 ? ab[0] * ab[1] / den : 0.0;
+        }
+        const auto w = p->frame.to_world(sl.x, sl.cy + r * std::cos(phi), sl.cz + r * std::sin(phi));
+        points.emplace_back(w[0], w[1], w[2]);
+      }
+    }
+  }
+  if (points.empty()) throw InvalidInputError("merge_part_shapes: neither part has slices");
+  PartShape out;
+  out.id = a.id;
+  out.color = a.color;
+  out.area = a.area + b.area;
+  out.samples = a.samples + b.samples;
+  out.skeleton = a.skeleton;
+  out.skeleton.insert(out.skeleton.end(), b.skeleton.begin(), b.skeleton.end());
+  out.members = a.members.empty() ? std::vector<int>{a.id} : a.members;
+  if (b.members.empty())
+    out.members.push_back(b.id);
+  else
+    out.members.insert(out.members.end(), b.members.begin(), b.members.end());
+  std::sort(out.members.begin(), out.members.end());
+  const double quantum = shape.quantum > 0 ? shape.quantum : 1e-4;
+  const double voxel_size = shape.voxel_size > 0 ? shape.voxel_size : 1.0;
+  frame_and_slices(out, points, nullptr, quantum, voxel_size, shape.options);
+  ShapeDescriptor q;  // quantised like the descriptor's own parts
+  q.quantum = quantum;
+  q.voxel_size = shape.voxel_size;
+  q.parts.push_back(std::move(out));
+  quantize_shape(q);
+  return std::move(q.parts.front());
+}
+
+namespace {
 // fixed_quantum > 0: use it instead of the quantum of these samples' extent (the limbs of a
 // descriptor are stored at the quantum of its parts).
 ShapeDescriptor measure_labelled(const MeshView& mesh, const std::vector<int32_t>& triangle_labels, double voxel_size,
@@ -477,59 +592,12 @@ ShapeDescriptor measure_labelled(const MeshView& mesh, const std::vector<int32_t
     part.area = part_area[part.id];
     part.samples = int(samples.size());
 
-    // PCA (§3.2.2): mean and covariance of the area-uniform samples.
-    Vec3 mean = Vec3::Zero();
-    for (const auto& s : samples) mean += s.p;
-    mean /= double(samples.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& s : samples) {
-      const Vec3 d = s.p - mean;
-      cov += d * d.transpose();
+    std::vector<Vec3> points(samples.size()), normals(samples.size());
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      points[k] = samples[k].p;
+      normals[k] = samples[k].n;
     }
-    cov /= double(samples.size());
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    Vec3 e1 = eig.eigenvectors().col(2), e2 = eig.eigenvectors().col(1);
-    fix_sign(e1);
-    e2 = (e2 - e2.dot(e1) * e1).normalized();
-    fix_sign(e2);
-    const Vec3 e3 = e1.cross(e2);  // right-handed
-    Eigen::Matrix3d R;
-    R.col(0) = e1;
-    R.col(1) = e2;
-    R.col(2) = e3;
-    // The frame is quantised before the local coordinates are taken, so the stored frame and
-    // the stored slices agree exactly.
-    for (int r = 0; r < 3; ++r) {
-      part.frame.origin[std::size_t(r)] = quantize(mean[r], shape.quantum);
-      for (int c = 0; c < 3; ++c) part.frame.rotation[std::size_t(r)][std::size_t(c)] = quantize(R(r, c), 1e-5);
-    }
-    Eigen::Matrix3d Rq;
-    Vec3 origin_q;
-    for (int r = 0; r < 3; ++r) {
-      origin_q[r] = part.frame.origin[std::size_t(r)];
-      for (int c = 0; c < 3; ++c) Rq(r, c) = part.frame.rotation[std::size_t(r)][std::size_t(c)];
-    }
-    const Eigen::Matrix3d Rinv = Rq.inverse();
-
-    std::vector<Vec3> local(samples.size());
-    std::vector<double> weight(samples.size());
-    double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
-    for (std::size_t s = 0; s < samples.size(); ++s) {
-      local[s] = Rinv * (samples[s].p - origin_q);
-      const double nx = samples[s].n.dot(e1);
-      weight[s] = std::sqrt(std::max(0.0, 1.0 - nx * nx));
-      x_min = std::min(x_min, local[s].x());
-      x_max = std::max(x_max, local[s].x());
-    }
-    part.x_min = x_min;
-    part.x_max = x_max;
-    const double spacing = options.slice_spacing * voxel_size;
-    part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
-    if (part.slices.empty()) {
-      // Only caps (every normal along X): plain sample means instead of nothing.
-      std::fill(weight.begin(), weight.end(), 1.0);
-      part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
-    }
+    frame_and_slices(part, points, &normals, shape.quantum, voxel_size, options);
     if (std::size_t(part.id) < part_skeletons.size()) part.skeleton = part_skeletons[std::size_t(part.id)];
     shape.parts.push_back(std::move(part));
   }
@@ -552,6 +620,8 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const DecomposeResult& decom
   if (!(voxel_size > 0.0)) voxel_size = skeleton.geometry.voxel_size;
   ShapeDescriptor shape =
       measure_parts(mesh, decomposition.triangle_labels, voxel_size, polylines, parts.base_part, options, progress);
+  for (PartShape& p : shape.parts)
+    if (p.id >= 0 && std::size_t(p.id) < parts.part_parent.size()) p.parent = parts.part_parent[std::size_t(p.id)];
 
   // Limbs of two or more pieces, measured as one part each (same samples' seed, same quantum).
   std::map<int, std::vector<int>> limb_members;
@@ -580,6 +650,7 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const DecomposeResult& decom
   ShapeDescriptor limbs = measure_labelled(mesh, limb_labels, voxel_size, limb_polylines, -1, options, {}, shape.quantum);
   for (PartShape& limb : limbs.parts) {
     limb.members = limb_members[limb.id];
+    if (limb.id >= 0 && std::size_t(limb.id) < parts.part_parent.size()) limb.parent = parts.part_parent[std::size_t(limb.id)];
     for (const PartShape& p : shape.parts)
       if (p.id == limb.id) limb.color = p.color;  // the limb shows in its body-side piece's colour
     shape.limbs.push_back(std::move(limb));

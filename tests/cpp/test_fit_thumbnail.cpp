@@ -174,6 +174,48 @@ TEST(FitThumbnail, BudgetBelowPartCountFitsLimbsWhole) {
   EXPECT_EQ(write_thumbnail_json(fit(back, 2).thumbnail), write_thumbnail_json(two.thumbnail));
 }
 
+// Below the part count (after limbs) a part whose parent is a limb is merged into it, measured
+// anew from both parts' slices; a part hanging from a body is dropped, never merged into it.
+TEST(FitThumbnail, BudgetBelowPartCountMergesIntoParentLimbs) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {40, 0, 0}, 8, 8, 0);     // body
+  add_frustum(m, {40, 0, 0}, {70, 0, 0}, 4, 3, 1);    // limb (parent: body)
+  add_frustum(m, {70, 0, 0}, {80, 4, 0}, 2, 1.5, 2);  // finger (parent: limb)
+  add_frustum(m, {0, 0, 0}, {0, 0, 20}, 3, 3, 3);     // tail (parent: body)
+  ShapeDescriptor s = measure(m);
+  ASSERT_EQ(s.parts.size(), 4u);
+  s.parts[1].parent = 0;
+  s.parts[2].parent = 1;
+  s.parts[3].parent = 0;
+  const FitResult three = fit(s, 3);
+  EXPECT_TRUE(three.thumbnail.dropped_parts.empty());
+  EXPECT_EQ(three.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}}));
+  ASSERT_EQ(three.thumbnail.parts.size(), 3u);
+  // The merged limb reaches from the body to the fingertip (world x 40..80).
+  const ThumbnailPart& limb = three.thumbnail.parts[1];
+  ASSERT_EQ(limb.id, 1);
+  double lo = 1e9, hi = -1e9;
+  for (const Ring& r : limb.rings) {
+    lo = std::min(lo, ring_world(limb, r)[0]);
+    hi = std::max(hi, ring_world(limb, r)[0]);
+  }
+  EXPECT_LT(lo, 43.0);
+  EXPECT_GT(hi, 76.0);
+  // Budget 2: nothing else has a limb for a parent; the smaller of limb+finger and tail goes.
+  const FitResult two = fit(s, 2);
+  EXPECT_EQ(two.thumbnail.parts.size(), 2u);
+  EXPECT_EQ(two.thumbnail.dropped_parts, (std::vector<int>{3}));
+  // Re-fit from shape.json (parents are stored) gives the same thumbnail.
+  const ShapeDescriptor back = read_shape_json(write_shape_json(s));
+  EXPECT_EQ(back.parts[2].parent, 1);
+  EXPECT_EQ(write_thumbnail_json(fit(back, 3).thumbnail), write_thumbnail_json(three.thumbnail));
+  // Without parents: the smallest parts are dropped as before.
+  FitOptions o;
+  o.budget = 3;
+  o.merge_into_parents = false;
+  EXPECT_EQ(fit_thumbnail(s, o).thumbnail.dropped_parts, (std::vector<int>{2}));
+}
+
 // Split selection follows the measured slices (Fig. 3.6): on a sphere the first splits go to the
 // bulk, not to the tips one slice at a time (which least-squares end rings would invite).
 TEST(FitThumbnail, SplitsOfARoundPartSpreadOverIt) {

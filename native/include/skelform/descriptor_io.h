@@ -21,6 +21,7 @@
 //              "samples","skeleton":[[x,y,z],...],
 //              "slices":[{"x","center":[y,z],"rw","rh","n","profile":[...]},...]},...]}
 //   (n = samples in the slice, 0 = interpolated; profile = BodySlice::profile).
+//   Optional per part (and limb): "parent" (the part it protrudes from or was cut from).
 //   Optional (minor addition, readers without it ignore it): "limbs":[{same keys as a part,
 //   "members":[part ids, >= 2]},...] — limbs cut at turning points, measured whole
 //   (ShapeDescriptor::limbs). A thumbnail part whose id is a limb's id and that was fitted

@@ -56,6 +56,10 @@ struct FitOptions {
   // whole budget whenever a split is possible.
   double tolerance = 1e-4;
   RingRadii ring_radii = RingRadii::LeastSquares;
+  // Budget below the number of parts (after limbs): merge the smallest part into its parent
+  // (PartShape::parent, merge_part_shapes) until the budget is met, instead of dropping it.
+  // Parts without a parent in the descriptor are still dropped, smallest first.
+  bool merge_into_parents = true;
 };
 
 struct FitResult {
@@ -66,6 +70,9 @@ struct FitResult {
   // Distortion terms (psi1, psi2, psi3, E) of every slice of every kept part, in part order —
   // for inspection, tests and reports.
   std::vector<std::vector<std::array<double, 4>>> slice_errors;
+  // Budget below the number of parts (after limbs): parts merged into the part they protrude
+  // from instead of being dropped, as (part id, id of the thumbnail part that now covers it).
+  std::vector<std::array<int, 2>> merged_parts;
 };
 
 // Ellipse semi-axes (alpha, beta) whose cross-section, sampled uniformly in arc length (as the

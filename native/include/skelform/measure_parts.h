@@ -51,6 +51,9 @@ struct PartShape {
   // Only in ShapeDescriptor::limbs: the part ids this limb measurement covers (ascending;
   // id = the piece nearest the body). Empty for ordinary parts.
   std::vector<int> members;
+  // The part this one protrudes from or was cut from (PartDecomposition::part_parent), -1 for
+  // the base part or when unknown. Lets a re-fit merge a part into its parent (fit_thumbnail.h).
+  int parent = -1;
 };
 
 struct MeasureOptions {
@@ -93,6 +96,13 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const std::vector<int32_t>& 
 // every limb of two or more parts (decomposition.parts.part_limb).
 ShapeDescriptor measure_parts(const MeshView& mesh, const DecomposeResult& decomposition,
                               const MeasureOptions& options = {}, const Progress& progress = {});
+
+// Two parts measured as one from their slices alone (no mesh): every slice's cross-section as
+// 16 points (radii from its sector profile), a PCA frame of all of them and new slices about one
+// voxel apart (§3.2.2 on these points instead of surface samples). id and colour are a's,
+// members the ids of both. Used by fit_thumbnail to merge a part into its parent when the
+// budget is below the number of parts; quantised like `shape`'s parts. Deterministic.
+PartShape merge_part_shapes(const PartShape& a, const PartShape& b, const ShapeDescriptor& shape);
 
 // Re-round every number of a descriptor built by hand (tests, Python) the way measure_parts
 // does; sets quantum from the parts' extent when it is not positive. Idempotent.
