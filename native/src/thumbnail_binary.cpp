@@ -196,7 +196,7 @@ std::string write_thumbnail_binary(const Thumbnail& t, const ThumbnailBinaryEnco
     throw InvalidInputError("binary thumbnail: unit exponent must be in -126..127");
   for (double o : enc.offset)
     if (!std::isfinite(o)) throw InvalidInputError("binary thumbnail: the encoding offset must be finite");
-  if (t.budget < 0) throw InvalidInputError("binary thumbnail: negative budget");
+  if (t.budget < 1) throw InvalidInputError("binary thumbnail: the budget must be at least 1");
   const double unit = std::ldexp(1.0, enc.unit_exponent);
   Writer w;
   w.s.append(kMagic, 4);
@@ -246,7 +246,8 @@ ThumbnailBinary read_thumbnail_binary(const std::string& bytes) {
   out.encoding.unit_exponent = int(int8_t(uint8_t(r.u8("unit exponent"))));
   if (out.encoding.unit_exponent < -126) bad("unit exponent " + std::to_string(out.encoding.unit_exponent) + " below -126");
   const uint32_t budget = r.u32("budget");
-  if (budget > uint32_t(std::numeric_limits<int>::max())) bad("budget " + std::to_string(budget) + " too large");
+  if (budget < 1 || budget > uint32_t(std::numeric_limits<int>::max()))
+    bad("budget " + std::to_string(budget) + " out of range [1, 2147483647]");
   out.thumbnail.budget = int(budget);
   const unsigned parts = r.u16("part count"), dropped = r.u16("dropped count");
   for (double& o : out.encoding.offset) {
