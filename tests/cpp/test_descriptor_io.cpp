@@ -213,3 +213,54 @@ TEST(DescriptorIo, FilesAndSizes) {
     EXPECT_LE(text.size(), std::size_t(300 + (budget - 1) * 60));
   }
 }
+
+// Since the readers parse with json_reader.h instead of nlohmann::json: JSON that is legal but
+// never written by Skelform still reads as before (nlohmann's rules), and what nlohmann rejected
+// is still a FormatError.
+TEST(DescriptorIo, ReaderFollowsTheJsonRules) {
+  const std::string shape = write_shape_json(figure_shape());
+  const std::string canonical = shape;
+  auto reads_back = [&](const std::string& text) {
+    try {
+      EXPECT_EQ(write_shape_json(read_shape_json(text)), canonical) << text.substr(0, 200);
+    } catch (const FormatError& e) {
+      ADD_FAILURE() << e.what();
+    }
+  };
+  // Whitespace between all tokens and a UTF-8 BOM.
+  std::string spaced;
+  for (char c : shape) {
+    spaced += c;
+    if (c == ',' || c == ':' || c == '{' || c == '[') spaced += "\n\t \r";
+  }
+  reads_back(spaced);
+  reads_back("\xEF\xBB\xBF" + shape + "\n");
+  // Escapes in keys and strings are decoded before comparing.
+  reads_back(replace_once(shape, "\"rw\":", "\"r\\u0077\":"));
+  const std::string h = figure_shape().mesh_hash;
+  char esc[8];
+  std::snprintf(esc, sizeof esc, "\\u%04x", unsigned(h[0]));
+  reads_back(replace_once(shape, "\"" + h + "\"", "\"" + std::string(esc) + h.substr(1) + "\""));
+  // Exponents and whole-valued doubles are numbers; a repeated key takes its last value.
+  reads_back(replace_once(shape, "\"version\":1", "\"version\":1e0"));
+  reads_back(replace_once(shape, "\"version\":1", "\"version\":2,\"version\":1"));
+  expect_format_error(replace_once(shape, "\"version\":1", "\"version\":1,\"version\":2"), "unsupported major version 2", true);
+  // ... but an integer field must be written as an integer.
+  expect_format_error(replace_once(shape, "\"profile_sectors\":8", "\"profile_sectors\":8.0"), "options.profile_sectors: expected an integer", true);
+  expect_format_error(replace_once(shape, "\"profile_sectors\":8", "\"profile_sectors\":8e0"), "options.profile_sectors: expected an integer", true);
+  // 64-bit seeds: the largest uint64 reads, one more is a double and is refused.
+  const std::string seed = "\"seed\":" + std::to_string(figure_shape().options.seed);
+  EXPECT_EQ(read_shape_json(replace_once(shape, seed, "\"seed\":18446744073709551615")).options.seed, UINT64_MAX);
+  expect_format_error(replace_once(shape, seed, "\"seed\":18446744073709551616"), "options.seed: expected a non-negative integer", true);
+  expect_format_error(replace_once(shape, seed, "\"seed\":-0.0"), "options.seed: expected a non-negative integer", true);
+  // A NUL byte ends the text, as it did for nlohmann.
+  reads_back(shape + std::string(1, '\0') + "anything");
+  // Not JSON: the message is nlohmann's, as before.
+  expect_format_error(replace_once(shape, "\"rw\":", "\"note\":\"\xFF\",\"rw\":"), "not valid JSON ([json.exception.parse_error", true);
+  expect_format_error(replace_once(shape, "\"rw\":", "\"note\":\"\\ud800\",\"rw\":"), "not valid JSON", true);
+  expect_format_error(replace_once(shape, "\"rw\":", "\"rw\":1e999,\"old_rw\":"), "not valid JSON", true);
+  expect_format_error(replace_once(shape, "\"rw\":", "\"rw\":01,\"old_rw\":"), "not valid JSON", true);
+  expect_format_error(replace_once(shape, "\"rw\":", "\"note\":[1,],\"rw\":"), "not valid JSON", true);
+  // A wrong "format" is quoted as written.
+  expect_format_error(replace_once(shape, "\"skelform.shape\"", "[\"skelform.shape\" , 1.50]"), "got [\"skelform.shape\",1.5]", true);
+}
