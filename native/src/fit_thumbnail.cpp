@@ -334,6 +334,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   // leg dropped instead without it); such limbs keep their pieces.
   constexpr double kMaxLimbVolumeRatio = 1.5;
   constexpr double kMaxMergeVolumeRatio = 1.5;
+  constexpr int kMaxMergeAttempts = 3;
   auto slice_volume = [](const PartShape& p) {
     const int n = int(p.slices.size());
     if (n == 0) return 0.0;
@@ -396,7 +397,9 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
       }
       std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
       bool done = false;
+      int attempts = 0;  // the three smallest candidates at most: each try re-measures a merge
       for (const auto& cand : order) {
+        if (attempts == kMaxMergeAttempts) break;
         const std::size_t best = cand.second, into = host_of[best];
         const std::array<int, 2> key{measurable[best]->id, measurable[into]->id};
         if (std::find(refused.begin(), refused.end(), key) != refused.end()) continue;
@@ -404,6 +407,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
         // d-cylinder through a body and a limb hanging from it is neither (an octopus head with
         // two tentacles became a frustum four times the head's volume, IoU at 7 0.51 -> 0.17).
         if (measurable[into]->parent < 0) continue;
+        ++attempts;
         PartShape merged = merge_part_shapes(*measurable[into], *measurable[best], shape);
         // Guard, as for limbs: a merge that is far fatter than its two parts (a tentacle merged
         // into the head turns the head's axis along the tentacle) covers little of either and

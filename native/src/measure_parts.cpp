@@ -406,9 +406,9 @@ void frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const st
 }  // namespace
 
 PartShape merge_part_shapes(const PartShape& a, const PartShape& b, const ShapeDescriptor& shape) {
-  // Each slice's cross-section as points: 16 directions, the radius in each interpolated
+  // Each slice's cross-section as points: 8 directions, the radius in each interpolated
   // linearly between the sector profile's mid-angles (the ellipse of RW/RH without a profile).
-  constexpr int kDirections = 16;
+  constexpr int kDirections = 8;
   std::vector<Vec3> points;
   for (const PartShape* p : {&a, &b}) {
     for (const BodySlice& sl : p->slices) {
@@ -448,13 +448,11 @@ PartShape merge_part_shapes(const PartShape& a, const PartShape& b, const ShapeD
   std::sort(out.members.begin(), out.members.end());
   const double quantum = shape.quantum > 0 ? shape.quantum : 1e-4;
   const double voxel_size = shape.voxel_size > 0 ? shape.voxel_size : 1.0;
+  // The frame is quantised (frame_and_slices) like every part's; the slices are not: the merge
+  // is an intermediate of the fit, recomputed identically from the same descriptor on every
+  // re-fit, and decimal rounding of thousands of slice numbers would cost more than the fit.
   frame_and_slices(out, points, nullptr, quantum, voxel_size, shape.options);
-  ShapeDescriptor q;  // quantised like the descriptor's own parts
-  q.quantum = quantum;
-  q.voxel_size = shape.voxel_size;
-  q.parts.push_back(std::move(out));
-  quantize_shape(q);
-  return std::move(q.parts.front());
+  return out;
 }
 
 namespace {

@@ -98,10 +98,11 @@ ShapeDescriptor measure_parts(const MeshView& mesh, const DecomposeResult& decom
                               const MeasureOptions& options = {}, const Progress& progress = {});
 
 // Two parts measured as one from their slices alone (no mesh): every slice's cross-section as
-// 16 points (radii from its sector profile), a PCA frame of all of them and new slices about one
+// 8 points (radii from its sector profile), a PCA frame of all of them and new slices about one
 // voxel apart (§3.2.2 on these points instead of surface samples). id and colour are a's,
 // members the ids of both. Used by fit_thumbnail to merge a part into its parent when the
-// budget is below the number of parts; quantised like `shape`'s parts. Deterministic.
+// budget is below the number of parts; its frame is quantised like `shape`'s parts, its slices
+// are not (an intermediate of the fit). Deterministic.
 PartShape merge_part_shapes(const PartShape& a, const PartShape& b, const ShapeDescriptor& shape);
 
 // Re-round every number of a descriptor built by hand (tests, Python) the way measure_parts
