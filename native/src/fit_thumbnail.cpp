@@ -333,7 +333,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   // diagonal d-cylinder far outside the model (the sample table at 7: IoU 0.20 with it, the
   // leg dropped instead without it); such limbs keep their pieces.
   constexpr double kMaxLimbVolumeRatio = 1.5;
-  constexpr double kMaxMergeVolumeRatio = 1.5;
+  constexpr double kMaxMergeVolumeRatio = 1.25;
   constexpr int kMaxMergeAttempts = 3;
   auto slice_volume = [](const PartShape& p) {
     const int n = int(p.slices.size());
