@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <map>
 #include <limits>
 #include <string>
 
@@ -381,6 +382,11 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   if (options.merge_into_parents) {
     auto ids_of = [](const PartShape* p) { return p->members.empty() ? std::vector<int>{p->id} : p->members; };
     std::vector<std::array<int, 2>> refused;  // (part id, host id) merges that failed the guard
+    // Volume of the parts a unit was made of (their own slices): the guard compares a merge with
+    // it, so a head that swallows its ears and horns one by one cannot grow step by step into a
+    // cone far bigger than all of them (classic cow at 7: a head of radius 41 on a body of 36).
+    std::map<const PartShape*, double> own_volume;
+    for (const PartShape* p : measurable) own_volume[p] = slice_volume(*p);
     while (std::size_t(options.budget) < measurable.size()) {
       // Candidates: parts whose parent is in another unit, smallest first.
       std::vector<std::pair<double, std::size_t>> order;
@@ -412,7 +418,8 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
         // Guard, as for limbs: a merge that is far fatter than its two parts (a tentacle merged
         // into the head turns the head's axis along the tentacle) covers little of either and
         // fills the space between them; then the part is dropped instead.
-        if (!(slice_volume(merged) <= kMaxMergeVolumeRatio * (slice_volume(*measurable[into]) + cand.first))) {
+        const double parts_volume = own_volume[measurable[into]] + own_volume[measurable[best]];
+        if (!(slice_volume(merged) <= kMaxMergeVolumeRatio * parts_volume)) {
           refused.push_back(key);
           continue;
         }
@@ -420,6 +427,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
         for (int id : ids_of(measurable[best])) result.merged_parts.push_back({id, merged.id});
         merged_store.push_back(std::move(merged));
         measurable[into] = &merged_store.back();
+        own_volume[measurable[into]] = parts_volume;
         measurable.erase(measurable.begin() + std::ptrdiff_t(best));
         done = true;
         break;
@@ -433,6 +441,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
         if (std::find(ids.begin(), ids.end(), m[0]) != ids.end()) m[1] = p->id;
       }
     std::sort(result.merged_parts.begin(), result.merged_parts.end());
+    result.merged_parts.erase(std::unique(result.merged_parts.begin(), result.merged_parts.end()), result.merged_parts.end());
   }
 
   // Per-part geometry and the normalisers (over all parts of the descriptor).
