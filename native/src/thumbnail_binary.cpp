@@ -127,6 +127,31 @@ std::array<double, 4> decode_quaternion(int qx, int qy, int qz) {
 // stay within what the readers (this one and the JSON's) accept.
 bool too_large(double v, double unit) { return !(std::abs(v) <= kMaxDescriptorMagnitude - unit); }
 
+// The stored x, y, z of a frame's quaternion, canonical so that decoding and encoding again
+// gives the same integers: x^2 + y^2 + z^2 <= 32767^2 (the largest component is pulled in when
+// rounding overshoots; otherwise the decoded w would be clamped to 0 and the decoded axis
+// renormalised), and when w decodes to 0 (a half turn, q and -q alike) the largest component is
+// positive, as quaternion_of picks it (found by fuzzing with a non-rotation "rotation").
+std::array<int, 3> stored_quaternion(const std::array<std::array<double, 3>, 3>& rotation) {
+  const auto q = quaternion_of(rotation);
+  std::array<long long, 3> v;
+  for (int c = 0; c < 3; ++c) v[std::size_t(c)] = std::lround(std::clamp(q[std::size_t(c)], -1.0, 1.0) * kQuatScale);
+  const long long s2 = (long long)kQuatScale * (long long)kQuatScale;
+  auto largest = [&v] {
+    std::size_t k = 0;
+    for (std::size_t c = 1; c < 3; ++c)
+      if (std::llabs(v[c]) > std::llabs(v[k])) k = c;
+    return k;
+  };
+  while (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] > s2) {
+    const std::size_t k = largest();
+    v[k] += v[k] > 0 ? -1 : 1;
+  }
+  if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] == s2 && v[largest()] < 0)
+    for (auto& c : v) c = -c;
+  return {int(v[0]), int(v[1]), int(v[2])};
+}
+
 int to_units(double v, double unit, const char* what) {
   const double u = std::round(v / unit);
   if (!std::isfinite(v) || std::abs(u) > 32767.0 || too_large(v, unit))
@@ -218,8 +243,7 @@ std::string write_thumbnail_binary(const Thumbnail& t, const ThumbnailBinaryEnco
     for (const auto& row : p.frame.rotation)
       for (double v : row)
         if (!std::isfinite(v)) throw InvalidInputError("binary thumbnail: non-finite rotation entry");
-    const auto q = quaternion_of(p.frame.rotation);
-    for (int c = 0; c < 3; ++c) w.i16(int(std::lround(std::clamp(q[std::size_t(c)], -1.0, 1.0) * kQuatScale)));
+    for (int c : stored_quaternion(p.frame.rotation)) w.i16(c);
     if (p.rings.size() < 2) throw InvalidInputError("binary thumbnail: part " + std::to_string(p.id) + " has fewer than 2 rings");
     w.u16(check_u16((long long)p.rings.size(), "ring count"));
     for (const Ring& r : p.rings) {
