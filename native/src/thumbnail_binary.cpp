@@ -17,6 +17,7 @@ constexpr char kMagic[4] = {'S', 'K', 'T', 'H'};
 constexpr std::size_t kHeaderBytes = 38;
 constexpr double kQuatScale = 32767.0;
 constexpr double kMaxUnits = 16000.0;  // unit choice: every length within this many units
+constexpr int kMaxOffsetUnitsLog2 = 40;  // |offset| <= 2^40 units
 
 // --- little-endian writer / reader ---------------------------------------------------------
 
@@ -154,7 +155,7 @@ std::array<int, 3> stored_quaternion(const std::array<std::array<double, 3>, 3>&
 
 int to_units(double v, double unit, const char* what) {
   const double u = std::round(v / unit);
-  if (!std::isfinite(v) || std::abs(u) > 32767.0 || too_large(v, unit))
+  if (!std::isfinite(v) || u < -32768.0 || u > 32767.0 || too_large(v, unit))
     throw InvalidInputError(std::string("binary thumbnail: ") + what + " " + std::to_string(v) +
                             " does not fit 16 bits at this encoding's unit");
   return int(u);
@@ -205,6 +206,12 @@ ThumbnailBinaryEncoding thumbnail_binary_encoding(const Thumbnail& thumbnail) {
     while (e > -126 && max_abs <= kMaxUnits * std::ldexp(1.0, e - 1)) --e;
     while (e < 127 && max_abs > kMaxUnits * std::ldexp(1.0, e)) ++e;
   }
+  // And no finer than 2^-40 of the offset: offset = k unit with |k| <= 2^40 keeps every decoded
+  // origin, offset + i unit, exact in a double (finer steps than that are below the double
+  // precision of the origin itself).
+  double centre_abs = 0;
+  for (double c : centre) centre_abs = std::max(centre_abs, std::abs(c));
+  while (e < 127 && centre_abs > std::ldexp(1.0, e + kMaxOffsetUnitsLog2)) ++e;
   enc.unit_exponent = std::clamp(e, -126, 127);
   const double unit = std::ldexp(1.0, enc.unit_exponent);
   for (int c = 0; c < 3; ++c) enc.offset[std::size_t(c)] = std::round(centre[std::size_t(c)] / unit) * unit;
@@ -220,7 +227,8 @@ std::string write_thumbnail_binary(const Thumbnail& t, const ThumbnailBinaryEnco
   if (enc.unit_exponent < -126 || enc.unit_exponent > 127)
     throw InvalidInputError("binary thumbnail: unit exponent must be in -126..127");
   for (double o : enc.offset)
-    if (!std::isfinite(o)) throw InvalidInputError("binary thumbnail: the encoding offset must be finite");
+    if (!std::isfinite(o) || std::abs(o) > std::ldexp(1.0, enc.unit_exponent + kMaxOffsetUnitsLog2))
+      throw InvalidInputError("binary thumbnail: the encoding offset must be finite and within 2^40 units");
   if (t.budget < 1) throw InvalidInputError("binary thumbnail: the budget must be at least 1");
   const double unit = std::ldexp(1.0, enc.unit_exponent);
   Writer w;
@@ -279,6 +287,8 @@ ThumbnailBinary read_thumbnail_binary(const std::string& bytes) {
     if (!std::isfinite(o)) bad("non-finite offset");
   }
   const double unit = std::ldexp(1.0, out.encoding.unit_exponent);
+  for (double o : out.encoding.offset)
+    if (std::abs(o) > std::ldexp(unit, kMaxOffsetUnitsLog2)) bad("offset beyond 2^40 units");
   // Each part needs at least 19 + 2 * 10 bytes: reject impossible counts before reserving.
   if ((bytes.size() - r.pos) / 39 < parts) bad("part count " + std::to_string(parts) + " exceeds the file's size");
   // Ids are taken as they are (like the JSON reader): fit writes them ascending, but a

@@ -82,16 +82,18 @@ TEST(ThumbnailBinary, SizeIsHeaderPlusPartsPlusRings) {
 }
 
 TEST(ThumbnailBinary, FarFromTheOriginAndTiny) {
-  for (double scale : {1e-9, 1.0, 1e9}) {
+  for (double scale : {1e-9, 1.0, 1e9, -1.0}) {
     Thumbnail t = fitted(7);
     for (auto& p : t.parts) {
-      for (auto& o : p.frame.origin) o = 1e12 * (scale > 1 ? 1 : 0) + o * scale;
+      // scale -1: tiny parts (1e-6) 1e12 away, where the unit is set by the offset's precision.
+      const double k = scale < 0 ? 1e-6 : scale;
+      for (auto& o : p.frame.origin) o = 1e12 * (scale > 1 || scale < 0 ? 1 : 0) + o * k;
       for (auto& r : p.rings) {
-        r.x *= scale;
-        r.cy *= scale;
-        r.cz *= scale;
-        r.ry *= scale;
-        r.rz *= scale;
+        r.x *= k;
+        r.cy *= k;
+        r.cz *= k;
+        r.ry *= k;
+        r.rz *= k;
       }
     }
     const std::string bytes = write_thumbnail_binary(t);

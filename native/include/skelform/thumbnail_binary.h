@@ -16,7 +16,8 @@
 //            q = x, y, z of the frame's unit quaternion (w >= 0 implied), scaled by 32767
 //            (<= 3e-5 per component, ~0.004 degrees); ring x ascending, >= 2 rings.
 // Precision: unit is the smallest power of two with every stored length <= 16000 units, i.e.
-// better than 1/16000 of the largest coordinate (the JSON stores 1e-3..1e-4 of the model).
+// better than 1/16000 of the largest coordinate (the JSON stores 1e-3..1e-4 of the model), and
+// with |offset| <= 2^40 units (so offset + i unit is exact in a double; readers check it).
 // Reading rejects a wrong magic, an unknown version, truncation, trailing bytes, counts or
 // rings that break the rules above and values beyond kMaxDescriptorMagnitude (1e15, as the JSON
 // readers) with FormatError. Writing then reading and writing again
