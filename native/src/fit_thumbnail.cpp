@@ -292,6 +292,136 @@ std::array<double, 3> validate_weights(const std::array<double, 3>& w) {
   return {w[0] / sum, w[1] / sum, w[2] / sum};
 }
 
+// Below-budget handling (fit_thumbnail): which units the fit starts from.
+constexpr double kMaxLimbVolumeRatio = 1.5;
+constexpr double kMaxMergeVolumeRatio = 1.25;
+constexpr int kMaxMergeAttempts = 3;
+
+// Volume of a part's slices as elliptic discs (slice thickness = extent / slices).
+double slice_volume(const PartShape& p) {
+  const int n = int(p.slices.size());
+  if (n == 0) return 0.0;
+  const double h = (p.x_max - p.x_min) / n;
+  double v = 0;
+  for (const auto& sl : p.slices) {
+    const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
+    v += M_PI * r[0] * r[1] * h;
+  }
+  return v;
+}
+
+// The part ids a unit stands for: a limb's or a merge's members, else its own id.
+std::vector<int> ids_of(const PartShape* p) { return p->members.empty() ? std::vector<int>{p->id} : p->members; }
+
+// Budget below the number of parts: every limb cut at turning points (ShapeDescriptor::limbs)
+// is fitted as one part instead of its pieces, so the budget goes to whole limbs rather than
+// dropping a forearm here and a hand there (the coarse-to-fine splits below still find the
+// bends when the budget allows). Only then are the smallest remaining parts dropped.
+// A limb is used only when it is tube-like: its slices' volume at most kMaxLimbVolumeRatio
+// times its pieces' together. Pieces that meet at a sharp angle, or a flat piece with a leg
+// (a table-top quarter whose leg Step 2.C cut off), measured as one part give one fat
+// diagonal d-cylinder far outside the model (the sample table at 7: IoU 0.20 with it, the
+// leg dropped instead without it); such limbs keep their pieces.
+void use_limbs(const ShapeDescriptor& shape, const FitOptions& options, std::vector<const PartShape*>& measurable) {
+  if (std::size_t(options.budget) >= measurable.size() || shape.limbs.empty()) return;
+  std::vector<int> covered;
+  std::vector<const PartShape*> units;
+  for (const auto& limb : shape.limbs) {
+    if (limb.slices.empty() || limb.members.size() < 2) continue;
+    double pieces = 0;
+    for (const PartShape* p : measurable)
+      if (std::find(limb.members.begin(), limb.members.end(), p->id) != limb.members.end()) pieces += slice_volume(*p);
+    if (!(slice_volume(limb) <= kMaxLimbVolumeRatio * pieces)) continue;
+    for (const auto& sl : limb.slices)
+      if (sl.profile.size() > 64)
+        throw InvalidInputError("limb " + std::to_string(limb.id) + ": a slice profile has more than 64 sectors");
+    bool overlaps = false;
+    for (int m : limb.members) overlaps = overlaps || std::find(covered.begin(), covered.end(), m) != covered.end();
+    if (overlaps) continue;  // a malformed descriptor: each part in one limb at most
+    covered.insert(covered.end(), limb.members.begin(), limb.members.end());
+    units.push_back(&limb);
+  }
+  for (const PartShape* p : measurable)
+    if (std::find(covered.begin(), covered.end(), p->id) == covered.end()) units.push_back(p);
+  std::stable_sort(units.begin(), units.end(), [](const PartShape* a, const PartShape* b) { return a->id < b->id; });
+  measurable = units;
+}
+
+// Still more parts than d-cylinders: merge the smallest part whose parent is a limb (not a
+// body) into that parent's unit (measured anew from both parts' slices, merge_part_shapes),
+// repeatedly. A merged ear or finger keeps part of its volume covered where dropping it would cover none
+// ("every significant part survives at 7 primitives", SPEC); what has no parent is dropped
+// below. Ties: the lower id merges first.
+// merged_store keeps the merged shapes (stable addresses for `measurable`); returns the merges
+// as (part id, id of the unit now covering it).
+std::vector<std::array<int, 2>> merge_into_parent_limbs(const ShapeDescriptor& shape, const FitOptions& options,
+                                                        std::vector<const PartShape*>& measurable,
+                                                        std::deque<PartShape>& merged_store) {
+  std::vector<std::array<int, 2>> merged_parts;
+  std::vector<std::array<int, 2>> refused;  // (part id, host id) merges that failed the guard
+  // Volume of the parts a unit was made of (their own slices): the guard compares a merge with
+  // it, so a head that swallows its ears and horns one by one cannot grow step by step into a
+  // cone far bigger than all of them (classic cow at 7: a head of radius 41 on a body of 36).
+  std::map<const PartShape*, double> own_volume;
+  for (const PartShape* p : measurable) own_volume[p] = slice_volume(*p);
+  while (std::size_t(options.budget) < measurable.size()) {
+    // Candidates: parts whose parent is in another unit, smallest first.
+    std::vector<std::pair<double, std::size_t>> order;
+    std::vector<std::size_t> host_of(measurable.size(), measurable.size());
+    for (std::size_t u = 0; u < measurable.size(); ++u) {
+      const int par = measurable[u]->parent;
+      if (par < 0) continue;
+      for (std::size_t q = 0; q < measurable.size() && host_of[u] == measurable.size(); ++q) {
+        if (q == u) continue;
+        const std::vector<int> ids = ids_of(measurable[q]);
+        if (std::find(ids.begin(), ids.end(), par) != ids.end()) host_of[u] = q;
+      }
+      if (host_of[u] != measurable.size()) order.push_back({slice_volume(*measurable[u]), u});
+    }
+    std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    bool done = false;
+    int attempts = 0;  // the three smallest candidates at most: each try re-measures a merge
+    for (const auto& cand : order) {
+      if (attempts == kMaxMergeAttempts) break;
+      const std::size_t best = cand.second, into = host_of[best];
+      const std::array<int, 2> key{measurable[best]->id, measurable[into]->id};
+      if (std::find(refused.begin(), refused.end(), key) != refused.end()) continue;
+      // Never into a body (a part without a parent: the base part of a component): one
+      // d-cylinder through a body and a limb hanging from it is neither (an octopus head with
+      // two tentacles became a frustum four times the head's volume, IoU at 7 0.51 -> 0.17).
+      if (measurable[into]->parent < 0) continue;
+      ++attempts;
+      PartShape merged = merge_part_shapes(*measurable[into], *measurable[best], shape);
+      // Guard, as for limbs: a merge that is far fatter than its two parts (a tentacle merged
+      // into the head turns the head's axis along the tentacle) covers little of either and
+      // fills the space between them; then the part is dropped instead.
+      const double parts_volume = own_volume[measurable[into]] + own_volume[measurable[best]];
+      if (!(slice_volume(merged) <= kMaxMergeVolumeRatio * parts_volume)) {
+        refused.push_back(key);
+        continue;
+      }
+      merged.parent = measurable[into]->parent;
+      for (int id : ids_of(measurable[best])) merged_parts.push_back({id, merged.id});
+      merged_store.push_back(std::move(merged));
+      measurable[into] = &merged_store.back();
+      own_volume[measurable[into]] = parts_volume;
+      measurable.erase(measurable.begin() + std::ptrdiff_t(best));
+      done = true;
+      break;
+    }
+    if (!done) break;
+  }
+  // Merges into a part that was merged itself later name the final host.
+  for (auto& m : merged_parts)
+    for (const PartShape* p : measurable) {
+      const std::vector<int> ids = ids_of(p);
+      if (std::find(ids.begin(), ids.end(), m[0]) != ids.end()) m[1] = p->id;
+    }
+  std::sort(merged_parts.begin(), merged_parts.end());
+  merged_parts.erase(std::unique(merged_parts.begin(), merged_parts.end()), merged_parts.end());
+  return merged_parts;
+}
+
 }  // namespace
 
 void quantize_thumbnail(Thumbnail& thumbnail, double quantum) {
@@ -324,125 +454,10 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     if (!p.slices.empty()) measurable.push_back(&p);
   }
   if (measurable.empty()) throw InvalidInputError("the shape descriptor has no part with slices: nothing to fit");
-  // Budget below the number of parts: every limb cut at turning points (ShapeDescriptor::limbs)
-  // is fitted as one part instead of its pieces, so the budget goes to whole limbs rather than
-  // dropping a forearm here and a hand there (the coarse-to-fine splits below still find the
-  // bends when the budget allows). Only then are the smallest remaining parts dropped.
-  // A limb is used only when it is tube-like: its slices' volume at most kMaxLimbVolumeRatio
-  // times its pieces' together. Pieces that meet at a sharp angle, or a flat piece with a leg
-  // (a table-top quarter whose leg Step 2.C cut off), measured as one part give one fat
-  // diagonal d-cylinder far outside the model (the sample table at 7: IoU 0.20 with it, the
-  // leg dropped instead without it); such limbs keep their pieces.
-  constexpr double kMaxLimbVolumeRatio = 1.5;
-  constexpr double kMaxMergeVolumeRatio = 1.25;
-  constexpr int kMaxMergeAttempts = 3;
-  auto slice_volume = [](const PartShape& p) {
-    const int n = int(p.slices.size());
-    if (n == 0) return 0.0;
-    const double h = (p.x_max - p.x_min) / n;
-    double v = 0;
-    for (const auto& sl : p.slices) {
-      const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
-      v += M_PI * r[0] * r[1] * h;
-    }
-    return v;
-  };
-  if (std::size_t(options.budget) < measurable.size() && !shape.limbs.empty()) {
-    std::vector<int> covered;
-    std::vector<const PartShape*> units;
-    for (const auto& limb : shape.limbs) {
-      if (limb.slices.empty() || limb.members.size() < 2) continue;
-      double pieces = 0;
-      for (const PartShape* p : measurable)
-        if (std::find(limb.members.begin(), limb.members.end(), p->id) != limb.members.end()) pieces += slice_volume(*p);
-      if (!(slice_volume(limb) <= kMaxLimbVolumeRatio * pieces)) continue;
-      for (const auto& sl : limb.slices)
-        if (sl.profile.size() > 64)
-          throw InvalidInputError("limb " + std::to_string(limb.id) + ": a slice profile has more than 64 sectors");
-      bool overlaps = false;
-      for (int m : limb.members) overlaps = overlaps || std::find(covered.begin(), covered.end(), m) != covered.end();
-      if (overlaps) continue;  // a malformed descriptor: each part in one limb at most
-      covered.insert(covered.end(), limb.members.begin(), limb.members.end());
-      units.push_back(&limb);
-    }
-    for (const PartShape* p : measurable)
-      if (std::find(covered.begin(), covered.end(), p->id) == covered.end()) units.push_back(p);
-    std::stable_sort(units.begin(), units.end(), [](const PartShape* a, const PartShape* b) { return a->id < b->id; });
-    measurable = units;
-  }
-
-  // Still more parts than d-cylinders: merge the smallest part whose parent is a limb (not a
-  // body) into that parent's unit (measured anew from both parts' slices, merge_part_shapes),
-  // repeatedly. A
-  // merged ear or finger keeps part of its volume covered where dropping it would cover none
-  // ("every significant part survives at 7 primitives", SPEC); what has no parent is dropped
-  // below. Ties: the lower id merges first.
+  use_limbs(shape, options, measurable);
   FitResult result;
   std::deque<PartShape> merged_store;  // stable addresses for `measurable`
-  if (options.merge_into_parents) {
-    auto ids_of = [](const PartShape* p) { return p->members.empty() ? std::vector<int>{p->id} : p->members; };
-    std::vector<std::array<int, 2>> refused;  // (part id, host id) merges that failed the guard
-    // Volume of the parts a unit was made of (their own slices): the guard compares a merge with
-    // it, so a head that swallows its ears and horns one by one cannot grow step by step into a
-    // cone far bigger than all of them (classic cow at 7: a head of radius 41 on a body of 36).
-    std::map<const PartShape*, double> own_volume;
-    for (const PartShape* p : measurable) own_volume[p] = slice_volume(*p);
-    while (std::size_t(options.budget) < measurable.size()) {
-      // Candidates: parts whose parent is in another unit, smallest first.
-      std::vector<std::pair<double, std::size_t>> order;
-      std::vector<std::size_t> host_of(measurable.size(), measurable.size());
-      for (std::size_t u = 0; u < measurable.size(); ++u) {
-        const int par = measurable[u]->parent;
-        if (par < 0) continue;
-        for (std::size_t q = 0; q < measurable.size() && host_of[u] == measurable.size(); ++q) {
-          if (q == u) continue;
-          const std::vector<int> ids = ids_of(measurable[q]);
-          if (std::find(ids.begin(), ids.end(), par) != ids.end()) host_of[u] = q;
-        }
-        if (host_of[u] != measurable.size()) order.push_back({slice_volume(*measurable[u]), u});
-      }
-      std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      bool done = false;
-      int attempts = 0;  // the three smallest candidates at most: each try re-measures a merge
-      for (const auto& cand : order) {
-        if (attempts == kMaxMergeAttempts) break;
-        const std::size_t best = cand.second, into = host_of[best];
-        const std::array<int, 2> key{measurable[best]->id, measurable[into]->id};
-        if (std::find(refused.begin(), refused.end(), key) != refused.end()) continue;
-        // Never into a body (a part without a parent: the base part of a component): one
-        // d-cylinder through a body and a limb hanging from it is neither (an octopus head with
-        // two tentacles became a frustum four times the head's volume, IoU at 7 0.51 -> 0.17).
-        if (measurable[into]->parent < 0) continue;
-        ++attempts;
-        PartShape merged = merge_part_shapes(*measurable[into], *measurable[best], shape);
-        // Guard, as for limbs: a merge that is far fatter than its two parts (a tentacle merged
-        // into the head turns the head's axis along the tentacle) covers little of either and
-        // fills the space between them; then the part is dropped instead.
-        const double parts_volume = own_volume[measurable[into]] + own_volume[measurable[best]];
-        if (!(slice_volume(merged) <= kMaxMergeVolumeRatio * parts_volume)) {
-          refused.push_back(key);
-          continue;
-        }
-        merged.parent = measurable[into]->parent;
-        for (int id : ids_of(measurable[best])) result.merged_parts.push_back({id, merged.id});
-        merged_store.push_back(std::move(merged));
-        measurable[into] = &merged_store.back();
-        own_volume[measurable[into]] = parts_volume;
-        measurable.erase(measurable.begin() + std::ptrdiff_t(best));
-        done = true;
-        break;
-      }
-      if (!done) break;
-    }
-    // Merges into a part that was merged itself later name the final host.
-    for (auto& m : result.merged_parts)
-      for (const PartShape* p : measurable) {
-        const std::vector<int> ids = ids_of(p);
-        if (std::find(ids.begin(), ids.end(), m[0]) != ids.end()) m[1] = p->id;
-      }
-    std::sort(result.merged_parts.begin(), result.merged_parts.end());
-    result.merged_parts.erase(std::unique(result.merged_parts.begin(), result.merged_parts.end()), result.merged_parts.end());
-  }
+  if (options.merge_into_parents) result.merged_parts = merge_into_parent_limbs(shape, options, measurable, merged_store);
 
   // Per-part geometry and the normalisers (over all parts of the descriptor).
   std::vector<PartState> all(measurable.size());
