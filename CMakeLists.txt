@@ -12,8 +12,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SKELFORM_BUILD_PYTHON "Build the pybind11 module" ON)
-option(SKELFORM_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(SKELFORM_BUILD_BENCHMARKS "Build Google Benchmark programs" OFF)
+# Tests only when this is the top-level project (not when added with add_subdirectory).
+option(SKELFORM_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(SKELFORM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SKELFORM_FUZZ "Build libFuzzer harnesses (needs clang)" OFF)
 
@@ -34,13 +34,48 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# One algorithm per header/source pair; every source in native/src belongs to the core library.
-file(GLOB SKELFORM_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/src/*.cpp)
-add_library(skelform_core STATIC ${SKELFORM_CORE_SOURCES})
+# Warnings for every target this project builds (library, module, tests, harnesses).
+add_compile_options(-Wall -Wextra)
+
+# One algorithm per header/source pair, one folder per family (docs/architecture.md). Each
+# family lists its sources so a new file is a deliberate edit, not a glob side effect.
+set(SKELFORM_SRC ${CMAKE_CURRENT_SOURCE_DIR}/native/src)
+set(SKELFORM_CORE_FAMILY_SOURCES
+  ${SKELFORM_SRC}/core/mesh.cpp
+  ${SKELFORM_SRC}/core/mesh_hash.cpp)
+set(SKELFORM_IO_SOURCES
+  ${SKELFORM_SRC}/io/compact_number.cpp
+  ${SKELFORM_SRC}/io/descriptor_io.cpp
+  ${SKELFORM_SRC}/io/json_reader.cpp
+  ${SKELFORM_SRC}/io/mesh_io.cpp)
+set(SKELFORM_VOXEL_SOURCES
+  ${SKELFORM_SRC}/voxel/thinning.cpp
+  ${SKELFORM_SRC}/voxel/voxel_grid.cpp
+  ${SKELFORM_SRC}/voxel/voxelize.cpp)
+set(SKELFORM_SKELETON_SOURCES
+  ${SKELFORM_SRC}/skeleton/reclassify_joint_clusters.cpp
+  ${SKELFORM_SRC}/skeleton/remove_sub_branches.cpp
+  ${SKELFORM_SRC}/skeleton/replace_close_joints.cpp
+  ${SKELFORM_SRC}/skeleton/skeleton_graph.cpp
+  ${SKELFORM_SRC}/skeleton/skeleton_graph_edit.cpp
+  ${SKELFORM_SRC}/skeleton/skeleton_refine.cpp
+  ${SKELFORM_SRC}/skeleton/smooth_skeleton.cpp
+  ${SKELFORM_SRC}/skeleton/surface_radii.cpp)
+set(SKELFORM_PARTS_SOURCES
+  ${SKELFORM_SRC}/parts/decompose.cpp
+  ${SKELFORM_SRC}/parts/pipeline.cpp)
+set(SKELFORM_THUMBNAIL_SOURCES
+  ${SKELFORM_SRC}/thumbnail/dcylinder.cpp
+  ${SKELFORM_SRC}/thumbnail/fit_thumbnail.cpp
+  ${SKELFORM_SRC}/thumbnail/measure_parts.cpp
+  ${SKELFORM_SRC}/thumbnail/thumbnail_binary.cpp)
+
+add_library(skelform_core STATIC
+  ${SKELFORM_CORE_FAMILY_SOURCES} ${SKELFORM_IO_SOURCES} ${SKELFORM_VOXEL_SOURCES}
+  ${SKELFORM_SKELETON_SOURCES} ${SKELFORM_PARTS_SOURCES} ${SKELFORM_THUMBNAIL_SOURCES})
 target_include_directories(skelform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include)
 target_link_libraries(skelform_core PUBLIC Eigen3::Eigen PRIVATE OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
-target_compile_options(skelform_core PRIVATE -Wall -Wextra)
-# Debian's OpenVDB needs Imath's half tables at link time (ALGORITHM_NOTES.md).
+# Debian's OpenVDB needs Imath's half tables at link time (docs/architecture.md).
 find_library(IMATH_LIB NAMES Imath-3_1 Imath)
 if(IMATH_LIB)
   target_link_libraries(skelform_core PRIVATE ${IMATH_LIB})
@@ -51,8 +86,9 @@ if(SKELFORM_BUILD_PYTHON)
   set(Python_EXECUTABLE /usr/bin/python3)
   find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module NumPy)
   find_package(pybind11 2.10 REQUIRED CONFIG)
-  file(GLOB SKELFORM_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/python/*.cpp)
-  pybind11_add_module(_native MODULE ${SKELFORM_PY_SOURCES})
+  pybind11_add_module(_native MODULE
+    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/module.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_thumbnail.cpp)
   target_link_libraries(_native PRIVATE skelform_core)
 endif()
 
@@ -69,16 +105,6 @@ if(SKELFORM_BUILD_TESTS)
     target_link_libraries(${name} PRIVATE skelform_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE SKELFORM_SHARED_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
-  endforeach()
-endif()
-
-if(SKELFORM_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
-  file(GLOB SKELFORM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/bench_*.cpp)
-  foreach(src ${SKELFORM_BENCH_SOURCES})
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE skelform_core benchmark::benchmark)
   endforeach()
 endif()
 

@@ -12,7 +12,7 @@
 
 Everything heavy runs in the compiled module (``skelform._native``); this module only adapts
 arguments and adds file handling. The file formats are documented in docs/formats.md and
-native/include/skelform/descriptor_io.h: ``thumb_<B>.json`` ("skelform.thumbnail" v1) and
+native/include/skelform/io/descriptor_io.h: ``thumb_<B>.json`` ("skelform.thumbnail" v1) and
 ``shape.json`` ("skelform.shape" v1); both are written byte-deterministically, and readers
 reject a wrong format, an unknown major version or malformed content with FormatError
 (a ValueError).
@@ -248,7 +248,7 @@ def thumbnail_from_json(text):
 
 
 def thumbnail_to_binary(thumbnail):
-    """thumb_<B>.skt bytes: the compact binary descriptor (native/include/skelform/thumbnail_binary.h)."""
+    """thumb_<B>.skt bytes: the compact binary descriptor (native/include/skelform/thumbnail/thumbnail_binary.h)."""
     return _n().thumbnail_to_binary(thumbnail)
 
 

@@ -11,12 +11,12 @@
 #include <vector>
 
 #include "bindings.h"
-#include "skelform/descriptor_io.h"
-#include "skelform/dcylinder.h"
-#include "skelform/fit_thumbnail.h"
-#include "skelform/measure_parts.h"
-#include "skelform/mesh_hash.h"
-#include "skelform/thumbnail_binary.h"
+#include "skelform/io/descriptor_io.h"
+#include "skelform/thumbnail/dcylinder.h"
+#include "skelform/thumbnail/fit_thumbnail.h"
+#include "skelform/thumbnail/measure_parts.h"
+#include "skelform/core/mesh_hash.h"
+#include "skelform/thumbnail/thumbnail_binary.h"
 
 namespace skelform::python {
 

@@ -18,10 +18,10 @@
 #include <utility>
 #include <vector>
 
-#include "skelform/errors.h"
-#include "skelform/mesh.h"
-#include "skelform/pipeline.h"
-#include "skelform/progress.h"
+#include "skelform/core/errors.h"
+#include "skelform/core/mesh.h"
+#include "skelform/parts/pipeline.h"
+#include "skelform/core/progress.h"
 
 namespace skelform::python {
 

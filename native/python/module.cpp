@@ -17,9 +17,9 @@
 #include <sstream>
 
 #include "bindings.h"
-#include "skelform/mesh_io.h"
-#include "skelform/thinning.h"
-#include "skelform/voxelize.h"
+#include "skelform/io/mesh_io.h"
+#include "skelform/voxel/thinning.h"
+#include "skelform/voxel/voxelize.h"
 
 namespace skelform::python {
 

@@ -1,0 +1,54 @@
+// Stage 6 (§4.4): skeleton-guided decomposition of the voxel model into parts.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "skelform/core/progress.h"
+#include "skelform/skeleton/skeleton_graph.h"
+#include "skelform/skeleton/surface_radii.h"
+#include "skelform/voxel/voxel_grid.h"
+
+namespace skelform {
+
+struct DecompositionOptions {
+  // Boundary search (Step 2.B): walking in from the protruding part, an SV is a boundary point
+  // when its radius exceeds the median radius of the next 3 SVs outward by this ratio.
+  double radius_jump_ratio = 0.5;
+  double search_offset = 1.0;            // epsilon of the delta1-eps..delta2+eps window (voxels)
+  double merge_angle_deg = 150.0;        // protruding/base angle >= this -> merge (nearly parallel)
+  bool split_at_turning_points = true;   // Step 2.C
+  // Skelform additions (the dissertation gives no numbers for these):
+  double min_radius_jump = 1.5;          // a radius jump must also exceed this many voxels (above digitisation noise)
+  double search_lower_ratio = 0.5;       // window lower bound = this x delta1 - eps (the dissertation: delta1 - eps; bodies are not round)
+  double jump_search_factor = 2.0;       // jump searched out to this multiple of delta2 + eps from the parent skeleton
+  double merge_min_radius_ratio = 0.8;   // merging also needs the protruding radius >= this x delta1 (a trunk continuation, not a thin tail)
+  double merge_min_base_length = 4.0;    // merging also needs a base skeleton direction at least this x delta1 long
+  bool merge_below_base = false;         // also merge a parallel, equally thick continuation into a protruding parent
+  double split_max_radius_ratio = 0.8;   // Step 2.C only splits parts at most this x as thick as their parent (0 = always)
+  int min_split_svs = 3;                 // Step 2.C never cuts off a piece shorter than this many SVs
+  double min_part_fraction = 0.005;      // parts below this fraction of the surface voxels merge into their largest skeleton neighbour
+};
+
+struct PartDecomposition {
+  std::vector<int32_t> voxel_labels;           // per grid cell: part id, -1 for background
+  int num_parts = 0;
+  int base_part = -1;                           // Step 2.A
+  std::vector<int64_t> part_voxel_counts;       // per part
+  std::vector<std::vector<int>> part_skeletons; // per part: ordered SV indices of its skeleton polyline
+  std::vector<int32_t> sv_part;                 // per SV: its part (-1 for invalidated SVs)
+  // Per part: the limb it belongs to. Step 2.C cuts one protruding part into pieces at its
+  // turning points (upper arm, forearm, hand); every piece gets the id of the piece nearest
+  // the body as its limb, every other part its own id. Thumbnails use it to fit a whole limb
+  // with one d-cylinder chain when the budget is below the number of parts (fit_thumbnail.h).
+  std::vector<int32_t> part_limb;
+  // Per part: the part it protrudes from (Step 2.B) or was cut from (Step 2.C); -1 for the base
+  // parts and when that part was merged into this one.
+  std::vector<int32_t> part_parent;
+};
+
+PartDecomposition decompose_parts(const VoxelGrid& solid, const SkeletonGraph& skeleton,
+                                  const SurfaceAssignment& surface, const DecompositionOptions& options = {},
+                                  const Progress& progress = {});
+
+}  // namespace skelform

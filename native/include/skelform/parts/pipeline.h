@@ -1,0 +1,58 @@
+// Pipeline A stages 1-6 in one call: mesh -> solid -> skeleton -> refined skeleton -> radii ->
+// parts -> a label per input triangle. The thumbnail stages (7-9) start from its result.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "skelform/parts/decompose.h"
+#include "skelform/core/mesh.h"
+#include "skelform/core/progress.h"
+#include "skelform/skeleton/skeleton_graph.h"
+#include "skelform/skeleton/skeleton_refine.h"
+#include "skelform/skeleton/surface_radii.h"
+#include "skelform/voxel/thinning.h"
+#include "skelform/voxel/voxelize.h"
+
+namespace skelform {
+
+struct DecomposeOptions {
+  VoxelizeOptions voxelize;
+  ThinningOptions thinning;
+  SkeletonGraphOptions graph;
+  RefineOptions refine;
+  SurfaceRadiiOptions radii;
+  DecompositionOptions decomposition;
+  // Voxel-unit thresholds above are given for resolution 80 and scaled by resolution / 80.
+  bool scale_thresholds_with_resolution = true;
+};
+
+struct StageTiming {
+  std::string stage;
+  double ms = 0.0;
+};
+
+struct DecomposeResult {
+  VoxelizeResult voxels;
+  SkeletonGraph skeleton;            // refined
+  SurfaceAssignment surface;         // radii on the refined skeleton
+  PartDecomposition parts;
+  std::vector<int32_t> triangle_labels;  // per input triangle: part id (majority of the voxels it lies on)
+  std::vector<StageTiming> timings;      // in pipeline order
+};
+
+DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& options = {},
+                               const Progress& progress = {});
+
+// Part id per triangle: votes of the object voxels its surface samples fall in (nearest object
+// voxel when a sample lies in background), ties to the lowest id. Deterministic.
+std::vector<int32_t> label_triangles(const MeshView& mesh, const VoxelGrid& solid,
+                                     const std::vector<int32_t>& voxel_labels);
+
+// Polygon faces triangulated by the caller: face of every triangle -> label per face by
+// area-weighted vote of its triangles.
+std::vector<int32_t> face_labels_from_triangles(const MeshView& mesh, const std::vector<int32_t>& triangle_labels,
+                                                const std::vector<int32_t>& triangle_face, int num_faces);
+
+}  // namespace skelform

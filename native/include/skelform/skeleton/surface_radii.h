@@ -1,0 +1,50 @@
+// Stage 5 (Eq. 4.2-4.4): each surface voxel goes to its nearest skeleton voxel along a straight
+// path made only of object voxels; Radius(K) is the mean distance of K's surface voxels.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "skelform/core/progress.h"
+#include "skelform/voxel/voxel_grid.h"
+
+namespace skelform {
+
+struct SurfaceRadiiOptions {
+  // Only SVs within this many voxels are tried for a surface voxel (candidate search radius);
+  // beyond it the straight path is considered absent. 0 = no limit.
+  double max_search_distance = 0.0;
+  // Also answer Eq. 4.2 for interior object voxels and return it in SurfaceAssignment::voxel_sv
+  // (Step 1 of §4.4 needs a nearest SV for every object voxel). Off for the refinement's calls.
+  bool assign_all_object_voxels = false;
+};
+
+struct SurfaceAssignment {
+  std::vector<Voxel> surface_voxels;  // increasing linear index order
+  std::vector<int> nearest_sv;        // per surface voxel: SV index, or -1 when no straight path exists
+  std::vector<double> distance;       // per surface voxel: distance in voxels to nearest_sv (inf if none)
+  std::vector<double> sv_radius;      // per SV: Radius(K_i) in voxels (Eq. 4.4); 0 when List(K_i) is empty
+  std::vector<int> sv_surface_count;  // per SV: |List(K_i)|
+  // Only with SurfaceRadiiOptions::assign_all_object_voxels: per grid cell (linear index) the
+  // nearest visible SV of every object voxel, -1 for background or when none is visible.
+  std::vector<int32_t> voxel_sv;
+};
+
+// Per grid cell (linear index): nearest SV with a straight all-object path (Eq. 4.2) and its
+// squared distance; -1 / -1 where none (background, not asked, nothing visible). Answers
+// surface voxels only, or every object voxel when all_object_voxels. Deterministic.
+struct NearestSvField {
+  std::vector<int32_t> sv;
+  std::vector<int32_t> dist2;
+};
+NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vector<Voxel>& sv_positions,
+                                        bool all_object_voxels, const SurfaceRadiiOptions& options = {},
+                                        const Progress& progress = {});
+
+// Line-of-sight test of Eq. 4.2: every voxel on the segment a..b (interpolated) is an object voxel.
+bool straight_object_path(const VoxelGrid& solid, const Voxel& a, const Voxel& b);
+
+SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vector<Voxel>& sv_positions,
+                                        const SurfaceRadiiOptions& options = {}, const Progress& progress = {});
+
+}  // namespace skelform

@@ -1,0 +1,99 @@
+// Stage 8 (§3.2.3.3, §3.3): coarse-to-fine approximation of every part by d-cylinders under a
+// primitive budget, from the shape descriptor alone (no mesh, no voxels), so any budget and any
+// weights can be re-fitted in milliseconds.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "skelform/thumbnail/dcylinder.h"
+#include "skelform/thumbnail/measure_parts.h"
+
+namespace skelform {
+
+// Part of a thumbnail (thumb_<B>.json): consecutive rings bound one d-cylinder.
+struct ThumbnailPart {
+  int id = 0;
+  std::array<int, 3> color{0, 0, 0};
+  PartFrame frame;
+  std::vector<Ring> rings;  // ascending x, >= 2
+};
+
+// How thumb_<B>.skt stores lengths (thumbnail_binary.h).
+struct ThumbnailBinaryEncoding {
+  int unit_exponent = 0;                   // unit = 2^unit_exponent, in -126..127
+  std::array<double, 3> offset{0, 0, 0};   // world point the origins are stored from (multiple of unit)
+};
+
+struct Thumbnail {
+  int budget = 0;                      // requested number of d-cylinders
+  std::vector<ThumbnailPart> parts;    // ascending id
+  std::vector<int> dropped_parts;      // ids dropped because budget < number of parts (ascending)
+  // Set by read_thumbnail_binary: the file's encoding, which write_thumbnail_binary then reuses
+  // so a thumbnail read from a .skt file is written back byte for byte. Not part of the JSON.
+  std::optional<ThumbnailBinaryEncoding> binary_encoding;
+
+  int num_dcylinders() const;
+};
+
+// How the radii of the rings are chosen (their positions and centres are always the slices').
+enum class RingRadii {
+  // Piecewise-linear least-squares fit of each part's radius profile through its rings, and of
+  // the two end rings' centres (default: keeps the bulk and the axis of parts with tapering
+  // ends at low budgets). Interior rings stay centred on their slices' skeleton points.
+  LeastSquares = 0,
+  // The body measurements and centres at the ring slices, as §3.2.3.3 describes.
+  Measured = 1,
+};
+
+struct FitOptions {
+  int budget = 7;                                   // d-cylinders in total (> 0)
+  std::array<double, 3> weights{1.0 / 3, 1.0 / 3, 1.0 / 3};  // w1..w3 of Eq. 3.5 (normalised to sum 1)
+  // Stop splitting when the total distortion (mean E over all slices of the kept parts) falls
+  // below this (§3.2.3.3: "or the total distortion error is sufficiently small"). 0 = use the
+  // whole budget whenever a split is possible.
+  double tolerance = 1e-4;
+  RingRadii ring_radii = RingRadii::LeastSquares;
+  // Budget below the number of parts (after limbs): merge the smallest part into its parent
+  // (PartShape::parent, merge_part_shapes) until the budget is met, instead of dropping it.
+  // Parts without a parent in the descriptor are still dropped, smallest first.
+  bool merge_into_parents = true;
+};
+
+struct FitResult {
+  Thumbnail thumbnail;
+  double total_error = 0.0;   // mean E over the slices of the kept parts, after the last split
+  double max_error = 0.0;     // max E over those slices
+  int splits = 0;             // d-cylinders added after the one-per-part start
+  // Distortion terms (psi1, psi2, psi3, E) of every slice of every kept part, in part order —
+  // for inspection, tests and reports.
+  std::vector<std::vector<std::array<double, 4>>> slice_errors;
+  // Budget below the number of parts (after limbs): parts merged into the part they protrude
+  // from instead of being dropped, as (part id, id of the thumbnail part that now covers it).
+  std::vector<std::array<int, 2>> merged_parts;
+};
+
+// Ellipse semi-axes (alpha, beta) whose cross-section, sampled uniformly in arc length (as the
+// weighted samples of measure_parts are), has mean |dy| = rw and mean |dz| = rh. For a circle
+// of radius r, rw = rh = 2r/pi. Using RW, RH themselves as radii would shrink every part by
+// 2/pi; this inverts the measurement exactly for elliptic cross-sections.
+std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh);
+
+// The forward map: (rw, rh) = arc-length means of |dy|, |dz| over the ellipse with semi-axes
+// (alpha along y, beta along z); ellipse_radii_from_measurements inverts it.
+std::array<double, 2> ellipse_measurements_from_radii(double alpha, double beta);
+
+// The d-cylinder fit. Throws InvalidInputError for budget <= 0, bad weights (negative,
+// non-finite, all zero) or an empty descriptor. Deterministic.
+FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options = {});
+
+// All d-cylinders of a thumbnail as one mesh (one chain per part).
+DCylinderMesh thumbnail_mesh(const Thumbnail& thumbnail, const DCylinderMeshOptions& options = {});
+
+// Re-round a thumbnail's numbers the way fit_thumbnail does (lengths to `quantum`, a power of
+// ten; rotation to 3 decimals; colours clamped to 0..255). Idempotent.
+void quantize_thumbnail(Thumbnail& thumbnail, double quantum);
+
+}  // namespace skelform

@@ -1,0 +1,1021 @@
+// Stage 6 (§4.4): skeleton-guided shape decomposition.
+//
+// Step 1   every object voxel goes to its nearest visible SV (Eq. 4.2; interior voxels too,
+//          see nearest_visible_sv_field) and so to that SV's skeleton group.
+// Step 2.A the base part is the group of minimal weighted accumulated distance (Eq. 4.5) with
+//          path distances along the skeleton (Eq. 4.6); one base per skeleton component.
+// Step 2.B from the base outward (breadth first over joints) every protruding group is
+//          trimmed at its boundary: the segment joint..boundary is invalidated (its voxels
+//          go to the parent part) or, for the nearly parallel continuation of the base,
+//          merged into the base skeleton. The remainder is a protruding part.
+// Step 2.C protruding parts are split at their turning points.
+// Then parts below min_part_fraction of the surface are merged into their largest skeleton
+// neighbour (noise), and ids are made contiguous: base 0, the others by lowest SV index.
+//
+// Where the dissertation is vague, the choices made here (each also marked "Choice:" below):
+//  - Interior voxels use the same nearest-visible-SV rule as surface voxels; voxels with no
+//    visible SV take the label of their nearest labelled 26-neighbour (breadth-first fill).
+//  - Joint SVs (shared by several groups) count for no group in Eq. 4.5; one base per
+//    skeleton component; the base of the largest component is part 0.
+//  - A base group that runs from a joint to an End-SV is trimmed at a radius jump (a star:
+//    the body is the joint region and every group an arm).
+//  - Boundary search window: delta1/delta2 are the mean/max radius of the parent SVs that
+//    are nearest to the protruding group's SVs (the base radii where the group attaches).
+//    The lower bound is search_lower_ratio x delta1 - eps, not delta1 - eps: bodies are not
+//    round, and a leg leaves a flat trunk well inside the trunk's mean radius. The jump is
+//    searched out to jump_search_factor x (delta2 + eps) (the parent skeleton stops short of
+//    its body's rounded ends); without a jump the boundary is K_e, the last SV within
+//    delta2 + eps. A jump: Radius(K_i) >= (1 + radius_jump_ratio) x the median radius of the
+//    next 3 SVs outward, and by at least min_radius_jump voxels; the outermost one counts.
+//    A joint-to-joint group that never leaves delta2 + eps of the parent is the parent's.
+//  - Merging needs, besides the angle >= merge_angle_deg at an end of the base skeleton, a
+//    protruding group at least merge_min_radius_ratio as thick as the base there and a base
+//    direction at least merge_min_base_length x delta1 long (a plier's short hinge has no
+//    direction to continue). At most one group merges per base end. Measured on the PSB
+//    models, looser merging swallows limbs (plier handles, ant bodies, a teddy's head).
+//  - Below the base the same trimming (invalidation) applies at every joint against the
+//    parent part (a finger's skeleton intrudes into the palm as a leg's into the trunk).
+//  - Step 2.C splits only parts at most split_max_radius_ratio as thick as their parent,
+//    never leaving a piece shorter than min_split_svs SVs.
+//  - Tiny parts: below min_part_fraction of the surface voxels (what the per-face labels see;
+//    a thin leg has little volume but a fair share of surface), merged smallest first into
+//    their skeleton neighbour with the most voxels (an isolated component: into the part of
+//    the nearest SV).
+#include "skelform/parts/decompose.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <numeric>
+#include <queue>
+
+#include "skelform/core/errors.h"
+
+namespace skelform {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double vdist(const Voxel& a, const Voxel& b) {
+  const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+double angle_deg(const std::array<double, 3>& u, const std::array<double, 3>& v) {
+  const double nu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  const double nv = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (nu < 1e-12 || nv < 1e-12) return 0.0;
+  double c = (u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) / (nu * nv);
+  c = std::max(-1.0, std::min(1.0, c));
+  return std::acos(c) * 180.0 / M_PI;
+}
+
+std::array<double, 3> vsub(const Voxel& a, const Voxel& b) {
+  return {double(a[0] - b[0]), double(a[1] - b[1]), double(a[2] - b[2])};
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Part {
+  std::vector<int> polyline;       // protruding parts: ordered SVs (outward from the parent)
+  std::vector<int> turning;        // positions in polyline of turning points
+  int parent = -1;
+  bool is_base = false;
+  bool turning_piece = false;      // cut from `parent` at a turning point (Step 2.C): same limb
+};
+
+class Decomposer {
+ public:
+  Decomposer(const VoxelGrid& solid, const SkeletonGraph& sk, const SurfaceAssignment& surface,
+             const DecompositionOptions& opt, const Progress& progress)
+      : solid_(solid), sk_(sk), surface_(surface), opt_(opt), progress_(progress), n_(int(sk.size())) {}
+
+  PartDecomposition run();
+
+ private:
+  void build_graph();
+  void assign_voxels_to_svs();
+  void smooth_radii();
+  std::vector<double> dijkstra(int src) const;
+  int choose_base(const std::vector<int>& comp_groups) const;
+  void process_component(int base_group);
+  std::vector<int> oriented(int g, int j) const;
+  enum class Mode { Invalidate, Merge, JumpOnly };
+  int find_boundary(const std::vector<int>& k, const std::vector<int>& parent_svs, Mode mode, int first_turn,
+                    double* delta1, double* child_radius) const;
+  std::vector<int> skeleton_svs_of(int part) const;
+  void run_frontier();
+  void split_turning_points();
+  void finish(PartDecomposition& out);
+
+  const VoxelGrid& solid_;
+  const SkeletonGraph& sk_;
+  const SurfaceAssignment& surface_;
+  const DecompositionOptions& opt_;
+  const Progress& progress_;
+  const int n_;
+
+  std::vector<std::vector<std::pair<int, double>>> adj_;  // SV graph
+  std::vector<std::vector<int>> groups_of_sv_;
+  std::vector<int> comp_of_sv_;
+  std::vector<int32_t> own_voxel_sv_;         // per cell, when the caller's field needs repairs
+  const std::vector<int32_t>* voxel_sv_ptr_ = nullptr;  // per cell: nearest visible SV (-1 background)
+  std::vector<double> radius_;     // per SV, smoothed
+  std::vector<int64_t> group_size_;
+  std::vector<std::array<double, 3>> group_centre_;
+  std::array<double, 3> model_centre_{0, 0, 0};
+
+  std::vector<Part> parts_;
+  std::vector<int> owner_;        // per SV: part, -1 unassigned
+  std::vector<char> invalid_;     // per SV: invalidated (Step 2.B)
+  std::vector<char> group_done_;
+  std::deque<std::pair<int, int>> frontier_;  // (joint SV, owning part)
+  std::vector<char> is_base_end_;              // per SV: an end of the base skeleton
+  std::vector<std::array<double, 3>> base_end_dir_;
+};
+
+void Decomposer::build_graph() {
+  adj_.assign(n_, {});
+  auto add = [&](int a, int b) {
+    if (a == b || a < 0 || b < 0 || a >= n_ || b >= n_) return;
+    for (auto& e : adj_[a])
+      if (e.first == b) return;
+    const double w = vdist(sk_.positions[a], sk_.positions[b]);
+    adj_[a].push_back({b, w});
+    adj_[b].push_back({a, w});
+  };
+  for (const auto& e : sk_.edges) add(e.first, e.second);
+  for (const auto& g : sk_.groups)
+    for (std::size_t i = 1; i < g.svs.size(); ++i) add(g.svs[i - 1], g.svs[i]);
+  for (auto& a : adj_) std::sort(a.begin(), a.end());
+  groups_of_sv_.assign(n_, {});
+  for (int g = 0; g < int(sk_.groups.size()); ++g)
+    for (int s : sk_.groups[g].svs)
+      if (s >= 0 && s < n_ && (groups_of_sv_[s].empty() || groups_of_sv_[s].back() != g)) groups_of_sv_[s].push_back(g);
+  for (auto& v : groups_of_sv_) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+  comp_of_sv_.assign(n_, -1);
+  int c = 0;
+  for (int s = 0; s < n_; ++s) {
+    if (comp_of_sv_[s] >= 0) continue;
+    std::vector<int> stack{s};
+    comp_of_sv_[s] = c;
+    while (!stack.empty()) {
+      int u = stack.back();
+      stack.pop_back();
+      for (auto& e : adj_[u])
+        if (comp_of_sv_[e.first] < 0) {
+          comp_of_sv_[e.first] = c;
+          stack.push_back(e.first);
+        }
+    }
+    ++c;
+  }
+}
+
+// Step 1: nearest visible SV of every object voxel.
+void Decomposer::assign_voxels_to_svs() {
+  const GridGeometry& g = solid_.geometry;
+  // The caller's field is used in place when it needs no repair (grid-sized copies are
+  // expensive at 256^3).
+  if (surface_.voxel_sv.size() == g.size()) {
+    bool clean = true;
+    for (std::size_t c = 0; c < g.size() && clean; ++c) {
+      const int32_t s = surface_.voxel_sv[c];
+      clean = solid_.cells[c] ? (s >= 0 && s < n_) : s == -1;
+    }
+    if (clean) {
+      voxel_sv_ptr_ = &surface_.voxel_sv;
+      return;
+    }
+    own_voxel_sv_ = surface_.voxel_sv;
+  } else {
+    SurfaceRadiiOptions ro;
+    own_voxel_sv_ = nearest_visible_sv_field(solid_, sk_.positions, true, ro, progress_).sv;
+  }
+  voxel_sv_ptr_ = &own_voxel_sv_;
+  std::vector<int32_t>& voxel_sv_ = own_voxel_sv_;
+  for (std::size_t c = 0; c < voxel_sv_.size(); ++c)
+    if (!solid_.cells[c] || voxel_sv_[c] >= n_) voxel_sv_[c] = -1;
+  // Choice: voxels without a visible SV take their first labelled 26-neighbour's SV,
+  // breadth first from the labelled voxels in linear order (deterministic).
+  std::deque<std::size_t> q;
+  bool missing = false;
+  for (std::size_t c = 0; c < voxel_sv_.size(); ++c) {
+    if (!solid_.cells[c]) continue;
+    if (voxel_sv_[c] >= 0)
+      q.push_back(c);
+    else
+      missing = true;
+  }
+  if (!missing) return;
+  const auto& offs = neighbour_offsets_26();
+  while (!q.empty()) {
+    const std::size_t c = q.front();
+    q.pop_front();
+    const Voxel v = g.voxel(c);
+    for (const Voxel& d : offs) {
+      const int x = v[0] + d[0], y = v[1] + d[1], z = v[2] + d[2];
+      if (!g.contains(x, y, z)) continue;
+      const std::size_t nc = g.index(x, y, z);
+      if (!solid_.cells[nc] || voxel_sv_[nc] >= 0) continue;
+      voxel_sv_[nc] = voxel_sv_[c];
+      q.push_back(nc);
+    }
+  }
+}
+
+// Radius(K) per SV (Eq. 4.4); SVs with an empty List(K) (inner SVs near joints, whose surface
+// voxels all see a nearer SV) take the mean of their valued graph neighbours, breadth first.
+void Decomposer::smooth_radii() {
+  radius_.assign(n_, -1.0);
+  std::deque<int> q;
+  for (int s = 0; s < n_; ++s) {
+    if (s < int(surface_.sv_radius.size()) && s < int(surface_.sv_surface_count.size()) &&
+        surface_.sv_surface_count[s] > 0) {
+      radius_[s] = surface_.sv_radius[s];
+      q.push_back(s);
+    }
+  }
+  if (q.empty()) {
+    std::fill(radius_.begin(), radius_.end(), 1.0);
+    return;
+  }
+  while (!q.empty()) {
+    const int s = q.front();
+    q.pop_front();
+    for (auto& e : adj_[s]) {
+      const int t = e.first;
+      if (radius_[t] >= 0) continue;
+      double sum = 0;
+      int cnt = 0;
+      for (auto& f : adj_[t])
+        if (radius_[f.first] >= 0) {
+          sum += radius_[f.first];
+          ++cnt;
+        }
+      radius_[t] = sum / cnt;
+      q.push_back(t);
+    }
+  }
+  for (double& r : radius_)
+    if (r < 0) r = 1.0;  // a component without any surface voxel (cannot happen for a thinned solid)
+}
+
+std::vector<double> Decomposer::dijkstra(int src) const {
+  std::vector<double> d(n_, kInf);
+  using QE = std::pair<double, int>;
+  std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
+  d[src] = 0;
+  pq.push({0.0, src});
+  while (!pq.empty()) {
+    auto [du, u] = pq.top();
+    pq.pop();
+    if (du > d[u]) continue;
+    for (auto& e : adj_[u]) {
+      const double nd = du + e.second;
+      if (nd < d[e.first]) {
+        d[e.first] = nd;
+        pq.push({nd, e.first});
+      }
+    }
+  }
+  return d;
+}
+
+// Step 2.A, Eq. 4.5: rho(P_i) = d_E(cen(P_i), cen(P)) s(P_i) + sum_j d_P(mid(P_i), mid(P_j)) s(P_j).
+int Decomposer::choose_base(const std::vector<int>& comp_groups) const {
+  if (comp_groups.size() == 1) return comp_groups[0];
+  std::vector<int> mid(comp_groups.size(), -1);
+  for (std::size_t a = 0; a < comp_groups.size(); ++a) {
+    const int g = comp_groups[a];
+    const auto& c = group_centre_[g];
+    double best = kInf;
+    for (int s : sk_.groups[g].svs) {
+      const Voxel& p = sk_.positions[s];
+      const double dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
+      const double d = dx * dx + dy * dy + dz * dz;
+      if (d < best) {  // strict: lowest position in the group wins ties
+        best = d;
+        mid[a] = s;
+      }
+    }
+  }
+  int best_g = comp_groups[0];
+  double best_rho = kInf;
+  for (std::size_t a = 0; a < comp_groups.size(); ++a) {
+    const int g = comp_groups[a];
+    const auto& c = group_centre_[g];
+    const double de = std::sqrt((c[0] - model_centre_[0]) * (c[0] - model_centre_[0]) +
+                                (c[1] - model_centre_[1]) * (c[1] - model_centre_[1]) +
+                                (c[2] - model_centre_[2]) * (c[2] - model_centre_[2]));
+    double rho = de * double(group_size_[g]);
+    const std::vector<double> d = dijkstra(mid[a]);
+    for (std::size_t b = 0; b < comp_groups.size(); ++b) {
+      if (b == a) continue;
+      const double dp = d[mid[b]];
+      if (std::isfinite(dp)) rho += dp * double(group_size_[comp_groups[b]]);
+    }
+    if (rho < best_rho) {  // strict: ties go to the lowest group index
+      best_rho = rho;
+      best_g = g;
+    }
+  }
+  return best_g;
+}
+
+// SVs of group g ordered from its end j outward.
+std::vector<int> Decomposer::oriented(int g, int j) const {
+  std::vector<int> k = sk_.groups[g].svs;
+  if (!k.empty() && k.front() != j && k.back() == j) std::reverse(k.begin(), k.end());
+  return k;
+}
+
+// Step 2.B boundary search along k (k[0] = the joint on the parent). Returns b: k[1..b] go to
+// the parent (0 = nothing). Merge: the merging category (search up to the first turning
+// point, fall back to it); Invalidate: search confined by delta1 - eps .. delta2 + eps, fall
+// back to K_e, the outermost SV of that window; JumpOnly: like Invalidate but -1 when no
+// radius jump exists.
+int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>& parent_svs, Mode mode,
+                              int first_turn, double* delta1_out, double* child_radius_out) const {
+  const int m = int(k.size()) - 1;
+  const bool far_is_joint = m > 0 && groups_of_sv_[k[m]].size() > 1;
+  if (m <= 0 || parent_svs.empty()) {
+    if (delta1_out) *delta1_out = 0;
+    if (child_radius_out) *child_radius_out = 0;
+    return 0;
+  }
+  std::vector<double> d(m + 1), r(m + 1);
+  std::vector<int> nearest(m + 1, -1);
+  for (int i = 0; i <= m; ++i) {
+    double best = kInf;
+    for (int p : parent_svs) {
+      const double dd = vdist(sk_.positions[k[i]], sk_.positions[p]);
+      if (dd < best) {
+        best = dd;
+        nearest[i] = p;
+      }
+    }
+    d[i] = best;
+  }
+  // Median-of-3 radii along the path: single-SV spikes are digitisation noise.
+  for (int i = 0; i <= m; ++i) {
+    if (i == 0 || i == m) {
+      r[i] = radius_[k[i]];
+    } else {
+      double a = radius_[k[i - 1]], b = radius_[k[i]], c = radius_[k[i + 1]];
+      r[i] = std::max(std::min(a, b), std::min(std::max(a, b), c));
+    }
+  }
+  std::vector<int> near_set(nearest.begin() + 1, nearest.end());
+  std::sort(near_set.begin(), near_set.end());
+  near_set.erase(std::unique(near_set.begin(), near_set.end()), near_set.end());
+  double delta1 = 0, delta2 = 0;
+  for (int p : near_set) {
+    delta1 += radius_[p];
+    delta2 = std::max(delta2, radius_[p]);
+  }
+  delta1 /= double(near_set.size());
+  const double lo = opt_.search_lower_ratio * delta1 - opt_.search_offset, hi = delta2 + opt_.search_offset;
+  if (delta1_out) *delta1_out = delta1;
+  // Radius of the protruding part itself: its SVs outside the parent's window.
+  {
+    std::vector<double> outside;
+    for (int i = 1; i <= m; ++i)
+      if (d[i] > hi) outside.push_back(r[i]);
+    if (outside.empty())
+      for (int i = 1; i <= m; ++i) outside.push_back(r[i]);
+    if (child_radius_out) *child_radius_out = median_of(outside);
+  }
+  // Radius jump at i: Radius(K_i) exceeds the radius just outward of it by radius_jump_ratio
+  // (and by at least min_radius_jump voxels, above the digitisation noise).
+  auto jump = [&](int i) {
+    if (i >= m) return false;
+    std::vector<double> w;
+    for (int t = i + 1; t <= std::min(m, i + 3); ++t) w.push_back(r[t]);
+    const double ref = median_of(w);
+    return r[i] >= (1.0 + opt_.radius_jump_ratio) * ref && r[i] - ref >= opt_.min_radius_jump;
+  };
+  if (mode == Mode::Merge) {
+    const int t = first_turn > 0 ? std::min(first_turn, m) : m;
+    for (int i = t; i >= 1; --i)
+      if (jump(i)) return i;
+    return t;
+  }
+  // Choice: a group between two joints whose far joint is still within delta2 + eps of the
+  // parent skeleton never leaves the parent's body (the knuckle-to-knuckle groups of a palm):
+  // it belongs to the parent whole, whatever its radii do.
+  if (mode == Mode::Invalidate && far_is_joint && d[m] <= hi) {
+    bool inside = true;
+    for (int i = 1; i <= m; ++i) inside = inside && d[i] <= hi;
+    if (inside) return m;
+  }
+  // K_e: the end of the run from the joint that stays within delta2 + eps of the parent.
+  int run = 0;
+  while (run + 1 <= m && d[run + 1] <= hi) ++run;
+  // Choice: the jump is searched from delta1 - eps out to jump_search_factor * (delta2 + eps):
+  // where the parent skeleton stops short of its body (the rounded end of a trunk), the
+  // protruding skeleton leaves the body farther than delta2 from the parent skeleton.
+  int wide = 0;
+  while (wide + 1 <= m && d[wide + 1] <= opt_.jump_search_factor * hi) ++wide;
+  for (int i = wide; i >= 1; --i)
+    if ((d[i] >= lo || mode == Mode::JumpOnly) && jump(i)) return i;
+  return mode == Mode::JumpOnly ? -1 : run;
+}
+
+// Skeleton SVs (not invalidated) of a part.
+std::vector<int> Decomposer::skeleton_svs_of(int part) const {
+  std::vector<int> out;
+  for (int s = 0; s < n_; ++s)
+    if (owner_[s] == part && !invalid_[s]) out.push_back(s);
+  return out;
+}
+
+void Decomposer::process_component(int base_group) {
+  const int base = int(parts_.size());
+  parts_.push_back(Part{});
+  parts_[base].is_base = true;
+  parts_[base].polyline = sk_.groups[base_group].svs;
+  for (int s : sk_.groups[base_group].svs) owner_[s] = base;
+  group_done_[base_group] = 1;
+  const auto& bsv = sk_.groups[base_group].svs;
+  // Choice: a base group that runs from a joint out to an End-SV may be the body plus one
+  // limb (a star: every group is an arm and the body is the joint region). When the radius
+  // jumps along it (searched as for a limb against the joint alone), the part beyond the
+  // jump is a protruding part; without a jump the whole group is the body.
+  if (bsv.size() >= 3 && bsv.front() != bsv.back()) {
+    const bool front_joint = groups_of_sv_[bsv.front()].size() > 1, back_joint = groups_of_sv_[bsv.back()].size() > 1;
+    if (front_joint != back_joint) {
+      const int j = front_joint ? bsv.front() : bsv.back();
+      std::vector<int> k = oriented(base_group, j);
+      const int m = int(k.size()) - 1;
+      const int b = find_boundary(k, {j}, Mode::JumpOnly, -1, nullptr, nullptr);
+      if (b >= 0 && b < m) {
+        const bool reversed = sk_.groups[base_group].svs.front() != j;
+        const int q = int(parts_.size());
+        parts_.push_back(Part{});
+        parts_[q].parent = base;
+        for (int i = b + 1; i <= m; ++i) {
+          owner_[k[i]] = q;
+          parts_[q].polyline.push_back(k[i]);
+        }
+        for (int tp : sk_.groups[base_group].turning_points) {
+          const int pos = reversed ? m - tp : tp;
+          if (pos > b + 1 && pos < m) parts_[q].turning.push_back(pos - (b + 1));
+        }
+        parts_[base].polyline.assign(k.begin(), k.begin() + b + 1);
+        if (b > 0) {
+          is_base_end_[j] = 1;
+          base_end_dir_[j] = vsub(sk_.positions[k[b]], sk_.positions[j]);
+        }
+        frontier_.push_back({j, base});
+        return run_frontier();
+      }
+    }
+  }
+  if (!bsv.empty()) {
+    const int a = bsv.front(), b = bsv.back();
+    if (a != b) {
+      is_base_end_[a] = 1;
+      base_end_dir_[a] = vsub(sk_.positions[b], sk_.positions[a]);
+      is_base_end_[b] = 1;
+      base_end_dir_[b] = vsub(sk_.positions[a], sk_.positions[b]);
+    }
+    frontier_.push_back({a, base});
+    if (b != a) frontier_.push_back({b, base});
+  }
+  run_frontier();
+}
+
+void Decomposer::run_frontier() {
+  while (!frontier_.empty()) {
+    progress_.check_cancel();
+    const auto [j, parent] = frontier_.front();
+    frontier_.pop_front();
+    std::vector<int> cand;
+    for (int g : groups_of_sv_[j])
+      if (!group_done_[g]) cand.push_back(g);
+    if (cand.empty()) continue;
+    const bool parent_is_base = parts_[parent].is_base;
+    // The parent's skeleton at the time the joint is reached.
+    const std::vector<int> parent_svs = skeleton_svs_of(parent);
+
+    // Merge candidate: the most nearly parallel group at an end of the parent's skeleton.
+    // Base: ends tracked in is_base_end_; protruding parent: j is the end of its polyline.
+    std::array<double, 3> dir{0, 0, 0};
+    bool at_end = false;
+    if (parent_is_base) {
+      if (is_base_end_[j]) {
+        at_end = true;
+        dir = base_end_dir_[j];
+      }
+    } else if (opt_.merge_below_base) {
+      const auto& pl = parts_[parent].polyline;
+      if (!pl.empty() && pl.back() == j && pl.size() >= 2) {
+        at_end = true;
+        dir = vsub(sk_.positions[pl.front()], sk_.positions[j]);
+      }
+    }
+    int merge_g = -1;
+    if (at_end) {
+      double best_angle = opt_.merge_angle_deg;
+      for (int g : cand) {
+        const std::vector<int> k = oriented(g, j);
+        if (k.size() < 2 || k.front() != j || k.back() == j) continue;
+        // Direction of the protruding skeleton: joint -> its nearest turning point, or the other end.
+        int tgt = int(k.size()) - 1;
+        const auto& tps = sk_.groups[g].turning_points;
+        const bool reversed = sk_.groups[g].svs.front() != j;
+        for (int tp : tps) {
+          const int pos = reversed ? int(k.size()) - 1 - tp : tp;
+          if (pos > 0 && pos < tgt) tgt = pos;
+        }
+        const double ang = angle_deg(dir, vsub(sk_.positions[k[tgt]], sk_.positions[j]));
+        if (ang >= best_angle) {
+          double delta1 = 0, child_r = 0;
+          find_boundary(k, parent_svs, Mode::Invalidate, -1, &delta1, &child_r);
+          // Choice: the base direction must mean something: a base skeleton shorter than
+          // merge_min_base_length x delta1 (a plier's hinge) has none, and nothing merges.
+          const double dir_len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+          if (child_r >= opt_.merge_min_radius_ratio * delta1 && dir_len >= opt_.merge_min_base_length * delta1) {
+            best_angle = ang + 1e-9;
+            merge_g = g;
+          }
+        }
+      }
+    }
+
+    for (int g : cand) {
+      if (group_done_[g]) continue;
+      group_done_[g] = 1;
+      std::vector<int> k = oriented(g, j);
+      if (k.empty()) continue;
+      const int m = int(k.size()) - 1;
+      const bool reversed = sk_.groups[g].svs.front() != j;
+      std::vector<int> tpos;
+      for (int tp : sk_.groups[g].turning_points) {
+        const int pos = reversed ? m - tp : tp;
+        if (pos > 0 && pos < m) tpos.push_back(pos);
+      }
+      std::sort(tpos.begin(), tpos.end());
+      const bool merge = g == merge_g;
+      int b;
+      if (merge && !parent_is_base) {
+        b = m;  // continuation through a spurious joint: the whole group joins the parent limb
+      } else {
+        b = find_boundary(k, parent_svs, merge ? Mode::Merge : Mode::Invalidate, tpos.empty() ? -1 : tpos.front(), nullptr,
+                          nullptr);
+      }
+      // A far end already owned (the group closes a cycle) is never re-assigned.
+      const bool far_owned = owner_[k[m]] >= 0;
+      const int last = far_owned ? m - 1 : m;
+      b = std::min(b, last);
+      for (int i = 1; i <= b; ++i) {
+        if (owner_[k[i]] >= 0) continue;
+        owner_[k[i]] = parent;
+        invalid_[k[i]] = merge ? 0 : 1;
+      }
+      if (merge && !parent_is_base) {
+        auto& pl = parts_[parent].polyline;
+        const int base_len = int(pl.size()) - 1;  // position of j
+        for (int i = 1; i <= b; ++i) pl.push_back(k[i]);
+        for (int p : tpos)
+          if (p <= b) parts_[parent].turning.push_back(base_len + p);
+      }
+      if (b >= last) {
+        // Whole group consumed: its far joint joins the parent's frontier.
+        if (!far_owned && b == m) {
+          if (merge && parent_is_base) {
+            is_base_end_[k[m]] = 1;
+            base_end_dir_[k[m]] = vsub(sk_.positions[j], sk_.positions[k[m]]);
+          }
+          if (merge && parent_is_base) is_base_end_[j] = 0;
+          frontier_.push_back({k[m], parent});
+        }
+        continue;
+      }
+      if (merge && parent_is_base) is_base_end_[j] = 0;
+      // The remainder k[b+1..last] is a protruding part.
+      const int q = int(parts_.size());
+      parts_.push_back(Part{});
+      parts_[q].parent = parent;
+      for (int i = b + 1; i <= last; ++i) {
+        if (owner_[k[i]] >= 0) continue;
+        owner_[k[i]] = q;
+        parts_[q].polyline.push_back(k[i]);
+      }
+      for (int p : tpos)
+        if (p > b + 0 && p < last) parts_[q].turning.push_back(p - (b + 1));
+      if (!far_owned) frontier_.push_back({k[m], q});
+    }
+  }
+}
+
+// Step 2.C: protruding parts split at their turning points (never into a piece shorter than
+// min_split_svs SVs).
+void Decomposer::split_turning_points() {
+  if (!opt_.split_at_turning_points) return;
+  const int np = int(parts_.size());
+  auto median_radius = [&](const std::vector<int>& svs) {
+    std::vector<double> r;
+    for (int s : svs) r.push_back(radius_[s]);
+    return median_of(r);
+  };
+  for (int p = 0; p < np; ++p) {
+    if (parts_[p].is_base) continue;
+    // Choice: Step 2.C cuts limbs ("legs can be decomposed by analysing the curvature"); a
+    // protruding part about as thick as its parent (a wrist below a palm, a thick neck) is
+    // body, and its bends are not joints.
+    const int par = parts_[p].parent;
+    if (par >= 0 && opt_.split_max_radius_ratio > 0) {
+      const std::vector<int> psv = parts_[par].is_base ? skeleton_svs_of(par) : parts_[par].polyline;
+      if (!psv.empty() && median_radius(parts_[p].polyline) > opt_.split_max_radius_ratio * median_radius(psv)) continue;
+    }
+    std::vector<int> cuts = parts_[p].turning;
+    std::sort(cuts.begin(), cuts.end());
+    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+    const std::vector<int> pl = parts_[p].polyline;
+    const int len = int(pl.size());
+    std::vector<int> kept;
+    int prev = 0;
+    for (int c : cuts) {
+      // Piece [prev, c) before the cut, [c, ...) after: the turning point starts the next piece.
+      if (c - prev >= opt_.min_split_svs && len - c >= opt_.min_split_svs) {
+        kept.push_back(c);
+        prev = c;
+      }
+    }
+    if (kept.empty()) continue;
+    int current = p;
+    int start = 0;
+    std::vector<int> first_piece;
+    for (std::size_t ci = 0; ci <= kept.size(); ++ci) {
+      const int end = ci < kept.size() ? kept[ci] : len;
+      if (ci == 0) {
+        first_piece.assign(pl.begin(), pl.begin() + end);
+      } else {
+        const int q = int(parts_.size());
+        parts_.push_back(Part{});
+        parts_[q].parent = current;
+        parts_[q].turning_piece = true;
+        parts_[q].polyline.assign(pl.begin() + start, pl.begin() + end);
+        for (int i = start; i < end; ++i) owner_[pl[i]] = q;
+        // Invalidated SVs owned by p beyond the piece are none: they lie at p's root.
+        current = q;
+      }
+      start = end;
+    }
+    parts_[p].polyline = first_piece;
+    parts_[p].turning.clear();
+  }
+}
+
+void Decomposer::finish(PartDecomposition& out) {
+  const GridGeometry& g = solid_.geometry;
+  int np = int(parts_.size());
+  // Voxel -> SV -> part (invalidated SVs hand their voxels to the part that owns them).
+  // Internal part per cell, written straight into the output and renumbered at the end.
+  out.voxel_labels.assign(g.size(), -1);
+  std::vector<int32_t>& part_of_cell = out.voxel_labels;
+  std::vector<int64_t> count(np, 0);
+  int64_t total = 0;
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    if (!solid_.cells[c]) continue;
+    const int s = (*voxel_sv_ptr_)[c];
+    const int p = s >= 0 ? owner_[s] : -1;
+    part_of_cell[c] = p;
+    if (p >= 0) ++count[p];
+    ++total;
+  }
+  // Choice: a part's size for the tiny-part rule is its number of surface voxels (what the
+  // eye and the per-face labels see: a thin leg has little volume but a fair share of the
+  // surface). Tiny parts are noise: merge each part below min_part_fraction of the surface
+  // voxels into its skeleton neighbour with the most voxels (smallest first; repeat).
+  std::vector<int64_t> scount(np, 0);
+  int64_t stotal = 0;
+  {
+    auto add_surface = [&](const Voxel& v) {
+      const int p = part_of_cell[g.index(v)];
+      if (p >= 0) ++scount[p];
+      ++stotal;
+    };
+    if (!surface_.surface_voxels.empty()) {
+      for (const Voxel& v : surface_.surface_voxels)
+        if (solid_.at(v)) add_surface(v);
+    } else {
+      for (std::size_t c = 0; c < g.size(); ++c)
+        if (solid_.cells[c] && is_surface_voxel(solid_, g.voxel(c))) add_surface(g.voxel(c));
+    }
+  }
+  std::vector<int> remap(np);
+  std::iota(remap.begin(), remap.end(), 0);
+  auto find = [&](int p) {
+    while (remap[p] != p) p = remap[p] = remap[remap[p]];
+    return p;
+  };
+  const double min_count = opt_.min_part_fraction * double(stotal);
+  // The base of the largest component is never merged away.
+  int main_base = -1;
+  for (int p = 0; p < np; ++p)
+    if (parts_[p].is_base && (main_base < 0 || count[p] > count[main_base])) main_base = p;
+  for (;;) {
+    int victim = -1;
+    for (int p = 0; p < np; ++p) {
+      if (find(p) != p || p == main_base) continue;
+      if (double(scount[p]) >= min_count) continue;
+      if (victim < 0 || scount[p] < scount[victim]) victim = p;
+    }
+    if (victim < 0) break;
+    // Neighbours through skeleton edges.
+    int best = -1;
+    for (int s = 0; s < n_; ++s) {
+      if (owner_[s] < 0 || find(owner_[s]) != victim) continue;
+      for (auto& e : adj_[s]) {
+        if (owner_[e.first] < 0) continue;
+        const int q = find(owner_[e.first]);
+        if (q == victim) continue;
+        if (best < 0 || count[q] > count[best] || (count[q] == count[best] && q < best)) best = q;
+      }
+    }
+    if (best < 0) {
+      // An isolated component: the part with the nearest skeleton voxel.
+      double bd = kInf;
+      for (int s = 0; s < n_; ++s) {
+        if (owner_[s] < 0 || find(owner_[s]) != victim) continue;
+        for (int t = 0; t < n_; ++t) {
+          if (owner_[t] < 0) continue;
+          const int q = find(owner_[t]);
+          if (q == victim) continue;
+          const double d = vdist(sk_.positions[s], sk_.positions[t]);
+          if (d < bd) {
+            bd = d;
+            best = q;
+          }
+        }
+      }
+    }
+    if (best < 0) break;  // the only part
+    remap[victim] = best;
+    count[best] += count[victim];
+    count[victim] = 0;
+    scount[best] += scount[victim];
+    scount[victim] = 0;
+  }
+  // Contiguous ids: the base of the largest component first, then by lowest SV index.
+  std::vector<int> roots;
+  for (int p = 0; p < np; ++p)
+    if (find(p) == p) roots.push_back(p);
+  std::vector<int> lowest_sv(np, std::numeric_limits<int>::max());
+  for (int s = n_ - 1; s >= 0; --s)
+    if (owner_[s] >= 0) lowest_sv[find(owner_[s])] = s;
+  const int base_root = main_base;
+  std::sort(roots.begin(), roots.end(), [&](int a, int b) {
+    if ((a == base_root) != (b == base_root)) return a == base_root;
+    if (lowest_sv[a] != lowest_sv[b]) return lowest_sv[a] < lowest_sv[b];
+    return a < b;
+  });
+  std::vector<int> final_id(np, -1);
+  for (std::size_t i = 0; i < roots.size(); ++i) final_id[roots[i]] = int(i);
+  for (int p = 0; p < np; ++p) final_id[p] = final_id[find(p)];
+
+  out.num_parts = int(roots.size());
+  out.base_part = base_root >= 0 ? 0 : -1;
+  out.part_voxel_counts.assign(out.num_parts, 0);
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    const int p = part_of_cell[c];
+    if (p < 0) continue;
+    out.voxel_labels[c] = final_id[p];
+    ++out.part_voxel_counts[final_id[p]];
+  }
+  out.sv_part.assign(n_, -1);
+  for (int s = 0; s < n_; ++s)
+    if (owner_[s] >= 0 && !invalid_[s]) out.sv_part[s] = final_id[owner_[s]];
+  // Limbs: follow turning-point cuts back to the first piece. A piece whose chain reaches a
+  // part merged into the base (or into another limb's piece) keeps its own id: a limb never
+  // contains the body.
+  out.part_limb.assign(out.num_parts, -1);
+  for (int p = 0; p < np; ++p) {
+    if (find(p) != p) continue;
+    int root = p;
+    while (parts_[root].turning_piece && parts_[root].parent >= 0) root = parts_[root].parent;
+    int limb = final_id[root];
+    if (limb == out.base_part && final_id[p] != out.base_part) limb = final_id[p];
+    out.part_limb[final_id[p]] = limb;
+  }
+  out.part_parent.assign(out.num_parts, -1);
+  for (int p = 0; p < np; ++p) {
+    if (find(p) != p || parts_[p].parent < 0) continue;
+    const int q = final_id[p], par = final_id[find(parts_[p].parent)];
+    if (par != q) out.part_parent[q] = par;
+  }
+  for (int q = 0; q < out.num_parts; ++q) {
+    const int l = out.part_limb[q];
+    if (l < 0 || out.part_limb[l] != l) out.part_limb[q] = q;  // the limb's root piece was merged away
+  }
+  // Part skeleton polyline: the longest path (Euclidean) through the part's skeleton SVs.
+  out.part_skeletons.assign(out.num_parts, {});
+  for (int p = 0; p < out.num_parts; ++p) {
+    std::vector<char> in(n_, 0);
+    int first = -1;
+    for (int s = 0; s < n_; ++s)
+      if (out.sv_part[s] == p) {
+        in[s] = 1;
+        if (first < 0) first = s;
+      }
+    if (first < 0) continue;
+    auto farthest = [&](int src, std::vector<int>* prev) {
+      std::vector<double> d(n_, kInf);
+      prev->assign(n_, -1);
+      using QE = std::pair<double, int>;
+      std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
+      d[src] = 0;
+      pq.push({0, src});
+      int far = src;
+      while (!pq.empty()) {
+        auto [du, u] = pq.top();
+        pq.pop();
+        if (du > d[u]) continue;
+        if (du > d[far] || (du == d[far] && u < far)) far = u;
+        for (auto& e : adj_[u]) {
+          if (!in[e.first]) continue;
+          const double nd = du + e.second;
+          if (nd < d[e.first]) {
+            d[e.first] = nd;
+            (*prev)[e.first] = u;
+            pq.push({nd, e.first});
+          }
+        }
+      }
+      return far;
+    };
+    std::vector<int> prev;
+    const int a = farthest(first, &prev);
+    const int b = farthest(a, &prev);
+    std::vector<int> path;
+    for (int s = b; s >= 0; s = prev[s]) path.push_back(s);
+    // Orient from the end nearest the part's root (its polyline start) when known.
+    out.part_skeletons[p] = path;
+  }
+  // Orientation: protruding parts run outward (first SV nearest the parent).
+  for (int p = 0; p < np; ++p) {
+    if (find(p) != p || parts_[p].polyline.empty() || parts_[p].is_base) continue;
+    auto& path = out.part_skeletons[final_id[p]];
+    if (path.size() >= 2) {
+      const int start = parts_[p].polyline.front();
+      if (path.back() == start) std::reverse(path.begin(), path.end());
+    }
+  }
+}
+
+PartDecomposition Decomposer::run() {
+  PartDecomposition out;
+  const GridGeometry& g = solid_.geometry;
+  if (solid_.cells.size() != g.size()) throw InvalidInputError("decompose_parts: voxel grid cells do not match its dimensions");
+  if (sk_.positions.size() != sk_.kinds.size() && !sk_.kinds.empty())
+    throw InvalidInputError("decompose_parts: skeleton kinds and positions differ in length");
+  for (const auto& grp : sk_.groups)
+    for (int s : grp.svs)
+      if (s < 0 || s >= n_) throw InvalidInputError("decompose_parts: a skeleton group refers to an SV index out of range");
+  progress_.update("decompose", 0.0);
+  out.voxel_labels.assign(g.size(), -1);
+  out.sv_part.assign(n_, -1);
+  int64_t total = 0;
+  for (uint8_t c : solid_.cells) total += c != 0;
+  if (total == 0) return out;
+  if (n_ == 0) {
+    // No skeleton: the whole object is one part.
+    out.num_parts = 1;
+    out.base_part = 0;
+    out.part_voxel_counts = {total};
+    out.part_skeletons = {{}};
+    out.part_limb = {0};
+    out.part_parent = {-1};
+    for (std::size_t c = 0; c < g.size(); ++c)
+      if (solid_.cells[c]) out.voxel_labels[c] = 0;
+    return out;
+  }
+
+  build_graph();
+  assign_voxels_to_svs();
+  progress_.update("decompose", 0.3);
+  smooth_radii();
+
+  // Initial parts (Step 1): group sizes and centres of mass.
+  const int ng = int(sk_.groups.size());
+  group_size_.assign(ng, 0);
+  group_centre_.assign(ng, {0, 0, 0});
+  std::vector<int> single_group(n_, -1);
+  for (int s = 0; s < n_; ++s)
+    if (groups_of_sv_[s].size() == 1) single_group[s] = groups_of_sv_[s][0];
+  {
+    double cx = 0, cy = 0, cz = 0;
+    std::vector<std::array<double, 3>> acc(ng, {0, 0, 0});
+    for (std::size_t c = 0; c < g.size(); ++c) {
+      if (!solid_.cells[c]) continue;
+      const Voxel v = g.voxel(c);
+      cx += v[0];
+      cy += v[1];
+      cz += v[2];
+      const int s = (*voxel_sv_ptr_)[c];
+      const int gr = s >= 0 ? single_group[s] : -1;
+      if (gr < 0) continue;
+      ++group_size_[gr];
+      acc[gr][0] += v[0];
+      acc[gr][1] += v[1];
+      acc[gr][2] += v[2];
+    }
+    model_centre_ = {cx / double(total), cy / double(total), cz / double(total)};
+    for (int gr = 0; gr < ng; ++gr) {
+      if (group_size_[gr] > 0) {
+        group_centre_[gr] = {acc[gr][0] / group_size_[gr], acc[gr][1] / group_size_[gr], acc[gr][2] / group_size_[gr]};
+      } else {
+        // No voxel of its own (all on joints): the centre of its SVs.
+        std::array<double, 3> m{0, 0, 0};
+        for (int s : sk_.groups[gr].svs)
+          for (int a = 0; a < 3; ++a) m[a] += sk_.positions[s][a];
+        const double k = std::max<std::size_t>(1, sk_.groups[gr].svs.size());
+        group_centre_[gr] = {m[0] / k, m[1] / k, m[2] / k};
+      }
+    }
+  }
+
+  owner_.assign(n_, -1);
+  invalid_.assign(n_, 0);
+  group_done_.assign(ng, 0);
+  is_base_end_.assign(n_, 0);
+  base_end_dir_.assign(n_, {0, 0, 0});
+
+  // One base per skeleton component, components by lowest SV index.
+  const int ncomp = n_ > 0 ? *std::max_element(comp_of_sv_.begin(), comp_of_sv_.end()) + 1 : 0;
+  std::vector<std::vector<int>> comp_groups(ncomp);
+  for (int gr = 0; gr < ng; ++gr)
+    if (!sk_.groups[gr].svs.empty()) comp_groups[comp_of_sv_[sk_.groups[gr].svs[0]]].push_back(gr);
+  for (int c = 0; c < ncomp; ++c) {
+    if (comp_groups[c].empty()) continue;
+    const int bg = choose_base(comp_groups[c]);
+    process_component(bg);
+    // Groups the walk never reached (cannot happen on a connected component) start anew.
+    for (int gr : comp_groups[c])
+      if (!group_done_[gr]) process_component(gr);
+  }
+  progress_.update("decompose", 0.7);
+  // SVs in no group (or components without groups): the owner of their nearest owned graph
+  // neighbour, breadth first; then the nearest owned SV.
+  {
+    std::deque<int> q;
+    for (int s = 0; s < n_; ++s)
+      if (owner_[s] >= 0) q.push_back(s);
+    while (!q.empty()) {
+      const int s = q.front();
+      q.pop_front();
+      for (auto& e : adj_[s])
+        if (owner_[e.first] < 0) {
+          owner_[e.first] = owner_[s];
+          invalid_[e.first] = invalid_[s];
+          q.push_back(e.first);
+        }
+    }
+    for (int s = 0; s < n_; ++s) {
+      if (owner_[s] >= 0) continue;
+      if (parts_.empty()) {
+        parts_.push_back(Part{});
+        parts_[0].is_base = true;
+      }
+      double bd = kInf;
+      int bo = 0;
+      for (int t = 0; t < n_; ++t)
+        if (owner_[t] >= 0) {
+          const double d = vdist(sk_.positions[s], sk_.positions[t]);
+          if (d < bd) {
+            bd = d;
+            bo = owner_[t];
+          }
+        }
+      owner_[s] = bo;
+    }
+  }
+  split_turning_points();
+  finish(out);
+  progress_.update("decompose", 1.0);
+  return out;
+}
+
+}  // namespace
+
+PartDecomposition decompose_parts(const VoxelGrid& solid, const SkeletonGraph& skeleton,
+                                  const SurfaceAssignment& surface, const DecompositionOptions& options,
+                                  const Progress& progress) {
+  Decomposer d(solid, skeleton, surface, options, progress);
+  return d.run();
+}
+
+}  // namespace skelform

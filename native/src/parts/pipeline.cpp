@@ -1,0 +1,286 @@
+// Pipeline A stages 1-6 (SPEC.md): mesh -> solid -> curve skeleton -> skeleton graph ->
+// refined skeleton -> radii -> parts -> a label per input triangle.
+#include "skelform/parts/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <string>
+#include <utility>
+
+#include "skelform/core/errors.h"
+
+namespace skelform {
+
+namespace {
+
+// Thresholds in voxels are given for resolution 80 (§4.5) and scale linearly with it.
+DecomposeOptions scaled_options(const DecomposeOptions& in) {
+  DecomposeOptions o = in;
+  if (!in.scale_thresholds_with_resolution) return o;
+  const double f = double(in.voxelize.resolution) / 80.0;
+  auto scale_int = [f](int v) { return std::max(1, int(std::lround(v * f))); };
+  o.graph.turning_distance *= f;
+  o.graph.curvature_window = scale_int(in.graph.curvature_window);
+  o.refine.replace_joint_distance *= f;
+  o.refine.smoothing_max_offset *= f;
+  o.refine.sub_branch_angle_svs = scale_int(in.refine.sub_branch_angle_svs);
+  o.radii.max_search_distance *= f;
+  o.decomposition.search_offset *= f;
+  o.decomposition.min_radius_jump *= f;  // a shape-level radius difference: radii grow with the resolution
+  o.decomposition.min_split_svs = scale_int(in.decomposition.min_split_svs);
+  // Not scaled: angles, ratios, fractions, curvature_step and tiny_loop_max_svs (voxel-level staircase/cluster
+  // artefacts, not shape sizes).
+  return o;
+}
+
+class StageClock {
+ public:
+  explicit StageClock(std::vector<StageTiming>* out) : out_(out) {}
+  template <typename F>
+  auto run(const std::string& stage, F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto finish = [&] {
+      const auto t1 = std::chrono::steady_clock::now();
+      out_->push_back({stage, std::chrono::duration<double, std::milli>(t1 - t0).count()});
+    };
+    if constexpr (std::is_void_v<decltype(f())>) {
+      f();
+      finish();
+    } else {
+      auto r = f();
+      finish();
+      return r;
+    }
+  }
+
+ private:
+  std::vector<StageTiming>* out_;
+};
+
+// Label of the object voxel nearest to an arbitrary cell. Surface samples land in object
+// voxels or at most a couple of cells outside them, so a breadth-first field (26-neighbour
+// steps, labels copied from the first labelled cell reaching a cell, in linear order) is
+// grown a few cells deep around the solid once; a sample outside it (a mesh part the
+// voxelization dropped) grows the field over the whole grid.
+class VoxelLabelLookup {
+ public:
+  VoxelLabelLookup(const VoxelGrid& solid, const std::vector<int32_t>& labels) : solid_(solid), field_(labels) {
+    const GridGeometry& g = solid_.geometry;
+    const auto& offs = neighbour_offsets_26();
+    for (std::size_t c = 0; c < g.size(); ++c) {
+      if (field_[c] < 0) continue;
+      const Voxel v = g.voxel(c);
+      for (const Voxel& o : offs) {
+        const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
+        if (g.contains(x, y, z) && field_[g.index(x, y, z)] < 0) {
+          frontier_.push_back(c);
+          break;
+        }
+      }
+    }
+    grow(kShell);
+  }
+
+  int at(Voxel v) {
+    const auto& d = solid_.geometry.dims;
+    for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
+    const std::size_t c = solid_.geometry.index(v);
+    if (field_[c] < 0 && !frontier_.empty()) grow(-1);
+    return field_[c];
+  }
+
+ private:
+  static constexpr int kShell = 3;
+
+  // Breadth-first growth by `layers` cells (-1: until the grid is full).
+  void grow(int layers) {
+    const GridGeometry& g = solid_.geometry;
+    const auto& offs = neighbour_offsets_26();
+    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_.empty(); ++layer) {
+      std::vector<std::size_t> next;
+      for (std::size_t c : frontier_) {
+        const Voxel v = g.voxel(c);
+        for (const Voxel& o : offs) {
+          const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
+          if (!g.contains(x, y, z)) continue;
+          const std::size_t n = g.index(x, y, z);
+          if (field_[n] >= 0) continue;
+          field_[n] = field_[c];
+          next.push_back(n);
+        }
+      }
+      frontier_.swap(next);
+    }
+  }
+
+  const VoxelGrid& solid_;
+  std::vector<int32_t> field_;
+  std::vector<std::size_t> frontier_;
+};
+
+double triangle_area(const MeshView& mesh, std::size_t t) {
+  const int32_t* tri = mesh.triangles + 3 * t;
+  const double* a = mesh.vertices + 3 * tri[0];
+  const double* b = mesh.vertices + 3 * tri[1];
+  const double* c = mesh.vertices + 3 * tri[2];
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
+  return 0.5 * std::sqrt(x * x + y * y + z * z);
+}
+
+// Vote with ties to the lowest id. votes: (label, weight) accumulated in a small vector.
+int majority(const std::vector<std::pair<int, double>>& votes) {
+  int best = -1;
+  double best_w = -1.0;
+  for (const auto& [l, w] : votes)
+    if (w > best_w || (w == best_w && l < best)) {
+      best = l;
+      best_w = w;
+    }
+  return best;
+}
+
+void add_vote(std::vector<std::pair<int, double>>& votes, int label, double w) {
+  for (auto& v : votes)
+    if (v.first == label) {
+      v.second += w;
+      return;
+    }
+  votes.push_back({label, w});
+}
+
+}  // namespace
+
+std::vector<int32_t> label_triangles(const MeshView& mesh, const VoxelGrid& solid,
+                                     const std::vector<int32_t>& voxel_labels) {
+  const GridGeometry& g = solid.geometry;
+  if (voxel_labels.size() != g.size())
+    throw InvalidInputError("label_triangles: voxel_labels must have one entry per grid cell");
+  std::vector<int32_t> out(mesh.num_triangles, -1);
+  bool any = false;
+  for (int32_t l : voxel_labels)
+    if (l >= 0) {
+      any = true;
+      break;
+    }
+  if (!any || mesh.num_triangles == 0) return out;
+  VoxelLabelLookup lookup(solid, voxel_labels);
+  const double inv = 1.0 / g.voxel_size;
+  std::vector<std::pair<int, double>> votes;
+  for (std::size_t t = 0; t < mesh.num_triangles; ++t) {
+    const int32_t* tri = mesh.triangles + 3 * t;
+    const double* a = mesh.vertices + 3 * tri[0];
+    const double* b = mesh.vertices + 3 * tri[1];
+    const double* c = mesh.vertices + 3 * tri[2];
+    // Subdivision count: about two samples per voxel along the longest edge, at most 16 per
+    // edge (256 samples); the samples are the centroids of the n^2 sub-triangles.
+    double longest = 0;
+    for (int e = 0; e < 3; ++e) {
+      const double* p = e == 0 ? a : e == 1 ? b : c;
+      const double* q = e == 0 ? b : e == 1 ? c : a;
+      const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+      longest = std::max(longest, std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+    const int n = std::max(1, std::min(16, int(std::ceil(2.0 * longest * inv))));
+    votes.clear();
+    auto sample = [&](double u, double v) {
+      const double w = 1.0 - u - v;
+      Voxel vox;
+      for (int k = 0; k < 3; ++k) {
+        const double p = w * a[k] + u * b[k] + v * c[k];
+        vox[k] = int(std::floor((p - g.origin[k]) * inv + 0.5));
+      }
+      const int l = lookup.at(vox);
+      if (l >= 0) add_vote(votes, l, 1.0);
+    };
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j) {
+        sample((i + 1.0 / 3.0) / n, (j + 1.0 / 3.0) / n);
+        if (i + j <= n - 2) sample((i + 2.0 / 3.0) / n, (j + 2.0 / 3.0) / n);
+      }
+    out[t] = majority(votes);
+  }
+  return out;
+}
+
+std::vector<int32_t> face_labels_from_triangles(const MeshView& mesh, const std::vector<int32_t>& triangle_labels,
+                                                const std::vector<int32_t>& triangle_face, int num_faces) {
+  if (triangle_labels.size() != mesh.num_triangles || triangle_face.size() != mesh.num_triangles)
+    throw InvalidInputError("face_labels_from_triangles: need one label and one face index per triangle");
+  if (num_faces < 0) throw InvalidInputError("face_labels_from_triangles: num_faces must be >= 0");
+  std::vector<std::vector<std::pair<int, double>>> votes(num_faces);
+  std::vector<std::vector<std::pair<int, double>>> counts(num_faces);
+  for (std::size_t t = 0; t < mesh.num_triangles; ++t) {
+    const int f = triangle_face[t];
+    if (f < 0 || f >= num_faces)
+      throw InvalidInputError("face_labels_from_triangles: triangle " + std::to_string(t) + " maps to face " +
+                              std::to_string(f) + " outside [0, " + std::to_string(num_faces) + ")");
+    const int l = triangle_labels[t];
+    if (l < 0) continue;
+    add_vote(votes[f], l, mesh.vertices && mesh.triangles ? triangle_area(mesh, t) : 0.0);
+    add_vote(counts[f], l, 1.0);
+  }
+  std::vector<int32_t> out(num_faces, -1);
+  for (int f = 0; f < num_faces; ++f) {
+    double total = 0;
+    for (auto& v : votes[f]) total += v.second;
+    // Area vote; a face of zero area (degenerate polygon) falls back to counting triangles.
+    out[f] = total > 0 ? majority(votes[f]) : majority(counts[f]);
+  }
+  return out;
+}
+
+DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& options, const Progress& progress) {
+  DecomposeResult r;
+  StageClock clock(&r.timings);
+  const DecomposeOptions o = scaled_options(options);
+
+  clock.run("validate", [&] {
+    progress.update("validate", 0.0);
+    validate_mesh(mesh);
+    progress.update("validate", 1.0);
+  });
+  // The whole pipeline's peak, not only the voxelizer's: the grids alive at once (solid,
+  // skeleton, the feature transform's distance + site, voxel -> SV field, part labels, the
+  // labelling field) come to ~14 bytes a cell measured (quadruped at 512: 21 M cells, 342 MB
+  // peak RSS with Python); 24 bytes a cell leaves headroom for the per-SV and per-voxel lists.
+  {
+    constexpr std::size_t kPipelineBytesPerCell = 24;
+    const std::size_t cells = voxel_grid_geometry(mesh, o.voxelize).size();
+    if (cells > o.voxelize.memory_limit_bytes / kPipelineBytesPerCell)
+      throw ResourceLimitError("decomposing at resolution " + std::to_string(o.voxelize.resolution) + " needs about " +
+                               std::to_string((cells * kPipelineBytesPerCell) >> 20) + " MB, above the limit of " +
+                               std::to_string(o.voxelize.memory_limit_bytes >> 20) +
+                               " MB: lower the resolution or raise memory_limit_bytes");
+  }
+  r.voxels = clock.run("voxelize", [&] { return voxelize_mesh(mesh, o.voxelize, progress); });
+  const VoxelGrid& solid = r.voxels.solid;
+  ThinningResult thin = clock.run("thin", [&] { return thin_curve_skeleton(solid, o.thinning, progress); });
+  SkeletonGraph graph = clock.run("graph", [&] {
+    progress.update("graph", 0.0);
+    SkeletonGraph gr = build_skeleton_graph(thin.skeleton_voxels, solid.geometry, o.graph, progress);
+    progress.update("graph", 1.0);
+    return gr;
+  });
+  thin = ThinningResult{};  // the skeleton voxels live on in the graph
+  r.skeleton = clock.run("refine", [&] { return refine_skeleton(graph, solid, o.refine, o.graph, progress); });
+  graph = SkeletonGraph{};
+  SurfaceRadiiOptions ro = o.radii;
+  ro.assign_all_object_voxels = true;  // Step 1 of §4.4 labels every object voxel
+  r.surface = clock.run("radii", [&] { return assign_surface_voxels(solid, r.skeleton.positions, ro, progress); });
+  r.parts = clock.run("decompose", [&] { return decompose_parts(solid, r.skeleton, r.surface, o.decomposition, progress); });
+  // The per-voxel SV field has served its purpose; the result keeps the per-surface lists.
+  r.surface.voxel_sv = {};
+  r.triangle_labels = clock.run("label", [&] {
+    progress.update("label", 0.0);
+    auto l = label_triangles(mesh, solid, r.parts.voxel_labels);
+    progress.update("label", 1.0);
+    return l;
+  });
+  return r;
+}
+
+}  // namespace skelform

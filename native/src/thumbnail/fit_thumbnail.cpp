@@ -1,0 +1,615 @@
+// Stage 8 (§3.2.3.3, §3.3): coarse-to-fine d-cylinder approximation from the shape descriptor.
+//
+// Start (Fig. 3.6a-b): one d-cylinder per part, its ellipses at the part's first and last
+// slice (placed at the part's extent x_min / x_max so the proxy is as long as the part), radii
+// from the body measurements there. Step (Fig. 3.6c): over ALL parts, the slice with maximum
+// E = w1 psi1 + w2 psi2 + w3 psi3 (Eq. 3.5) strictly inside a d-cylinder becomes a split point;
+// that d-cylinder is replaced by two sharing a ring at the slice. Repeat until the budget is met,
+// the total error (mean E) is below the tolerance, or no d-cylinder can be split.
+//
+// Distortion terms at slice L_i covered by d-cylinder C (centre and radii interpolated
+// linearly in x between C's rings):
+//  psi1 (Eq. 3.1-3.2): mean over the slice's surface samples of | |v - Center| - Radius(v) |,
+//       Radius(v) the ellipse radius in v's direction. The samples are represented by the
+//       slice's angular profile (BodySlice::profile, one point per sector at its mean distance),
+//       which is what lets a re-fit run without the mesh. The dissertation leaves psi1
+//       un-normalised while psi2, psi3 lie in [0, 1]; Skelform divides it by the largest
+//       ellipse radius over all parts so the default equal weights mean what they say.
+//  psi2 (Eq. 3.3): |SK_i - Center| / max over parts of maxCenterDistance(P_k) (largest pairwise
+//       distance of a part's slice centres in the slice plane). The denominator is floored at
+//       a quarter of the largest radius and at two voxels: for a model of straight parts it
+//       would otherwise be the sampling noise of the centres (~0.1 voxel), and psi2 would blow
+//       that noise up to [0, 1] and spend the budget on it.
+//  psi3 (Eq. 3.4): ((origSliceSize + cSliceSize) - 2 overlap) / (2 maxSliceSize), slice sizes
+//       and overlap from the bounding rectangles centre +- radii (the dissertation's estimate).
+#include "skelform/thumbnail/fit_thumbnail.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <limits>
+#include <string>
+
+#include "skelform/io/compact_number.h"
+#include "skelform/core/errors.h"
+
+namespace skelform {
+
+int Thumbnail::num_dcylinders() const {
+  int n = 0;
+  for (const auto& p : parts) n += std::max(0, int(p.rings.size()) - 1);
+  return n;
+}
+
+namespace {
+
+// F(k) = (arc-length mean of |a cos t| over the ellipse (a cos t, k a sin t)) / a. By symmetry
+// one quadrant suffices, where the integrand is smooth: Simpson's rule with 64 intervals is
+// accurate to ~1e-9.
+double mean_abs_ratio(double k) {
+  constexpr int kSteps = 64;
+  double len = 0, m = 0;
+  for (int i = 0; i <= kSteps; ++i) {
+    const double t = 0.5 * M_PI * i / kSteps;
+    const double f = (i == 0 || i == kSteps) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    const double c = std::cos(t), s = std::sin(t);
+    const double ds = f * std::sqrt(s * s + k * k * c * c);
+    len += ds;
+    m += ds * c;
+  }
+  return m / len;
+}
+
+// Inversion table over the axis ratio k = b / a, log-spaced in [1e-3, 1e3]: the measured ratio
+// rh / rw = k F(1/k) / F(k) (mean |z| / mean |y|) grows monotonically with k, so k follows from
+// it by bisection plus linear interpolation, and then a = rw / F(k), b = k a. Built once.
+struct InversionTable {
+  static constexpr int kSize = 4097;
+  std::vector<double> log_k, ratio, f;
+  InversionTable() {
+    for (int i = 0; i < kSize; ++i) {
+      const double lk = std::log(1e-3) + (std::log(1e3) - std::log(1e-3)) * i / (kSize - 1);
+      const double k = std::exp(lk);
+      const double fk = mean_abs_ratio(k);
+      log_k.push_back(lk);
+      f.push_back(fk);
+      ratio.push_back(k * mean_abs_ratio(1.0 / k) / fk);
+    }
+  }
+};
+
+}  // namespace
+
+std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh) {
+  rw = std::max(0.0, rw);
+  rh = std::max(0.0, rh);
+  if (rw <= 0.0 || rh <= 0.0) return {M_PI / 2.0 * rw, M_PI / 2.0 * rh};  // degenerate: a flat section
+  static const InversionTable table;
+  const double target = rh / rw;
+  const auto& r = table.ratio;
+  std::size_t hi = std::size_t(std::lower_bound(r.begin(), r.end(), target) - r.begin());
+  double lk, fk;
+  if (hi == 0) {
+    lk = table.log_k.front();
+    fk = table.f.front();
+  } else if (hi >= r.size()) {
+    lk = table.log_k.back();
+    fk = table.f.back();
+  } else {
+    const std::size_t lo = hi - 1;
+    const double t = (target - r[lo]) / (r[hi] - r[lo]);
+    lk = table.log_k[lo] + t * (table.log_k[hi] - table.log_k[lo]);
+    fk = table.f[lo] + t * (table.f[hi] - table.f[lo]);
+  }
+  const double a = rw / fk;
+  return {a, std::exp(lk) * a};
+}
+
+std::array<double, 2> ellipse_measurements_from_radii(double alpha, double beta) {
+  alpha = std::max(0.0, alpha);
+  beta = std::max(0.0, beta);
+  if (alpha <= 0.0 || beta <= 0.0) return {2.0 / M_PI * alpha, 2.0 / M_PI * beta};  // flat: inverse of the degenerate case
+  return {alpha * mean_abs_ratio(beta / alpha), beta * mean_abs_ratio(alpha / beta)};
+}
+
+namespace {
+
+struct SliceGeom {
+  double x, cy, cz, a, b;
+};
+
+struct PartState {
+  const PartShape* shape = nullptr;
+  std::vector<SliceGeom> slices;
+  std::vector<double> ring_x;      // ring position when slice i becomes a ring
+  std::vector<int> rings;          // slice indices of the rings, ascending
+  std::vector<std::array<double, 4>> ring_radii;  // (alpha, beta, centre y, centre z) per ring
+  std::vector<std::array<double, 4>> err;  // psi1, psi2, psi3, E per slice
+};
+
+// Radius of the ellipse (semi-axes a along y, b along z) in the direction (dy, dz), |(dy, dz)| = rho.
+double ellipse_radius(double a, double b, double dy, double dz, double rho) {
+  if (rho <= 0.0) return std::min(a, b);
+  const double den = std::sqrt(b * b * dy * dy + a * a * dz * dz);
+  return den > 0.0 ? a * b * rho / den : 0.0;
+}
+
+struct Normalisers {
+  double n1 = 1, n2 = 1, n3 = 1;
+};
+
+// Unit directions of the profile sectors' mid-angles (k + 1/2) * 2 pi / K, cached per K.
+const std::vector<std::array<double, 2>>& sector_directions(int K) {
+  static const std::vector<std::vector<std::array<double, 2>>> table = [] {
+    std::vector<std::vector<std::array<double, 2>>> t(65);
+    for (int n = 1; n <= 64; ++n)
+      for (int k = 0; k < n; ++k) {
+        const double phi = 2.0 * M_PI * (k + 0.5) / n;
+        t[std::size_t(n)].push_back({std::cos(phi), std::sin(phi)});
+      }
+    return t;
+  }();
+  return table[std::size_t(std::clamp(K, 1, 64))];
+}
+
+// Ring radii of a part. Measured: the body measurements at the ring slices (§3.2.3.3 as
+// written). LeastSquares: the piecewise-linear radius profile through the rings that best fits
+// every slice of the part (per axis; tridiagonal normal equations, Thomas algorithm), and the
+// end rings' centres likewise (below). Measured on 12 PSB/classic models (IoU, 64^3 grid):
+// measured 0.50 / 0.69 / 0.75 at 7 / 20 / 50 without these refinements of the end centres,
+// 0.57 / 0.70 / 0.74 with them. With the
+// measured radii a part whose ends taper (a torso, a head: every rounded end) becomes a spindle
+// between its two tip slices at low budgets; the least-squares rings keep its bulk.
+void solve_ring_radii(PartState& st, RingRadii mode) {
+  const std::size_t R = st.rings.size();
+  st.ring_radii.assign(R, {0.0, 0.0, 0.0, 0.0});
+  for (std::size_t k = 0; k < R; ++k) {
+    const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
+    st.ring_radii[k] = {g.a, g.b, g.cy, g.cz};
+  }
+  if (mode == RingRadii::Measured || R < 2 || st.rings.front() == st.rings.back()) return;
+  for (int axis = 0; axis < 4; ++axis) {
+    std::vector<double> diag(R, 0.0), off(R, 0.0), rhs(R, 0.0);  // off[k] couples k and k+1
+    for (std::size_t k = 0; k + 1 < R; ++k) {
+      const int ja = st.rings[k], jb = st.rings[k + 1];
+      const double xa = st.ring_x[std::size_t(ja)], xb = st.ring_x[std::size_t(jb)];
+      // Slices ja..jb-1 belong to segment k (the last segment also takes jb).
+      const int last = (k + 2 == R) ? jb : jb - 1;
+      for (int j = ja; j <= last; ++j) {
+        const SliceGeom& g = st.slices[std::size_t(j)];
+        const double t = xb > xa ? std::clamp((g.x - xa) / (xb - xa), 0.0, 1.0) : 0.0;
+        const double r = axis == 0 ? g.a : axis == 1 ? g.b : axis == 2 ? g.cy : g.cz;
+        diag[k] += (1 - t) * (1 - t);
+        diag[k + 1] += t * t;
+        off[k] += (1 - t) * t;
+        rhs[k] += (1 - t) * r;
+        rhs[k + 1] += t * r;
+      }
+    }
+    // Thomas algorithm (symmetric tridiagonal, positive definite: every ring has a slice).
+    std::vector<double> c(R, 0.0), d(R, 0.0);
+    bool ok = true;
+    for (std::size_t k = 0; k < R; ++k) {
+      const double den = diag[k] - (k ? off[k - 1] * c[k - 1] : 0.0);
+      if (!(std::abs(den) > 1e-300)) {
+        ok = false;
+        break;
+      }
+      c[k] = k + 1 < R ? off[k] / den : 0.0;
+      d[k] = (rhs[k] - (k ? off[k - 1] * d[k - 1] : 0.0)) / den;
+    }
+    if (!ok) continue;  // keep the measured radii
+    std::vector<double> x(R, 0.0);
+    for (std::size_t k = R; k-- > 0;) x[k] = d[k] - (k + 1 < R ? c[k] * x[k + 1] : 0.0);
+    for (std::size_t k = 0; k < R; ++k) st.ring_radii[k][std::size_t(axis)] = axis < 2 ? std::max(0.0, x[k]) : x[k];
+  }
+  // Centres: interior rings stay on the measured skeleton points (the split slices, Fig. 3.6);
+  // only the two end rings — tip slices, whose centroids are the least reliable — move to the
+  // least-squares position with their neighbour ring fixed (for a single d-cylinder both ends
+  // are free, which the joint solve above already gave).
+  if (R > 2) {
+    for (std::size_t k = 1; k + 1 < R; ++k) {
+      const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
+      st.ring_radii[k][2] = g.cy;
+      st.ring_radii[k][3] = g.cz;
+    }
+    for (int end = 0; end < 2; ++end) {
+      const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
+      const int ja = st.rings[std::min(k, nb)], jb = st.rings[std::max(k, nb)];
+      const double xa = st.ring_x[std::size_t(ja)], xb = st.ring_x[std::size_t(jb)];
+      double den = 0, num_y = 0, num_z = 0;
+      for (int j = ja; j <= jb; ++j) {
+        const SliceGeom& g = st.slices[std::size_t(j)];
+        double t = xb > xa ? std::clamp((g.x - xa) / (xb - xa), 0.0, 1.0) : 0.0;
+        if (end == 0) t = 1.0 - t;  // t: weight of the free end ring (at xa for end 0, at xb for end 1)
+        const double u = 1.0 - t;   // weight of the fixed neighbour
+        den += t * t;
+        num_y += t * (g.cy - u * st.ring_radii[nb][2]);
+        num_z += t * (g.cz - u * st.ring_radii[nb][3]);
+      }
+      if (den > 0) {
+        st.ring_radii[k][2] = num_y / den;
+        st.ring_radii[k][3] = num_z / den;
+      }
+    }
+  }
+}
+
+void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, const std::array<double, 3>& w) {
+  const SliceGeom& A0 = st.slices[std::size_t(ra)];
+  const SliceGeom& B0 = st.slices[std::size_t(rb)];
+  const std::size_t ka = std::size_t(std::lower_bound(st.rings.begin(), st.rings.end(), ra) - st.rings.begin());
+  const std::size_t kb = (ra == rb) ? ka : ka + 1;
+  struct End {
+    double cy, cz, a, b;
+  };
+  (void)A0;
+  (void)B0;
+  const End A{st.ring_radii[ka][2], st.ring_radii[ka][3], st.ring_radii[ka][0], st.ring_radii[ka][1]};
+  const End B{st.ring_radii[kb][2], st.ring_radii[kb][3], st.ring_radii[kb][0], st.ring_radii[kb][1]};
+  const double xa = st.ring_x[std::size_t(ra)], xb = st.ring_x[std::size_t(rb)];
+  const std::vector<BodySlice>& body = st.shape->slices;
+  for (int j = ra; j <= rb; ++j) {
+    const SliceGeom& S = st.slices[std::size_t(j)];
+    double t = xb > xa ? (S.x - xa) / (xb - xa) : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double cy = A.cy + t * (B.cy - A.cy), cz = A.cz + t * (B.cz - A.cz);
+    const double ca = A.a + t * (B.a - A.a), cb = A.b + t * (B.b - A.b);
+    // psi1 from the sector profile.
+    const std::vector<double>& prof = body[std::size_t(j)].profile;
+    double psi1 = 0;
+    if (!prof.empty()) {
+      const int K = int(prof.size());
+      const std::vector<std::array<double, 2>>& dirs = sector_directions(K);
+      for (int k = 0; k < K; ++k) {
+        const double py = S.cy + prof[std::size_t(k)] * dirs[std::size_t(k)][0];
+        const double pz = S.cz + prof[std::size_t(k)] * dirs[std::size_t(k)][1];
+        const double dy = py - cy, dz = pz - cz;
+        const double rho = std::sqrt(dy * dy + dz * dz);
+        psi1 += std::abs(rho - ellipse_radius(ca, cb, dy, dz, rho));
+      }
+      psi1 /= K;
+    }
+    psi1 /= nm.n1;
+    const double psi2 = std::hypot(S.cy - cy, S.cz - cz) / nm.n2;
+    const double orig = 4.0 * S.a * S.b, cyl = 4.0 * ca * cb;
+    const double oy = std::max(0.0, std::min(cy + ca, S.cy + S.a) - std::max(cy - ca, S.cy - S.a));
+    const double oz = std::max(0.0, std::min(cz + cb, S.cz + S.b) - std::max(cz - cb, S.cz - S.b));
+    const double psi3 = std::max(0.0, orig + cyl - 2.0 * oy * oz) / nm.n3;
+    st.err[std::size_t(j)] = {psi1, psi2, psi3, w[0] * psi1 + w[1] * psi2 + w[2] * psi3};
+  }
+}
+
+std::array<double, 3> validate_weights(const std::array<double, 3>& w) {
+  double sum = 0;
+  for (double v : w) {
+    if (!std::isfinite(v) || v < 0.0)
+      throw InvalidInputError("fit weights must be finite and non-negative (w1 surface, w2 location, w3 volume; default 1/3 each)");
+    sum += v;
+  }
+  if (!(sum > 0.0)) throw InvalidInputError("fit weights must not all be zero (default 1/3 each)");
+  return {w[0] / sum, w[1] / sum, w[2] / sum};
+}
+
+// Below-budget handling (fit_thumbnail): which units the fit starts from.
+constexpr double kMaxLimbVolumeRatio = 1.5;
+constexpr double kMaxMergeVolumeRatio = 1.25;
+constexpr int kMaxMergeAttempts = 3;
+
+// Volume of a part's slices as elliptic discs (slice thickness = extent / slices).
+double slice_volume(const PartShape& p) {
+  const int n = int(p.slices.size());
+  if (n == 0) return 0.0;
+  const double h = (p.x_max - p.x_min) / n;
+  double v = 0;
+  for (const auto& sl : p.slices) {
+    const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
+    v += M_PI * r[0] * r[1] * h;
+  }
+  return v;
+}
+
+// The part ids a unit stands for: a limb's or a merge's members, else its own id.
+std::vector<int> ids_of(const PartShape* p) { return p->members.empty() ? std::vector<int>{p->id} : p->members; }
+
+// Budget below the number of parts: every limb cut at turning points (ShapeDescriptor::limbs)
+// is fitted as one part instead of its pieces, so the budget goes to whole limbs rather than
+// dropping a forearm here and a hand there (the coarse-to-fine splits below still find the
+// bends when the budget allows). Only then are the smallest remaining parts dropped.
+// A limb is used only when it is tube-like: its slices' volume at most kMaxLimbVolumeRatio
+// times its pieces' together. Pieces that meet at a sharp angle, or a flat piece with a leg
+// (a table-top quarter whose leg Step 2.C cut off), measured as one part give one fat
+// diagonal d-cylinder far outside the model (the sample table at 7: IoU 0.20 with it, the
+// leg dropped instead without it); such limbs keep their pieces.
+void use_limbs(const ShapeDescriptor& shape, const FitOptions& options, std::vector<const PartShape*>& measurable) {
+  if (std::size_t(options.budget) >= measurable.size() || shape.limbs.empty()) return;
+  std::vector<int> covered;
+  std::vector<const PartShape*> units;
+  for (const auto& limb : shape.limbs) {
+    if (limb.slices.empty() || limb.members.size() < 2) continue;
+    double pieces = 0;
+    for (const PartShape* p : measurable)
+      if (std::find(limb.members.begin(), limb.members.end(), p->id) != limb.members.end()) pieces += slice_volume(*p);
+    if (!(slice_volume(limb) <= kMaxLimbVolumeRatio * pieces)) continue;
+    for (const auto& sl : limb.slices)
+      if (sl.profile.size() > 64)
+        throw InvalidInputError("limb " + std::to_string(limb.id) + ": a slice profile has more than 64 sectors");
+    bool overlaps = false;
+    for (int m : limb.members) overlaps = overlaps || std::find(covered.begin(), covered.end(), m) != covered.end();
+    if (overlaps) continue;  // a malformed descriptor: each part in one limb at most
+    covered.insert(covered.end(), limb.members.begin(), limb.members.end());
+    units.push_back(&limb);
+  }
+  for (const PartShape* p : measurable)
+    if (std::find(covered.begin(), covered.end(), p->id) == covered.end()) units.push_back(p);
+  std::stable_sort(units.begin(), units.end(), [](const PartShape* a, const PartShape* b) { return a->id < b->id; });
+  measurable = units;
+}
+
+// Still more parts than d-cylinders: merge the smallest part whose parent is a limb (not a
+// body) into that parent's unit (measured anew from both parts' slices, merge_part_shapes),
+// repeatedly. A merged ear or finger keeps part of its volume covered where dropping it would cover none
+// ("every significant part survives at 7 primitives", SPEC); what has no parent is dropped
+// below. Ties: the lower id merges first.
+// merged_store keeps the merged shapes (stable addresses for `measurable`); returns the merges
+// as (part id, id of the unit now covering it).
+std::vector<std::array<int, 2>> merge_into_parent_limbs(const ShapeDescriptor& shape, const FitOptions& options,
+                                                        std::vector<const PartShape*>& measurable,
+                                                        std::deque<PartShape>& merged_store) {
+  std::vector<std::array<int, 2>> merged_parts;
+  std::vector<std::array<int, 2>> refused;  // (part id, host id) merges that failed the guard
+  // Volume of the parts a unit was made of (their own slices): the guard compares a merge with
+  // it, so a head that swallows its ears and horns one by one cannot grow step by step into a
+  // cone far bigger than all of them (classic cow at 7: a head of radius 41 on a body of 36).
+  std::map<const PartShape*, double> own_volume;
+  for (const PartShape* p : measurable) own_volume[p] = slice_volume(*p);
+  while (std::size_t(options.budget) < measurable.size()) {
+    // Candidates: parts whose parent is in another unit, smallest first.
+    std::vector<std::pair<double, std::size_t>> order;
+    std::vector<std::size_t> host_of(measurable.size(), measurable.size());
+    for (std::size_t u = 0; u < measurable.size(); ++u) {
+      const int par = measurable[u]->parent;
+      if (par < 0) continue;
+      for (std::size_t q = 0; q < measurable.size() && host_of[u] == measurable.size(); ++q) {
+        if (q == u) continue;
+        const std::vector<int> ids = ids_of(measurable[q]);
+        if (std::find(ids.begin(), ids.end(), par) != ids.end()) host_of[u] = q;
+      }
+      if (host_of[u] != measurable.size()) order.push_back({slice_volume(*measurable[u]), u});
+    }
+    std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    bool done = false;
+    int attempts = 0;  // the three smallest candidates at most: each try re-measures a merge
+    for (const auto& cand : order) {
+      if (attempts == kMaxMergeAttempts) break;
+      const std::size_t best = cand.second, into = host_of[best];
+      const std::array<int, 2> key{measurable[best]->id, measurable[into]->id};
+      if (std::find(refused.begin(), refused.end(), key) != refused.end()) continue;
+      // Never into a body (a part without a parent: the base part of a component): one
+      // d-cylinder through a body and a limb hanging from it is neither (an octopus head with
+      // two tentacles became a frustum four times the head's volume, IoU at 7 0.51 -> 0.17).
+      if (measurable[into]->parent < 0) continue;
+      ++attempts;
+      PartShape merged = merge_part_shapes(*measurable[into], *measurable[best], shape);
+      // Guard, as for limbs: a merge that is far fatter than its two parts (a tentacle merged
+      // into the head turns the head's axis along the tentacle) covers little of either and
+      // fills the space between them; then the part is dropped instead.
+      const double parts_volume = own_volume[measurable[into]] + own_volume[measurable[best]];
+      if (!(slice_volume(merged) <= kMaxMergeVolumeRatio * parts_volume)) {
+        refused.push_back(key);
+        continue;
+      }
+      merged.parent = measurable[into]->parent;
+      for (int id : ids_of(measurable[best])) merged_parts.push_back({id, merged.id});
+      merged_store.push_back(std::move(merged));
+      measurable[into] = &merged_store.back();
+      own_volume[measurable[into]] = parts_volume;
+      measurable.erase(measurable.begin() + std::ptrdiff_t(best));
+      done = true;
+      break;
+    }
+    if (!done) break;
+  }
+  // Merges into a part that was merged itself later name the final host.
+  for (auto& m : merged_parts)
+    for (const PartShape* p : measurable) {
+      const std::vector<int> ids = ids_of(p);
+      if (std::find(ids.begin(), ids.end(), m[0]) != ids.end()) m[1] = p->id;
+    }
+  std::sort(merged_parts.begin(), merged_parts.end());
+  merged_parts.erase(std::unique(merged_parts.begin(), merged_parts.end()), merged_parts.end());
+  return merged_parts;
+}
+
+}  // namespace
+
+void quantize_thumbnail(Thumbnail& thumbnail, double quantum) {
+  for (auto& p : thumbnail.parts) {
+    for (auto& c : p.color) c = std::clamp(c, 0, 255);
+    for (auto& o : p.frame.origin) o = quantize(o, quantum);
+    for (auto& row : p.frame.rotation)
+      for (auto& v : row) v = quantize(v, 1e-3);
+    for (auto& r : p.rings) {
+      r.x = quantize(r.x, quantum);
+      r.cy = quantize(r.cy, quantum);
+      r.cz = quantize(r.cz, quantum);
+      r.ry = quantize(r.ry, quantum);
+      r.rz = quantize(r.rz, quantum);
+    }
+  }
+}
+
+FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options) {
+  if (options.budget <= 0)
+    throw InvalidInputError("budget must be a positive number of d-cylinders, got " + std::to_string(options.budget));
+  const std::array<double, 3> w = validate_weights(options.weights);
+  if (!std::isfinite(options.tolerance) || options.tolerance < 0.0)
+    throw InvalidInputError("fit tolerance must be finite and >= 0");
+  std::vector<const PartShape*> measurable;
+  for (const auto& p : shape.parts) {
+    for (const auto& sl : p.slices)
+      if (sl.profile.size() > 64)
+        throw InvalidInputError("part " + std::to_string(p.id) + ": a slice profile has more than 64 sectors");
+    if (!p.slices.empty()) measurable.push_back(&p);
+  }
+  if (measurable.empty()) throw InvalidInputError("the shape descriptor has no part with slices: nothing to fit");
+  use_limbs(shape, options, measurable);
+  FitResult result;
+  std::deque<PartShape> merged_store;  // stable addresses for `measurable`
+  if (options.merge_into_parents) result.merged_parts = merge_into_parent_limbs(shape, options, measurable, merged_store);
+
+  // Per-part geometry and the normalisers (over all parts of the descriptor).
+  std::vector<PartState> all(measurable.size());
+  Normalisers nm;
+  double max_radius = 0, max_center = 0, max_slice = 0;
+  std::vector<double> volume(measurable.size(), 0.0);
+  for (std::size_t p = 0; p < measurable.size(); ++p) {
+    PartState& st = all[p];
+    st.shape = measurable[p];
+    const auto& sl = st.shape->slices;
+    const int n = int(sl.size());
+    for (int i = 0; i < n; ++i) {
+      const auto r = ellipse_radii_from_measurements(sl[std::size_t(i)].rw, sl[std::size_t(i)].rh);
+      st.slices.push_back({sl[std::size_t(i)].x, sl[std::size_t(i)].cy, sl[std::size_t(i)].cz, r[0], r[1]});
+      st.ring_x.push_back(sl[std::size_t(i)].x);
+      max_radius = std::max({max_radius, r[0], r[1]});
+      max_slice = std::max(max_slice, 4.0 * r[0] * r[1]);
+    }
+    volume[p] = slice_volume(*st.shape);
+    st.ring_x.front() = st.shape->x_min;
+    if (n > 1) st.ring_x.back() = st.shape->x_max;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        max_center = std::max(max_center, std::hypot(st.slices[std::size_t(i)].cy - st.slices[std::size_t(j)].cy,
+                                                     st.slices[std::size_t(i)].cz - st.slices[std::size_t(j)].cz));
+    st.rings = {0, n - 1};
+    st.err.assign(std::size_t(n), {0, 0, 0, 0});
+  }
+  const double tiny = 1e-12;
+  nm.n1 = std::max(max_radius, tiny);
+  nm.n2 = std::max({max_center, 0.25 * max_radius, 2.0 * shape.voxel_size, tiny});
+  nm.n3 = std::max(2.0 * max_slice, tiny);
+
+  // Budget below the part count: keep the largest parts by volume (ties: lower id kept).
+  result.thumbnail.budget = options.budget;
+  std::vector<std::size_t> order(all.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<bool> keep(all.size(), true);
+  if (std::size_t(options.budget) < all.size()) {
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return volume[a] > volume[b]; });
+    for (std::size_t r = std::size_t(options.budget); r < order.size(); ++r) keep[order[r]] = false;
+  }
+  for (const auto& p : shape.parts)
+    if (p.slices.empty()) result.thumbnail.dropped_parts.push_back(p.id);
+  std::vector<PartState*> parts;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (keep[i]) {
+      parts.push_back(&all[i]);
+    } else if (!all[i].shape->members.empty()) {
+      for (int m : all[i].shape->members) result.thumbnail.dropped_parts.push_back(m);
+    } else {
+      result.thumbnail.dropped_parts.push_back(all[i].shape->id);
+    }
+  }
+  std::sort(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end());
+  result.thumbnail.dropped_parts.erase(std::unique(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end()),
+                                       result.thumbnail.dropped_parts.end());
+
+  std::size_t total_slices = 0;
+  auto evaluate_part_with = [&](PartState& st, RingRadii mode) {
+    solve_ring_radii(st, mode);
+    for (std::size_t k = 0; k + 1 < st.rings.size(); ++k) evaluate_segment(st, st.rings[k], st.rings[k + 1], nm, w);
+    if (st.rings.size() == 2 && st.rings[0] == st.rings[1]) evaluate_segment(st, 0, 0, nm, w);
+  };
+  // Split selection uses the measured ring radii (the dissertation's d-cylinders, Fig. 3.6);
+  // the requested ring radii are solved once the rings are placed. Selecting with least-squares
+  // rings instead concentrates E at the two tip slices of every rounded part, so the budget went
+  // to splits one slice from the tips (a sphere at 7 d-cylinders: IoU 0.73 that way, 0.98 this
+  // way; 28 PSB/classic models, mean IoU at 7 / 20 / 50: 0.60 / 0.72 / 0.77 -> 0.63 / 0.74 / 0.78).
+  const RingRadii select_mode = RingRadii::Measured;
+  auto evaluate_part = [&](PartState& st) { evaluate_part_with(st, select_mode); };
+  for (PartState* st : parts) {
+    evaluate_part(*st);
+    total_slices += st->slices.size();
+  }
+  int count = int(parts.size());
+  auto total_error = [&]() {
+    double s = 0;
+    for (PartState* st : parts)
+      for (const auto& e : st->err) s += e[3];
+    return s / double(std::max<std::size_t>(1, total_slices));
+  };
+  while (count < options.budget) {
+    if (total_error() < options.tolerance) break;
+    // Global argmax over every interior slice of every d-cylinder (ties: first part, first slice).
+    double best = 0.0;
+    PartState* best_part = nullptr;
+    int best_slice = -1;
+    for (PartState* st : parts) {
+      for (std::size_t r = 0; r + 1 < st->rings.size(); ++r)
+        for (int j = st->rings[r] + 1; j < st->rings[r + 1]; ++j)
+          if (st->err[std::size_t(j)][3] > best) {
+            best = st->err[std::size_t(j)][3];
+            best_part = st;
+            best_slice = j;
+          }
+    }
+    if (best_part == nullptr) break;  // nothing left to split
+    auto it = std::upper_bound(best_part->rings.begin(), best_part->rings.end(), best_slice);
+    best_part->rings.insert(it, best_slice);
+    evaluate_part(*best_part);  // least-squares rings move with every split of their part
+    ++count;
+    ++result.splits;
+  }
+  if (select_mode != options.ring_radii)
+    for (PartState* st : parts) evaluate_part_with(*st, options.ring_radii);
+  result.total_error = total_error();
+  for (PartState* st : parts) {
+    for (const auto& e : st->err) result.max_error = std::max(result.max_error, e[3]);
+    result.slice_errors.push_back(st->err);
+    ThumbnailPart tp;
+    tp.id = st->shape->id;
+    tp.color = st->shape->color;
+    tp.frame = st->shape->frame;
+    for (std::size_t k = 0; k < st->rings.size(); ++k) {
+      const int i = st->rings[k];
+      const SliceGeom& g = st->slices[std::size_t(i)];
+      (void)g;
+      tp.rings.push_back({st->ring_x[std::size_t(i)], st->ring_radii[k][2], st->ring_radii[k][3], st->ring_radii[k][0], st->ring_radii[k][1]});
+    }
+    if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
+    if (st->slices.size() == 1) {
+      tp.rings[0].x = st->shape->x_min;
+      tp.rings[1].x = st->shape->x_max;
+    }
+    // The thumbnail format requires ascending ring x. Ring positions come from the slices and
+    // the part's extent; a descriptor whose extent does not enclose its slices (read from a
+    // damaged or hand-edited shape.json; found by fuzzing) must not yield a thumbnail that our
+    // own reader then rejects. Quantizing afterwards is monotone, so the order survives it.
+    for (std::size_t k = 1; k < tp.rings.size(); ++k) tp.rings[k].x = std::max(tp.rings[k].x, tp.rings[k - 1].x);
+    result.thumbnail.parts.push_back(std::move(tp));
+  }
+  std::sort(result.thumbnail.parts.begin(), result.thumbnail.parts.end(),
+            [](const ThumbnailPart& a, const ThumbnailPart& b) { return a.id < b.id; });
+  // Thumbnail numbers: one decimal digit coarser than the shape descriptor (lengths to
+  // 1e-4..1e-3 of the model size, i.e. <= 0.08 voxel at resolution 80; rotation entries to
+  // 3 decimals, <= 0.06 degrees), which keeps thumb_<B>.json small (issue size targets) while
+  // staying far below what a thumbnail can show.
+  const double q = shape.quantum > 0 ? shape.quantum * 10.0 : 1e-4;
+  quantize_thumbnail(result.thumbnail, decimal_quantum(q, 0));
+  return result;
+}
+
+DCylinderMesh thumbnail_mesh(const Thumbnail& thumbnail, const DCylinderMeshOptions& options) {
+  DCylinderMesh mesh;
+  int base = 0;
+  for (const auto& p : thumbnail.parts) {
+    if (p.rings.size() < 2) continue;
+    append_ring_chain(mesh, p.frame, p.rings, p.id, p.color, base, options);
+    base += int(p.rings.size()) - 1;
+  }
+  return mesh;
+}
+
+}  // namespace skelform

@@ -1,0 +1,38 @@
+#include "skelform/voxel/voxel_grid.h"
+
+namespace skelform {
+
+std::size_t VoxelGrid::count() const {
+  std::size_t n = 0;
+  for (uint8_t c : cells) n += c != 0;
+  return n;
+}
+
+std::vector<Voxel> VoxelGrid::object_voxels() const {
+  std::vector<Voxel> out;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (cells[i]) out.push_back(geometry.voxel(i));
+  return out;
+}
+
+const std::array<Voxel, 26>& neighbour_offsets_26() {
+  static const std::array<Voxel, 26> offsets = [] {
+    std::array<Voxel, 26> o{};
+    int n = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (dx || dy || dz) o[n++] = {dx, dy, dz};
+    return o;
+  }();
+  return offsets;
+}
+
+bool is_surface_voxel(const VoxelGrid& grid, const Voxel& v) {
+  if (!grid.at(v)) return false;
+  for (const Voxel& d : neighbour_offsets_26())
+    if (!grid.at(v[0] + d[0], v[1] + d[1], v[2] + d[2])) return true;
+  return false;
+}
+
+}  // namespace skelform
