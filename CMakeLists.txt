@@ -81,6 +81,20 @@ if(IMATH_LIB)
   target_link_libraries(skelform_core PRIVATE ${IMATH_LIB})
 endif()
 
+# Pipeline B (dissertation ch. 5): the sketch family needs only Eigen and core/errors.h, so it
+# is its own library and its tests build without OpenVDB.
+# Refinement, mapping and the entry point:
+set(SKELFORM_SKETCH_FRONT_SOURCES
+  ${SKELFORM_SRC}/sketch/sketch_types.cpp)
+
+# Element geometry and skinning:
+set(SKELFORM_SKETCH_ELEMENT_SOURCES
+  )
+
+add_library(skelform_sketch STATIC ${SKELFORM_SKETCH_FRONT_SOURCES} ${SKELFORM_SKETCH_ELEMENT_SOURCES})
+target_include_directories(skelform_sketch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include)
+target_link_libraries(skelform_sketch PUBLIC Eigen3::Eigen)
+
 if(SKELFORM_BUILD_PYTHON)
   set(PYTHON_EXECUTABLE /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3)
@@ -89,20 +103,25 @@ if(SKELFORM_BUILD_PYTHON)
   pybind11_add_module(_native MODULE
     ${CMAKE_CURRENT_SOURCE_DIR}/native/python/module.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_thumbnail.cpp)
-  target_link_libraries(_native PRIVATE skelform_core)
+  target_link_libraries(_native PRIVATE skelform_core skelform_sketch)
 endif()
 
 if(SKELFORM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  # One test executable per tests/cpp/test_*.cpp so each can be built and run on its own.
-  file(GLOB SKELFORM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/test_*.cpp)
+  # One test executable per tests/cpp/**/test_*.cpp so each can be built and run on its own;
+  # tests/cpp/sketch/ links only the sketch library.
+  file(GLOB_RECURSE SKELFORM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/test_*.cpp)
   foreach(src ${SKELFORM_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp)
-    target_link_libraries(${name} PRIVATE skelform_core GTest::gtest GTest::gtest_main)
+    if(src MATCHES "/tests/cpp/sketch/")
+      target_link_libraries(${name} PRIVATE skelform_sketch GTest::gtest GTest::gtest_main)
+    else()
+      target_link_libraries(${name} PRIVATE skelform_core GTest::gtest GTest::gtest_main)
+    endif()
     target_compile_definitions(${name} PRIVATE SKELFORM_SHARED_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endforeach()

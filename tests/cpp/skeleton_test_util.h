@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "skelform/skeleton_graph.h"
+#include "skelform/skeleton/skeleton_graph.h"
 
 namespace skelform::test {
 

@@ -20,16 +20,16 @@
 #include <string>
 #include <vector>
 
-#include "skelform/errors.h"
-#include "skelform/mesh.h"
-#include "skelform/mesh_io.h"
-#include "skelform/pipeline.h"
+#include "skelform/core/errors.h"
+#include "skelform/core/mesh.h"
+#include "skelform/io/mesh_io.h"
+#include "skelform/parts/pipeline.h"
 
-#if __has_include("skelform/descriptor_io.h")
+#if __has_include("skelform/io/descriptor_io.h")
 #define SKELFORM_TEST_THUMBNAILS 1
-#include "skelform/descriptor_io.h"
-#include "skelform/fit_thumbnail.h"
-#include "skelform/measure_parts.h"
+#include "skelform/io/descriptor_io.h"
+#include "skelform/thumbnail/fit_thumbnail.h"
+#include "skelform/thumbnail/measure_parts.h"
 #endif
 
 namespace skelform {

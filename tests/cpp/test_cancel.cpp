@@ -23,11 +23,11 @@
 #include <ctime>
 #include <vector>
 
-#include "skelform/errors.h"
-#include "skelform/mesh_io.h"
-#include "skelform/pipeline.h"
-#include "skelform/progress.h"
-#include "skelform/voxelize.h"
+#include "skelform/core/errors.h"
+#include "skelform/io/mesh_io.h"
+#include "skelform/parts/pipeline.h"
+#include "skelform/core/progress.h"
+#include "skelform/voxel/voxelize.h"
 
 namespace skelform {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "skelform/mesh_io.h"
-#include "skelform/voxel_grid.h"
+#include "skelform/io/mesh_io.h"
+#include "skelform/voxel/voxel_grid.h"
 
 namespace skelform::test {
 

@@ -5,9 +5,9 @@
 #include <map>
 #include <utility>
 
-#include "skelform/dcylinder.h"
-#include "skelform/errors.h"
-#include "skelform/fit_thumbnail.h"
+#include "skelform/thumbnail/dcylinder.h"
+#include "skelform/core/errors.h"
+#include "skelform/thumbnail/fit_thumbnail.h"
 
 using namespace skelform;
 

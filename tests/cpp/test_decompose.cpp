@@ -8,8 +8,8 @@
 #include <map>
 #include <set>
 
-#include "skelform/decompose.h"
-#include "skelform/surface_radii.h"
+#include "skelform/parts/decompose.h"
+#include "skelform/skeleton/surface_radii.h"
 #include "test_common.h"
 
 namespace skelform {

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <string>
 
-#include "skelform/compact_number.h"
-#include "skelform/descriptor_io.h"
-#include "skelform/errors.h"
-#include "skelform/fit_thumbnail.h"
-#include "skelform/measure_parts.h"
+#include "skelform/io/compact_number.h"
+#include "skelform/io/descriptor_io.h"
+#include "skelform/core/errors.h"
+#include "skelform/thumbnail/fit_thumbnail.h"
+#include "skelform/thumbnail/measure_parts.h"
 #include "thumbnail_test_util.h"
 
 using namespace skelform;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "skelform/json_reader.h"
+#include "skelform/io/json_reader.h"
 
 using namespace skelform;
 

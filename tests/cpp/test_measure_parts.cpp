@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "skelform/errors.h"
-#include "skelform/fit_thumbnail.h"
-#include "skelform/measure_parts.h"
+#include "skelform/core/errors.h"
+#include "skelform/thumbnail/fit_thumbnail.h"
+#include "skelform/thumbnail/measure_parts.h"
 #include "thumbnail_test_util.h"
 
 using namespace skelform;

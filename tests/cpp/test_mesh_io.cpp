@@ -1,8 +1,8 @@
-#include "skelform/mesh_io.h"
+#include "skelform/io/mesh_io.h"
 
 #include <gtest/gtest.h>
 
-#include "skelform/errors.h"
+#include "skelform/core/errors.h"
 #include "test_common.h"
 
 namespace skelform {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "skelform/pipeline.h"
+#include "skelform/parts/pipeline.h"
 #include "test_common.h"
 
 namespace skelform {

@@ -6,8 +6,8 @@
 #include <random>
 
 #include "skeleton_test_util.h"
-#include "skelform/reclassify_joint_clusters.h"
-#include "skelform/skeleton_graph.h"
+#include "skelform/skeleton/reclassify_joint_clusters.h"
+#include "skelform/skeleton/skeleton_graph.h"
 #include "test_common.h"
 
 namespace skelform {

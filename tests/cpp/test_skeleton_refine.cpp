@@ -6,11 +6,11 @@
 #include <random>
 
 #include "skeleton_test_util.h"
-#include "skelform/remove_sub_branches.h"
-#include "skelform/replace_close_joints.h"
-#include "skelform/skeleton_graph_edit.h"
-#include "skelform/skeleton_refine.h"
-#include "skelform/smooth_skeleton.h"
+#include "skelform/skeleton/remove_sub_branches.h"
+#include "skelform/skeleton/replace_close_joints.h"
+#include "skelform/skeleton/skeleton_graph_edit.h"
+#include "skelform/skeleton/skeleton_refine.h"
+#include "skelform/skeleton/smooth_skeleton.h"
 #include "test_common.h"
 
 namespace skelform {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include "skelform/surface_radii.h"
-#include "skelform/voxel_grid.h"
+#include "skelform/skeleton/surface_radii.h"
+#include "skelform/voxel/voxel_grid.h"
 
 namespace skelform {
 namespace {

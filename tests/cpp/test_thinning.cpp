@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "skelform/thinning.h"
+#include "skelform/voxel/thinning.h"
 #include "test_common.h"
 
 namespace skelform {

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <string>
 
-#include "skelform/errors.h"
-#include "skelform/fit_thumbnail.h"
-#include "skelform/measure_parts.h"
-#include "skelform/thumbnail_binary.h"
+#include "skelform/core/errors.h"
+#include "skelform/thumbnail/fit_thumbnail.h"
+#include "skelform/thumbnail/measure_parts.h"
+#include "skelform/thumbnail/thumbnail_binary.h"
 #include "thumbnail_test_util.h"
 
 using namespace skelform;

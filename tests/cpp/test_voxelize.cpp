@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "skelform/voxelize.h"
+#include "skelform/voxel/voxelize.h"
 #include "test_common.h"
 
 namespace {

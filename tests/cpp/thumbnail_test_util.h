@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "skelform/mesh.h"
+#include "skelform/core/mesh.h"
 
 namespace skelform::test {
 

@@ -10,10 +10,10 @@
 
 #include "fuzz_common.h"
 #include "harness_thumbnail.h"
-#include "skelform/errors.h"
-#include "skelform/mesh.h"
-#include "skelform/pipeline.h"
-#include "skelform/progress.h"
+#include "skelform/core/errors.h"
+#include "skelform/core/mesh.h"
+#include "skelform/parts/pipeline.h"
+#include "skelform/core/progress.h"
 
 namespace skelform::fuzz {
 

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "fuzz_common.h"
-#include "skelform/descriptor_io.h"
-#include "skelform/errors.h"
+#include "skelform/io/descriptor_io.h"
+#include "skelform/core/errors.h"
 
 namespace skelform::fuzz {
 

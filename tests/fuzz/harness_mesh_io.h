@@ -6,9 +6,9 @@
 #include <string>
 
 #include "fuzz_common.h"
-#include "skelform/errors.h"
-#include "skelform/mesh.h"
-#include "skelform/mesh_io.h"
+#include "skelform/core/errors.h"
+#include "skelform/core/mesh.h"
+#include "skelform/io/mesh_io.h"
 
 namespace skelform::fuzz {
 

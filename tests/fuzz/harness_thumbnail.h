@@ -3,20 +3,20 @@
 // fuzz_descriptor_io.cpp). Compiled only once the thumbnail code (issue 3) is in the tree.
 #pragma once
 
-#if __has_include("skelform/descriptor_io.h") && __has_include("skelform/fit_thumbnail.h") && \
-    __has_include("skelform/measure_parts.h")
+#if __has_include("skelform/io/descriptor_io.h") && __has_include("skelform/thumbnail/fit_thumbnail.h") && \
+    __has_include("skelform/thumbnail/measure_parts.h")
 #define SKELFORM_FUZZ_HAVE_THUMBNAILS 1
 
 #include <cmath>
 #include <string>
 
 #include "fuzz_common.h"
-#include "skelform/dcylinder.h"
-#include "skelform/descriptor_io.h"
-#include "skelform/errors.h"
-#include "skelform/fit_thumbnail.h"
-#include "skelform/measure_parts.h"
-#include "skelform/thumbnail_binary.h"
+#include "skelform/thumbnail/dcylinder.h"
+#include "skelform/io/descriptor_io.h"
+#include "skelform/core/errors.h"
+#include "skelform/thumbnail/fit_thumbnail.h"
+#include "skelform/thumbnail/measure_parts.h"
+#include "skelform/thumbnail/thumbnail_binary.h"
 
 namespace skelform::fuzz {
 
