@@ -12,6 +12,9 @@ JOBS="${SKELFORM_JOBS:-$(nproc)}"
 # Always Debian's /usr/bin/python3 (3.11): Blender 3.4 from Debian runs on it, so the module's
 # ABI must match it. A pyenv/venv python3 earlier on PATH would build an unloadable module.
 PYTHON=/usr/bin/python3
+# The build goes through ccache with paths taken relative to the checkout, so another clone of
+# the repository on this machine (CI's fresh clone) reuses the objects this one compiled.
+export CCACHE_BASEDIR="$ROOT"
 
 PACKAGES=(
   build-essential cmake ninja-build
@@ -21,6 +24,7 @@ PACKAGES=(
   python3-dev python3-numpy python3-pytest python3-scipy python3-skimage python3-pil
   blender libgl1-mesa-dri      # Mesa llvmpipe: headless Workbench renders
   clang libclang-rt-14-dev   # libFuzzer and sanitizer runtimes (hardening builds)
+  ccache                     # rebuilds after a checkout change (CI on a machine that built before)
 )
 
 missing=()
@@ -41,7 +45,8 @@ fi
 
 if [[ ! -f "$BUILD/build.ninja" ]]; then
   echo "setup: configuring $BUILD"
-  cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$PYTHON"
+  cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$PYTHON" \
+    -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
 fi
 echo "setup: building (Release, $JOBS jobs)"
 cmake --build "$BUILD" -j "$JOBS"
