@@ -13,8 +13,9 @@ BOUND = ["VoxelizeOptions", "ThinningOptions", "SkeletonGraphOptions", "RefineOp
 
 def header_fields(struct):
     """Member names of `struct Name { ... };` from the headers (simple declarations only)."""
-    for name in sorted(os.listdir(HEADERS)):
-        text = open(os.path.join(HEADERS, name), encoding="utf-8").read()
+    paths = sorted(os.path.join(d, f) for d, _, files in os.walk(HEADERS) for f in files if f.endswith(".h"))
+    for path in paths:
+        text = open(path, encoding="utf-8").read()
         m = re.search(r"struct\s+%s\s*\{(.*?)\n\};" % struct, text, re.S)
         if not m:
             continue
