@@ -1,0 +1,600 @@
+"""Compare two batch output trees (bpy-free; used by scripts/compare_outputs.py).
+
+What "the same" means, per file type:
+
+- ``.png``: the decoded pixels (PIL): same size, same mode, same pixel values. Metadata
+  chunks (tEXt/zTXt/tIME, such as a render date) and the compression are ignored.
+- ``.glb``: the decoded scene content, independent of how the exporter laid out its binary
+  buffer: per mesh primitive, every accessor the primitive uses (POSITION, NORMAL, COLOR_n,
+  TEXCOORD_n, ... and the indices) is decoded to numbers, and the primitive is turned into a
+  sorted list of triangles whose corners carry all their attribute values. Two files are equal
+  when every mesh (by name) has the same multiset of primitives, each with the same material
+  definition and the same triangles (same winding), and the materials, nodes and asset
+  header are the same. Vertex order, index numbering, buffer view order, offsets, strides,
+  padding and JSON key order do not matter.
+- everything else: byte for byte.
+
+In ``bytes`` mode (the determinism check) every file is compared byte for byte; for a PNG or
+GLB that differs the reason says whether the decoded content is still the same.
+
+Functions return lists of human-readable reasons: an empty list means equal.
+"""
+
+import base64
+import dataclasses
+import hashlib
+import json
+import os
+import struct
+from typing import List, Tuple
+
+import numpy as np
+
+IGNORED_NAMES = ("report.json",)
+
+# ---------------------------------------------------------------------------------------------
+# Generic
+
+
+def same_bytes(a_path, b_path, chunk=1 << 20):
+    """True when the two files have the same bytes."""
+    if os.path.getsize(a_path) != os.path.getsize(b_path):
+        return False
+    with open(a_path, "rb") as fa, open(b_path, "rb") as fb:
+        while True:
+            ba, bb = fa.read(chunk), fb.read(chunk)
+            if ba != bb:
+                return False
+            if not ba:
+                return True
+
+
+def show(path):
+    """A path for printing: as is when printable, else Python-escaped (file names are input)."""
+    return path if path.isprintable() else ascii(path)
+
+
+def _first_byte_difference(a_path, b_path, chunk=1 << 16):
+    sa, sb = os.path.getsize(a_path), os.path.getsize(b_path)
+    with open(a_path, "rb") as fa, open(b_path, "rb") as fb:
+        pos = 0
+        while True:
+            ba, bb = fa.read(chunk), fb.read(chunk)
+            if ba != bb:
+                n = min(len(ba), len(bb))
+                for i in range(n):
+                    if ba[i] != bb[i]:
+                        return pos + i, sa, sb
+                return pos + n, sa, sb
+            if not ba:
+                return None, sa, sb
+            pos += len(ba)
+
+
+def describe_byte_difference(a_path, b_path):
+    at, sa, sb = _first_byte_difference(a_path, b_path)
+    size = f"{sa} bytes" if sa == sb else f"{sa} vs {sb} bytes"
+    return f"bytes differ ({size}, first difference at byte {at})"
+
+
+def _text_line_difference(a_path, b_path):
+    """For text files: the first differing line (1-based) or None when not text."""
+    try:
+        with open(a_path, "rb") as f:
+            a = f.read().decode("utf-8")
+        with open(b_path, "rb") as f:
+            b = f.read().decode("utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+    la, lb = a.split("\n"), b.split("\n")
+    for i, (x, y) in enumerate(zip(la, lb)):
+        if x != y:
+            return f"line {i + 1} differs"
+    if len(la) != len(lb):
+        return f"{len(la)} vs {len(lb)} lines"
+    return None
+
+
+# ---------------------------------------------------------------------------------------------
+# PNG
+
+
+def png_pixels(path):
+    """(mode, size, pixel array) of an image file, decoded by PIL."""
+    from PIL import Image
+    with Image.open(path) as im:
+        im.load()
+        return im.mode, im.size, np.asarray(im).copy()
+
+
+def png_metadata(path):
+    """The text/time metadata PIL reports (im.info), as a dict of strings."""
+    from PIL import Image
+    with Image.open(path) as im:
+        im.load()
+        return {str(k): str(v) for k, v in im.info.items()}
+
+
+def compare_png(a_path, b_path):
+    """[] when both decode to the same pixels (metadata and compression ignored)."""
+    try:
+        ma, sa, pa = png_pixels(a_path)
+    except Exception as e:  # noqa: BLE001 - any decoding error is a reason
+        return [f"first image does not decode: {type(e).__name__}: {e}"]
+    try:
+        mb, sb, pb = png_pixels(b_path)
+    except Exception as e:  # noqa: BLE001
+        return [f"second image does not decode: {type(e).__name__}: {e}"]
+    if ma != mb:
+        return [f"pixel mode {ma} vs {mb}"]
+    if sa != sb:
+        return [f"size {sa[0]}x{sa[1]} vs {sb[0]}x{sb[1]}"]
+    if np.array_equal(pa, pb):
+        return []
+    diff = np.abs(pa.astype(np.int64) - pb.astype(np.int64))
+    per_pixel = diff.reshape(diff.shape[0], diff.shape[1], -1).max(axis=2)
+    n = int(np.count_nonzero(per_pixel))
+    return [f"pixels differ: {n} of {per_pixel.size} pixels ({100.0 * n / per_pixel.size:.2f} %), "
+            f"largest channel difference {int(diff.max())}"]
+
+
+# ---------------------------------------------------------------------------------------------
+# GLB (glTF 2.0 binary)
+
+GLB_MAGIC = b"glTF"
+CHUNK_JSON = 0x4E4F534A
+CHUNK_BIN = 0x004E4942
+
+COMPONENT_DTYPES = {5120: "i1", 5121: "u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
+TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+
+
+class GlbError(ValueError):
+    """The file is not a glTF 2.0 binary this module can decode."""
+
+
+def read_glb(path):
+    """(json document, binary chunk or None) of a .glb file."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if len(data) < 12 or data[:4] != GLB_MAGIC:
+        raise GlbError("not a GLB file (no glTF magic)")
+    version, length = struct.unpack_from("<II", data, 4)
+    if version != 2:
+        raise GlbError(f"GLB version {version}, expected 2")
+    if length > len(data):
+        raise GlbError(f"header length {length} > file size {len(data)}")
+    pos, doc, binary = 12, None, None
+    while pos + 8 <= length:
+        clen, ctype = struct.unpack_from("<II", data, pos)
+        body = data[pos + 8:pos + 8 + clen]
+        if len(body) != clen:
+            raise GlbError("truncated chunk")
+        if ctype == CHUNK_JSON and doc is None:
+            try:
+                doc = json.loads(body.decode("utf-8").rstrip(" \t\r\n\0"))
+            except (UnicodeDecodeError, ValueError) as e:
+                raise GlbError(f"JSON chunk does not parse: {e}")
+        elif ctype == CHUNK_BIN and binary is None:
+            binary = body
+        pos += 8 + clen
+        pos += (-pos) % 4
+    if doc is None:
+        raise GlbError("no JSON chunk")
+    return doc, binary
+
+
+def _buffer_bytes(doc, binary, index, base_dir):
+    buffers = doc.get("buffers", [])
+    if not 0 <= index < len(buffers):
+        raise GlbError(f"buffer {index} does not exist")
+    uri = buffers[index].get("uri")
+    if uri is None:
+        if binary is None:
+            raise GlbError(f"buffer {index} refers to the BIN chunk, which is missing")
+        return binary
+    if uri.startswith("data:"):
+        head, _, payload = uri.partition(",")
+        if not head.endswith(";base64"):
+            raise GlbError("only base64 data URIs are supported")
+        return base64.b64decode(payload)
+    if base_dir is None:
+        raise GlbError(f"external buffer {uri!r} and no folder to resolve it")
+    path = os.path.join(base_dir, uri)
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def decode_accessor(doc, binary, index, base_dir=None):
+    """Accessor `index` as a (count, components) numpy array of its component type
+    (normalized integers stay integers: the comparison is exact either way)."""
+    accessors = doc.get("accessors", [])
+    if not 0 <= index < len(accessors):
+        raise GlbError(f"accessor {index} does not exist")
+    acc = accessors[index]
+    try:
+        dtype = np.dtype(COMPONENT_DTYPES[acc["componentType"]])
+        ncomp = TYPE_SIZES[acc["type"]]
+        count = int(acc["count"])
+    except KeyError as e:
+        raise GlbError(f"accessor {index}: unsupported or missing {e}")
+    out = np.zeros((count, ncomp), dtype=dtype)
+    if "bufferView" in acc:
+        views = doc.get("bufferViews", [])
+        vi = acc["bufferView"]
+        if not 0 <= vi < len(views):
+            raise GlbError(f"accessor {index}: buffer view {vi} does not exist")
+        view = views[vi]
+        buf = _buffer_bytes(doc, binary, int(view["buffer"]), base_dir)
+        start = int(view.get("byteOffset", 0)) + int(acc.get("byteOffset", 0))
+        elem = dtype.itemsize * ncomp
+        stride = int(view.get("byteStride", 0)) or elem
+        view_end = int(view.get("byteOffset", 0)) + int(view["byteLength"])
+        if count and start + stride * (count - 1) + elem > min(view_end, len(buf)):
+            raise GlbError(f"accessor {index} runs past its buffer view")
+        if count:
+            raw = np.frombuffer(buf, dtype=np.uint8, count=stride * (count - 1) + elem, offset=start)
+            rows = np.lib.stride_tricks.as_strided(raw, shape=(count, elem), strides=(stride, 1))
+            out = np.ascontiguousarray(rows).view(dtype).reshape(count, ncomp).copy()
+    sparse = acc.get("sparse")
+    if sparse:
+        n = int(sparse["count"])
+        idx_desc = dict(sparse["indices"])
+        val_desc = dict(sparse["values"])
+        idx = _sparse_part(doc, binary, idx_desc, np.dtype(COMPONENT_DTYPES[idx_desc["componentType"]]), 1, n, base_dir)
+        val = _sparse_part(doc, binary, val_desc, dtype, ncomp, n, base_dir)
+        out[idx.reshape(-1).astype(np.int64)] = val
+    return out
+
+
+def _sparse_part(doc, binary, desc, dtype, ncomp, count, base_dir):
+    view = doc["bufferViews"][desc["bufferView"]]
+    buf = _buffer_bytes(doc, binary, int(view["buffer"]), base_dir)
+    start = int(view.get("byteOffset", 0)) + int(desc.get("byteOffset", 0))
+    return np.frombuffer(buf, dtype=dtype, count=count * ncomp, offset=start).reshape(count, ncomp)
+
+
+def _canonical_json(value):
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+
+
+def _material_definition(doc, index):
+    """A material as canonical JSON, with texture references replaced by the texture's own
+    definition (sampler + image identity) so indices into the arrays do not matter."""
+    if index is None:
+        return "null"
+    mats = doc.get("materials", [])
+    if not 0 <= index < len(mats):
+        raise GlbError(f"material {index} does not exist")
+
+    def resolve(v):
+        if isinstance(v, dict):
+            r = {}
+            for k, x in v.items():
+                if k.endswith("Texture") and isinstance(x, dict) and isinstance(x.get("index"), int):
+                    x = dict(x)
+                    x["index"] = _texture_definition(doc, x["index"])
+                r[k] = resolve(x)
+            return r
+        if isinstance(v, list):
+            return [resolve(x) for x in v]
+        return v
+    return _canonical_json(resolve(mats[index]))
+
+
+def _texture_definition(doc, index):
+    texs = doc.get("textures", [])
+    if not 0 <= index < len(texs):
+        return {"missing_texture": index}
+    t = dict(texs[index])
+    if "sampler" in t:
+        samplers = doc.get("samplers", [])
+        t["sampler"] = samplers[t["sampler"]] if 0 <= t["sampler"] < len(samplers) else None
+    if "source" in t:
+        images = doc.get("images", [])
+        img = dict(images[t["source"]]) if 0 <= t["source"] < len(images) else {}
+        img.pop("bufferView", None)  # the image bytes' location is layout, not content
+        t["source"] = img
+    return t
+
+
+@dataclasses.dataclass
+class Primitive:
+    mode: int
+    material: str                 # canonical JSON of the material definition
+    attributes: Tuple[str, ...]   # sorted attribute names
+    widths: Tuple[int, ...]       # components per attribute
+    dtypes: Tuple[str, ...]
+    corners: np.ndarray           # (T, k, D) float64: primitive elements x corners x attribute values
+    targets: str                  # canonical JSON of morph target count (targets themselves not decoded)
+
+    def key(self):
+        return (self.material, self.mode, self.attributes, self.widths, self.dtypes, self.corners.shape,
+                hashlib.sha256(np.ascontiguousarray(self.corners).tobytes()).hexdigest())
+
+
+# Corners per element by primitive mode (0 points, 1 lines, 4 triangles); other modes
+# (line loop/strip, triangle strip/fan) are compared in index order, without reordering.
+_MODE_CORNERS = {0: 1, 1: 2, 4: 3}
+
+
+def _canonical_elements(values, indices, mode):
+    """values (N, D) float64, indices (M,) -> (E, k, D): elements with corners in a canonical
+    rotation (winding kept) and the elements sorted, so vertex order and numbering vanish."""
+    k = _MODE_CORNERS.get(mode)
+    if k is None or len(indices) % k:
+        return values[indices][:, None, :]
+    if len(values) == 0 or len(indices) == 0:
+        return np.zeros((len(indices) // k, k, values.shape[1]), dtype=np.float64)
+    # Rank the distinct vertex records lexicographically, so corners compare as integers.
+    _, rank = np.unique(values, axis=0, return_inverse=True)
+    rank = rank.reshape(-1)
+    elem_idx = indices.reshape(-1, k)
+    r = rank[elem_idx]
+    if k == 2:
+        # A line segment has no winding: smaller end first.
+        swap = r[:, 0] > r[:, 1]
+        elem_idx = np.where(swap[:, None], elem_idx[:, ::-1], elem_idx)
+    elif k == 3:
+        rots = np.stack([r, np.roll(r, -1, axis=1), np.roll(r, -2, axis=1)], axis=1)  # (E, 3 rotations, 3)
+        # lexicographically smallest rotation of the rank triple
+        best = np.zeros(len(r), dtype=np.int64)
+        for cand in (1, 2):
+            a, b = rots[np.arange(len(r)), best], rots[:, cand]
+            less = (b[:, 0] < a[:, 0]) | ((b[:, 0] == a[:, 0]) & ((b[:, 1] < a[:, 1]) | ((b[:, 1] == a[:, 1]) & (b[:, 2] < a[:, 2]))))
+            best = np.where(less, cand, best)
+        cols = (best[:, None] + np.arange(3)[None, :]) % 3
+        elem_idx = np.take_along_axis(elem_idx, cols, axis=1)
+    r = rank[elem_idx]
+    order = np.lexsort(tuple(r[:, c] for c in reversed(range(k))))
+    return values[elem_idx[order]]
+
+
+def glb_content(path):
+    """The comparable content of a .glb: dict with 'asset', 'extensions', 'materials' (sorted
+    canonical definitions), 'nodes' (sorted canonical nodes), 'meshes' {name: [Primitive
+    sorted]}."""
+    doc, binary = read_glb(path)
+    base_dir = os.path.dirname(os.path.abspath(path))
+    meshes = {}
+    for mi, mesh in enumerate(doc.get("meshes", [])):
+        name = mesh.get("name", f"#{mi}")
+        prims = []
+        for p in mesh.get("primitives", []):
+            mode = int(p.get("mode", 4))
+            names = tuple(sorted(p.get("attributes", {})))
+            arrays = [decode_accessor(doc, binary, int(p["attributes"][n]), base_dir) for n in names]
+            counts = {len(a) for a in arrays}
+            if len(counts) > 1:
+                raise GlbError(f"mesh {name!r}: attribute counts differ {sorted(counts)}")
+            nverts = counts.pop() if counts else 0
+            values = (np.concatenate([a.astype(np.float64) for a in arrays], axis=1)
+                      if arrays else np.zeros((nverts, 0)))
+            if "indices" in p:
+                indices = decode_accessor(doc, binary, int(p["indices"]), base_dir).reshape(-1).astype(np.int64)
+                if len(indices) and (indices.min() < 0 or indices.max() >= nverts):
+                    raise GlbError(f"mesh {name!r}: index out of range")
+            else:
+                indices = np.arange(nverts, dtype=np.int64)
+            prims.append(Primitive(
+                mode=mode, material=_material_definition(doc, p.get("material")), attributes=names,
+                widths=tuple(a.shape[1] for a in arrays), dtypes=tuple(a.dtype.str for a in arrays),
+                corners=_canonical_elements(values, indices, mode),
+                targets=_canonical_json(len(p.get("targets", [])))))
+        prims.sort(key=Primitive.key)
+        if name in meshes:
+            name = f"{name}#{mi}"
+        meshes[name] = prims
+    mesh_names = [m.get("name", f"#{i}") for i, m in enumerate(doc.get("meshes", []))]
+    nodes_all = doc.get("nodes", [])
+    nodes = []
+    for n in nodes_all:
+        c = {k: v for k, v in n.items() if k not in ("mesh", "children")}
+        if "mesh" in n:
+            c["mesh"] = mesh_names[n["mesh"]] if 0 <= n["mesh"] < len(mesh_names) else None
+        if "children" in n:
+            c["children"] = sorted(nodes_all[i].get("name", "") if 0 <= i < len(nodes_all) else "?"
+                                   for i in n["children"])
+        nodes.append(_canonical_json(c))
+    return {
+        "asset": _canonical_json(doc.get("asset", {})),
+        "extensions": _canonical_json([sorted(doc.get("extensionsUsed", [])), sorted(doc.get("extensionsRequired", []))]),
+        "materials": sorted(_material_definition(doc, i) for i in range(len(doc.get("materials", [])))),
+        "nodes": sorted(nodes),
+        "meshes": meshes,
+    }
+
+
+def compare_glb(a_path, b_path):
+    """[] when the two .glb files hold the same meshes and materials (layout ignored)."""
+    try:
+        a = glb_content(a_path)
+    except (GlbError, OSError, KeyError, TypeError, ValueError) as e:
+        return [f"first file does not decode as glTF: {e}"]
+    try:
+        b = glb_content(b_path)
+    except (GlbError, OSError, KeyError, TypeError, ValueError) as e:
+        return [f"second file does not decode as glTF: {e}"]
+    reasons = []
+    for field in ("asset", "extensions"):
+        if a[field] != b[field]:
+            reasons.append(f"{field} differs: {a[field]} vs {b[field]}")
+    if a["materials"] != b["materials"]:
+        only_a = sorted(set(a["materials"]) - set(b["materials"]))
+        only_b = sorted(set(b["materials"]) - set(a["materials"]))
+        reasons.append(f"materials differ ({len(a['materials'])} vs {len(b['materials'])}; "
+                       f"only in first: {only_a[:2]}; only in second: {only_b[:2]})")
+    if a["nodes"] != b["nodes"]:
+        reasons.append(f"nodes differ ({len(a['nodes'])} vs {len(b['nodes'])})")
+    if sorted(a["meshes"]) != sorted(b["meshes"]):
+        reasons.append(f"mesh names differ: {sorted(a['meshes'])} vs {sorted(b['meshes'])}")
+    for name in sorted(set(a["meshes"]) & set(b["meshes"])):
+        pa, pb = a["meshes"][name], b["meshes"][name]
+        if len(pa) != len(pb):
+            reasons.append(f"mesh {name!r}: {len(pa)} vs {len(pb)} primitives")
+            continue
+        for i, (x, y) in enumerate(zip(pa, pb)):
+            reasons.extend(f"mesh {name!r} primitive {i}: {r}" for r in _primitive_differences(x, y))
+    return reasons
+
+
+def _primitive_differences(x, y):
+    out = []
+    if x.material != y.material:
+        out.append(f"material {x.material} vs {y.material}")
+    if x.mode != y.mode:
+        out.append(f"mode {x.mode} vs {y.mode}")
+    if (x.attributes, x.widths, x.dtypes) != (y.attributes, y.widths, y.dtypes):
+        out.append(f"attributes {list(zip(x.attributes, x.widths, x.dtypes))} vs {list(zip(y.attributes, y.widths, y.dtypes))}")
+        return out
+    if x.targets != y.targets:
+        out.append(f"morph targets {x.targets} vs {y.targets}")
+    if x.corners.shape != y.corners.shape:
+        out.append(f"{x.corners.shape[0]} vs {y.corners.shape[0]} elements")
+        return out
+    if not np.array_equal(x.corners, y.corners, equal_nan=True):
+        col = 0
+        for name, w in zip(x.attributes, x.widths):
+            cx, cy = x.corners[..., col:col + w], y.corners[..., col:col + w]
+            if not np.array_equal(cx, cy, equal_nan=True):
+                d = np.abs(cx - cy)
+                n = int(np.count_nonzero(np.any(d.reshape(d.shape[0], -1) != 0, axis=1)))
+                out.append(f"{name} differs in {n} of {x.corners.shape[0]} elements (largest difference "
+                           f"{float(np.nanmax(d)):.6g})")
+            col += w
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Trees
+
+
+def list_files(root, ignore=IGNORED_NAMES):
+    """Relative paths (with '/') of every regular file under root, sorted; names in `ignore`
+    are left out at any depth. Symbolic links are listed (and compared) as files."""
+    out = []
+    for d, dirs, names in os.walk(root):
+        dirs.sort()
+        for n in names:
+            if n in ignore:
+                continue
+            rel = os.path.relpath(os.path.join(d, n), root)
+            out.append(rel.replace(os.sep, "/"))
+    return sorted(out)
+
+
+def compare_file(a_path, b_path, mode="content"):
+    """(kind, reasons). kind: 'bytes' (byte-identical), 'decoded' (equal after decoding:
+    PNG pixels / GLB content), 'differ'. mode 'bytes': only byte equality counts."""
+    if same_bytes(a_path, b_path):
+        return "bytes", []
+    ext = os.path.splitext(a_path)[1].lower()
+    reasons = []
+    if ext == ".png":
+        decoded = compare_png(a_path, b_path)
+        if mode == "content" and not decoded:
+            return "decoded", []
+        reasons = [describe_byte_difference(a_path, b_path)]
+        if decoded:
+            reasons += decoded
+        else:
+            reasons.append("pixels identical" + _png_metadata_note(a_path, b_path))
+    elif ext == ".glb":
+        decoded = compare_glb(a_path, b_path)
+        if mode == "content" and not decoded:
+            return "decoded", []
+        reasons = [describe_byte_difference(a_path, b_path)]
+        reasons += decoded if decoded else ["geometry and materials identical (buffer layout/order differs)"]
+    else:
+        reasons = [describe_byte_difference(a_path, b_path)]
+        line = _text_line_difference(a_path, b_path)
+        if line:
+            reasons.append(line)
+    return "differ", reasons
+
+
+def _png_metadata_note(a_path, b_path):
+    try:
+        ia, ib = png_metadata(a_path), png_metadata(b_path)
+    except Exception:  # noqa: BLE001
+        return ""
+    keys = sorted(k for k in set(ia) | set(ib) if ia.get(k) != ib.get(k))
+    return f"; metadata differs: {', '.join(keys)}" if keys else ""
+
+
+@dataclasses.dataclass
+class TreeComparison:
+    compared: int = 0
+    identical_bytes: int = 0
+    identical_decoded: int = 0
+    differ: List[Tuple[str, List[str]]] = dataclasses.field(default_factory=list)
+    only_first: List[str] = dataclasses.field(default_factory=list)
+    only_second: List[str] = dataclasses.field(default_factory=list)
+
+    @property
+    def identical(self):
+        return self.identical_bytes + self.identical_decoded
+
+    @property
+    def ok(self):
+        return not self.differ and not self.only_first and not self.only_second
+
+    def lines(self, first="first", second="second"):
+        out = []
+        for rel in self.only_first:
+            out.append(f"ONLY IN {first}: {show(rel)}")
+        for rel in self.only_second:
+            out.append(f"ONLY IN {second}: {show(rel)}")
+        for rel, reasons in self.differ:
+            out.append(f"DIFFERS: {show(rel)}: {'; '.join(reasons)}")
+        return out
+
+    def summary(self):
+        s = (f"{self.compared} files compared, {self.identical} identical, {len(self.differ)} differ")
+        extra = []
+        if self.identical_decoded:
+            extra.append(f"{self.identical_bytes} byte-identical, {self.identical_decoded} equal after decoding")
+        if self.only_first or self.only_second:
+            extra.append(f"{len(self.only_first)} only in the first tree, {len(self.only_second)} only in the second")
+        return s + (f" ({'; '.join(extra)})" if extra else "")
+
+
+def compare_trees(a_root, b_root, mode="content", ignore=IGNORED_NAMES, progress=None):
+    """Compare every file of two trees (mode 'content' or 'bytes'); see the module doc."""
+    if mode not in ("content", "bytes"):
+        raise ValueError(f"mode must be 'content' or 'bytes', got {mode!r}")
+    fa, fb = list_files(a_root, ignore), list_files(b_root, ignore)
+    sa, sb = set(fa), set(fb)
+    result = TreeComparison(only_first=[f for f in fa if f not in sb], only_second=[f for f in fb if f not in sa])
+    common = [f for f in fa if f in sb]
+    for i, rel in enumerate(common):
+        if progress is not None:
+            progress(i, len(common), rel)
+        pa, pb = os.path.join(a_root, rel), os.path.join(b_root, rel)
+        result.compared += 1
+        try:
+            kind, reasons = compare_file(pa, pb, mode)
+        except OSError as e:
+            kind, reasons = "differ", [f"cannot read: {e}"]
+        if kind == "bytes":
+            result.identical_bytes += 1
+        elif kind == "decoded":
+            result.identical_decoded += 1
+        else:
+            result.differ.append((rel, reasons))
+    return result
+
+
+def report_models(path):
+    """From a batch report.json: {model name: (error, faces, parts, sorted outputs)} (the
+    non-timing facts), or None when the file is missing or unreadable."""
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except (OSError, ValueError):
+        return None
+    out = {}
+    for m in doc.get("models", []) if isinstance(doc, dict) else []:
+        if isinstance(m, dict):
+            out[str(m.get("name"))] = (m.get("error"), m.get("faces"), m.get("parts"), sorted(m.get("outputs") or []))
+    return out
