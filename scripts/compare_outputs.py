@@ -161,6 +161,17 @@ class Workspace:
     def ensure_checkout(self, h):
         if self.checkout_hash == h:
             return
+        if self.checkout_hash is None and os.path.isdir(self.checkout):
+            # Left by an interrupted run: reuse it if it is this commit, unmodified.
+            try:
+                same = (git(self.checkout, "rev-parse", "HEAD") == h
+                        and git(self.checkout, "status", "--porcelain", "--untracked-files=normal") == "")
+            except SetupError:
+                same = False
+            if same:
+                log(f"  reusing the worktree {self.checkout} (clean, at {h[:12]})")
+                self.checkout_hash = h
+                return
         self.remove_checkout()
         git(self.repo, "worktree", "add", "--detach", self.checkout, h)
         self.checkout_hash = h
