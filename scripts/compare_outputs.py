@@ -92,7 +92,10 @@ def git(repo, *args):
 def resolve_rev(repo, rev):
     if rev.startswith("-"):
         raise SetupError(f"bad revision {rev!r}")
-    return git(repo, "rev-parse", "--verify", "--quiet", "--end-of-options", rev + "^{commit}")
+    try:
+        return git(repo, "rev-parse", "--verify", "--quiet", "--end-of-options", rev + "^{commit}")
+    except SetupError:
+        raise SetupError(f"{rev!r} is not a commit of the repository {repo}")
 
 
 class Workspace:
@@ -128,7 +131,7 @@ class Workspace:
         s = {"version": STAMP_VERSION, "commit": h, "part": part}
         if kind == "batch":
             s.update(data=os.path.realpath(os.path.join(self.args.data, data_set)), resolution=res,
-                     formats=list(formats), jobs_option=self.args.jobs)
+                     formats=list(formats))
         return s
 
     def cached(self, h, run, part, wanted):
@@ -173,7 +176,8 @@ class Workspace:
                 self.checkout_hash = h
                 return
         self.remove_checkout()
-        git(self.repo, "worktree", "add", "--detach", self.checkout, h)
+        # --force: also when a deleted checkout is still registered as a worktree
+        git(self.repo, "worktree", "add", "--force", "--detach", self.checkout, h)
         self.checkout_hash = h
 
     def build_dir(self, h):
@@ -260,7 +264,7 @@ class Workspace:
             note = f", {len(failed)} model(s) failed: {', '.join(failed)}" if failed else ""
             log(f"  {part}: done in {secs:.0f} s (exit {code}{note})")
             timings[part] = secs
-            wanted.update(seconds=round(secs, 1), exit=code, failed_models=failed,
+            wanted.update(seconds=round(secs, 1), exit=code, failed_models=failed, batch_jobs=self.args.jobs,
                           finished=time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()))
             os.makedirs(os.path.dirname(stamp), exist_ok=True)
             with open(stamp + ".tmp", "w") as f:
