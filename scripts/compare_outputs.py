@@ -336,7 +336,7 @@ def compare(ws, a, b, mode, label_a, label_b):
             failed = sorted(n for n, v in (rep or {}).items() if v[0])
             if failed:
                 print(f"NOTE: {part}: {len(failed)} model(s) failed in {label}: {', '.join(failed)}")
-        print(f"  {part}: {r.summary()}", file=sys.stderr)
+        print(f"  {part}: {r.summary()}")
     return total
 
 
@@ -437,12 +437,12 @@ def run(args, repo, work):
                 ws.remove_checkout()
     for label, t in all_timings.items():
         parts = ", ".join(f"{k} {v:.0f} s" if isinstance(v, float) else f"{k} {v}" for k, v in t.items())
-        log(f"timing {label}: {parts}")
+        print(f"timing {label}: {parts}")
     (ha, ra, la), (hb, rb, lb) = jobs
     print(f"comparing {la} with {lb} ({'every file byte for byte' if mode == 'bytes' else 'PNG pixels, GLB geometry+materials, other files byte for byte'}; report.json excluded)")
     total = compare(ws, (ha, ra), (hb, rb), mode, la, lb)
     print(total.summary())
-    log(f"total time {time.monotonic() - t_start:.0f} s")
+    print(f"total time {time.monotonic() - t_start:.0f} s")
     return 0 if total.ok else 1
 
 

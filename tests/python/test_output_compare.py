@@ -273,3 +273,13 @@ def test_report_models_ignores_timings(tmp_path):
         return str(path)
     assert oc.report_models(rep(tmp_path / "a.json", 1.0)) == oc.report_models(rep(tmp_path / "b.json", 2.0))
     assert oc.report_models(str(tmp_path / "missing.json")) is None
+
+
+def test_compare_outputs_arguments():
+    import compare_outputs as co
+    a = co.parse_args(["base", "new", "--resolutions", "80, 128", "--formats", "seg,glb"])
+    assert a.revs == ["base", "new"] and a.resolutions == [80, 128] and a.formats == ("seg", "glb")
+    assert co.parse_args(["--twice", "rev"]).twice == "rev"
+    for bad in (["one"], ["--twice", "rev", "other"], ["a", "b", "--resolutions", "x"], ["a", "b", "--jobs", "0"]):
+        with pytest.raises(SystemExit):
+            co.parse_args(bad)
