@@ -176,6 +176,19 @@ class Workspace:
                 self.checkout_hash = h
                 return
         self.remove_checkout()
+        kept = os.path.join(self.work, "kept", h)
+        if os.path.isdir(kept):
+            # Kept by an earlier --keep run: move it back to the one checkout path; its build
+            # folder (configured for that path, file times unchanged) is then up to date.
+            try:
+                clean = git(kept, "rev-parse", "HEAD") == h and git(kept, "status", "--porcelain") == ""
+            except SetupError:
+                clean = False
+            if clean:
+                git(self.repo, "worktree", "move", kept, self.checkout)
+                log(f"  reusing the kept worktree of {h[:12]}")
+                self.checkout_hash = h
+                return
         # --force: also when a deleted checkout is still registered as a worktree
         git(self.repo, "worktree", "add", "--force", "--detach", self.checkout, h)
         self.checkout_hash = h
