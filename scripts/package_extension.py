@@ -1,0 +1,338 @@
+#!/usr/bin/python3
+"""Build dist/skelform-<version>-linux-x64.zip: the add-on as a self-contained Blender extension.
+
+    /usr/bin/python3 scripts/package_extension.py [--output DIR] [--module PATH] [--quiet]
+
+One zip for both installs (docs/extension.md):
+
+* Blender 4.2+ (Edit > Preferences > Get Extensions > Install from Disk) finds
+  skelform/blender_manifest.toml in the zip's single top-level folder and installs it as the
+  extension "skelform".
+* Blender 3.4 (Preferences > Add-ons > Install...) unpacks skelform/ into scripts/addons/ and
+  reads bl_info; the manifest and lib/ folder are just extra files there.
+
+The zip holds the add-on package (addon/skelform, without caches), the compiled module, and
+in skelform/lib/ every shared library the module needs, directly or through another bundled
+library, that is not in the BASE set below, copied byte for byte from Debian's files under its
+soname. Only the copy of the module is patched (Debian's patchelf): DT_RPATH = $ORIGIN/lib.
+DT_RPATH, unlike DT_RUNPATH, is also searched for the dependencies of dependencies (libopenvdb
+-> libblosc -> liblz4 ...), as long as they have no run path of their own, which Debian's
+libraries do not: so one entry finds the whole closure, and the libraries stay unmodified
+(patchelf on libopenvdb would copy its 22 MB dynamic string table and grow it by 23 MB).
+The module in addon/skelform/ stays as setup.sh built it. The copyright file of each bundled
+library's Debian package goes to skelform/lib/licenses/.
+
+Needs readelf (binutils), patchelf and ldconfig; installs patchelf with apt-get when missing,
+the way scripts/setup.sh installs its packages. Prints a summary: bundled libraries, the
+highest GLIBC_ / GLIBCXX_ / CXXABI_ symbol versions needed, and the TBB entry points used.
+"""
+
+import argparse
+import ast
+import os
+import re
+import shutil
+import stat
+import subprocess
+import sys
+import tempfile
+import tomllib
+import zipfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ADDON = os.path.join(ROOT, "addon", "skelform")
+PLATFORM = "linux-x64"
+LIB_DIR = "lib"  # skelform/lib/, next to the module
+
+# Libraries every Linux system that runs Blender has, never bundled: glibc (with libm, and
+# libpthread/libdl/librt, which are stubs inside libc since glibc 2.34), the loader, and GCC's
+# C++ runtime. Everything else (libz included) is bundled.
+BASE = frozenset({
+    "libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "librt.so.1",
+    "ld-linux-x86-64.so.2", "libstdc++.so.6", "libgcc_s.so.1",
+})
+
+# Fixed timestamp for every zip entry, so the same inputs give the same zip bytes.
+ZIP_DATE = (2024, 1, 1, 0, 0, 0)
+
+
+class PackageError(RuntimeError):
+    pass
+
+
+def addon_version(init_path=os.path.join(ADDON, "__init__.py")):
+    """bl_info["version"] of the add-on as "X.Y.Z", read without importing the package."""
+    with open(init_path, encoding="utf-8") as f:
+        tree = ast.parse(f.read(), init_path)
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "bl_info" for t in node.targets):
+            info = ast.literal_eval(node.value)
+            return ".".join(str(v) for v in info["version"])
+    raise PackageError("no bl_info in %s" % init_path)
+
+
+def read_manifest(path=os.path.join(ADDON, "blender_manifest.toml")):
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def check_manifest(manifest, version):
+    problems = []
+    for key in ("schema_version", "id", "version", "name", "tagline", "maintainer", "type",
+                "blender_version_min", "license"):
+        if key not in manifest:
+            problems.append("missing %s" % key)
+    if manifest.get("version") != version:
+        problems.append("version %r differs from bl_info's %r" % (manifest.get("version"), version))
+    if manifest.get("type") != "add-on":
+        problems.append("type must be 'add-on'")
+    if PLATFORM not in manifest.get("platforms", []):
+        problems.append("platforms must list %s" % PLATFORM)
+    tagline = manifest.get("tagline", "")
+    if len(tagline) > 64 or tagline.endswith((".", "!", "?")):
+        problems.append("tagline: at most 64 characters, no closing punctuation")
+    for name, reason in manifest.get("permissions", {}).items():
+        if len(reason) > 64 or reason.endswith("."):
+            problems.append("permission %s: reason at most 64 characters, no closing period" % name)
+    if problems:
+        raise PackageError("blender_manifest.toml: " + "; ".join(problems))
+
+
+def ensure_patchelf():
+    if shutil.which("patchelf"):
+        return
+    print("package_extension: installing patchelf (Debian package)", flush=True)
+    sudo = [] if os.geteuid() == 0 else ["sudo"]
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    if subprocess.run(sudo + ["apt-get", "install", "-y", "patchelf"], env=env).returncode != 0:
+        subprocess.run(sudo + ["apt-get", "update"], env=env, check=True)
+        subprocess.run(sudo + ["apt-get", "install", "-y", "patchelf"], env=env, check=True)
+
+
+# --- ELF inspection (readelf) -------------------------------------------------------------
+
+def _readelf(args, path):
+    return subprocess.run(["readelf", "-W"] + args + [path], capture_output=True, text=True,
+                          check=True).stdout
+
+
+def needed(path):
+    """DT_NEEDED sonames of an ELF file, in order."""
+    return re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", _readelf(["-d"], path))
+
+
+def run_paths(path):
+    """DT_RPATH and DT_RUNPATH entries: [(tag, value)]."""
+    return re.findall(r"\((RPATH|RUNPATH)\)\s+Library (?:rpath|runpath): \[([^\]]*)\]", _readelf(["-d"], path))
+
+
+def soname(path):
+    m = re.search(r"\(SONAME\)\s+Library soname: \[([^\]]+)\]", _readelf(["-d"], path))
+    return m.group(1) if m else None
+
+
+def symbol_versions(path):
+    """Version names this file needs from others (.gnu.version_r), e.g. {'GLIBC_2.34', ...}."""
+    return set(re.findall(r"Name: ((?:GLIBC|GLIBCXX|CXXABI|GCC)_[0-9A-Z_.]+)", _readelf(["-V"], path)))
+
+
+def _version_key(name):
+    prefix, _, rest = name.partition("_")
+    return prefix, tuple(int(x) for x in re.findall(r"\d+", rest))
+
+
+def highest_versions(names):
+    """{'GLIBC': 'GLIBC_2.34', 'GLIBCXX': ..., 'CXXABI': ..., 'GCC': ...} of a set of version names."""
+    best = {}
+    for name in names:
+        prefix, key = _version_key(name)
+        if prefix not in best or key > _version_key(best[prefix])[1]:
+            best[prefix] = name
+    return best
+
+
+def undefined_symbols(path):
+    """Undefined dynamic symbols (mangled) of an ELF file."""
+    out = subprocess.run(["nm", "-D", "--undefined-only", path], capture_output=True, text=True, check=True).stdout
+    return {line.split()[-1].split("@")[0] for line in out.splitlines() if line.strip()}
+
+
+def defined_symbols(path):
+    out = subprocess.run(["nm", "-D", "--defined-only", path], capture_output=True, text=True, check=True).stdout
+    return {line.split()[-1].split("@")[0] for line in out.splitlines() if len(line.split()) >= 3}
+
+
+def tbb_imports(path):
+    """oneTBB entry points (tbb::detail::r1::*) an ELF file imports."""
+    return sorted(s for s in undefined_symbols(path) if s.startswith("_ZN3tbb6detail2r1"))
+
+
+def system_library_paths():
+    """soname -> path of the x86-64 libraries the system loader knows (ldconfig -p)."""
+    out = subprocess.run(["/sbin/ldconfig", "-p"], capture_output=True, text=True, check=True).stdout
+    found = {}
+    for line in out.splitlines():
+        m = re.match(r"\s*(\S+) \(([^)]*)\) => (\S+)", line)
+        if m and "x86-64" in m.group(2):
+            found.setdefault(m.group(1), m.group(3))
+    return found
+
+
+def closure(module_path):
+    """Non-base libraries the module needs, directly or through one another: [(soname, path)]
+    in breadth-first order. Raises when one cannot be found on this system."""
+    system = system_library_paths()
+    order, seen, queue = [], set(), [module_path]
+    while queue:
+        for name in needed(queue.pop(0)):
+            if name in BASE or name in seen:
+                continue
+            if name not in system:
+                raise PackageError("%s is needed but not installed (ldconfig -p)" % name)
+            seen.add(name)
+            order.append((name, system[name]))
+            queue.append(system[name])
+    return order
+
+
+def debian_copyright(path):
+    """/usr/share/doc/<package>/copyright of the Debian package that owns `path`, or None."""
+    real = os.path.realpath(path)
+    for candidate in (real, real.replace("/usr/lib/", "/lib/", 1)):
+        p = subprocess.run(["dpkg", "-S", candidate], capture_output=True, text=True)
+        if p.returncode == 0:
+            package = p.stdout.split(":")[0]
+            doc = "/usr/share/doc/%s/copyright" % package
+            return package, (doc if os.path.exists(doc) else None)
+    return None, None
+
+
+# --- building ------------------------------------------------------------------------------
+
+def find_module():
+    mods = sorted(f for f in os.listdir(ADDON) if f.startswith("_native") and f.endswith(".so"))
+    if len(mods) != 1:
+        raise PackageError("expected one _native*.so in %s (run scripts/setup.sh), found %d" % (ADDON, len(mods)))
+    return os.path.join(ADDON, mods[0])
+
+
+def _ignore(folder, names):
+    return [n for n in names if n == "__pycache__" or n.endswith((".pyc", ".tmp")) or
+            (n.startswith("_native") and n.endswith(".so"))]
+
+
+def stage(staging, module_path):
+    """Lay out staging/skelform/: the package, the module, lib/ with the bundled libraries."""
+    pkg = os.path.join(staging, "skelform")
+    shutil.copytree(ADDON, pkg, ignore=_ignore)
+    module_dest = os.path.join(pkg, os.path.basename(module_path))
+    shutil.copy2(module_path, module_dest)
+    libdir = os.path.join(pkg, LIB_DIR)
+    licenses = os.path.join(libdir, "licenses")
+    os.makedirs(licenses)
+    bundled = []
+    for name, src in closure(module_path):
+        dest = os.path.join(libdir, name)
+        shutil.copyfile(src, dest)  # follows the soname symlink: the real file, named by soname
+        os.chmod(dest, 0o755)
+        if run_paths(dest):
+            raise PackageError("%s has a run path of its own %s: the module's DT_RPATH would not "
+                               "apply to its dependencies" % (src, run_paths(dest)))
+        package, doc = debian_copyright(src)
+        if doc:
+            shutil.copyfile(doc, os.path.join(licenses, "%s.copyright" % package))
+        bundled.append({"soname": name, "source": os.path.realpath(src), "package": package,
+                        "size": os.path.getsize(dest)})
+    subprocess.run(["patchelf", "--force-rpath", "--set-rpath", "$ORIGIN/" + LIB_DIR, module_dest], check=True)
+    return pkg, module_dest, bundled
+
+
+def write_zip(pkg_dir, zip_path):
+    """Deterministic zip of pkg_dir as top-level folder 'skelform/' (sorted, fixed dates, modes kept)."""
+    base = os.path.dirname(pkg_dir)
+    tmp = zip_path + ".partial"
+    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=6) as zf:
+        for folder, dirs, files in os.walk(pkg_dir):
+            dirs.sort()
+            rel_dir = os.path.relpath(folder, base)
+            info = zipfile.ZipInfo(rel_dir + "/", ZIP_DATE)
+            info.external_attr = (stat.S_IFDIR | 0o755) << 16 | 0x10
+            zf.writestr(info, b"")
+            for name in sorted(files):
+                path = os.path.join(folder, name)
+                info = zipfile.ZipInfo(os.path.join(rel_dir, name), ZIP_DATE)
+                mode = os.stat(path).st_mode & 0o777
+                info.external_attr = (stat.S_IFREG | mode) << 16
+                info.compress_type = zipfile.ZIP_DEFLATED
+                with open(path, "rb") as f:
+                    zf.writestr(info, f.read(), compresslevel=6)
+    os.replace(tmp, zip_path)
+
+
+def summary(pkg_dir, module_dest, bundled):
+    files = [module_dest] + [os.path.join(pkg_dir, LIB_DIR, b["soname"]) for b in bundled]
+    versions = set()
+    for f in files:
+        versions |= symbol_versions(f)
+    tbb = set()
+    for f in files:
+        if not f.endswith("libtbb.so.12"):
+            tbb.update(tbb_imports(f))
+    return {"bundled": bundled, "highest_versions": highest_versions(versions), "tbb_imports": sorted(tbb),
+            "module_needed": needed(module_dest)}
+
+
+def build(output_dir=os.path.join(ROOT, "dist"), module_path=None, quiet=False, keep_stage=None):
+    """Build the zip; return (zip_path, summary dict)."""
+    version = addon_version()
+    manifest = read_manifest()
+    check_manifest(manifest, version)
+    ensure_patchelf()
+    module_path = module_path or find_module()
+    os.makedirs(output_dir, exist_ok=True)
+    zip_path = os.path.join(output_dir, "skelform-%s-%s.zip" % (version, PLATFORM))
+    staging = keep_stage or tempfile.mkdtemp(prefix="skelform-ext-")
+    try:
+        pkg, module_dest, bundled = stage(staging, module_path)
+        write_zip(pkg, zip_path)
+        info = summary(pkg, module_dest, bundled)
+    finally:
+        if keep_stage is None:
+            shutil.rmtree(staging, ignore_errors=True)
+    info["zip"] = zip_path
+    info["zip_size"] = os.path.getsize(zip_path)
+    info["version"] = version
+    if not quiet:
+        print_summary(info)
+    return zip_path, info
+
+
+def print_summary(info):
+    print("package_extension: %s (%.1f MB)" % (os.path.relpath(info["zip"], ROOT) if info["zip"].startswith(ROOT)
+                                               else info["zip"], info["zip_size"] / 1e6))
+    print("  module needs: %s" % ", ".join(info["module_needed"]))
+    print("  bundled in skelform/%s/ (%d):" % (LIB_DIR, len(info["bundled"])))
+    for b in info["bundled"]:
+        print("    %-30s %9d B  from %s (%s)" % (b["soname"], b["size"], b["source"], b["package"]))
+    hv = info["highest_versions"]
+    print("  highest symbol versions needed: " + ", ".join(hv[k] for k in sorted(hv)))
+    print("  oneTBB entry points imported (outside libtbb): %d" % len(info["tbb_imports"]))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--output", default=os.path.join(ROOT, "dist"), help="folder of the zip (default dist/)")
+    ap.add_argument("--module", help="the built _native*.so (default: the one in addon/skelform/)")
+    ap.add_argument("--stage", help="keep the unpacked package in this (new) folder")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        build(args.output, args.module, args.quiet, args.stage)
+    except (PackageError, subprocess.CalledProcessError) as e:
+        print("package_extension: %s" % e, file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
