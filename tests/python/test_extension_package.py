@@ -1,0 +1,305 @@
+"""The Blender extension zip (scripts/package_extension.py), checked by construction.
+
+No official Blender build runs here, so what an official 4.2+ build would meet is checked on
+the zip itself: layout and manifest, needed libraries, run paths, where the dynamic loader
+takes every library from (LD_DEBUG=libs), symbol versions, the oneTBB entry points used.
+Debian's Blender 3.4 does run here: the same zip is installed and enabled in it as a legacy
+add-on. The zip is built fresh for this session (about 10-30 s) from the module that
+scripts/setup.sh put into addon/skelform/; see docs/extension.md.
+"""
+import hashlib
+import importlib.util
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+from conftest import ADDON_DIR, ROOT
+
+PYTHON = "/usr/bin/python3"
+LOADER = "/lib64/ld-linux-x86-64.so.2"
+SCRIPT = os.path.join(ROOT, "scripts", "package_extension.py")
+
+# Documented ceilings (docs/extension.md, "Symbol versions"): the distributions the zip admits
+# follow from them, so a build that raises one must update the docs (and this table).
+MAX_VERSIONS = {"GLIBC": (2, 35), "GLIBCXX": (3, 4, 30), "CXXABI": (1, 3, 13)}
+
+
+def _load_packager():
+    spec = importlib.util.spec_from_file_location("package_extension", SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+pkgr = _load_packager()
+
+
+@pytest.fixture(scope="session")
+def built(tmp_path_factory):
+    """(zip path, summary, unpacked package dir) of a zip built for this session. Unpacked with
+    zipfile.extractall, as Blender's installers do (file modes are not restored)."""
+    out = tmp_path_factory.mktemp("dist")
+    zip_path, info = pkgr.build(str(out), quiet=True)
+    unpacked = tmp_path_factory.mktemp("unpacked")
+    with zipfile.ZipFile(zip_path) as zf:
+        zf.extractall(unpacked)
+    pkg_dir = os.path.join(str(unpacked), "skelform")
+    print("\nextension zip: %s, %.1f MB" % (os.path.basename(zip_path), info["zip_size"] / 1e6))
+    return zip_path, info, pkg_dir
+
+
+def _module(pkg_dir):
+    mods = [f for f in os.listdir(pkg_dir) if f.startswith("_native") and f.endswith(".so")]
+    assert len(mods) == 1, mods
+    return os.path.join(pkg_dir, mods[0])
+
+
+def _bundled(pkg_dir):
+    libdir = os.path.join(pkg_dir, "lib")
+    return sorted(f for f in os.listdir(libdir) if ".so" in f)
+
+
+def _inside(path, folder):
+    return os.path.realpath(path).startswith(os.path.realpath(folder) + os.sep)
+
+
+def _clean_env(**extra):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("LD_")}
+    env.update(extra)
+    return env
+
+
+# --- manifest and layout ---------------------------------------------------------------------
+
+def test_manifest_version_is_bl_info_version():
+    manifest = pkgr.read_manifest()
+    import skelform
+
+    assert manifest["version"] == ".".join(map(str, skelform.bl_info["version"]))
+    pkgr.check_manifest(manifest, pkgr.addon_version())  # required keys, tagline and reason rules
+    assert manifest["id"] == "skelform"  # = the package folder name, so both installs agree
+    assert manifest["type"] == "add-on"
+    assert manifest["blender_version_min"] == "4.2.0"
+    assert manifest["platforms"] == ["linux-x64"]
+    assert manifest["license"] == ["SPDX:GPL-3.0-or-later"]
+    assert set(manifest["permissions"]) == {"files"}
+
+
+def test_manifest_version_mismatch_is_refused():
+    manifest = dict(pkgr.read_manifest(), version="9.9.9")
+    with pytest.raises(pkgr.PackageError, match="differs from bl_info"):
+        pkgr.check_manifest(manifest, pkgr.addon_version())
+
+
+def test_zip_layout(built):
+    zip_path, info, _ = built
+    assert os.path.basename(zip_path) == "skelform-%s-linux-x64.zip" % pkgr.addon_version()
+    with zipfile.ZipFile(zip_path) as zf:
+        names = zf.namelist()
+    # One top-level folder: Blender 4.2+ finds the manifest in it (extension), Blender 3.4
+    # unpacks it into scripts/addons/ (legacy add-on, bl_info).
+    assert {n.split("/")[0] for n in names} == {"skelform"}
+    for required in ("skelform/__init__.py", "skelform/blender_manifest.toml", "skelform/native.py",
+                     "skelform/blender/__init__.py", "skelform/lib/libopenvdb.so.10.0"):
+        assert required in names
+    assert [n for n in names if re.fullmatch(r"skelform/_native[^/]*\.so", n)]
+    assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc") or n.startswith("/") or ".." in n]
+    assert [n for n in names if n.startswith("skelform/lib/licenses/") and n.endswith(".copyright")]
+
+
+def test_every_tracked_addon_file_is_packaged(built):
+    _, _, pkg_dir = built
+    tracked = subprocess.run(["git", "-C", ROOT, "ls-files", "addon/skelform"], capture_output=True,
+                             text=True, check=True).stdout.split()
+    for rel in tracked:
+        assert os.path.exists(os.path.join(pkg_dir, os.path.relpath(rel, "addon/skelform"))), rel
+
+
+# --- libraries -------------------------------------------------------------------------------
+
+def test_needed_libraries_are_base_or_bundled(built):
+    _, info, pkg_dir = built
+    bundled = set(_bundled(pkg_dir))
+    module = _module(pkg_dir)
+    before = pkgr.needed(os.path.join(ADDON_DIR, "skelform", os.path.basename(module)))
+    print("\nmodule needs (as built): %s" % ", ".join(before))
+    needed_by_someone = set()
+    for path in [module] + [os.path.join(pkg_dir, "lib", b) for b in sorted(bundled)]:
+        names = pkgr.needed(path)
+        outside = [n for n in names if n not in pkgr.BASE and n not in bundled]
+        assert not outside, "%s needs %s: neither base nor bundled" % (os.path.basename(path), outside)
+        needed_by_someone.update(names)
+    assert bundled <= needed_by_someone, "bundled but needed by nothing: %s" % (bundled - needed_by_someone)
+    for b in bundled:  # a file named by its soname, so the loader's name lookup finds it
+        assert pkgr.soname(os.path.join(pkg_dir, "lib", b)) == b
+    print("bundled (%d): %s" % (len(bundled), ", ".join(sorted(bundled))))
+    print("base set: %s" % ", ".join(sorted(pkgr.BASE)))
+
+
+def test_run_paths_are_relative(built):
+    _, _, pkg_dir = built
+    module = _module(pkg_dir)
+    # DT_RPATH (not RUNPATH): it also serves the dependencies' own dependencies.
+    assert pkgr.run_paths(module) == [("RPATH", "$ORIGIN/lib")]
+    for b in _bundled(pkg_dir):
+        # No run path of their own: one would stop the module's DT_RPATH from applying to them.
+        assert pkgr.run_paths(os.path.join(pkg_dir, "lib", b)) == [], b
+
+
+def test_bundled_libraries_are_debians_files_unchanged(built):
+    _, info, pkg_dir = built
+    for b in info["bundled"]:
+        with open(os.path.join(pkg_dir, "lib", b["soname"]), "rb") as f:
+            ours = hashlib.sha256(f.read()).hexdigest()
+        with open(b["source"], "rb") as f:
+            theirs = hashlib.sha256(f.read()).hexdigest()
+        assert ours == theirs, b["soname"]
+
+
+def test_loader_resolves_every_library_inside_the_package(built):
+    """The loader's own resolution of the module (ld.so --list, what ldd prints) in a process
+    that has loaded nothing else: every non-base library from the package."""
+    _, _, pkg_dir = built
+    out = subprocess.run([LOADER, "--list", _module(pkg_dir)], capture_output=True, text=True, check=True,
+                         env=_clean_env()).stdout
+    resolved = dict(re.findall(r"^\s*(\S+) => (\S+)", out, re.M))
+    bundled = set(_bundled(pkg_dir))
+    assert bundled <= set(resolved), out
+    for name, path in resolved.items():
+        if name in pkgr.BASE:
+            continue
+        assert _inside(path, os.path.join(pkg_dir, "lib")), "%s resolved to %s" % (name, path)
+
+
+def _traced_inits(code, cwd, pythonpath):
+    p = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=120, cwd=cwd,
+                       env=_clean_env(LD_DEBUG="libs", PYTHONPATH=pythonpath))
+    assert p.returncode == 0, p.stderr[-3000:]
+    return p, re.findall(r"calling init: (\S+)", p.stderr)
+
+
+def test_import_traced_loads_non_base_libraries_from_the_package(built, tmp_path):
+    """Import the module from the unpacked zip with LD_DEBUG=libs and decompose a box: every
+    non-base library initialised by the import comes from the package, none from /usr/lib or
+    /lib. The interpreter's own libraries (Debian's python3 links libz) are loaded before the
+    import; a library of the same soname is then not loaded again (the first loaded wins)."""
+    _, _, pkg_dir = built
+    unpacked = os.path.dirname(pkg_dir)
+    _, baseline = _traced_inits("pass", str(tmp_path), unpacked)
+    code = ("import numpy as np\n"
+            "from skelform import native, api\n"
+            "assert native.available(), native.error_message()\n"
+            "v = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)\n"
+            "f = [[0,1,3,2],[4,6,7,5],[0,4,5,1],[2,3,7,6],[0,2,6,4],[1,5,7,3]]\n"
+            "r = api.decompose(v, f, resolution=16)\n"
+            "print('MODULE', native._native.__file__, r.num_parts)\n")
+    p, inits = _traced_inits(code, str(tmp_path), unpacked)
+    assert "MODULE %s" % _module(pkg_dir) in p.stdout
+    numpy_import = subprocess.run([PYTHON, "-c", "import numpy"], capture_output=True, text=True,
+                                  env=_clean_env(LD_DEBUG="libs")).stderr
+    numpy_libs = set(re.findall(r"calling init: (\S+)", numpy_import))
+    new = [path for path in inits if path not in baseline and path not in numpy_libs]
+    by_name = {os.path.basename(path): path for path in new}
+    bundled = set(_bundled(pkg_dir))
+    from_package = sorted(n for n, path in by_name.items() if _inside(path, os.path.join(pkg_dir, "lib")))
+    preloaded = sorted(b for b in bundled if b not in from_package)
+    for path in new:
+        name = os.path.basename(path)
+        if _inside(path, pkg_dir) or "/python3" in path or name.split(".so")[0] + ".so" in (
+                "libc.so", "libm.so", "libstdc++.so", "libgcc_s.so"):
+            continue
+        pytest.fail("the import loaded %s from outside the package" % path)
+    # Debian's python3 links libz.so.1 itself: the only bundled library it already has.
+    base_names = {os.path.basename(b) for b in baseline}
+    assert set(preloaded) <= {"libz.so.1"} and all(any(n.startswith(b) for n in base_names) for b in preloaded), \
+        (preloaded, sorted(base_names))
+    print("\nloaded from the package: %s" % ", ".join(from_package))
+    print("already loaded by the interpreter (not loaded again): %s" % (", ".join(preloaded) or "none"))
+
+
+def test_symbol_versions_within_documented_ceilings(built):
+    _, info, pkg_dir = built
+    files = [_module(pkg_dir)] + [os.path.join(pkg_dir, "lib", b) for b in _bundled(pkg_dir)]
+    per_file = {os.path.basename(f): pkgr.highest_versions(pkgr.symbol_versions(f)) for f in files}
+    overall = pkgr.highest_versions(set().union(*(pkgr.symbol_versions(f) for f in files)))
+    print("\nhighest symbol versions needed: %s" % ", ".join(overall[k] for k in sorted(overall)))
+    for name, hv in sorted(per_file.items()):
+        print("  %-42s %s" % (name, " ".join(hv[k] for k in sorted(hv))))
+    for prefix, ceiling in MAX_VERSIONS.items():
+        got = pkgr._version_key(overall[prefix])[1]
+        assert got <= ceiling, ("%s needs %s, above the documented %s_%s: update docs/extension.md "
+                                "(which distributions the zip admits)" % (
+                                    prefix, overall[prefix], prefix, ".".join(map(str, ceiling))))
+
+
+def test_tbb_use_within_onetbb_2021_entry_points(built):
+    """The module and libopenvdb import only oneTBB's stable tbb::detail::r1 entry points of
+    libtbb.so.12, each exported by the bundled oneTBB: whichever libtbb.so.12 is loaded first
+    (Blender's own, or ours) must provide these."""
+    _, info, pkg_dir = built
+    libtbb = os.path.join(pkg_dir, "lib", "libtbb.so.12")
+    exported = pkgr.defined_symbols(libtbb)
+    users = [_module(pkg_dir)] + [os.path.join(pkg_dir, "lib", b) for b in _bundled(pkg_dir)
+                                  if b != "libtbb.so.12"]
+    imported = {}
+    for path in users:
+        tbb = [s for s in pkgr.undefined_symbols(path) if s.startswith("_ZN3tbb")]
+        if tbb:
+            imported[os.path.basename(path)] = sorted(tbb)
+    assert imported, "nothing imports TBB?"
+    for user, symbols in imported.items():
+        legacy = [s for s in symbols if not s.startswith("_ZN3tbb6detail2r1")]
+        assert not legacy, "%s imports non-oneTBB-2021 TBB symbols: %s" % (user, legacy)
+        missing = [s for s in symbols if s not in exported]
+        assert not missing, "%s imports TBB symbols the bundled libtbb lacks: %s" % (user, missing)
+    demangled = subprocess.run(["c++filt"], input="\n".join(sorted(set().union(*imported.values()))),
+                               capture_output=True, text=True).stdout.split("\n")
+    print("\noneTBB entry points imported (%s): %d" % (", ".join(sorted(imported)), len(demangled)))
+    for line in demangled:
+        print("  " + line)
+
+
+# --- Blender 3.4 (Debian) installs the same zip as a legacy add-on ---------------------------
+
+INSTALL_SCRIPT = r'''
+import bpy, json, sys
+zip_path = sys.argv[sys.argv.index("--") + 1]
+assert "FINISHED" in bpy.ops.preferences.addon_install(filepath=zip_path)
+assert "FINISHED" in bpy.ops.preferences.addon_enable(module="skelform")
+import skelform
+from skelform import native
+maps = open("/proc/self/maps").read().splitlines()
+mapped = sorted({l.split()[-1] for l in maps if len(l.split()) >= 6 and ".so" in l.split()[-1]})
+print("RESULT " + json.dumps({"file": skelform.__file__, "available": native.available(),
+                              "module": native._native.__file__ if native.available() else None,
+                              "panel": hasattr(bpy.types, "SKELFORM_PT_main"), "mapped": mapped}))
+'''
+
+
+@pytest.mark.skipif(shutil.which("blender") is None, reason="Debian's blender is not installed")
+def test_zip_installs_as_legacy_addon_in_blender_34(built, tmp_path):
+    zip_path, _, _ = built
+    script = tmp_path / "install.py"
+    script.write_text(INSTALL_SCRIPT)
+    env = _clean_env(BLENDER_USER_SCRIPTS=str(tmp_path / "scripts"), PYTHONPATH="")
+    p = subprocess.run(["blender", "--background", "--factory-startup", "--python-exit-code", "1",
+                        "--python", str(script), "--", zip_path], capture_output=True, text=True,
+                       timeout=300, env=env, cwd=str(tmp_path))
+    assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]
+    line = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")][-1]
+    result = json.loads(line[len("RESULT "):])
+    installed = str(tmp_path / "scripts" / "addons" / "skelform")
+    assert result["file"] == os.path.join(installed, "__init__.py")
+    assert result["available"] and result["panel"]
+    assert os.path.dirname(result["module"]) == installed
+    # Debian's Blender links OpenVDB, TBB, ... itself: those copies were loaded first, so the
+    # module binds to them and the bundled ones are never mapped (docs/extension.md).
+    ours = [m for m in result["mapped"] if _inside(m, os.path.join(installed, "lib"))]
+    print("\nBlender 3.4: bundled libraries mapped: %s" % (ours or "none (Blender's own loaded first)"))
+    assert not ours or all(os.path.basename(m) in os.listdir(os.path.join(installed, "lib")) for m in ours)
