@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import palette
 from ..batch import BatchError, MeshData
+from . import compat
 
 # ---------------------------------------------------------------------------------------------
 # Reading
@@ -224,7 +225,7 @@ def part_material(part_id):
         mat = bpy.data.materials.new(name)
         rgb = palette.part_color(part_id)
         mat.diffuse_color = (*_srgb_to_linear(rgb), 1.0)
-        mat.use_nodes = True
+        compat.use_material_nodes(mat)
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
         if bsdf is not None:
             bsdf.inputs["Base Color"].default_value = (*_srgb_to_linear(rgb), 1.0)
@@ -238,7 +239,7 @@ def skeleton_material():
     if mat is None:
         mat = bpy.data.materials.new(name)
         mat.diffuse_color = (0.02, 0.02, 0.02, 1.0)
-        mat.use_nodes = True
+        compat.use_material_nodes(mat)
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
         if bsdf is not None:
             bsdf.inputs["Base Color"].default_value = (0.02, 0.02, 0.02, 1.0)
@@ -280,11 +281,9 @@ def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
 
 def shade_smooth(me, angle_deg=40.0):
     """Smooth shading with sharp edges above angle_deg kept (sampled surfaces stop looking
-    faceted, boxes keep their corners). Auto smooth exists up to Blender 4.0."""
+    faceted, boxes keep their corners): auto smooth up to Blender 4.0, sharp edges from 4.1."""
     me.polygons.foreach_set("use_smooth", np.ones(len(me.polygons), dtype=bool))
-    if hasattr(me, "use_auto_smooth"):
-        me.use_auto_smooth = True
-        me.auto_smooth_angle = np.radians(angle_deg)
+    compat.set_sharp_by_angle(me, float(np.radians(angle_deg)))
 
 
 def _make_active_color(me, attr):

@@ -14,7 +14,7 @@ import os
 import bpy
 import numpy as np
 
-from . import mesh_io, render
+from . import compat, mesh_io, render
 
 COLOR_ATTRIBUTE = "skelform_parts"
 
@@ -33,7 +33,7 @@ def proxy_material(rgb_bytes):
         mat = bpy.data.materials.new(name)
         lin = tuple(float(v) for v in _srgb_to_linear(np.array([r, g, b]) / 255.0))
         mat.diffuse_color = (*lin, 1.0)
-        mat.use_nodes = True
+        compat.use_material_nodes(mat)
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
         if bsdf is not None:
             bsdf.inputs["Base Color"].default_value = (*lin, 1.0)
@@ -103,15 +103,6 @@ def replace_mesh_data(ob, mesh):
     return me
 
 
-def _gltf_color_option():
-    """Name of the glTF exporter's vertex colour switch: export_colors (3.4) or its later name."""
-    props = bpy.ops.export_scene.gltf.get_rna_type().properties
-    for name in ("export_colors", "export_vertex_color"):
-        if name in props:
-            return name
-    return None
-
-
 def export_glb(path, name, mesh):
     """One proxy mesh object -> a .glb (vertex colours + one material per part), atomically.
     The object is linked into the current scene for the export, selected alone (use_selection),
@@ -133,11 +124,7 @@ def export_glb(path, name, mesh):
         kwargs = dict(export_format="GLB", use_selection=True, export_apply=False, export_materials="EXPORT",
                       export_yup=True)
         kwargs = {k: v for k, v in kwargs.items() if k in props}
-        color_opt = _gltf_color_option()
-        if color_opt == "export_vertex_color":  # newer Blender: an enum
-            kwargs[color_opt] = "ACTIVE"
-        elif color_opt is not None:
-            kwargs[color_opt] = True
+        kwargs.update(compat.gltf_vertex_color_kwargs(props))
         status = bpy.ops.export_scene.gltf(filepath=tmp, **kwargs)
         if "FINISHED" not in status or not os.path.exists(tmp):
             raise RuntimeError("Blender's glTF exporter did not write %s" % path)
