@@ -9,6 +9,7 @@ actionable error instead of a traceback.
 
 import glob
 import os
+import re
 import sys
 
 try:
@@ -28,6 +29,22 @@ def available():
     return _native is not None
 
 
+def loader_problem(error_text):
+    """The dynamic loader's complaint in an ImportError's text, as one line naming the library
+    (or symbol version) it could not find; None when the text is not a loader error."""
+    m = re.search(r"([^\s:/]+\.so[.\d]*): cannot open shared object file", error_text)
+    if m:
+        return "the shared library %s is missing" % m.group(1)
+    m = re.search(r"([^\s:]+): version `([^']+)' not found \(required by ([^)]+)\)", error_text)
+    if m:
+        return "%s lacks %s (needed by %s): this system's library is too old" % (
+            os.path.basename(m.group(1)), m.group(2), os.path.basename(m.group(3)))
+    m = re.search(r"undefined symbol: (\S+)", error_text)
+    if m:
+        return "undefined symbol %s (a library of another version was loaded first)" % m.group(1)
+    return None
+
+
 def error_message():
     """Why the compiled module is unavailable and how to fix it; None when it is available."""
     if _native is not None:
@@ -35,6 +52,14 @@ def error_message():
     here = os.path.dirname(os.path.abspath(__file__))
     found = sorted(os.path.basename(p) for p in glob.glob(os.path.join(here, "_native*")))
     version = "%d.%d" % sys.version_info[:2]
+    problem = loader_problem(str(_IMPORT_ERROR)) if found and _IMPORT_ERROR is not None else None
+    if problem is not None:  # the module is there but the loader refused it: name the library
+        packaged = os.path.isdir(os.path.join(here, "lib"))
+        lines = ["Skelform: the compiled module cannot load: %s." % problem,
+                 "Reinstall skelform-*-linux-x64.zip (its lib/ folder carries the libraries); "
+                 "see docs/extension.md." if packaged else "Run scripts/setup.sh (it installs the libraries)."]
+        lines.append("Import error: %s" % _IMPORT_ERROR)
+        return "\n".join(lines)
     lines = ["Skelform: the compiled module is missing; run scripts/setup.sh "
              "(it builds native/ and copies _native*.so into addon/skelform/)."]
     if found:

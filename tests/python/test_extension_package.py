@@ -303,3 +303,38 @@ def test_zip_installs_as_legacy_addon_in_blender_34(built, tmp_path):
     ours = [m for m in result["mapped"] if _inside(m, os.path.join(installed, "lib"))]
     print("\nBlender 3.4: bundled libraries mapped: %s" % (ours or "none (Blender's own loaded first)"))
     assert not ours or all(os.path.basename(m) in os.listdir(os.path.join(installed, "lib")) for m in ours)
+
+
+# --- the panel's message when the module cannot load ----------------------------------------
+
+def test_loader_problem_names_the_library():
+    from skelform import native
+
+    assert native.loader_problem(
+        "libopenvdb.so.10.0: cannot open shared object file: No such file or directory") == \
+        "the shared library libopenvdb.so.10.0 is missing"
+    text = ("/lib/x86_64-linux-gnu/libstdc++.so.6: version `GLIBCXX_3.4.30' not found (required by "
+            "/home/u/.config/blender/4.2/extensions/user_default/skelform/lib/liblog4cplus-2.0.so.3)")
+    assert native.loader_problem(text) == ("libstdc++.so.6 lacks GLIBCXX_3.4.30 (needed by "
+                                           "liblog4cplus-2.0.so.3): this system's library is too old")
+    assert native.loader_problem("cannot import name '_native' from 'skelform'") is None
+
+
+def test_unloadable_module_message_names_the_missing_library(built, tmp_path):
+    """A package whose module needs a library nobody has (libtbb.so.99, patched in with
+    patchelf): the add-on still imports, and the first line of the panel's message names it."""
+    _, _, pkg_dir = built
+    copy = tmp_path / "skelform"
+    shutil.copytree(pkg_dir, copy)
+    module = _module(str(copy))
+    subprocess.run(["patchelf", "--replace-needed", "libtbb.so.12", "libtbb.so.99", module], check=True)
+    code = ("from skelform import native\n"
+            "assert not native.available()\n"
+            "print(native.error_message())\n")
+    p = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=60, cwd=str(tmp_path),
+                       env=_clean_env(PYTHONPATH=str(tmp_path)))
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.strip().splitlines()
+    assert lines[0] == "Skelform: the compiled module cannot load: the shared library libtbb.so.99 is missing."
+    assert "Reinstall skelform-*-linux-x64.zip" in lines[1]
+    assert "libtbb.so.99" in lines[-1]
