@@ -25,7 +25,7 @@ PACKAGES=(
   blender libgl1-mesa-dri      # Mesa llvmpipe: headless Workbench renders
   clang libclang-rt-14-dev   # libFuzzer and sanitizer runtimes (hardening builds)
   ccache                     # rebuilds after a checkout change (CI on a machine that built before)
-  patchelf zip unzip         # scripts/package_extension.py: the extension zip's run path
+  patchelf                   # scripts/package_extension.py: the run path of the extension's module
 )
 
 missing=()
