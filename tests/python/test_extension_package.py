@@ -338,3 +338,45 @@ def test_unloadable_module_message_names_the_missing_library(built, tmp_path):
     assert lines[0] == "Skelform: the compiled module cannot load: the shared library libtbb.so.99 is missing."
     assert "Reinstall skelform-*-linux-x64.zip" in lines[1]
     assert "libtbb.so.99" in lines[-1]
+
+
+# --- as an extension the package is bl_ext.<repository>.skelform ----------------------------
+
+def test_addon_code_has_no_absolute_skelform_imports():
+    import ast
+
+    offenders = []
+    for folder, _, files in os.walk(os.path.join(ADDON_DIR, "skelform")):
+        for name in files:
+            if not name.endswith(".py"):
+                continue
+            path = os.path.join(folder, name)
+            with open(path, encoding="utf-8") as f:
+                tree = ast.parse(f.read(), path)
+            for node in ast.walk(tree):
+                mods = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                    [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
+                offenders += ["%s:%d %s" % (os.path.relpath(path, ADDON_DIR), node.lineno, m)
+                              for m in mods if m == "skelform" or m.startswith("skelform.")]
+    assert not offenders, "absolute imports break under bl_ext.<repo>.skelform: %s" % offenders
+
+
+def test_package_imports_under_its_extension_name(built, tmp_path):
+    """Blender 4.2+ imports an extension as bl_ext.user_default.skelform from
+    <user>/extensions/user_default/skelform: the same package, moved and renamed, loads its
+    module and libraries and decomposes."""
+    _, _, pkg_dir = built
+    repo = tmp_path / "bl_ext" / "user_default"
+    shutil.copytree(pkg_dir, repo / "skelform")
+    code = ("import importlib, sys, types\n"
+            "for name, path in (('bl_ext', %r), ('bl_ext.user_default', %r)):\n"
+            "    m = types.ModuleType(name); m.__path__ = [path]; sys.modules[name] = m\n"
+            "pkg = importlib.import_module('bl_ext.user_default.skelform')\n"
+            "from bl_ext.user_default.skelform import native, api\n"
+            "assert native.available(), native.error_message()\n"
+            "r = api.decompose([[0,0,0],[1,0,0],[0,1,0],[0,0,1]], [[0,2,1],[0,1,3],[0,3,2],[1,2,3]], resolution=16)\n"
+            "print(native._native.__file__)\n") % (str(tmp_path / "bl_ext"), str(repo))
+    p = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=120, cwd=str(tmp_path),
+                       env=_clean_env(PYTHONPATH=""))
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert p.stdout.strip().startswith(str(repo / "skelform" / "_native"))
