@@ -49,6 +49,17 @@ def test_running_blender_is_34():
     assert compat.blender_version()[:2] == (3, 4)
 
 
+def test_polygon_sizes_written_in_34_not_from_40():
+    me = mesh_io.new_mesh("compat.sizes", [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0, 0)],
+                          [0, 4, 7], [0, 1, 2, 3, 1, 4, 2])
+    try:
+        assert [len(p.vertices) for p in me.polygons] == [4, 3]
+        assert compat.set_polygon_sizes(me, [4, 3]) is True
+        assert compat.set_polygon_sizes(None, [4, 3], version=(4, 0, 0)) is False  # never touched
+    finally:
+        bpy.data.meshes.remove(me)
+
+
 def test_sharp_by_angle_34_uses_auto_smooth():
     me = _cube_mesh("compat.smooth")
     try:

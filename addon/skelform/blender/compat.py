@@ -24,6 +24,18 @@ def blender_version(version=None):
 
 # --- meshes -----------------------------------------------------------------------------------
 
+def set_polygon_sizes(me, sizes, version=None):
+    """After polygons.foreach_set("loop_start", ...): up to 3.6 loop_total must be written too;
+    from 4.0 it is read-only, derived from loop_start. Returns whether it was written."""
+    if blender_version(version) >= (4, 0, 0):
+        return False
+    prop = bpy.types.MeshPolygon.bl_rna.properties.get("loop_total")
+    if prop is None or prop.is_readonly:
+        return False
+    me.polygons.foreach_set("loop_total", sizes)
+    return True
+
+
 def set_sharp_by_angle(me, angle, version=None):
     """Faces already smooth: keep the edges whose faces meet at more than `angle` (radians)
     sharp. Up to 4.0 through auto smooth; from 4.1 (auto smooth removed, normals follow the

@@ -210,9 +210,7 @@ def new_mesh(name, vertices, face_offsets, face_indices):
     me.loops.foreach_set("vertex_index", indices)
     me.polygons.add(len(offsets) - 1)
     me.polygons.foreach_set("loop_start", offsets[:-1])
-    prop = bpy.types.MeshPolygon.bl_rna.properties.get("loop_total")
-    if prop is not None and not prop.is_readonly:  # read-only (derived from loop_start) from 4.0 on
-        me.polygons.foreach_set("loop_total", np.diff(offsets))
+    compat.set_polygon_sizes(me, np.diff(offsets))
     me.update(calc_edges=True)
     return me
 
