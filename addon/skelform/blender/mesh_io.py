@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import palette
 from ..batch import BatchError, MeshData
+from . import compat
 
 # ---------------------------------------------------------------------------------------------
 # Reading
@@ -209,9 +210,7 @@ def new_mesh(name, vertices, face_offsets, face_indices):
     me.loops.foreach_set("vertex_index", indices)
     me.polygons.add(len(offsets) - 1)
     me.polygons.foreach_set("loop_start", offsets[:-1])
-    prop = bpy.types.MeshPolygon.bl_rna.properties.get("loop_total")
-    if prop is not None and not prop.is_readonly:  # read-only (derived from loop_start) from 4.0 on
-        me.polygons.foreach_set("loop_total", np.diff(offsets))
+    compat.set_polygon_sizes(me, np.diff(offsets))
     me.update(calc_edges=True)
     return me
 
@@ -224,7 +223,7 @@ def part_material(part_id):
         mat = bpy.data.materials.new(name)
         rgb = palette.part_color(part_id)
         mat.diffuse_color = (*_srgb_to_linear(rgb), 1.0)
-        mat.use_nodes = True
+        compat.use_material_nodes(mat)
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
         if bsdf is not None:
             bsdf.inputs["Base Color"].default_value = (*_srgb_to_linear(rgb), 1.0)
@@ -238,7 +237,7 @@ def skeleton_material():
     if mat is None:
         mat = bpy.data.materials.new(name)
         mat.diffuse_color = (0.02, 0.02, 0.02, 1.0)
-        mat.use_nodes = True
+        compat.use_material_nodes(mat)
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
         if bsdf is not None:
             bsdf.inputs["Base Color"].default_value = (0.02, 0.02, 0.02, 1.0)
@@ -280,11 +279,9 @@ def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
 
 def shade_smooth(me, angle_deg=40.0):
     """Smooth shading with sharp edges above angle_deg kept (sampled surfaces stop looking
-    faceted, boxes keep their corners). Auto smooth exists up to Blender 4.0."""
+    faceted, boxes keep their corners): auto smooth up to Blender 4.0, sharp edges from 4.1."""
     me.polygons.foreach_set("use_smooth", np.ones(len(me.polygons), dtype=bool))
-    if hasattr(me, "use_auto_smooth"):
-        me.use_auto_smooth = True
-        me.auto_smooth_angle = np.radians(angle_deg)
+    compat.set_sharp_by_angle(me, float(np.radians(angle_deg)))
 
 
 def _make_active_color(me, attr):
