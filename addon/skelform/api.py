@@ -28,15 +28,14 @@ import os
 import numpy as np
 
 from . import native
+from .core.files import seg_text
+from .core.skeleton_document import SV_KIND_NAMES
 
 __all__ = [
     "decompose", "decompose_file", "Decomposition", "voxelize", "thin", "read_mesh", "parse_mesh", "triangulate",
     "faces_to_offsets", "option_names", "make_options", "write_seg", "seg_text", "CancelToken", "DecomposeOptions",
     "SkelformError", "InvalidInputError", "FormatError", "ResourceLimitError", "CancelledError", "SV_KIND_NAMES",
 ]
-
-# Values of Decomposition.sv_kinds (skelform::SvKind).
-SV_KIND_NAMES = {0: "orphan", 1: "end", 2: "normal", 3: "joint", 4: "peak", 5: "redundant_joint"}
 
 _FORWARDED = ("CancelToken", "DecomposeOptions", "VoxelizeOptions", "ThinningOptions", "SkeletonGraphOptions",
               "RefineOptions", "SurfaceRadiiOptions", "DecompositionOptions", "SkelformError", "InvalidInputError",
@@ -353,12 +352,6 @@ def parse_mesh(text, format):
 def triangulate(face_offsets, face_indices, num_vertices=None):
     """Fan triangulation -> (triangles (M, 3) int32, triangle_face (M,) int32)."""
     return _n().triangulate(face_offsets, face_indices, num_vertices=num_vertices)
-
-
-def seg_text(face_labels):
-    """Princeton Segmentation Benchmark .seg text: one integer per face, in face order."""
-    labels = np.asarray(face_labels).reshape(-1)
-    return "".join("%d\n" % int(v) for v in labels)
 
 
 def write_seg(path, face_labels):

@@ -24,12 +24,11 @@ Every file goes through batch.atomic_write_* (temporary file + os.replace) or, f
 Blender operator writes, a temporary name in the same folder that is renamed at the end.
 """
 
-import time
-
-from . import thumbnail
-
-# Blender-side proxy meshes and OBJ files: body quads + cap triangles (thumbnail_mesh quads=True).
-N_SEG = 36
+from .core import pipeline
+from .core.errors import BatchError
+from .core.files import atomic_write_bytes, atomic_write_text
+from .core.numbers import number_text
+from .core.pipeline import N_SEG, ProxyResults, report_fields  # noqa: F401 - names tests use
 
 
 def thumb_name(budget, ext):
@@ -63,83 +62,17 @@ def png_files(options):
 # Measure + fit (one model)
 
 
-class ProxyResults:
-    """What the thumbnail writers share for one model."""
-
-    def __init__(self, shape, shape_json, thumbnails, thumbnail_json, fits, thumbnail_binary):
-        self.shape = shape
-        self.shape_json = shape_json          # str
-        self.thumbnails = thumbnails          # {B: Thumbnail}
-        self.thumbnail_json = thumbnail_json  # {B: str}
-        self.thumbnail_binary = thumbnail_binary  # {B: bytes} (thumb_<B>.skt)
-        self.fits = fits                      # {B: FitResult}
-        self._meshes = {}
-
-    def mesh(self, budget):
-        """thumbnail_mesh(quads=True) of budget B, computed once."""
-        if budget not in self._meshes:
-            self._meshes[budget] = thumbnail.thumbnail_mesh(self.thumbnails[budget], n_seg=N_SEG, quads=True)
-        return self._meshes[budget]
-
-
-def compute(result, budgets, weights):
-    """Shape descriptor + fits of a decomposition -> (ProxyResults, {stage: ms})."""
-    timings = {}
-    t0 = time.perf_counter()
-    shape = thumbnail.shape_from_decomposition(result)
-    timings["measure"] = (time.perf_counter() - t0) * 1000.0
-    thumbs, texts, fits = {}, {}, {}
-    for b in budgets:
-        t0 = time.perf_counter()
-        fr = thumbnail.fit_result(shape, int(b), weights)
-        timings["fit_%d" % b] = (time.perf_counter() - t0) * 1000.0
-        fits[b] = fr
-        thumbs[b] = fr.thumbnail
-        texts[b] = thumbnail.thumbnail_to_json(fr.thumbnail)
-    binary = {b: thumbnail.thumbnail_to_binary(t) for b, t in thumbs.items()}
-    return ProxyResults(shape, thumbnail.shape_to_json(shape), thumbs, texts, fits, binary), timings
-
-
-def report_fields(proxy, timings, decompose_pipeline_ms):
-    """The report.json additions of one model (keys of budgets are strings, as JSON has them)."""
-    out = {
-        "shape_bytes": len(proxy.shape_json.encode("utf-8")),
-        "descriptor_bytes": {str(b): len(t.encode("utf-8")) for b, t in proxy.thumbnail_json.items()},
-        "descriptor_binary_bytes": {str(b): len(t) for b, t in proxy.thumbnail_binary.items()},
-        "fit_errors": {str(b): {"total": _r(fr.total_error), "max": _r(fr.max_error)} for b, fr in proxy.fits.items()},
-        "dcylinders": {str(b): int(t.num_dcylinders) for b, t in proxy.thumbnails.items()},
-        "dropped_parts": {str(b): [int(p) for p in t.dropped_parts] for b, t in proxy.thumbnails.items()},
-        "merged_parts": {str(b): [[int(a), int(c)] for a, c in getattr(fr, "merged_parts", [])]
-                         for b, fr in proxy.fits.items()},
-        "timings_ms": {k: round(float(v), 3) for k, v in timings.items()},
-    }
-    pipeline = float(decompose_pipeline_ms or 0.0) + sum(float(v) for v in timings.values())
-    out["pipeline_ms"] = round(pipeline, 3)
-    return out
-
-
-def _is_decomposition(result):
-    from . import native
-    if not native.available():
-        return False
-    return isinstance(getattr(result, "native", result), native.get().DecomposeResult)
-
-
-def _r(x):
-    return float("%.6g" % float(x))
-
-
 def measure_and_fit(ctx):
     """batch model hook: runs after the decomposition, before the writers (ctx: ModelOutputs)."""
     options = ctx.options
-    if not _is_decomposition(ctx.result):
+    if not pipeline.is_decomposition(ctx.result):
         # A stand-in decomposition (tests of the batch core with a fake backend) has nothing to
         # measure: no thumbnails, the decomposition outputs are still written.
         ctx.proxy = None
         return
-    proxy, timings = compute(ctx.result, options.budgets, options.weights)
+    proxy, timings = pipeline.measure_and_fit(ctx.result, options.budgets, options.weights)
     ctx.proxy = proxy
-    fields = report_fields(proxy, timings, ctx.record.get("pipeline_ms"))
+    fields = pipeline.report_fields(proxy, timings, ctx.record.get("pipeline_ms"))
     rec = ctx.record
     rec["timings_ms"] = dict(rec.get("timings_ms") or {}, **fields.pop("timings_ms"))
     rec.update(fields)
@@ -147,12 +80,6 @@ def measure_and_fit(ctx):
 
 # ---------------------------------------------------------------------------------------------
 # OBJ / MTL (bpy-free, deterministic)
-
-
-def _num(x):
-    """Compact, locale-free, deterministic number text (6 significant digits, no -0)."""
-    s = "%.6g" % float(x)
-    return "0" if s in ("-0", "0") else s
 
 
 def material_name(part_id):
@@ -172,7 +99,7 @@ def obj_text(mesh, mtl_filename, name="proxy"):
     tri_part = np.asarray(mesh["triangle_part"], dtype=np.int64).reshape(-1)
     lines = ["# Skelform thumbnail proxy (d-cylinders); one group and material per part",
              "mtllib %s" % mtl_filename, "o %s" % name]
-    lines += ["v %s %s %s" % (_num(a), _num(b), _num(c)) for a, b, c in verts]
+    lines += ["v %s %s %s" % (number_text(a), number_text(b), number_text(c)) for a, b, c in verts]
     for k in sorted(set(quad_part.tolist()) | set(tri_part.tolist())):
         lines.append("g %s_part_%d" % (name, k))
         lines.append("usemtl %s" % material_name(k))
@@ -189,7 +116,7 @@ def mtl_text(part_colors):
     for k in sorted(part_colors):
         r, g, b = (c / 255.0 for c in part_colors[k])
         lines += ["", "newmtl %s" % material_name(k), "Ka 0 0 0",
-                  "Kd %s %s %s" % (_num(round(r, 4)), _num(round(g, 4)), _num(round(b, 4))),
+                  "Kd %s %s %s" % (number_text(round(r, 4)), number_text(round(g, 4)), number_text(round(b, 4))),
                   "Ks 0 0 0", "d 1", "illum 1"]
     return "\n".join(lines) + "\n"
 
@@ -206,7 +133,6 @@ def _path(ctx, name):
 def write_json(ctx):
     if ctx.proxy is None:
         return
-    from .batch import atomic_write_text
     atomic_write_text(_path(ctx, "shape.json"), ctx.proxy.shape_json)
     for b in ctx.options.budgets:
         atomic_write_text(_path(ctx, thumb_name(b, "json")), ctx.proxy.thumbnail_json[b])
@@ -215,7 +141,6 @@ def write_json(ctx):
 def write_skt(ctx):
     if ctx.proxy is None:
         return
-    from .batch import atomic_write_bytes
     for b in ctx.options.budgets:
         atomic_write_bytes(_path(ctx, thumb_name(b, "skt")), ctx.proxy.thumbnail_binary[b])
 
@@ -223,7 +148,6 @@ def write_skt(ctx):
 def write_obj(ctx):
     if ctx.proxy is None:
         return
-    from .batch import atomic_write_text
     for b in ctx.options.budgets:
         mesh = ctx.proxy.mesh(b)
         mtl = thumb_name(b, "mtl")
@@ -234,7 +158,6 @@ def write_obj(ctx):
 def write_glb(ctx):
     if ctx.proxy is None:
         return
-    from .batch import BatchError
     export = getattr(ctx.backend, "export_proxy_glb", None)
     if export is None:
         raise BatchError("glb output needs Blender: run this command inside Blender or drop glb from --formats")
@@ -245,7 +168,6 @@ def write_glb(ctx):
 def write_png(ctx):
     if ctx.proxy is None:
         return
-    from .batch import BatchError
     render = getattr(ctx.backend, "render_proxy_png", None)
     if render is None:
         raise BatchError("png output needs Blender: run this command inside Blender or drop png from --formats")

@@ -31,10 +31,8 @@ def test_bl_info():
 
 def test_missing_native_module_message(tmp_path):
     # A copy of the package without the compiled module.
-    pkg = tmp_path / "skelform"
-    pkg.mkdir()
-    for name in ("__init__.py", "native.py", "api.py"):
-        shutil.copy(os.path.join(ADDON_DIR, "skelform", name), pkg / name)
+    shutil.copytree(os.path.join(ADDON_DIR, "skelform"), tmp_path / "skelform",
+                    ignore=shutil.ignore_patterns("_native*", "__pycache__"))
     code = (
         "from skelform import native, api\n"
         "assert not native.available()\n"

@@ -6,8 +6,9 @@ import os
 import bpy
 import numpy as np
 
-from .. import palette
-from ..batch import BatchError, MeshData
+from ..core import palette
+from ..core.errors import BatchError
+from ..core.mesh import MeshData
 
 # ---------------------------------------------------------------------------------------------
 # Reading

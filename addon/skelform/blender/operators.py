@@ -7,7 +7,11 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, IntProperty
 
-from .. import batch, native
+from .. import native
+from ..core.errors import BatchError
+from ..core.mesh import MeshData, face_labels_of
+from ..core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN, decompose
+from ..core.skeleton_document import skeleton_document
 from . import mesh_io
 
 PARTS_SUFFIX = ".parts"
@@ -55,15 +59,15 @@ def prepare_source(context, source):
     copy = bpy.data.meshes.new_from_object(ob_eval, preserve_all_data_layers=True, depsgraph=depsgraph)
     if len(copy.polygons) == 0:
         bpy.data.meshes.remove(copy)
-        raise batch.BatchError("the mesh has no faces")
+        raise BatchError("the mesh has no faces")
     verts, offsets, indices = mesh_io.mesh_arrays(copy, source.matrix_world)
-    return copy, batch.MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
+    return copy, MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
 
 
 def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=True):
     """Main thread: colour `copy` by part and add `<name>.parts` and `<name>.skeleton` next to
     the source. The source object and its mesh are not modified."""
-    labels = batch.face_labels_of(result, mesh.num_faces)
+    labels = face_labels_of(result, mesh.num_faces)
     _remove_previous(source.name + PARTS_SUFFIX, source.name)
     copy.name = source.name + PARTS_SUFFIX
     mesh_io.color_faces_by_part(copy, labels)
@@ -73,7 +77,7 @@ def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=T
     parts["skelform_result"] = "parts"
     parts["skelform_num_parts"] = int(result.num_parts)
     parts["skelform_resolution"] = int(resolution)
-    doc = batch.skeleton_document(result, source.name, "", "", mesh, {"resolution": int(resolution)})
+    doc = skeleton_document(result, source.name, "", "", mesh, {"resolution": int(resolution)})
     parts["skelform_skeleton"] = json.dumps(doc, separators=(",", ":"))
     _link_like(parts, source)
     skeleton = None
@@ -98,7 +102,7 @@ def decompose_object(context, source, resolution, with_skeleton=True):
     """Synchronous: prepare, decompose, build. Returns (parts, skeleton, result)."""
     copy, mesh = prepare_source(context, source)
     try:
-        result = batch.default_decompose(mesh, resolution)
+        result = decompose(mesh, resolution)
         parts, skeleton = build_result_objects(source, copy, mesh, result, resolution, with_skeleton)
     except Exception:
         if copy.users == 0:
@@ -116,7 +120,7 @@ class SKELFORM_OT_decompose_parts(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     resolution: IntProperty(name="Resolution", description="Voxels along the longest side of each mesh",
-                            default=80, min=batch.RESOLUTION_MIN, max=batch.RESOLUTION_MAX)
+                            default=80, min=RESOLUTION_MIN, max=RESOLUTION_MAX)
     show_skeleton: BoolProperty(name="Skeleton Object", description="Also add the refined curve skeleton",
                                 default=True)
 
@@ -184,7 +188,7 @@ class SKELFORM_OT_decompose_parts(bpy.types.Operator):
             results = []
             for i, mesh in enumerate(meshes):
                 try:
-                    results.append(batch.default_decompose(mesh, resolution, jobs.sequence_progress(progress, i, len(meshes)),
+                    results.append(decompose(mesh, resolution, jobs.sequence_progress(progress, i, len(meshes)),
                                                            cancel))
                 except Exception as e:
                     if cancel.is_cancelled:

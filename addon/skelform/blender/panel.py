@@ -3,13 +3,13 @@
 import bpy
 from bpy.props import BoolProperty, IntProperty, PointerProperty
 
-from .. import batch
+from ..core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN
 from .operators import SKELFORM_OT_decompose_parts, native_problem
 
 
 class SkelformSettings(bpy.types.PropertyGroup):
     resolution: IntProperty(name="Resolution", description="Voxels along the longest side of each mesh",
-                            default=80, min=batch.RESOLUTION_MIN, max=batch.RESOLUTION_MAX)
+                            default=80, min=RESOLUTION_MIN, max=RESOLUTION_MAX)
     show_skeleton: BoolProperty(name="Skeleton Object", description="Also add the refined curve skeleton",
                                 default=True)
 

@@ -16,7 +16,10 @@ poll with a message, and report() their errors.
 import bpy
 from bpy.props import FloatVectorProperty, IntProperty, PointerProperty
 
-from .. import batch, thumbnail
+from .. import thumbnail
+from ..core.errors import BatchError
+from ..core.mesh import MeshData
+from ..core.pipeline import N_SEG, RESOLUTION_MAX, RESOLUTION_MIN, compute_proxy
 from . import mesh_io, proxy
 
 PROXY_SUFFIX = ".proxy"
@@ -80,17 +83,8 @@ def prepare_source(context, source):
     depsgraph = context.evaluated_depsgraph_get()
     verts, offsets, indices = mesh_io.evaluated_world_arrays([source], depsgraph)
     if len(offsets) < 2:
-        raise batch.BatchError("the mesh has no faces")
-    return batch.MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
-
-
-def compute_proxy(mesh, resolution, budget, weights, progress=None, cancel=None):
-    """bpy-free (runs on a worker thread interactively): decompose -> shape descriptor -> fit.
-    Returns (decomposition, shape, FitResult)."""
-    result = batch.default_decompose(mesh, resolution, progress, cancel)
-    extra = {} if progress is None and cancel is None else {"progress": progress, "cancel": cancel}
-    shape = thumbnail.shape_from_decomposition(result, **extra)
-    return result, shape, thumbnail.fit_result(shape, int(budget), weights)
+        raise BatchError("the mesh has no faces")
+    return MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
 
 
 def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
@@ -99,7 +93,7 @@ def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
     thumb = fr.thumbnail
     name = source.name + PROXY_SUFFIX
     _remove_previous(name, source.name)
-    me = proxy.build_proxy_mesh(name, thumbnail.thumbnail_mesh(thumb, n_seg=proxy_outputs_n_seg(), quads=True))
+    me = proxy.build_proxy_mesh(name, thumbnail.thumbnail_mesh(thumb, n_seg=N_SEG, quads=True))
     ob = bpy.data.objects.new(name, me)
     ob["skelform_source"] = source.name
     ob["skelform_result"] = "proxy"
@@ -118,21 +112,16 @@ def generate_proxy(context, source, resolution, budget, weights):
     return build_proxy_object(source, result, shape, fr, resolution, budget, weights), fr.thumbnail
 
 
-def proxy_outputs_n_seg():
-    from .. import proxy_outputs
-    return proxy_outputs.N_SEG
-
-
 def refit_proxy(ob, budget, weights):
     """Re-fit a proxy from its cached shape descriptor (no mesh, no voxels); replaces its mesh
     data only. Returns the thumbnail."""
     text = ob.get(SHAPE_PROPERTY)
     if not isinstance(text, str):
-        raise batch.BatchError(f"{ob.name} has no cached shape descriptor ({SHAPE_PROPERTY})")
+        raise BatchError(f"{ob.name} has no cached shape descriptor ({SHAPE_PROPERTY})")
     shape = thumbnail.shape_from_json(text)
     fr = thumbnail.fit_result(shape, int(budget), weights)
     thumb = fr.thumbnail
-    proxy.replace_mesh_data(ob, thumbnail.thumbnail_mesh(thumb, n_seg=proxy_outputs_n_seg(), quads=True))
+    proxy.replace_mesh_data(ob, thumbnail.thumbnail_mesh(thumb, n_seg=N_SEG, quads=True))
     _set_fit_properties(ob, thumb, fr, budget, weights)
     return thumb
 
@@ -157,7 +146,7 @@ class SKELFORM_OT_generate_proxy(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     resolution: IntProperty(name="Resolution", description="Voxels along the longest side of each mesh",
-                            default=80, min=batch.RESOLUTION_MIN, max=batch.RESOLUTION_MAX)
+                            default=80, min=RESOLUTION_MIN, max=RESOLUTION_MAX)
     budget: IntProperty(name="Budget", description="Number of d-cylinders of the proxy (at least one per kept part)",
                         default=20, min=1, max=BUDGET_MAX)
     weights: FloatVectorProperty(name="Weights", description="Distortion weights w1 (surface), w2 (location), "

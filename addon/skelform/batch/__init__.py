@@ -33,12 +33,18 @@ import tempfile
 import time
 from typing import Callable, Dict, List, Optional, Sequence
 
-from . import palette
+from ..core.errors import BatchError
+from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_text, file_sha256, seg_text
+from ..core.mesh import MeshData, face_labels_of, read_native_mesh
+from ..core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN, decompose, timings_dict
+from ..core.skeleton_document import SKELETON_FORMAT, SKELETON_VERSION, SV_KIND_NAMES, skeleton_document
+
+# Names the Blender layer, scripts and tests used before the core package existed.
+default_decompose = decompose
+default_read_native = read_native_mesh
 
 REPORT_FORMAT = "skelform.batch_report"
 REPORT_VERSION = 1
-SKELETON_FORMAT = "skelform.skeleton"
-SKELETON_VERSION = 1
 
 # Formats the batch command can write: seg (parts.seg), json (skeleton.json, shape.json,
 # thumb_<B>.json), skt (thumb_<B>.skt, the compact binary descriptor), glb, obj, png.
@@ -53,15 +59,6 @@ NATIVE_EXTENSIONS = (".off", ".obj")
 # Read through Blender importers (BLENDER_NOTES.md: the operators that exist in 3.4).
 BLENDER_EXTENSIONS = (".stl", ".ply", ".fbx", ".glb", ".gltf", ".x3d", ".wrl", ".dae")
 ALL_EXTENSIONS = NATIVE_EXTENSIONS + BLENDER_EXTENSIONS
-
-RESOLUTION_MIN, RESOLUTION_MAX = 16, 512
-
-SV_KIND_NAMES = {0: "orphan", 1: "end", 2: "normal", 3: "joint", 4: "peak", 5: "redundant_joint"}
-
-
-class BatchError(Exception):
-    """A model could not be processed; the message is what report.json says."""
-
 
 # ---------------------------------------------------------------------------------------------
 # Arguments
@@ -138,7 +135,7 @@ def _positive_float(text):
 
 
 def _budgets(text):
-    from . import thumbnail
+    from .. import thumbnail
     try:
         return thumbnail.parse_budgets(text)
     except ValueError as e:
@@ -146,7 +143,7 @@ def _budgets(text):
 
 
 def _weights(text):
-    from . import thumbnail
+    from .. import thumbnail
     try:
         return thumbnail.parse_weights(text)
     except ValueError as e:
@@ -249,196 +246,6 @@ def assign_names(paths):
 
 
 # ---------------------------------------------------------------------------------------------
-# Mesh data and outputs
-
-
-@dataclasses.dataclass
-class MeshData:
-    """A polygon mesh as read from a file: faces in the file's order."""
-    vertices: "object"       # float64 (N, 3)
-    face_offsets: "object"   # int32 (F + 1,)
-    face_indices: "object"   # int32 (face_offsets[-1],)
-    # Display hint for renderers: the file's up axis. "Y" for OBJ (the format's convention, what
-    # Blender's OBJ importer assumes); "Z" (as stored) for OFF, which has no convention, and for
-    # meshes Blender imported (already in its Z-up world).
-    up_axis: str = "Z"
-
-    @property
-    def num_faces(self):
-        return len(self.face_offsets) - 1
-
-
-def atomic_write_bytes(path, data):
-    """Write to a temporary file in the same folder, then rename over path (atomic on POSIX):
-    readers never see a half-written file, an interrupted run leaves the old file or none."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; outputs get the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
-def _umask():
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def atomic_write_text(path, text):
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_json(path, obj, indent=None):
-    text = json.dumps(obj, indent=indent, separators=(",", ":") if indent is None else (",", ": "),
-                      allow_nan=False)
-    atomic_write_text(path, text + "\n")
-
-
-def seg_text(face_labels):
-    """Princeton Segmentation Benchmark .seg: one integer per face, one per line."""
-    return "".join(f"{int(v)}\n" for v in face_labels)
-
-
-def file_sha256(path, chunk=1 << 20):
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        while True:
-            b = f.read(chunk)
-            if not b:
-                break
-            h.update(b)
-    return h.hexdigest()
-
-
-def _round(x, digits=6):
-    """Compact floats for JSON: 6 significant digits (relative to the value: below a voxel at
-    resolution 512 unless the model sits > ~100 sizes away from the origin)."""
-    x = float(x)
-    if x == 0.0:
-        return 0.0
-    return float(f"{x:.{digits}g}")
-
-
-def skeleton_document(result, model_name, source_path, source_sha256, mesh, options):
-    """The skeleton.json document (docs/formats.md). `result` is the api.decompose result."""
-    import numpy as np
-
-    positions = np.asarray(result.sv_positions, dtype=float).reshape(-1, 3)
-    kinds = [int(k) for k in np.asarray(result.sv_kinds).reshape(-1)]
-    edges = np.asarray(result.edges, dtype=np.int64).reshape(-1, 2)
-    groups = []
-    turning = getattr(result, "turning_points", None)  # per group: SV indices of its turning points
-    for gi, g in enumerate(result.groups):
-        entry = {"svs": [int(v) for v in np.asarray(g).reshape(-1)]}
-        if turning is not None:
-            entry["turning_points"] = [int(t) for t in np.asarray(turning[gi]).reshape(-1)]
-        groups.append(entry)
-    counts = getattr(result, "part_voxel_counts", None)
-    counts = [int(c) for c in np.asarray(counts).reshape(-1)] if counts is not None else []
-    num_parts = int(result.num_parts)
-    sv_part = getattr(result, "sv_part", None)
-    part_svs = getattr(result, "part_skeletons", None)
-    radii = getattr(result, "sv_radius_world", None)
-    parts = []
-    for k in range(num_parts):
-        entry = {"id": k, "color": palette.part_color_bytes(k)}
-        if k < len(counts):
-            entry["voxels"] = counts[k]
-        if part_svs is not None and k < len(part_svs):
-            entry["svs"] = [int(v) for v in np.asarray(part_svs[k]).reshape(-1)]
-        parts.append(entry)
-    doc = {
-        "format": SKELETON_FORMAT,
-        "version": SKELETON_VERSION,
-        "name": model_name,
-        "source": {"path": source_path, "sha256": source_sha256, "vertices": int(len(mesh.vertices)),
-                   "faces": int(mesh.num_faces)},
-        "options": options,
-        "units": "input",
-        "voxel_size": _round(getattr(result, "voxel_size", 0.0) or 0.0),
-        "grid": _grid_entry(result),
-        "svs": {
-            "positions": [[_round(c) for c in p] for p in positions],
-            "kinds": [SV_KIND_NAMES.get(k, str(k)) for k in kinds],
-        },
-        "edges": [[int(a), int(b)] for a, b in edges],
-        "groups": groups,
-        "num_parts": num_parts,
-        "base_part": int(getattr(result, "base_part", -1) if getattr(result, "base_part", None) is not None else -1),
-        "parts": parts,
-    }
-    if sv_part is not None:
-        doc["svs"]["part"] = [int(v) for v in np.asarray(sv_part).reshape(-1)]
-    if radii is not None:
-        doc["svs"]["radius"] = [_round(r) for r in np.asarray(radii, dtype=float).reshape(-1)]
-    return doc
-
-
-def _grid_entry(result):
-    dims = getattr(result, "dims", None)
-    origin = getattr(result, "origin", None)
-    if dims is None or origin is None:
-        return None
-    return {"dims": [int(d) for d in dims], "origin": [_round(o) for o in origin]}
-
-
-# ---------------------------------------------------------------------------------------------
-# The decomposition call
-
-
-def _timings_dict(timings):
-    """api timings (dict, list of (stage, ms) or objects with .stage/.ms) -> {stage: ms}."""
-    if timings is None:
-        return {}
-    if isinstance(timings, dict):
-        return {str(k): round(float(v), 3) for k, v in timings.items()}
-    out = {}
-    for t in timings:
-        if isinstance(t, (tuple, list)):
-            out[str(t[0])] = round(float(t[1]), 3)
-        else:
-            out[str(t.stage)] = round(float(t.ms), 3)
-    return out
-
-
-def default_decompose(mesh, resolution, progress=None, cancel=None):
-    """Polygon mesh -> skelform.api.decompose (fan-triangulated natively, one label per face)."""
-    from . import api
-    return api.decompose(mesh.vertices, (mesh.face_offsets, mesh.face_indices), resolution=int(resolution),
-                         progress=progress, cancel=cancel)
-
-
-def default_read_native(path):
-    """OFF/OBJ through the native reader: faces in the file's order exactly."""
-    import numpy as np
-    from . import api
-    vertices, offsets, indices = api.read_mesh(path)
-    return MeshData(vertices=np.asarray(vertices, dtype=np.float64).reshape(-1, 3),
-                    face_offsets=np.asarray(offsets, dtype=np.int32), face_indices=np.asarray(indices, dtype=np.int32),
-                    up_axis="Y" if path.lower().endswith(".obj") else "Z")
-
-
-def face_labels_of(result, num_faces):
-    import numpy as np
-    labels = getattr(result, "face_labels", None)
-    if labels is None:
-        labels = result.triangle_labels
-    labels = np.asarray(labels).reshape(-1)
-    if len(labels) != num_faces:
-        raise BatchError(f"internal: {len(labels)} labels for {num_faces} faces")
-    return labels
-
-
-# ---------------------------------------------------------------------------------------------
 # Backend: how to read formats and render, and how to start a worker (all optional)
 
 
@@ -454,8 +261,8 @@ class Backend:
     render_proxy_png: Optional[Callable] = None
     # argv prefix that runs this batch command again (worker processes); None: no isolation
     worker_command: Optional[List[str]] = None
-    read_native: Callable = default_read_native
-    decompose: Callable = default_decompose
+    read_native: Callable = read_native_mesh
+    decompose: Callable = decompose
     # () -> None or raises BatchError: checked once before any model (a missing native module
     # is not a bad input file: stop with its one actionable message instead of failing each model)
     preflight: Optional[Callable] = None
@@ -467,7 +274,7 @@ class Backend:
 
 
 def native_preflight():
-    from . import native
+    from .. import native
     if not native.available():
         raise BatchError(native.error_message())
 
@@ -530,7 +337,7 @@ OUTPUT_WRITERS = {
 # the record and to ctx (proxy_outputs.measure_and_fit).
 MODEL_HOOKS = []
 
-from . import proxy_outputs  # noqa: E402 - registers the thumbnail outputs and the measure/fit hook
+from .. import proxy_outputs  # noqa: E402 - registers the thumbnail outputs and the measure/fit hook
 
 proxy_outputs.register(OUTPUT_WRITERS, MODEL_HOOKS)
 
@@ -563,7 +370,7 @@ def process_model(model, options, backend):
         wall_ms = (time.perf_counter() - t0) * 1000.0
         labels = face_labels_of(result, mesh.num_faces)
         record["parts"] = int(result.num_parts)
-        record["timings_ms"] = _timings_dict(getattr(result, "timings", None))
+        record["timings_ms"] = timings_dict(getattr(result, "timings", None))
         pipeline_ms = getattr(result, "pipeline_ms", None)
         record["pipeline_ms"] = round(float(pipeline_ms if pipeline_ms is not None else wall_ms), 3)
 
@@ -832,7 +639,3 @@ def main(argv=None):
     except BatchError as e:
         print(f"skelform batch: {e}", file=sys.stderr, flush=True)
         return 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())
