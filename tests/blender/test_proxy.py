@@ -329,14 +329,15 @@ def test_compute_proxy_reports_progress_and_cancels(registered):
 def test_obj_and_mtl_import_into_blender(tmp_path):
     """thumb_<B>.obj/.mtl as Blender's OBJ importer reads them: one object, one material per part
     with the part colour, faces = quads + triangles of the proxy."""
-    from skelform import proxy_outputs
+    from skelform.batch import outputs
+    from skelform.core import pipeline
 
     verts, offsets, indices = api.read_mesh(SAMPLE)
     result = api.decompose(np.asarray(verts), (offsets, indices), resolution=48)
     thumb = thumbnail.fit(thumbnail.shape_from_decomposition(result), 9)
-    mesh = thumbnail.thumbnail_mesh(thumb, n_seg=proxy_outputs.N_SEG, quads=True)
-    (tmp_path / "thumb_9.mtl").write_text(proxy_outputs.mtl_text(mesh["part_colors"]))
-    (tmp_path / "thumb_9.obj").write_text(proxy_outputs.obj_text(mesh, "thumb_9.mtl", name="q"))
+    mesh = thumbnail.thumbnail_mesh(thumb, n_seg=pipeline.N_SEG, quads=True)
+    (tmp_path / "thumb_9.mtl").write_text(outputs.mtl_text(mesh["part_colors"]))
+    (tmp_path / "thumb_9.obj").write_text(outputs.obj_text(mesh, "thumb_9.mtl", name="q"))
     before = set(bpy.data.objects)
     bpy.ops.wm.obj_import(filepath=str(tmp_path / "thumb_9.obj"))
     new = [o for o in bpy.data.objects if o not in before]

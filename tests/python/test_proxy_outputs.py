@@ -1,4 +1,4 @@
-"""Thumbnail outputs of the batch command without Blender (skelform.proxy_outputs): the OBJ/MTL
+"""Thumbnail outputs of the batch command without Blender (skelform.batch.outputs, skelform.core.pipeline): the OBJ/MTL
 writer, the report.json fields, and the json/obj outputs of a real batch run."""
 
 import json
@@ -11,7 +11,9 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 
-from skelform import batch, native, proxy_outputs, thumbnail  # noqa: E402
+from skelform import batch, native, thumbnail
+from skelform.batch import outputs
+from skelform.core import pipeline  # noqa: E402
 
 needs_native = pytest.mark.skipif(not native.available(), reason="compiled module not built (scripts/setup.sh)")
 SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
@@ -61,7 +63,7 @@ def parse_mtl(text):
 
 def test_obj_groups_faces_by_part_with_one_based_indices():
     mesh = two_part_mesh()
-    text = proxy_outputs.obj_text(mesh, "thumb_7.mtl", name="m")
+    text = outputs.obj_text(mesh, "thumb_7.mtl", name="m")
     verts, groups, mtllib = parse_obj(text)
     assert mtllib == "thumb_7.mtl"
     assert np.allclose(verts, mesh["vertices"], atol=1e-6)
@@ -72,7 +74,7 @@ def test_obj_groups_faces_by_part_with_one_based_indices():
 
 
 def test_mtl_has_part_colours():
-    mats = parse_mtl(proxy_outputs.mtl_text({3: (255, 0, 0), 1: (0, 0, 255), 7: (51, 102, 153)}))
+    mats = parse_mtl(outputs.mtl_text({3: (255, 0, 0), 1: (0, 0, 255), 7: (51, 102, 153)}))
     assert mats == {"part_1": (0, 0, 1), "part_3": (1, 0, 0), "part_7": (0.2, 0.4, 0.6)}
 
 
@@ -85,12 +87,12 @@ def test_report_fields_sum_timings_and_sizes():
         def __init__(self, total, mx):
             self.total_error, self.max_error = total, mx
 
-    proxy = proxy_outputs.ProxyResults(shape=None, shape_json="x" * 123, thumbnails={7: Thumb(7, [4]), 20: Thumb(18, [])},
+    proxy = pipeline.ProxyResults(shape=None, shape_json="x" * 123, thumbnails={7: Thumb(7, [4]), 20: Thumb(18, [])},
                                        thumbnail_json={7: "a" * 400, 20: "b" * 800},
                                        fits={7: Fit(0.25, 0.5), 20: Fit(0.125, 1 / 3)},
                                        thumbnail_binary={7: b"s" * 150, 20: b"t" * 300})
     timings = {"measure": 10.0, "fit_7": 1.5, "fit_20": 2.25}
-    f = proxy_outputs.report_fields(proxy, timings, 100.0)
+    f = pipeline.report_fields(proxy, timings, 100.0)
     assert f["shape_bytes"] == 123
     assert f["descriptor_bytes"] == {"7": 400, "20": 800}
     assert f["descriptor_binary_bytes"] == {"7": 150, "20": 300}
@@ -170,5 +172,5 @@ def test_budget_never_exceeded_at_any_budget():
         shown = [m for p in doc["parts"] for m in (members[p["id"]] if p["id"] in members and b < shape.num_parts else [p["id"]])]
         assert sorted(shown + list(thumb.dropped_parts)) == sorted(shape.part_ids)
         mesh = thumbnail.thumbnail_mesh(thumb, quads=True)
-        text = proxy_outputs.obj_text(mesh, "m.mtl")
+        text = outputs.obj_text(mesh, "m.mtl")
         assert text.count("\nusemtl ") == len(doc["parts"])

@@ -337,7 +337,7 @@ OUTPUT_WRITERS = {
 # the record and to ctx (proxy_outputs.measure_and_fit).
 MODEL_HOOKS = []
 
-from .. import proxy_outputs  # noqa: E402 - registers the thumbnail outputs and the measure/fit hook
+from . import outputs as proxy_outputs  # noqa: E402 - registers the thumbnail outputs and the measure/fit hook
 
 proxy_outputs.register(OUTPUT_WRITERS, MODEL_HOOKS)
 

@@ -24,11 +24,11 @@ Every file goes through batch.atomic_write_* (temporary file + os.replace) or, f
 Blender operator writes, a temporary name in the same folder that is renamed at the end.
 """
 
-from .core import pipeline
-from .core.errors import BatchError
-from .core.files import atomic_write_bytes, atomic_write_text
-from .core.numbers import number_text
-from .core.pipeline import N_SEG, ProxyResults, report_fields  # noqa: F401 - names tests use
+from ..core import pipeline
+from ..core.errors import BatchError
+from ..core.files import atomic_write_bytes, atomic_write_text
+from ..core.numbers import number_text
+from ..core.pipeline import N_SEG, ProxyResults, report_fields  # noqa: F401 - names tests use
 
 
 def thumb_name(budget, ext):
