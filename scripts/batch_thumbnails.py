@@ -8,7 +8,7 @@ proxies thumb_<B>.json / .glb / .obj / .png per model (docs/formats.md) and repo
         [--jobs N] [--timeout-per-model SECONDS] [--force]
 
 Exit status 0 when every model succeeded, 1 when any failed (each failure is in report.json),
-2 for bad arguments. The logic lives in addon/skelform/batch.py (bpy-free) and
+2 for bad arguments. The logic lives in addon/skelform/batch/ (bpy-free) and
 addon/skelform/blender/batch_backend.py; this file only finds them and runs.
 """
 

@@ -1,42 +1,66 @@
-"""Thumbnail outputs of the batch command (issue 3, SPEC Pipeline A stage 9). bpy-free.
+"""The outputs of one model and the one table of their writers (bpy-free).
 
-After the decomposition of a model, :func:`measure_and_fit` builds the shape descriptor
-(stage 7) and one thumbnail per ``--budgets`` entry (stage 8), and adds to its report record:
+Per model, in DIR/<name>/, by format (``--formats``):
 
-    timings_ms["measure"], timings_ms["fit_<B>"]   native calls, milliseconds
-    pipeline_ms        decompose + measure + every fit (arrays in -> descriptors out)
-    shape_bytes        bytes of shape.json
-    descriptor_bytes   {"<B>": bytes of thumb_<B>.json}
-    descriptor_binary_bytes {"<B>": bytes of thumb_<B>.skt} (always reported; written with skt)
-    fit_errors         {"<B>": {"total": E, "max": E}}  (FitResult.total_error / max_error, Eq. 3.5)
-    dcylinders         {"<B>": d-cylinders used}; dropped_parts {"<B>": [part ids]} (budget < parts)
-    merged_parts       {"<B>": [[part id, id of the thumbnail part now covering it], ...]} (budget < parts)
-
-The writers registered in ``batch.OUTPUT_WRITERS`` (see :func:`register`):
-
-    json  shape.json, thumb_<B>.json (next to the decomposition's skeleton.json)
+    seg   parts.seg: one integer per input face, in the file's face order (Princeton .seg)
+    json  skeleton.json (the refined curve skeleton, per-part data), shape.json, thumb_<B>.json
     skt   thumb_<B>.skt, the compact binary descriptor (docs/formats.md)
     obj   thumb_<B>.obj + thumb_<B>.mtl (written here: plain text, deterministic)
     glb   thumb_<B>.glb (Blender's glTF exporter: backend.export_proxy_glb)
-    png   thumb_<B>.png (Workbench, the parts.png camera rule: backend.render_proxy_png)
+    png   parts.png and thumb_<B>.png (Workbench stills, one camera rule: backend.render_png,
+          backend.render_proxy_png)
 
-Every file goes through batch.atomic_write_* (temporary file + os.replace) or, for files a
+Every file goes through core.files.atomic_write_* (temporary file + os.replace) or, for files a
 Blender operator writes, a temporary name in the same folder that is renamed at the end.
+:data:`OUTPUT_WRITERS` is written out here once; nothing adds to it at import time.
 """
 
-from ..core import pipeline
+import dataclasses
+import os
+from typing import Optional
+
 from ..core.errors import BatchError
-from ..core.files import atomic_write_bytes, atomic_write_text
+from ..core.files import atomic_write_bytes, atomic_write_json, atomic_write_text, seg_text
+from ..core.mesh import MeshData
 from ..core.numbers import number_text
-from ..core.pipeline import N_SEG, ProxyResults, report_fields  # noqa: F401 - names tests use
+from ..core.pipeline import ProxyResults
+from ..core.skeleton_document import skeleton_document
+from .cli import BatchOptions
+from .inputs import ModelInput
+
+
+@dataclasses.dataclass
+class ModelOutputs:
+    """What a writer gets: one decomposed model (proxy: its shape descriptor and thumbnails, None
+    for a stand-in decomposition that has nothing to measure)."""
+    model: ModelInput
+    options: BatchOptions
+    backend: "object"
+    mesh: MeshData
+    labels: "object"
+    result: "object"
+    record: dict
+    out_dir: str
+    proxy: Optional[ProxyResults] = None
+
+    def path(self, name):
+        return os.path.join(self.out_dir, name)
+
+
+# ---------------------------------------------------------------------------------------------
+# File names
 
 
 def thumb_name(budget, ext):
     return "thumb_%d.%s" % (int(budget), ext)
 
 
+def seg_files(options):
+    return ["parts.seg"]
+
+
 def json_files(options):
-    return ["shape.json"] + [thumb_name(b, "json") for b in options.budgets]
+    return ["skeleton.json", "shape.json"] + [thumb_name(b, "json") for b in options.budgets]
 
 
 def skt_files(options):
@@ -55,27 +79,7 @@ def glb_files(options):
 
 
 def png_files(options):
-    return [thumb_name(b, "png") for b in options.budgets]
-
-
-# ---------------------------------------------------------------------------------------------
-# Measure + fit (one model)
-
-
-def measure_and_fit(ctx):
-    """batch model hook: runs after the decomposition, before the writers (ctx: ModelOutputs)."""
-    options = ctx.options
-    if not pipeline.is_decomposition(ctx.result):
-        # A stand-in decomposition (tests of the batch core with a fake backend) has nothing to
-        # measure: no thumbnails, the decomposition outputs are still written.
-        ctx.proxy = None
-        return
-    proxy, timings = pipeline.measure_and_fit(ctx.result, options.budgets, options.weights)
-    ctx.proxy = proxy
-    fields = pipeline.report_fields(proxy, timings, ctx.record.get("pipeline_ms"))
-    rec = ctx.record
-    rec["timings_ms"] = dict(rec.get("timings_ms") or {}, **fields.pop("timings_ms"))
-    rec.update(fields)
+    return ["parts.png"] + [thumb_name(b, "png") for b in options.budgets]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -122,79 +126,78 @@ def mtl_text(part_colors):
 
 
 # ---------------------------------------------------------------------------------------------
-# Writers (ctx: batch.ModelOutputs, ctx.proxy set by measure_and_fit)
+# Writers (one per format; the thumbnail files only when the model has a proxy)
 
 
-def _path(ctx, name):
-    import os
-    return os.path.join(ctx.out_dir, name)
+def write_seg(m):
+    atomic_write_text(m.path("parts.seg"), seg_text(m.labels))
 
 
-def write_json(ctx):
-    if ctx.proxy is None:
+def write_json(m):
+    doc = skeleton_document(m.result, m.model.name, m.model.path, m.record["source_sha256"], m.mesh,
+                            m.options.pipeline_options())
+    atomic_write_json(m.path("skeleton.json"), doc)
+    if m.proxy is None:
         return
-    atomic_write_text(_path(ctx, "shape.json"), ctx.proxy.shape_json)
-    for b in ctx.options.budgets:
-        atomic_write_text(_path(ctx, thumb_name(b, "json")), ctx.proxy.thumbnail_json[b])
+    atomic_write_text(m.path("shape.json"), m.proxy.shape_json)
+    for b in m.options.budgets:
+        atomic_write_text(m.path(thumb_name(b, "json")), m.proxy.thumbnail_json[b])
 
 
-def write_skt(ctx):
-    if ctx.proxy is None:
+def write_skt(m):
+    if m.proxy is None:
         return
-    for b in ctx.options.budgets:
-        atomic_write_bytes(_path(ctx, thumb_name(b, "skt")), ctx.proxy.thumbnail_binary[b])
+    for b in m.options.budgets:
+        atomic_write_bytes(m.path(thumb_name(b, "skt")), m.proxy.thumbnail_binary[b])
 
 
-def write_obj(ctx):
-    if ctx.proxy is None:
+def write_obj(m):
+    if m.proxy is None:
         return
-    for b in ctx.options.budgets:
-        mesh = ctx.proxy.mesh(b)
+    for b in m.options.budgets:
+        mesh = m.proxy.mesh(b)
         mtl = thumb_name(b, "mtl")
-        atomic_write_text(_path(ctx, mtl), mtl_text(mesh["part_colors"]))
-        atomic_write_text(_path(ctx, thumb_name(b, "obj")), obj_text(mesh, mtl, name="%s_thumb_%d" % (ctx.model.name, b)))
+        atomic_write_text(m.path(mtl), mtl_text(mesh["part_colors"]))
+        atomic_write_text(m.path(thumb_name(b, "obj")), obj_text(mesh, mtl, name="%s_thumb_%d" % (m.model.name, b)))
 
 
-def write_glb(ctx):
-    if ctx.proxy is None:
+def write_glb(m):
+    if m.proxy is None:
         return
-    export = getattr(ctx.backend, "export_proxy_glb", None)
+    export = getattr(m.backend, "export_proxy_glb", None)
     if export is None:
         raise BatchError("glb output needs Blender: run this command inside Blender or drop glb from --formats")
-    for b in ctx.options.budgets:
-        export(_path(ctx, thumb_name(b, "glb")), "%s.thumb_%d" % (ctx.model.name, b), ctx.proxy.mesh(b))
+    for b in m.options.budgets:
+        export(m.path(thumb_name(b, "glb")), "%s.thumb_%d" % (m.model.name, b), m.proxy.mesh(b))
 
 
-def write_png(ctx):
-    if ctx.proxy is None:
+def _needs_blender_for_png():
+    return BatchError("png output needs Blender: run this command inside Blender or drop png from --formats")
+
+
+def write_png(m):
+    if m.backend.render_png is None:
+        raise _needs_blender_for_png()
+    m.backend.render_png(m.path("parts.png"), m.model.name, m.mesh, m.labels, m.result, m.options)
+    if m.proxy is None:
         return
-    render = getattr(ctx.backend, "render_proxy_png", None)
+    render = getattr(m.backend, "render_proxy_png", None)
     if render is None:
-        raise BatchError("png output needs Blender: run this command inside Blender or drop png from --formats")
-    for b in ctx.options.budgets:
-        render(_path(ctx, thumb_name(b, "png")), "%s.thumb_%d" % (ctx.model.name, b), ctx.proxy.mesh(b), ctx.mesh,
-               ctx.options)
+        raise _needs_blender_for_png()
+    for b in m.options.budgets:
+        render(m.path(thumb_name(b, "png")), "%s.thumb_%d" % (m.model.name, b), m.proxy.mesh(b), m.mesh, m.options)
 
 
-def register(writers, hooks):
-    """Add the thumbnail outputs to batch.OUTPUT_WRITERS (format -> (files(options), writer))
-    and the measure/fit step to batch.MODEL_HOOKS. json and png keep their decomposition files
-    (skeleton.json, parts.png) and add the thumbnail ones."""
-    def extend(fmt, files, writer):
-        old = writers.get(fmt)
-        if old is None:
-            writers[fmt] = (files, writer)
-            return
-        old_files, old_writer = old
+# format -> (files it writes given the options, writer)
+OUTPUT_WRITERS = {
+    "seg": (seg_files, write_seg),
+    "json": (json_files, write_json),
+    "skt": (skt_files, write_skt),
+    "glb": (glb_files, write_glb),
+    "obj": (obj_files, write_obj),
+    "png": (png_files, write_png),
+}
 
-        def both(ctx):
-            old_writer(ctx)
-            writer(ctx)
-        writers[fmt] = (lambda options: old_files(options) + files(options), both)
 
-    extend("json", json_files, write_json)
-    extend("skt", skt_files, write_skt)
-    extend("glb", glb_files, write_glb)
-    extend("obj", obj_files, write_obj)
-    extend("png", png_files, write_png)
-    hooks.append(("measure/fit", measure_and_fit))
+def output_files(options):
+    return [name for f in options.formats for name in OUTPUT_WRITERS[f][0](options)]

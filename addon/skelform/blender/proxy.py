@@ -1,7 +1,7 @@
 """Thumbnail proxies in Blender: the proxy mesh (one mesh, d-cylinders coloured per part), its
 glTF binary export and its Workbench still. bpy code only; the d-cylinder meshes come from
 skelform.thumbnail.thumbnail_mesh (C++), the file names and report fields from
-skelform.proxy_outputs.
+skelform.batch.outputs.
 
 A proxy mesh: body quads then cap triangles of every d-cylinder (thumbnail_mesh quads=True),
 positions in the descriptor's world coordinates; a POINT byte colour attribute

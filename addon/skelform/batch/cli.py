@@ -1,0 +1,140 @@
+"""The batch command line (argparse) -> :class:`BatchOptions` (bpy-free)."""
+
+import argparse
+import dataclasses
+from typing import List, Optional, Sequence
+
+from .. import thumbnail
+from ..core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN
+from .inputs import ALL_EXTENSIONS
+
+# Formats the batch command can write: seg (parts.seg), json (skeleton.json, shape.json,
+# thumb_<B>.json), skt (thumb_<B>.skt, the compact binary descriptor), glb, obj, png.
+KNOWN_FORMATS = ("seg", "json", "skt", "glb", "obj", "png")
+DEFAULT_FORMATS = ("json", "glb", "png", "seg")
+# Thumbnail budgets and Eq. 3.5 weights.
+DEFAULT_BUDGETS = thumbnail.DEFAULT_BUDGETS
+DEFAULT_WEIGHTS = thumbnail.DEFAULT_WEIGHTS
+
+
+@dataclasses.dataclass
+class BatchOptions:
+    inputs: List[str]
+    output: str
+    resolution: int = 80
+    formats: Sequence[str] = DEFAULT_FORMATS
+    render_size: int = 512
+    jobs: int = 1
+    timeout_per_model: Optional[float] = None
+    force: bool = False
+    up_axis: str = "auto"  # PNG display only: which input axis points up ("auto": by file type)
+    budgets: Sequence[int] = DEFAULT_BUDGETS
+    weights: Sequence[float] = DEFAULT_WEIGHTS
+    # Internal: run exactly one model (the parent's isolation), write its record here.
+    worker_record: Optional[str] = None
+    worker_name: Optional[str] = None
+
+    def pipeline_options(self):
+        """Options that change the results; a model is up to date only if these match."""
+        opts = {"resolution": self.resolution}
+        if tuple(self.budgets) != DEFAULT_BUDGETS or tuple(self.weights) != DEFAULT_WEIGHTS:
+            opts.update(budgets=list(self.budgets), weights=list(self.weights))  # thumbnails
+        return opts
+
+    def isolated(self):
+        return self.worker_record is None and (self.jobs > 1 or self.timeout_per_model is not None)
+
+
+def _formats(text):
+    items = [s.strip().lower() for s in text.split(",") if s.strip()]
+    if not items:
+        raise argparse.ArgumentTypeError("empty format list")
+    unknown = [s for s in items if s not in KNOWN_FORMATS]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"unknown format(s) {', '.join(unknown)}; choose from {','.join(KNOWN_FORMATS)}")
+    return tuple(dict.fromkeys(items))  # stable, no duplicates
+
+
+def _resolution(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"resolution must be an integer, got {text!r}")
+    if not RESOLUTION_MIN <= value <= RESOLUTION_MAX:
+        raise argparse.ArgumentTypeError(
+            f"resolution must be in {RESOLUTION_MIN}..{RESOLUTION_MAX} cells along the longest side, got {value}")
+    return value
+
+
+def _positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}")
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
+def _budgets(text):
+    try:
+        return thumbnail.parse_budgets(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e))
+
+
+def _weights(text):
+    try:
+        return thumbnail.parse_weights(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e))
+
+
+def build_parser(prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
+    ap = argparse.ArgumentParser(
+        prog=prog,
+        description="Decompose meshes into parts and fit thumbnail proxies: per model parts.seg, skeleton.json, "
+                    "parts.png, shape.json, thumb_<B>.json/.glb/.obj/.png; and DIR/report.json. Exit status 1 if "
+                    "any model failed.")
+    ap.add_argument("--input", nargs="+", action="extend", required=True, metavar="PATH",
+                    help="mesh files or folders (searched recursively for " + " ".join(ALL_EXTENSIONS) + ")")
+    ap.add_argument("--output", required=True, metavar="DIR", help="output folder (created)")
+    ap.add_argument("--resolution", type=_resolution, default=80,
+                    help=f"voxels along the longest side ({RESOLUTION_MIN}-{RESOLUTION_MAX}, default 80)")
+    ap.add_argument("--formats", type=_formats, default=tuple(default_formats),
+                    help="comma-separated outputs: " + ",".join(KNOWN_FORMATS) + " (default: "
+                         + ",".join(default_formats) + ")")
+    ap.add_argument("--budgets", type=_budgets, default=DEFAULT_BUDGETS,
+                    help="thumbnail budgets, d-cylinders per model (default 7,20,50)")
+    ap.add_argument("--weights", type=_weights, default=DEFAULT_WEIGHTS, metavar="W1,W2,W3",
+                    help="distortion weights of Eq. 3.5 (surface, location, volume; default 1/3 each)")
+    ap.add_argument("--render-size", type=_positive_int, default=512, help="PNG width and height in pixels")
+    ap.add_argument("--up-axis", choices=("auto", "x", "y", "z"), default="auto",
+                    help="PNG stills: the input axis shown up (auto: y for OBJ, as stored otherwise)")
+    ap.add_argument("--jobs", type=_positive_int, default=1,
+                    help="models processed in parallel, each in its own worker process")
+    ap.add_argument("--timeout-per-model", type=_positive_float, default=None, metavar="SECONDS",
+                    help="run each model in a worker process and give up on it after this long")
+    ap.add_argument("--force", action="store_true", help="recompute models whose outputs are up to date")
+    ap.add_argument("--worker-record", help=argparse.SUPPRESS)
+    ap.add_argument("--worker-name", help=argparse.SUPPRESS)
+    return ap
+
+
+def parse_args(argv, prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
+    ns = build_parser(prog, default_formats).parse_args(argv)
+    return BatchOptions(inputs=list(ns.input), output=ns.output, resolution=ns.resolution, formats=ns.formats,
+                        render_size=ns.render_size, jobs=ns.jobs, timeout_per_model=ns.timeout_per_model,
+                        force=ns.force, up_axis=ns.up_axis, budgets=ns.budgets, weights=ns.weights,
+                        worker_record=ns.worker_record, worker_name=ns.worker_name)

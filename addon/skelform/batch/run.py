@@ -1,0 +1,101 @@
+"""The whole run: discover the inputs, skip what is up to date, process every model (in this
+process or in workers), keep DIR/report.json current (bpy-free)."""
+
+import os
+import sys
+
+from ..core.errors import BatchError
+from ..core.files import atomic_write_json
+from .backend import Backend, native_preflight
+from .cli import parse_args
+from .inputs import ModelInput, discover_inputs
+from .model import load_previous_report, new_record, process_model, up_to_date
+from .workers import run_isolated
+
+REPORT_FORMAT = "skelform.batch_report"
+REPORT_VERSION = 1
+
+
+def write_report(output, records):
+    atomic_write_json(os.path.join(output, "report.json"),
+                      {"format": REPORT_FORMAT, "version": REPORT_VERSION, "models": records}, indent=1)
+
+
+def run_batch(options, backend=None):
+    """Process every input; returns the exit status (0 all ok, 1 any model failed)."""
+    backend = backend or Backend(preflight=native_preflight)
+    if backend.preflight is not None:
+        backend.preflight()
+    os.makedirs(options.output, exist_ok=True)
+    models, missing = discover_inputs(options.inputs)
+
+    if options.worker_record is not None:  # one model inside a worker process
+        if len(models) != 1:
+            raise BatchError("a worker processes exactly one input file")
+        model = ModelInput(path=models[0].path, name=options.worker_name or models[0].name)
+        with open(options.worker_record + ".started", "w"):
+            pass  # the parent's --timeout-per-model clock starts now, after this process's start-up
+        rec = process_model(model, options, backend)
+        atomic_write_json(options.worker_record, rec)
+        return 0 if rec["error"] is None else 1
+
+    order = {m.path: i for i, m in enumerate(models)}
+    records = []
+    for p in missing:
+        rec = new_record(ModelInput(path=os.path.abspath(p), name=os.path.basename(p)))
+        rec["error"] = "read: no such file or folder"
+        records.append(rec)
+    if not models and not missing:
+        backend.log("skelform batch: no input files found")
+    previous = {} if options.force else load_previous_report(options.output)
+
+    todo = []
+    for m in models:
+        kept = up_to_date(m, options, previous)
+        if kept is not None:
+            records.append(kept)
+            backend.log(f"[skip] {m.name}: up to date")
+        else:
+            todo.append(m)
+
+    def on_record(rec):
+        records.append(rec)
+        records.sort(key=lambda r: order.get(r["input"], -1))
+        write_report(options.output, records)
+        status = "ok" if rec["error"] is None else "FAILED: " + rec["error"]
+        backend.log(f"[{len(records)}/{len(models) + len(missing)}] {rec['name']}: faces={rec['faces']} "
+                    f"parts={rec['parts']} pipeline_ms={rec['pipeline_ms']} {status}")
+
+    write_report(options.output, records)
+    if options.isolated() and todo:
+        run_isolated(todo, options, backend, on_record)
+    else:
+        for m in todo:
+            # In-process, a native crash ends the whole run; the placeholder makes report.json
+            # name the model that was being processed (isolate with --jobs/--timeout-per-model).
+            placeholder = new_record(m)
+            placeholder["error"] = ("interrupted: the batch process ended while processing this model "
+                                    "(crash or kill); rerun with --timeout-per-model to isolate it")
+            write_report(options.output, sorted(records + [placeholder], key=lambda r: order.get(r["input"], -1)))
+            on_record(process_model(m, options, backend))
+
+    records.sort(key=lambda r: order.get(r["input"], -1))
+    write_report(options.output, records)
+    failed = [r for r in records if r["error"] is not None]
+    backend.log(f"skelform batch: {len(records) - len(failed)} ok, {len(failed)} failed; "
+                f"report: {os.path.join(os.path.abspath(options.output), 'report.json')}")
+    return 1 if failed else 0
+
+
+def main(argv=None):
+    """Plain-Python entry (no Blender): OFF/OBJ only, no PNG. `python3 -m skelform.batch -- ...`"""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "--":
+        argv = argv[1:]
+    options = parse_args(argv, prog="python3 -m skelform.batch", default_formats=("seg", "json"))
+    backend = Backend(worker_command=[sys.executable, "-m", "skelform.batch"], preflight=native_preflight)
+    try:
+        return run_batch(options, backend)
+    except BatchError as e:
+        print(f"skelform batch: {e}", file=sys.stderr, flush=True)
+        return 1
