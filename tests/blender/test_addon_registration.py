@@ -42,7 +42,7 @@ def test_missing_native_module_registers_and_explains(monkeypatch):
     skelform.register()
     try:
         assert all(_registered().values())
-        from skelform.blender import operators
+        from skelform.blender.operators import decompose_parts as operators
 
         problem = operators.native_problem()
         assert problem is not None and "setup.sh" in problem

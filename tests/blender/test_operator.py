@@ -111,7 +111,7 @@ def _fake_modal_operator(job, prepared, resolution):
     handlers in --background, so the timer tick is called directly)."""
     import types
 
-    from skelform.blender import operators
+    from skelform.blender.operators import decompose_parts as operators
 
     op_cls = operators.SKELFORM_OT_decompose_parts
     reports = []
@@ -126,7 +126,7 @@ def _fake_modal_operator(job, prepared, resolution):
 
 def test_modal_path_finishes_like_execute(registered, quad_mesh):
     from skelform import batch, jobs
-    from skelform.blender import operators
+    from skelform.blender.operators import decompose_parts as operators
 
     verts, faces = quad_mesh
     ob = _new_object("LegBoxModal", verts, faces)
@@ -145,7 +145,7 @@ def test_modal_path_finishes_like_execute(registered, quad_mesh):
 
 def test_modal_path_cancel_leaves_nothing_behind(registered, quad_mesh):
     from skelform import batch, jobs
-    from skelform.blender import operators
+    from skelform.blender.operators import decompose_parts as operators
 
     verts, faces = quad_mesh
     ob = _new_object("LegBoxCancel", verts, faces)

@@ -14,7 +14,8 @@ import pytest
 import skelform
 from conftest import BATCH_SCRIPT, ROOT
 from skelform import api, thumbnail
-from skelform.blender import mesh_io, proxy_operators
+from skelform.blender import mesh_io
+from skelform.blender.operators import thumbnail_proxy as proxy_operators
 
 SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
 BUDGETS = (7, 20, 50)

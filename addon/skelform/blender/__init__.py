@@ -7,7 +7,9 @@ the panel shows the one actionable error (operators.native_problem).
 
 import bpy
 
-from . import operators, panel, proxy_operators
+from .operators import decompose_parts as operators
+from .operators import thumbnail_proxy as proxy_operators
+from .ui import panel
 
 # Registered in order, unregistered in reverse (property groups before what uses them).
 classes = (

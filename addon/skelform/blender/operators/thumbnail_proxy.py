@@ -16,11 +16,11 @@ poll with a message, and report() their errors.
 import bpy
 from bpy.props import FloatVectorProperty, IntProperty, PointerProperty
 
-from .. import thumbnail
-from ..core.errors import BatchError
-from ..core.mesh import MeshData
-from ..core.pipeline import N_SEG, RESOLUTION_MAX, RESOLUTION_MIN, compute_proxy
-from . import mesh_io, proxy
+from ... import thumbnail
+from ...core.errors import BatchError
+from ...core.mesh import MeshData
+from ...core.pipeline import N_SEG, RESOLUTION_MAX, RESOLUTION_MIN, compute_proxy
+from .. import mesh_io, proxy
 
 PROXY_SUFFIX = ".proxy"
 SHAPE_PROPERTY = "skelform_shape"
@@ -28,7 +28,7 @@ BUDGET_MAX = 500
 
 
 def _native_problem():
-    from .operators import native_problem
+    from .decompose_parts import native_problem
     return native_problem()
 
 
@@ -197,7 +197,7 @@ class SKELFORM_OT_generate_proxy(bpy.types.Operator):
     # code), a timer polls progress into the status bar, Esc cancels (as Decompose into Parts).
 
     def _start_modal(self, context):
-        from .. import jobs
+        from ... import jobs
 
         try:
             weights = _weights(self.weights)

@@ -3,8 +3,8 @@
 import bpy
 from bpy.props import BoolProperty, IntProperty, PointerProperty
 
-from ..core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN
-from .operators import SKELFORM_OT_decompose_parts, native_problem
+from ...core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN
+from ..operators.decompose_parts import SKELFORM_OT_decompose_parts, native_problem
 
 
 class SkelformSettings(bpy.types.PropertyGroup):

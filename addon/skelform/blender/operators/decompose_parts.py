@@ -7,12 +7,12 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, IntProperty
 
-from .. import native
-from ..core.errors import BatchError
-from ..core.mesh import MeshData, face_labels_of
-from ..core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN, decompose
-from ..core.skeleton_document import skeleton_document
-from . import mesh_io
+from ... import native
+from ...core.errors import BatchError
+from ...core.mesh import MeshData, face_labels_of
+from ...core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN, decompose
+from ...core.skeleton_document import skeleton_document
+from .. import mesh_io
 
 PARTS_SUFFIX = ".parts"
 SKELETON_SUFFIX = ".skeleton"
@@ -82,7 +82,7 @@ def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=T
     _link_like(parts, source)
     skeleton = None
     if with_skeleton and len(np.asarray(result.sv_positions)):
-        from .render import bounding_sphere
+        from ..render import bounding_sphere
         _, radius = bounding_sphere(mesh.vertices)
         skel_me = mesh_io.skeleton_mesh(source.name + SKELETON_SUFFIX, result.sv_positions, result.edges,
                                         result.sv_kinds, tube_radius=radius * 0.006, marker_radius=radius * 0.016)
@@ -168,7 +168,7 @@ class SKELFORM_OT_decompose_parts(bpy.types.Operator):
     def invoke(self, context, event):
         if bpy.app.background or context.window is None:
             return self.execute(context)
-        from .. import jobs
+        from ... import jobs
 
         self._prepared, self._failed = [], []
         for source in selected_meshes(context):
