@@ -42,9 +42,9 @@ def test_missing_native_module_registers_and_explains(monkeypatch):
     skelform.register()
     try:
         assert all(_registered().values())
-        from skelform.blender.operators import decompose_parts as operators
+        from skelform.blender import common
 
-        problem = operators.native_problem()
+        problem = common.native_problem()
         assert problem is not None and "setup.sh" in problem
         assert not bpy.ops.skelform.decompose_parts.poll()
         with pytest.raises(RuntimeError) as info:

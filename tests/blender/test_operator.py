@@ -111,15 +111,16 @@ def _fake_modal_operator(job, prepared, resolution):
     handlers in --background, so the timer tick is called directly)."""
     import types
 
-    from skelform.blender.operators import decompose_parts as operators
+    from skelform.blender.operators import decompose_parts
 
-    op_cls = operators.SKELFORM_OT_decompose_parts
+    op_cls = decompose_parts.SKELFORM_OT_decompose_parts
     reports = []
-    fake = types.SimpleNamespace(_job=job, _prepared=prepared, _failed=[], resolution=resolution, show_skeleton=True,
-                                 report=lambda kind, msg: reports.append((set(kind), msg)))
-    fake._end_modal = lambda ctx: None
-    fake._discard_copies = lambda: op_cls._discard_copies(fake)
-    fake._finish = lambda ctx, d, f: op_cls._finish(fake, ctx, d, f)
+    # The operator's methods (its own and common.ModalJobMixin's) on a plain object.
+    methods = {n: getattr(op_cls, n) for n in ("modal", "job_items_done", "job_discard", "build_each",
+                                               "select_results", "_finish", "job_label")}
+    fake = type("FakeDecomposeParts", (), methods)()
+    fake.__dict__.update(_job=job, _job_items=prepared, _failed=[], resolution=resolution, show_skeleton=True,
+                         report=lambda kind, msg: reports.append((set(kind), msg)), end_job=lambda ctx: None)
     tick = types.SimpleNamespace(type="TIMER", value="NOTHING")
     return lambda: op_cls.modal(fake, bpy.context, tick), reports
 

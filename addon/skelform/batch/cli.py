@@ -56,35 +56,32 @@ def _formats(text):
     return tuple(dict.fromkeys(items))  # stable, no duplicates
 
 
-def _resolution(text):
+def _number(text, convert, not_a_number, in_range, out_of_range):
+    """argparse type: convert(text), checked by in_range(value); the messages get text / value."""
     try:
-        value = int(text)
+        value = convert(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"resolution must be an integer, got {text!r}")
-    if not RESOLUTION_MIN <= value <= RESOLUTION_MAX:
-        raise argparse.ArgumentTypeError(
-            f"resolution must be in {RESOLUTION_MIN}..{RESOLUTION_MAX} cells along the longest side, got {value}")
+        raise argparse.ArgumentTypeError(not_a_number.format(text=text))
+    if not in_range(value):
+        raise argparse.ArgumentTypeError(out_of_range.format(text=text, value=value))
     return value
+
+
+def _resolution(text):
+    return _number(text, int, "resolution must be an integer, got {text!r}",
+                   lambda v: RESOLUTION_MIN <= v <= RESOLUTION_MAX,
+                   f"resolution must be in {RESOLUTION_MIN}..{RESOLUTION_MAX} cells along the longest side, "
+                   "got {value}")
 
 
 def _positive_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
+    return _number(text, int, "expected a positive integer, got {text!r}", lambda v: v >= 1,
+                   "expected a positive integer, got {value}")
 
 
 def _positive_float(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}")
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
-    return value
+    return _number(text, float, "expected a number of seconds, got {text!r}", lambda v: v > 0,
+                   "expected a positive number of seconds, got {text!r}")
 
 
 def _budgets(text):

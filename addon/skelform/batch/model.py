@@ -141,35 +141,3 @@ def up_to_date(model, options, previous):
     kept = dict(rec)
     kept["skipped"] = True
     return kept
-
-
-def load_previous_report(output):
-    path = os.path.join(output, "report.json")
-    try:
-        with open(path) as f:
-            doc = json.load(f)
-        return {m["input"]: m for m in doc.get("models", []) if isinstance(m, dict) and "input" in m}
-    except (OSError, ValueError, AttributeError, TypeError):
-        return {}
-
-
-def up_to_date(model, options, previous):
-    rec = previous.get(model.path)
-    if not rec or rec.get("error") is not None or rec.get("name") != model.name:
-        return None
-    if rec.get("options") != options.pipeline_options():
-        return None
-    needed = output_files(options)
-    if not set(needed) <= set(rec.get("outputs", [])):
-        return None
-    out_dir = os.path.join(options.output, model.name)
-    if not all(os.path.isfile(os.path.join(out_dir, n)) for n in needed):
-        return None
-    try:
-        if file_sha256(model.path) != rec.get("source_sha256"):
-            return None
-    except OSError:
-        return None
-    kept = dict(rec)
-    kept["skipped"] = True
-    return kept

@@ -1,39 +1,50 @@
-"""bpy side of the add-on: operators, the sidebar panel, batch helpers.
+"""bpy side of the add-on: operators (operators/), the sidebar panel (ui/), what they share
+(common.py), meshes in and out of Blender, stills, proxies and the Blender half of the batch.
 
 skelform.register() (the package __init__) calls register() here; nothing in this folder is
 imported outside Blender. The native module may be missing: registration still succeeds and
-the panel shows the one actionable error (operators.native_problem).
+the panel shows the one actionable error (common.native_problem).
 """
 
 import bpy
+from bpy.props import PointerProperty
 
-from .operators import decompose_parts as operators
-from .operators import thumbnail_proxy as proxy_operators
+from .operators import decompose_parts, thumbnail_proxy
 from .ui import panel
 
-# Registered in order, unregistered in reverse (property groups before what uses them).
-classes = (
+# Registered in order, unregistered in reverse (property groups before what uses them; the
+# main panel before its sub-panel). Each step: classes, then the scene property, then the menu.
+MAIN_CLASSES = (
     panel.SkelformSettings,
-    operators.SKELFORM_OT_decompose_parts,
+    decompose_parts.SKELFORM_OT_decompose_parts,
     panel.SKELFORM_PT_main,
 )
-
-
-def _menu_entry(self, context):
-    self.layout.operator(operators.SKELFORM_OT_decompose_parts.bl_idname)
+PROXY_CLASSES = (
+    panel.SkelformProxySettings,
+    thumbnail_proxy.SKELFORM_OT_generate_proxy,
+    thumbnail_proxy.SKELFORM_OT_refit_proxy,
+    panel.SKELFORM_PT_proxy,
+)
+classes = MAIN_CLASSES + PROXY_CLASSES
 
 
 def register():
-    for cls in classes:
+    for cls in MAIN_CLASSES:
         bpy.utils.register_class(cls)
-    panel.register_properties()
-    bpy.types.VIEW3D_MT_object.append(_menu_entry)
-    proxy_operators.register()  # thumbnail proxies: operators, Scene.skelform_proxy, sub-panel
+    bpy.types.Scene.skelform = PointerProperty(type=panel.SkelformSettings)
+    bpy.types.VIEW3D_MT_object.append(decompose_parts.menu_entry)
+    for cls in PROXY_CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.skelform_proxy = PointerProperty(type=panel.SkelformProxySettings)
+    bpy.types.VIEW3D_MT_object.append(thumbnail_proxy.menu_entry)
 
 
 def unregister():
-    proxy_operators.unregister()
-    bpy.types.VIEW3D_MT_object.remove(_menu_entry)
-    panel.unregister_properties()
-    for cls in reversed(classes):
+    bpy.types.VIEW3D_MT_object.remove(thumbnail_proxy.menu_entry)
+    del bpy.types.Scene.skelform_proxy
+    for cls in reversed(PROXY_CLASSES):
+        bpy.utils.unregister_class(cls)
+    bpy.types.VIEW3D_MT_object.remove(decompose_parts.menu_entry)
+    del bpy.types.Scene.skelform
+    for cls in reversed(MAIN_CLASSES):
         bpy.utils.unregister_class(cls)

@@ -1,4 +1,4 @@
-"""Thumbnail proxy operators (SPEC "Blender integration") and their sidebar sub-panel.
+"""Thumbnail proxy operators: Generate Thumbnail Proxy and Re-fit Thumbnail.
 
 * Generate Thumbnail Proxy (skelform.generate_proxy): every selected mesh object (modifiers
   applied, world space) -> decompose -> shape descriptor -> fit at the budget -> a new object
@@ -8,38 +8,27 @@
 * Re-fit Thumbnail (skelform.refit_proxy): the active proxy (or selected proxies) re-fitted from
   its cached descriptor at another budget / weights; only its mesh data is replaced.
 
-Settings live in `Scene.skelform_proxy` (budget, weights); changing the budget in the panel
-re-fits the active proxy (update callback). All operators are undoable (REGISTER, UNDO), have a
+Settings live in `Scene.skelform_proxy` (budget, weights; ui/panel.py); changing the budget in
+the panel re-fits the active proxy (:func:`budget_changed`). All operators are undoable (REGISTER, UNDO), have a
 poll with a message, and report() their errors.
 """
 
 import bpy
-from bpy.props import FloatVectorProperty, IntProperty, PointerProperty
 
 from ... import thumbnail
 from ...core.errors import BatchError
 from ...core.mesh import MeshData
-from ...core.pipeline import N_SEG, RESOLUTION_MAX, RESOLUTION_MIN, compute_proxy
+from ...core.pipeline import N_SEG, compute_proxy  # noqa: F401 - compute_proxy: the worker-thread half
 from .. import mesh_io, proxy
+from ..common import (ModalJobMixin, budget_property, link_like, poll_objects, resolution_property, source_meshes,
+                      take_panel_settings, weights_property)
 
 PROXY_SUFFIX = ".proxy"
 SHAPE_PROPERTY = "skelform_shape"
-BUDGET_MAX = 500
-
-
-def _native_problem():
-    from .decompose_parts import native_problem
-    return native_problem()
 
 
 def is_proxy(ob):
     return ob is not None and ob.type == "MESH" and ob.get("skelform_result") == "proxy" and SHAPE_PROPERTY in ob
-
-
-def source_meshes(context):
-    """Selected mesh objects that are not Skelform results (parts copies, skeletons, proxies)."""
-    return sorted((ob for ob in context.selected_objects if ob.type == "MESH" and not ob.get("skelform_result")),
-                  key=lambda o: o.name)
 
 
 def selected_proxies(context):
@@ -52,12 +41,6 @@ def selected_proxies(context):
 
 def _weights(values):
     return thumbnail.parse_weights(tuple(float(v) for v in values))
-
-
-def _link_like(new_ob, source):
-    collections = list(source.users_collection) or [bpy.context.scene.collection]
-    for coll in collections:
-        coll.objects.link(new_ob)
 
 
 def _remove_previous(name, source_name):
@@ -101,7 +84,7 @@ def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
     ob["skelform_num_parts"] = int(result.num_parts)
     ob[SHAPE_PROPERTY] = thumbnail.shape_to_json(shape)
     _set_fit_properties(ob, thumb, fr, budget, weights)
-    _link_like(ob, source)
+    link_like(ob, source)
     return ob
 
 
@@ -126,18 +109,16 @@ def refit_proxy(ob, budget, weights):
     return thumb
 
 
-def _poll_common(cls, context):
-    problem = _native_problem()
-    if problem is not None:
-        cls.poll_message_set(problem.splitlines()[0])
-        return False
-    if context.mode != "OBJECT":
-        cls.poll_message_set("Switch to Object Mode")
-        return False
-    return True
+def _parsed_weights(op):
+    """The operator's weights normalised, or None after reporting why they are unusable."""
+    try:
+        return _weights(op.weights)
+    except ValueError as e:
+        op.report({"ERROR"}, f"Skelform: {e}")
+        return None
 
 
-class SKELFORM_OT_generate_proxy(bpy.types.Operator):
+class SKELFORM_OT_generate_proxy(ModalJobMixin, bpy.types.Operator):
     """Build a thumbnail proxy of d-cylinders for each selected mesh: a new '<name>.proxy' object
     coloured by part; the original is not modified"""
 
@@ -145,29 +126,18 @@ class SKELFORM_OT_generate_proxy(bpy.types.Operator):
     bl_label = "Generate Thumbnail Proxy"
     bl_options = {"REGISTER", "UNDO"}
 
-    resolution: IntProperty(name="Resolution", description="Voxels along the longest side of each mesh",
-                            default=80, min=RESOLUTION_MIN, max=RESOLUTION_MAX)
-    budget: IntProperty(name="Budget", description="Number of d-cylinders of the proxy (at least one per kept part)",
-                        default=20, min=1, max=BUDGET_MAX)
-    weights: FloatVectorProperty(name="Weights", description="Distortion weights w1 (surface), w2 (location), "
-                                 "w3 (volume) of Eq. 3.5", size=3, default=(1 / 3, 1 / 3, 1 / 3), min=0.0, max=1.0)
+    job_label = "Skelform proxy"
+
+    resolution: resolution_property()
+    budget: budget_property("Number of d-cylinders of the proxy (at least one per kept part)")
+    weights: weights_property()
 
     @classmethod
     def poll(cls, context):
-        if not _poll_common(cls, context):
-            return False
-        if not source_meshes(context):
-            cls.poll_message_set("Select one or more mesh objects")
-            return False
-        return True
+        return poll_objects(cls, context, source_meshes, "Select one or more mesh objects")
 
     def invoke(self, context, event):
-        settings = getattr(context.scene, "skelform_proxy", None)
-        if settings is not None:  # the panel's values unless the caller gave them
-            if not self.properties.is_property_set("budget"):
-                self.budget = settings.budget
-            if not self.properties.is_property_set("weights"):
-                self.weights = settings.weights
+        take_panel_settings(self, context, ("budget", "weights"))
         main = getattr(context.scene, "skelform", None)
         if main is not None and not self.properties.is_property_set("resolution"):
             self.resolution = main.resolution
@@ -177,10 +147,8 @@ class SKELFORM_OT_generate_proxy(bpy.types.Operator):
 
     def execute(self, context):
         """Synchronous path (background mode, scripts, redo panel)."""
-        try:
-            weights = _weights(self.weights)
-        except ValueError as e:
-            self.report({"ERROR"}, f"Skelform: {e}")
+        weights = _parsed_weights(self)
+        if weights is None:
             return {"CANCELLED"}
         done, failed = [], []
         for source in source_meshes(context):
@@ -193,96 +161,34 @@ class SKELFORM_OT_generate_proxy(bpy.types.Operator):
             done.append((source, ob, thumb))
         return self._finish(context, done, failed)
 
-    # Interactive path: decompose + measure + fit on a worker thread (GIL released in the native
-    # code), a timer polls progress into the status bar, Esc cancels (as Decompose into Parts).
+    # Interactive path: decompose + measure + fit on a worker thread, a timer polls progress into
+    # the status bar, Esc cancels (common.ModalJobMixin, as Decompose into Parts).
 
     def _start_modal(self, context):
-        from ... import jobs
-
-        try:
-            weights = _weights(self.weights)
-        except ValueError as e:
-            self.report({"ERROR"}, f"Skelform: {e}")
+        weights = _parsed_weights(self)
+        if weights is None:
             return {"CANCELLED"}
-        self._failed, self._prepared = [], []
-        for source in source_meshes(context):
-            try:
-                self._prepared.append((source, source.name, prepare_source(context, source)))
-            except Exception as e:
-                self._failed.append(source.name)
-                self.report({"ERROR"}, f"{source.name}: {e}")
-        if not self._prepared:
+        items = self.prepare_items(source_meshes(context),
+                                   lambda source: (source, source.name, prepare_source(context, source)))
+        if not items:
             return {"CANCELLED"}
         self._weights = weights
-        meshes = [m for _, _, m in self._prepared]
         resolution, budget = self.resolution, self.budget
+        return self.start_job(context, items, lambda item, progress, cancel: compute_proxy(
+            item[2], resolution, budget, weights, progress, cancel))
 
-        def work(progress, cancel):
-            results = []
-            for i, mesh in enumerate(meshes):
-                try:
-                    results.append(compute_proxy(mesh, resolution, budget, weights,
-                                                 jobs.sequence_progress(progress, i, len(meshes)), cancel))
-                except Exception as e:
-                    if cancel.is_cancelled:
-                        raise
-                    results.append(e)  # this object failed; the others go on
-            return results
+    def job_items_done(self, context, items, results):
+        def build(item, res):
+            source = item[0]
+            result, shape, fr = res
+            ob = build_proxy_object(source, result, shape, fr, self.resolution, self.budget, self._weights)
+            return (source, ob, fr.thumbnail)
 
-        self._job = jobs.BackgroundJob(work).start()
-        wm = context.window_manager
-        self._timer = wm.event_timer_add(0.1, window=context.window)
-        wm.progress_begin(0, 100)
-        wm.modal_handler_add(self)
-        return {"RUNNING_MODAL"}
-
-    def modal(self, context, event):
-        if event.type == "ESC" and event.value == "PRESS":
-            self._job.cancel()
-            return {"RUNNING_MODAL"}
-        if event.type != "TIMER":
-            return {"PASS_THROUGH"}
-        done, stage, fraction = self._job.poll()
-        context.window_manager.progress_update(int(100 * fraction))
-        if context.workspace is not None:
-            context.workspace.status_text_set(f"Skelform proxy: {stage or 'starting'} {fraction:.0%}  (Esc to cancel)")
-        if not done:
-            return {"RUNNING_MODAL"}
-        wm = context.window_manager
-        wm.event_timer_remove(self._timer)
-        wm.progress_end()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
-        if self._job.error is not None:
-            if self._job.cancelled:
-                self.report({"WARNING"}, "Skelform: cancelled")
-            else:
-                self.report({"ERROR"}, f"Skelform: {self._job.error}")
-            return {"CANCELLED"}
-        finished = []
-        for (source, name, _), res in zip(self._prepared, self._job.result):
-            try:
-                source.name  # the user may have deleted it meanwhile (ReferenceError)
-                if isinstance(res, Exception):
-                    raise res
-                result, shape, fr = res
-                ob = build_proxy_object(source, result, shape, fr, self.resolution, self.budget, self._weights)
-                finished.append((source, ob, fr.thumbnail))
-            except Exception as e:
-                self._failed.append(name)
-                self.report({"ERROR"}, f"{name}: {e}")
-        return self._finish(context, finished, self._failed)
+        return self._finish(context, self.build_each(items, results, build), self._failed)
 
     def _finish(self, context, done, failed):
-        if not done:
-            return {"CANCELLED"}
-        for source, ob, _ in done:
-            source.select_set(False)
-            ob.select_set(True)
-        context.view_layer.objects.active = done[-1][1]
         summary = ", ".join(f"{ob.name}: {int(t.num_dcylinders)} d-cylinders" for _, ob, t in done)
-        self.report({"WARNING"} if failed else {"INFO"}, summary)
-        return {"FINISHED"}
+        return self.select_results(context, done, failed, summary)
 
 
 class SKELFORM_OT_refit_proxy(bpy.types.Operator):
@@ -293,33 +199,20 @@ class SKELFORM_OT_refit_proxy(bpy.types.Operator):
     bl_label = "Re-fit Thumbnail"
     bl_options = {"REGISTER", "UNDO"}
 
-    budget: IntProperty(name="Budget", description="Number of d-cylinders", default=20, min=1, max=BUDGET_MAX)
-    weights: FloatVectorProperty(name="Weights", description="Distortion weights w1 (surface), w2 (location), "
-                                 "w3 (volume) of Eq. 3.5", size=3, default=(1 / 3, 1 / 3, 1 / 3), min=0.0, max=1.0)
+    budget: budget_property()
+    weights: weights_property()
 
     @classmethod
     def poll(cls, context):
-        if not _poll_common(cls, context):
-            return False
-        if not selected_proxies(context):
-            cls.poll_message_set("Select a thumbnail proxy ('<name>.proxy')")
-            return False
-        return True
+        return poll_objects(cls, context, selected_proxies, "Select a thumbnail proxy ('<name>.proxy')")
 
     def invoke(self, context, event):
-        settings = getattr(context.scene, "skelform_proxy", None)
-        if settings is not None:  # the panel's values unless the caller gave them
-            if not self.properties.is_property_set("budget"):
-                self.budget = settings.budget
-            if not self.properties.is_property_set("weights"):
-                self.weights = settings.weights
+        take_panel_settings(self, context, ("budget", "weights"))
         return self.execute(context)
 
     def execute(self, context):
-        try:
-            weights = _weights(self.weights)
-        except ValueError as e:
-            self.report({"ERROR"}, f"Skelform: {e}")
+        weights = _parsed_weights(self)
+        if weights is None:
             return {"CANCELLED"}
         done = []
         for ob in selected_proxies(context):
@@ -335,7 +228,7 @@ class SKELFORM_OT_refit_proxy(bpy.types.Operator):
         return {"FINISHED"}
 
 
-def _budget_changed(settings, context):
+def budget_changed(settings, context):
     """Panel budget changed: re-fit the active proxy right away (cheap: descriptor only)."""
     ob = context.view_layer.objects.active if context.view_layer is not None else None
     if not settings.auto_refit or not is_proxy(ob) or ob.get("skelform_budget") == settings.budget:
@@ -346,72 +239,9 @@ def _budget_changed(settings, context):
         print(f"Skelform: re-fit of {ob.name} failed: {e}")
 
 
-class SkelformProxySettings(bpy.types.PropertyGroup):
-    budget: IntProperty(name="Budget", description="Number of d-cylinders of a thumbnail proxy; changing it "
-                        "re-fits the active proxy", default=20, min=1, max=BUDGET_MAX, update=_budget_changed)
-    weights: FloatVectorProperty(name="Weights", description="Distortion weights w1 (surface), w2 (location), "
-                                 "w3 (volume) of Eq. 3.5", size=3, default=(1 / 3, 1 / 3, 1 / 3), min=0.0, max=1.0)
-    auto_refit: bpy.props.BoolProperty(name="Re-fit on Change", description="Changing the budget re-fits the "
-                                       "active proxy", default=True)
-
-
-class SKELFORM_PT_proxy(bpy.types.Panel):
-    bl_label = "Thumbnail Proxy"
-    bl_idname = "SKELFORM_PT_proxy"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "Skelform"
-    bl_parent_id = "SKELFORM_PT_main"
-
-    @classmethod
-    def poll(cls, context):
-        return _native_problem() is None and getattr(context.scene, "skelform_proxy", None) is not None
-
-    def draw(self, context):
-        layout = self.layout
-        settings = context.scene.skelform_proxy
-        col = layout.column()
-        col.prop(settings, "budget")
-        col.prop(settings, "weights")
-        col.prop(settings, "auto_refit")
-        op = layout.operator(SKELFORM_OT_generate_proxy.bl_idname, icon="MESH_CYLINDER")
-        op.budget = settings.budget
-        op.weights = settings.weights
-        main = getattr(context.scene, "skelform", None)
-        if main is not None:
-            op.resolution = main.resolution
-        op = layout.operator(SKELFORM_OT_refit_proxy.bl_idname, icon="FILE_REFRESH")
-        op.budget = settings.budget
-        op.weights = settings.weights
-        ob = context.view_layer.objects.active
-        if is_proxy(ob):
-            layout.label(text=f"{ob.name}: {ob.get('skelform_dcylinders', '?')} d-cylinders")
-            dropped = list(ob.get("skelform_dropped_parts", []))
-            if dropped:
-                layout.label(text=f"dropped parts: {', '.join(str(p) for p in dropped)}", icon="INFO")
-
-
-classes = (SkelformProxySettings, SKELFORM_OT_generate_proxy, SKELFORM_OT_refit_proxy, SKELFORM_PT_proxy)
-
-
-def _menu_entry(self, context):
+def menu_entry(self, context):
     self.layout.operator(SKELFORM_OT_generate_proxy.bl_idname)
     self.layout.operator(SKELFORM_OT_refit_proxy.bl_idname)
 
 
-def register():
-    """Called by skelform.blender.register() after the main panel (the sub-panel's parent)."""
-    for cls in classes:
-        bpy.utils.register_class(cls)
-    bpy.types.Scene.skelform_proxy = PointerProperty(type=SkelformProxySettings)
-    bpy.types.VIEW3D_MT_object.append(_menu_entry)
-
-
-def unregister():
-    bpy.types.VIEW3D_MT_object.remove(_menu_entry)
-    del bpy.types.Scene.skelform_proxy
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
-
-
-__all__ = ["generate_proxy", "refit_proxy", "is_proxy", "classes", "register", "unregister"]
+classes = (SKELFORM_OT_generate_proxy, SKELFORM_OT_refit_proxy)
