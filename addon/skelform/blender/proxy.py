@@ -112,11 +112,23 @@ def _gltf_color_option():
     return None
 
 
+def _deterministic_normals(me):
+    """Make the exported normals the same on every run. Blender 3.4 sums the normals of smooth
+    vertices on several threads with atomic float adds, so a mesh of more than ~1000 faces gets
+    normals that differ in the last bit from one run to the next, and the glTF exporter, which
+    sorts vertices by their normals, then writes the same geometry in another order. Zero custom
+    split normals mean "the automatic normal", but computed per smooth fan of each corner, in
+    a fixed order. (Only for the export: the proxy objects users edit keep plain normals.)"""
+    if hasattr(me, "normals_split_custom_set") and len(me.loops):
+        me.normals_split_custom_set(np.zeros((len(me.loops), 3), dtype=np.float32).tolist())
+
+
 def export_glb(path, name, mesh):
     """One proxy mesh object -> a .glb (vertex colours + one material per part), atomically.
     The object is linked into the current scene for the export, selected alone (use_selection),
     and removed again; the selection of the other objects is restored."""
     me = build_proxy_mesh(name, mesh)
+    _deterministic_normals(me)
     ob = bpy.data.objects.new(name, me)
     scene = bpy.context.scene
     view_layer = bpy.context.view_layer
@@ -130,8 +142,10 @@ def export_glb(path, name, mesh):
             o.select_set(False)
         ob.select_set(True)
         props = bpy.ops.export_scene.gltf.get_rna_type().properties
-        kwargs = dict(export_format="GLB", use_selection=True, export_apply=False, export_materials="EXPORT",
-                      export_yup=True)
+        # use_active_scene: only this scene, not every scene in the file (the stills' private
+        # render scene would otherwise be listed once a PNG has been rendered in this process).
+        kwargs = dict(export_format="GLB", use_selection=True, use_active_scene=True, export_apply=False,
+                      export_materials="EXPORT", export_yup=True)
         kwargs = {k: v for k, v in kwargs.items() if k in props}
         color_opt = _gltf_color_option()
         if color_opt == "export_vertex_color":  # newer Blender: an enum

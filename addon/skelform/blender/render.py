@@ -70,6 +70,7 @@ def _render_scene(size):
     scene.render.image_settings.file_format = "PNG"
     scene.render.image_settings.color_mode = "RGB"
     scene.render.use_file_extension = False
+    _no_metadata_stamps(scene.render)
     scene.view_settings.view_transform = "Standard"  # colours as given, no Filmic tone curve
     shading = scene.display.shading
     shading.light = "STUDIO"
@@ -83,6 +84,15 @@ def _render_scene(size):
     world.color = (0.86, 0.87, 0.89)
     scene.world = world
     return scene
+
+
+def _no_metadata_stamps(render):
+    """Turn off every metadata stamp (use_stamp_date, _time, _render_time, _frame, _camera,
+    _scene, _filename, _memory, ...). Blender writes each enabled one into the PNG as a text
+    chunk, and the date and render time make two renders of the same scene differ byte for byte."""
+    for name in dir(render):
+        if name.startswith("use_stamp") and isinstance(getattr(render, name), bool):
+            setattr(render, name, False)
 
 
 def render_objects_png(path, objects, size, frame_points):
