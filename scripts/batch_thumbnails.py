@@ -31,8 +31,8 @@ def main():
     import bpy
 
     if bpy.app.background:
-        sys.exit(code)  # ends Blender with `code` (BLENDER_NOTES: exit codes of --python scripts)
-    # Run from an interactive session's text editor: never quit the user's Blender.
+        sys.exit(code)  # ends Blender with `code` (docs/blender.md: exit codes of --python scripts)
+    # Run from the text editor of an interactive Blender: never quit the user's Blender.
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@
 
 For every model <Category>/<id>.off under --data (default ../shared/data/psb next to the repo)
 the labels are compared with each human file <id>_seg/*.seg, and the scores averaged over them
-(Chen, Golovinskiy & Funkhouser 2009; definitions in shared/ALGORITHM_NOTES.md):
+(Chen, Golovinskiy & Funkhouser 2009; definitions in docs/algorithms.md):
 
   Rand-index error (area-weighted over face pairs, as the benchmark's segEval does):
       RI_err = [sum_i a_i^2 + sum_j b_j^2 - 2 sum_ij n_ij^2] / A^2
@@ -32,7 +32,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_DATA = os.path.join(os.path.dirname(REPO), "shared", "data", "psb")
-# The categories the issue names first, then the rest of the benchmark.
+# The categories of articulated shapes first (the ones part decomposition is meant for), then the rest.
 TARGET_CATEGORIES = ["Human", "FourLeg", "Ant", "Octopus", "Teddy", "Hand", "Bird", "Armadillo", "Plier", "Airplane"]
 OTHER_CATEGORIES = ["Chair", "Fish", "Glasses", "Table"]
 

@@ -55,7 +55,7 @@ def grid_points(shape_zyx, origin, voxel_size):
 
 
 def thumbnail_occupancy(thumb, points):
-    """Boolean (len(points),): inside any d-cylinder of the thumbnail (dict in SPEC format).
+    """Boolean (len(points),): inside any d-cylinder of the thumbnail (dict in the thumb_<B>.json layout, docs/formats.md).
 
     Between consecutive rings the d-cylinder interpolates centre and radii linearly in local x
     (ring planes are perpendicular to local X), so a point is inside when its local x is

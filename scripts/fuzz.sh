@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# libFuzzer harnesses (issue 4): builds tests/fuzz/fuzz_*.cpp with clang into build-fuzz/ and
+# libFuzzer harnesses: builds tests/fuzz/fuzz_*.cpp with clang into build-fuzz/ and
 # runs each for FUZZ_SECONDS (default 60). Prints executions per harness; exits non-zero if a
 # harness crashes, leaks, times out or exceeds its memory limit (the input is kept under
 # build-fuzz/artifacts/<harness>/ -- add it to tests/fuzz/regressions/<harness>/).
 #
-#   FUZZ_SECONDS=600 scripts/fuzz.sh                 # long session, every harness
+#   FUZZ_SECONDS=600 scripts/fuzz.sh                 # long run, every harness
 #   FUZZ_HARNESSES="fuzz_mesh_io" scripts/fuzz.sh    # a subset
 #   FUZZ_NICE=10 ...                                 # run the fuzzers at lower priority
 #
@@ -76,7 +76,7 @@ for h in "${harnesses[@]}"; do
   log="$work/fuzz.log"
   echo "== $h: ${FUZZ_SECONDS}s (rss ${FUZZ_RSS_MB} MB, timeout ${FUZZ_TIMEOUT}s per input)"
   start=$(date +%s)
-  # FUZZ_SEED (default 1) makes a CI run reproducible from its log; FUZZ_SEED=0 = random (long sessions).
+  # FUZZ_SEED (default 1) makes a CI run reproducible from its log; FUZZ_SEED=0 = random (long runs).
   nice -n "$FUZZ_NICE" "$BUILD_DIR/$h" "${dict[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb="$FUZZ_RSS_MB" \
     -timeout="$FUZZ_TIMEOUT" -max_len="$(max_len_for "$h")" -print_final_stats=1 \
     -artifact_prefix="$BUILD_DIR/artifacts/$h/" "$work/corpus" "${extra[@]}" >"$log" 2>&1

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Hardening checks for CI (issue 4): the ASan+UBSan C++ test build, then a short libFuzzer run
+# Hardening checks for CI: the ASan+UBSan C++ test build, then a short libFuzzer run
 # of every harness (FUZZ_SECONDS, default 60 each). Both always run; non-zero if either fails.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# AddressSanitizer + UndefinedBehaviorSanitizer build of the C++ tests (issue 4), then ctest.
+# AddressSanitizer + UndefinedBehaviorSanitizer build of the C++ tests, then ctest.
 # Builds into build-asan/ (override with BUILD_DIR); exits non-zero if the build or any test
 # fails, including any sanitizer report (every report aborts the test process).
 set -euo pipefail

@@ -1,5 +1,5 @@
 """Native work on a worker thread with progress and cancel, polled from Blender's main thread
-(a modal operator's timer). bpy-free: the worker never touches bpy (BLENDER_NOTES: modal
+(a modal operator's timer). bpy-free: the worker never touches bpy (docs/blender.md: modal
 operators and timers never run in --background, so operators keep a synchronous path too).
 
     job = BackgroundJob(lambda progress, cancel: work(progress=progress, cancel=cancel))

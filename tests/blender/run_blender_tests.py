@@ -5,7 +5,7 @@
 
 Blender 3.4 from Debian runs this on the system Python 3.11 (/usr/lib/python3.11), whose pytest
 and numpy are importable here. sys.exit() with pytest's code is what makes a failing test fail
-the process: a script that merely ends lets Blender exit 0 (BLENDER_NOTES.md).
+the process: a script that merely ends lets Blender exit 0 (docs/blender.md).
 """
 import os
 import sys

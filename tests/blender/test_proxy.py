@@ -99,7 +99,7 @@ def test_glb_reimports_with_part_colours(runs):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         if not hasattr(np, "bool"):
-            np.bool = bool  # BLENDER_NOTES: 3.4's glTF importer and numpy 1.24
+            np.bool = bool  # 3.4's glTF importer and numpy 1.24 (docs/blender.md)
     d = runs[0] / "quadruped"
     for b in (7, 20):
         doc = json.load(open(d / ("thumb_%d.json" % b)))
@@ -251,7 +251,7 @@ def test_generate_proxy_and_refit(registered):
     assert px[proxy_operators.SHAPE_PROPERTY] == cached
 
     # generating again replaces the proxy instead of adding Quad.proxy.001 (INVOKE_DEFAULT runs
-    # execute in background mode: BLENDER_NOTES)
+    # execute in background mode: docs/blender.md)
     _select_only(src)
     assert bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT", budget=7) == {"FINISHED"}
     assert [o.name for o in bpy.data.objects if o.name.startswith("Quad.proxy")] == ["Quad.proxy"]

@@ -91,7 +91,7 @@ def test_run_writes_outputs_and_reports_failures(tree):
 
 def test_png_without_renderer_is_a_model_error(tree):
     o = parse("--input", tree / "in" / "a.obj", "--output", tree / "out")
-    assert o.formats == ("json", "glb", "png", "seg")  # issue 3 default order
+    assert o.formats == ("json", "glb", "png", "seg")  # the default order documented in README.md
     assert batch.run_batch(o, backend()) == 1
     rec = json.load(open(tree / "out" / "report.json"))["models"][0]
     assert "png output needs Blender" in rec["error"]

@@ -159,7 +159,7 @@ def test_binary_descriptor_round_trip_and_size(thumbnail, native, figure_shape, 
         size = thumbnail.write_thumbnail(t, path)
         data = path.read_bytes()
         assert size == len(data) and data[:4] == b"SKTH" and data[4] == 1
-        assert len(data) <= {7: 450, 20: 850, 50: 2048}[budget]  # the size targets (6 parts)
+        assert len(data) <= {7: 450, 20: 850, 50: 2048}[budget]  # the size targets of docs/thumbnails.md (6 parts)
         back = thumbnail.read_thumbnail(path)
         assert thumbnail.thumbnail_to_binary(back) == data  # same bytes again
         a, b = json.loads(t.to_json()), json.loads(back.to_json())

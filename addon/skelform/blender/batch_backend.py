@@ -33,7 +33,7 @@ def run(argv, script_path, **overrides):
     """Parse the arguments after `--` and run the batch; returns the exit status."""
     options = batch.parse_args(argv)
     if not bpy.app.background:
-        # The importers work on an emptied file; never do that to an interactive session.
+        # The importers work on an emptied file; never do that to a Blender the user is working in.
         print("skelform batch: run this with `blender --background ...`; it empties the open file "
               "to import models, so it refuses to run in an interactive session", file=sys.stderr, flush=True)
         return 1

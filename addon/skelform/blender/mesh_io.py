@@ -1,5 +1,5 @@
 """Meshes in and out of Blender: importing files, reading objects, building the coloured
-parts copy and the skeleton object. bpy code only; the numbers come from skelform.batch/api."""
+parts copy and the skeleton object. bpy code only; the numbers come from skelform.core/api."""
 
 import os
 
@@ -63,7 +63,7 @@ GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT"}
 
 
 def _numpy_bool_workaround():
-    # BLENDER_NOTES.md: Blender 3.4's glTF importer uses numpy.bool, removed in numpy 1.24.
+    # Blender 3.4's glTF importer uses numpy.bool, removed in numpy 1.24 (docs/blender.md).
     if not hasattr(np, "bool"):
         np.bool = bool  # noqa: E501 - deliberate compatibility shim
 
@@ -198,7 +198,7 @@ def select_faces(face_offsets, face_indices, mask):
 
 
 def new_mesh(name, vertices, face_offsets, face_indices):
-    """bpy Mesh from polygon arrays with foreach_set (BLENDER_NOTES: ~4x faster than from_pydata).
+    """bpy Mesh from polygon arrays with foreach_set (~4x faster than from_pydata; docs/blender.md).
     Faces must not repeat a vertex (see faces_without_repeats)."""
     me = bpy.data.meshes.new(name)
     vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
@@ -251,7 +251,7 @@ def _srgb_to_linear(rgb):
 
 
 def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
-    """Flat per-face part colours: a CORNER byte colour attribute (BLENDER_NOTES) plus the
+    """Flat per-face part colours: a CORNER byte colour attribute (docs/blender.md) plus the
     integer face attribute `part_id` and one material per part."""
     labels = np.asarray(face_labels, dtype=np.int32).reshape(-1)
     if len(labels) != len(me.polygons):
