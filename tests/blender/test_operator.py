@@ -193,3 +193,90 @@ def test_source_with_its_own_part_id_attribute(registered, quad_mesh):
     src = np.empty(len(faces), dtype=np.int32)
     ob.data.attributes["part_id"].data.foreach_get("value", src)
     assert (src == 99).all()
+
+
+class _FakeWindowManager:
+    """Records what common.ModalJobMixin asks of the window manager (there is no window in
+    --background, so event timers and modal handlers cannot be real here)."""
+
+    def __init__(self, calls):
+        self.calls = calls
+
+    def event_timer_add(self, interval, window=None):
+        self.calls.append(("timer_add", interval))
+        return "timer"
+
+    def event_timer_remove(self, timer):
+        self.calls.append(("timer_remove", timer))
+
+    def progress_begin(self, lo, hi):
+        self.calls.append(("progress_begin", lo, hi))
+
+    def progress_update(self, value):
+        self.calls.append(("progress_update", value))
+
+    def progress_end(self):
+        self.calls.append(("progress_end",))
+
+    def modal_handler_add(self, op):
+        self.calls.append(("modal_handler_add",))
+
+
+def _mixin_operator(op_cls, **props):
+    """The operator's and the mixin's methods on a plain object, with a stand-in context."""
+    import types
+
+    names = ("prepare_items", "start_job", "modal", "end_job", "job_items_done", "job_discard", "build_each",
+             "select_results", "_finish", "job_label")
+    fake = type("FakeOperator", (), {n: getattr(op_cls, n) for n in names})()
+    reports, calls = [], []
+    fake.__dict__.update(report=lambda kind, msg: reports.append((set(kind), msg)), **props)
+    workspace = types.SimpleNamespace(status_text_set=lambda text: calls.append(("status", text)))
+    ctx = types.SimpleNamespace(window_manager=_FakeWindowManager(calls), window=None, workspace=workspace,
+                                view_layer=bpy.context.view_layer)
+    return fake, ctx, reports, calls
+
+
+def test_modal_job_mixin_start_progress_finish(registered, quad_mesh):
+    """common.ModalJobMixin from start_job to the last timer tick: timer and progress set up and
+    torn down, status text while running, the result objects built and selected."""
+    import types
+
+    from skelform.blender.operators import decompose_parts
+    from skelform.core.pipeline import decompose
+
+    verts, faces = quad_mesh
+    ob = _new_object("LegBoxMixin", verts, faces)
+    fake, ctx, reports, calls = _mixin_operator(decompose_parts.SKELFORM_OT_decompose_parts, resolution=32,
+                                                show_skeleton=False)
+    items = fake.prepare_items([ob], lambda s: (s, s.name, *decompose_parts.prepare_source(bpy.context, s)))
+    assert fake.start_job(ctx, items, lambda item, p, c: decompose(item[3], 32, p, c)) == {"RUNNING_MODAL"}
+    assert [c[0] for c in calls] == ["timer_add", "progress_begin", "modal_handler_add"]
+    assert fake.modal(ctx, types.SimpleNamespace(type="MOUSEMOVE", value="NOTHING")) == {"PASS_THROUGH"}
+    assert fake._job.wait(120)
+    assert fake.modal(ctx, types.SimpleNamespace(type="TIMER", value="NOTHING")) == {"FINISHED"}, reports
+    status = [c[1] for c in calls if c[0] == "status"]
+    assert status[0].startswith("Skelform: ") and status[0].endswith("(Esc to cancel)") and status[-1] is None
+    assert ("timer_remove", "timer") in calls and calls[-1] == ("status", None) and ("progress_end",) in calls
+    assert "LegBoxMixin.parts" in bpy.data.objects and bpy.context.view_layer.objects.active.name == "LegBoxMixin.parts"
+
+
+def test_modal_job_mixin_esc_cancels_and_discards(registered, quad_mesh):
+    import types
+
+    from skelform.blender.operators import decompose_parts
+    from skelform.core.pipeline import decompose
+
+    verts, faces = quad_mesh
+    ob = _new_object("LegBoxEsc", verts, faces)
+    meshes_before = len(bpy.data.meshes)
+    fake, ctx, reports, calls = _mixin_operator(decompose_parts.SKELFORM_OT_decompose_parts, resolution=512,
+                                                show_skeleton=False)
+    items = fake.prepare_items([ob], lambda s: (s, s.name, *decompose_parts.prepare_source(bpy.context, s)))
+    assert len(bpy.data.meshes) == meshes_before + 1  # the copy that becomes '<name>.parts'
+    fake.start_job(ctx, items, lambda item, p, c: decompose(item[3], 512, p, c))
+    assert fake.modal(ctx, types.SimpleNamespace(type="ESC", value="PRESS")) == {"RUNNING_MODAL"}
+    assert fake._job.wait(120)
+    assert fake.modal(ctx, types.SimpleNamespace(type="TIMER", value="NOTHING")) == {"CANCELLED"}
+    assert ({"WARNING"}, "Skelform: cancelled") in reports
+    assert len(bpy.data.meshes) == meshes_before and "LegBoxEsc.parts" not in bpy.data.objects
