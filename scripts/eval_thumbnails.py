@@ -443,7 +443,9 @@ def contact_sheet(path, visuals, budgets, thumbnail_api, cell=192):
             m = thumbnail_api.thumbnail_mesh(thumbs[b])
             toff = np.arange(0, 3 * len(m["triangles"]) + 1, 3, dtype=np.int32)
             me = mesh_io.new_mesh(f"thumb{b}", m["vertices"], toff, m["triangles"].reshape(-1).astype(np.int32))
-            mesh_io.color_faces_by_part(me, m["triangle_part"])
+            pc = m["part_colors"]  # the descriptor's colours, {id: (r, g, b)}
+            colors = [tuple(c / 255 for c in pc[k]) if k in pc else (0.5, 0.5, 0.5) for k in range(max(pc) + 1)]
+            mesh_io.color_faces_by_part(me, m["triangle_part"], colors)
             objs.append([obj(f"thumb{b}", me)])
         text = thumbnail_api.thumbnail_to_json(thumbs[mid])
         for target in (len(text.encode()), len(thumbnail_api.thumbnail_to_binary(thumbs[mid]))):

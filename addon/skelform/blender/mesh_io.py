@@ -217,13 +217,13 @@ def new_mesh(name, vertices, face_offsets, face_indices):
     return me
 
 
-def part_material(part_id):
-    """Shared material of a part colour: viewport colour (Solid mode) and Principled base colour."""
-    name = f"skelform.part.{part_id:03d}"
+def part_material(rgb):
+    """Shared material of a part colour (RGB floats, sRGB): viewport colour (Solid mode) and
+    Principled base colour, named after the colour (`skelform.part.RRGGBB`)."""
+    name = "skelform.part.%02X%02X%02X" % tuple(int(round(255 * c)) for c in rgb)
     mat = bpy.data.materials.get(name)
     if mat is None:
         mat = bpy.data.materials.new(name)
-        rgb = palette.part_color(part_id)
         mat.diffuse_color = (*_srgb_to_linear(rgb), 1.0)
         mat.use_nodes = True
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
@@ -250,15 +250,18 @@ def _srgb_to_linear(rgb):
     return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb)
 
 
-def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
+def color_faces_by_part(me, face_labels, part_colors, attribute="skelform_parts"):
     """Flat per-face part colours: a CORNER byte colour attribute (docs/blender.md) plus the
-    integer face attribute `part_id` and one material per part."""
+    integer face attribute `part_id` and one material per part. part_colors: RGB floats of every
+    part id (palette.decomposition_colors of the decomposition)."""
     labels = np.asarray(face_labels, dtype=np.int32).reshape(-1)
     if len(labels) != len(me.polygons):
         raise ValueError(f"{len(labels)} labels for {len(me.polygons)} faces")
     num_parts = int(labels.max()) + 1 if len(labels) else 0
-    table = np.array([(*palette.part_color(k), 1.0) for k in range(num_parts)] + [(0.5, 0.5, 0.5, 1.0)],
-                     dtype=np.float32)
+    if len(part_colors) < num_parts:
+        raise ValueError(f"{len(part_colors)} part colours for {num_parts} parts")
+    colors = [tuple(part_colors[k]) for k in range(num_parts)]
+    table = np.array([(*c, 1.0) for c in colors] + [(*palette.UNLABELLED, 1.0)], dtype=np.float32)
     loop_total = np.empty(len(me.polygons), dtype=np.int32)
     me.polygons.foreach_get("loop_total", loop_total)
     corner_labels = np.repeat(np.where(labels < 0, num_parts, labels), loop_total)
@@ -273,7 +276,7 @@ def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
     pid.data.foreach_set("value", labels)
     me.materials.clear()
     for k in range(num_parts):
-        me.materials.append(part_material(k))
+        me.materials.append(part_material(colors[k]))
     if num_parts:
         me.polygons.foreach_set("material_index", np.maximum(labels, 0))
     return attr

@@ -16,6 +16,7 @@ import bpy
 import numpy as np
 from mathutils import Euler, Matrix, Vector
 
+from ..core import palette
 from . import mesh_io
 
 CAMERA_AZIMUTH_DEG = 35.0
@@ -140,7 +141,7 @@ def render_decomposition_png(path, name, mesh, face_labels, result, size, up_axi
     keep = mesh_io.faces_without_repeats(mesh.face_offsets, mesh.face_indices)
     offsets, indices = mesh_io.select_faces(mesh.face_offsets, mesh.face_indices, keep)
     me = mesh_io.new_mesh(name + ".parts", verts, offsets, indices)
-    mesh_io.color_faces_by_part(me, np.asarray(face_labels)[keep])
+    mesh_io.color_faces_by_part(me, np.asarray(face_labels)[keep], palette.decomposition_colors(result))
     mesh_io.shade_smooth(me)
     parts = bpy.data.objects.new(name + ".parts", me)
     parts.matrix_world = matrix

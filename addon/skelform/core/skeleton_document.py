@@ -1,7 +1,7 @@
 """The skeleton.json document of a decomposition (docs/formats.md), bpy-free."""
 
 from .numbers import significant
-from .palette import part_color_bytes
+from .palette import decomposition_color_bytes
 
 SKELETON_FORMAT = "skelform.skeleton"
 SKELETON_VERSION = 1
@@ -30,9 +30,10 @@ def skeleton_document(result, model_name, source_path, source_sha256, mesh, opti
     sv_part = getattr(result, "sv_part", None)
     part_svs = getattr(result, "part_skeletons", None)
     radii = getattr(result, "sv_radius_world", None)
+    colors = decomposition_color_bytes(result)
     parts = []
     for k in range(num_parts):
-        entry = {"id": k, "color": part_color_bytes(k)}
+        entry = {"id": k, "color": colors[k]}
         if k < len(counts):
             entry["voxels"] = counts[k]
         if part_svs is not None and k < len(part_svs):

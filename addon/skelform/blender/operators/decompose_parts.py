@@ -7,6 +7,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty
 
+from ...core import palette
 from ...core.errors import BatchError
 from ...core.mesh import MeshData, face_labels_of
 from ...core.pipeline import decompose
@@ -52,7 +53,7 @@ def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=T
     labels = face_labels_of(result, mesh.num_faces)
     _remove_previous(source.name + PARTS_SUFFIX, source.name)
     copy.name = source.name + PARTS_SUFFIX
-    mesh_io.color_faces_by_part(copy, labels)
+    mesh_io.color_faces_by_part(copy, labels, palette.decomposition_colors(result))
     parts = bpy.data.objects.new(source.name + PARTS_SUFFIX, copy)
     parts.matrix_world = source.matrix_world.copy()
     parts["skelform_source"] = source.name
