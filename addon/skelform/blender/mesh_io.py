@@ -1,13 +1,14 @@
 """Meshes in and out of Blender: importing files, reading objects, building the coloured
-parts copy and the skeleton object. bpy code only; the numbers come from skelform.batch/api."""
+parts copy and the skeleton object. bpy code only; the numbers come from skelform.core/api."""
 
 import os
 
 import bpy
 import numpy as np
 
-from .. import palette
-from ..batch import BatchError, MeshData
+from ..core import palette
+from ..core.errors import BatchError
+from ..core.mesh import MeshData
 from . import compat
 
 # ---------------------------------------------------------------------------------------------
@@ -63,7 +64,7 @@ GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT"}
 
 
 def _numpy_bool_workaround():
-    # BLENDER_NOTES.md: Blender 3.4's glTF importer uses numpy.bool, removed in numpy 1.24.
+    # Blender 3.4's glTF importer uses numpy.bool, removed in numpy 1.24 (docs/blender.md).
     if not hasattr(np, "bool"):
         np.bool = bool  # noqa: E501 - deliberate compatibility shim
 
@@ -198,7 +199,7 @@ def select_faces(face_offsets, face_indices, mask):
 
 
 def new_mesh(name, vertices, face_offsets, face_indices):
-    """bpy Mesh from polygon arrays with foreach_set (BLENDER_NOTES: ~4x faster than from_pydata).
+    """bpy Mesh from polygon arrays with foreach_set (~4x faster than from_pydata; docs/blender.md).
     Faces must not repeat a vertex (see faces_without_repeats)."""
     me = bpy.data.meshes.new(name)
     vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
@@ -215,13 +216,13 @@ def new_mesh(name, vertices, face_offsets, face_indices):
     return me
 
 
-def part_material(part_id):
-    """Shared material of a part colour: viewport colour (Solid mode) and Principled base colour."""
-    name = f"skelform.part.{part_id:03d}"
+def part_material(rgb):
+    """Shared material of a part colour (RGB floats, sRGB): viewport colour (Solid mode) and
+    Principled base colour, named after the colour (`skelform.part.RRGGBB`)."""
+    name = "skelform.part.%02X%02X%02X" % tuple(int(round(255 * c)) for c in rgb)
     mat = bpy.data.materials.get(name)
     if mat is None:
         mat = bpy.data.materials.new(name)
-        rgb = palette.part_color(part_id)
         mat.diffuse_color = (*_srgb_to_linear(rgb), 1.0)
         compat.use_material_nodes(mat)
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
@@ -248,15 +249,18 @@ def _srgb_to_linear(rgb):
     return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb)
 
 
-def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
-    """Flat per-face part colours: a CORNER byte colour attribute (BLENDER_NOTES) plus the
-    integer face attribute `part_id` and one material per part."""
+def color_faces_by_part(me, face_labels, part_colors, attribute="skelform_parts"):
+    """Flat per-face part colours: a CORNER byte colour attribute (docs/blender.md) plus the
+    integer face attribute `part_id` and one material per part. part_colors: RGB floats of every
+    part id (palette.decomposition_colors of the decomposition)."""
     labels = np.asarray(face_labels, dtype=np.int32).reshape(-1)
     if len(labels) != len(me.polygons):
         raise ValueError(f"{len(labels)} labels for {len(me.polygons)} faces")
     num_parts = int(labels.max()) + 1 if len(labels) else 0
-    table = np.array([(*palette.part_color(k), 1.0) for k in range(num_parts)] + [(0.5, 0.5, 0.5, 1.0)],
-                     dtype=np.float32)
+    if len(part_colors) < num_parts:
+        raise ValueError(f"{len(part_colors)} part colours for {num_parts} parts")
+    colors = [tuple(part_colors[k]) for k in range(num_parts)]
+    table = np.array([(*c, 1.0) for c in colors] + [(*palette.UNLABELLED, 1.0)], dtype=np.float32)
     loop_total = np.empty(len(me.polygons), dtype=np.int32)
     me.polygons.foreach_get("loop_total", loop_total)
     corner_labels = np.repeat(np.where(labels < 0, num_parts, labels), loop_total)
@@ -271,7 +275,7 @@ def color_faces_by_part(me, face_labels, attribute="skelform_parts"):
     pid.data.foreach_set("value", labels)
     me.materials.clear()
     for k in range(num_parts):
-        me.materials.append(part_material(k))
+        me.materials.append(part_material(colors[k]))
     if num_parts:
         me.polygons.foreach_set("material_index", np.maximum(labels, 0))
     return attr

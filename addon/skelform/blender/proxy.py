@@ -1,7 +1,7 @@
 """Thumbnail proxies in Blender: the proxy mesh (one mesh, d-cylinders coloured per part), its
 glTF binary export and its Workbench still. bpy code only; the d-cylinder meshes come from
 skelform.thumbnail.thumbnail_mesh (C++), the file names and report fields from
-skelform.proxy_outputs.
+skelform.batch.outputs.
 
 A proxy mesh: body quads then cap triangles of every d-cylinder (thumbnail_mesh quads=True),
 positions in the descriptor's world coordinates; a POINT byte colour attribute
@@ -103,11 +103,23 @@ def replace_mesh_data(ob, mesh):
     return me
 
 
+def _deterministic_normals(me):
+    """Make the exported normals the same on every run. Blender 3.4 sums the normals of smooth
+    vertices on several threads with atomic float adds, so a mesh of more than ~1000 faces gets
+    normals that differ in the last bit from one run to the next, and the glTF exporter, which
+    sorts vertices by their normals, then writes the same geometry in another order. Zero custom
+    split normals mean "the automatic normal", but computed per smooth fan of each corner, in
+    a fixed order. (Only for the export: the proxy objects users edit keep plain normals.)"""
+    if hasattr(me, "normals_split_custom_set") and len(me.loops):
+        me.normals_split_custom_set(np.zeros((len(me.loops), 3), dtype=np.float32).tolist())
+
+
 def export_glb(path, name, mesh):
     """One proxy mesh object -> a .glb (vertex colours + one material per part), atomically.
     The object is linked into the current scene for the export, selected alone (use_selection),
     and removed again; the selection of the other objects is restored."""
     me = build_proxy_mesh(name, mesh)
+    _deterministic_normals(me)
     ob = bpy.data.objects.new(name, me)
     scene = bpy.context.scene
     view_layer = bpy.context.view_layer
@@ -121,8 +133,10 @@ def export_glb(path, name, mesh):
             o.select_set(False)
         ob.select_set(True)
         props = bpy.ops.export_scene.gltf.get_rna_type().properties
-        kwargs = dict(export_format="GLB", use_selection=True, export_apply=False, export_materials="EXPORT",
-                      export_yup=True)
+        # use_active_scene: only this scene, not every scene in the file (the stills' private
+        # render scene would otherwise be listed once a PNG has been rendered in this process).
+        kwargs = dict(export_format="GLB", use_selection=True, use_active_scene=True, export_apply=False,
+                      export_materials="EXPORT", export_yup=True)
         kwargs = {k: v for k, v in kwargs.items() if k in props}
         kwargs.update(compat.gltf_vertex_color_kwargs(props))
         status = bpy.ops.export_scene.gltf(filepath=tmp, **kwargs)

@@ -16,6 +16,7 @@ import bpy
 import numpy as np
 from mathutils import Euler, Matrix, Vector
 
+from ..core import palette
 from . import mesh_io
 
 CAMERA_AZIMUTH_DEG = 35.0
@@ -70,6 +71,7 @@ def _render_scene(size):
     scene.render.image_settings.file_format = "PNG"
     scene.render.image_settings.color_mode = "RGB"
     scene.render.use_file_extension = False
+    _no_metadata_stamps(scene.render)
     scene.view_settings.view_transform = "Standard"  # colours as given, no Filmic tone curve
     shading = scene.display.shading
     shading.light = "STUDIO"
@@ -83,6 +85,15 @@ def _render_scene(size):
     world.color = (0.86, 0.87, 0.89)
     scene.world = world
     return scene
+
+
+def _no_metadata_stamps(render):
+    """Turn off every metadata stamp (use_stamp_date, _time, _render_time, _frame, _camera,
+    _scene, _filename, _memory, ...). Blender writes each enabled one into the PNG as a text
+    chunk, and the date and render time make two renders of the same scene differ byte for byte."""
+    for name in dir(render):
+        if name.startswith("use_stamp") and isinstance(getattr(render, name), bool):
+            setattr(render, name, False)
 
 
 def render_objects_png(path, objects, size, frame_points):
@@ -130,7 +141,7 @@ def render_decomposition_png(path, name, mesh, face_labels, result, size, up_axi
     keep = mesh_io.faces_without_repeats(mesh.face_offsets, mesh.face_indices)
     offsets, indices = mesh_io.select_faces(mesh.face_offsets, mesh.face_indices, keep)
     me = mesh_io.new_mesh(name + ".parts", verts, offsets, indices)
-    mesh_io.color_faces_by_part(me, np.asarray(face_labels)[keep])
+    mesh_io.color_faces_by_part(me, np.asarray(face_labels)[keep], palette.decomposition_colors(result))
     mesh_io.shade_smooth(me)
     parts = bpy.data.objects.new(name + ".parts", me)
     parts.matrix_world = matrix

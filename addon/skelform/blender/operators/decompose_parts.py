@@ -1,0 +1,171 @@
+"""Decompose into Parts (skelform.decompose_parts). Thin: properties -> plain arrays -> the
+bpy-free core -> objects; core errors become report() messages and {'CANCELLED'}."""
+
+import json
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty
+
+from ...core import palette
+from ...core.errors import BatchError
+from ...core.mesh import MeshData, face_labels_of
+from ...core.pipeline import decompose
+from ...core.skeleton_document import skeleton_document
+from .. import mesh_io
+from ..common import ModalJobMixin, link_like, poll_objects, resolution_property, source_meshes
+
+PARTS_SUFFIX = ".parts"
+SKELETON_SUFFIX = ".skeleton"
+
+
+def _remove_previous(name, source_name):
+    ob = bpy.data.objects.get(name)
+    if ob is not None and ob.get("skelform_source") == source_name:
+        for child in list(ob.children):
+            if child.get("skelform_source") == source_name:
+                data = child.data
+                bpy.data.objects.remove(child)
+                if data is not None and data.users == 0:
+                    bpy.data.meshes.remove(data)
+        data = ob.data
+        bpy.data.objects.remove(ob)
+        if data is not None and data.users == 0:
+            bpy.data.meshes.remove(data)
+
+
+def prepare_source(context, source):
+    """Main thread: the evaluated mesh of `source` (modifiers applied) copied into a new Mesh
+    datablock (the future `<name>.parts` data) and its world-space arrays for the core."""
+    depsgraph = context.evaluated_depsgraph_get()
+    ob_eval = source.evaluated_get(depsgraph)
+    copy = bpy.data.meshes.new_from_object(ob_eval, preserve_all_data_layers=True, depsgraph=depsgraph)
+    if len(copy.polygons) == 0:
+        bpy.data.meshes.remove(copy)
+        raise BatchError("the mesh has no faces")
+    verts, offsets, indices = mesh_io.mesh_arrays(copy, source.matrix_world)
+    return copy, MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
+
+
+def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=True):
+    """Main thread: colour `copy` by part and add `<name>.parts` and `<name>.skeleton` next to
+    the source. The source object and its mesh are not modified."""
+    labels = face_labels_of(result, mesh.num_faces)
+    _remove_previous(source.name + PARTS_SUFFIX, source.name)
+    copy.name = source.name + PARTS_SUFFIX
+    mesh_io.color_faces_by_part(copy, labels, palette.decomposition_colors(result))
+    parts = bpy.data.objects.new(source.name + PARTS_SUFFIX, copy)
+    parts.matrix_world = source.matrix_world.copy()
+    parts["skelform_source"] = source.name
+    parts["skelform_result"] = "parts"
+    parts["skelform_num_parts"] = int(result.num_parts)
+    parts["skelform_resolution"] = int(resolution)
+    doc = skeleton_document(result, source.name, "", "", mesh, {"resolution": int(resolution)})
+    parts["skelform_skeleton"] = json.dumps(doc, separators=(",", ":"))
+    link_like(parts, source)
+    skeleton = None
+    if with_skeleton and len(np.asarray(result.sv_positions)):
+        from ..render import bounding_sphere
+        _, radius = bounding_sphere(mesh.vertices)
+        skel_me = mesh_io.skeleton_mesh(source.name + SKELETON_SUFFIX, result.sv_positions, result.edges,
+                                        result.sv_kinds, tube_radius=radius * 0.006, marker_radius=radius * 0.016)
+        skel_me.materials.append(mesh_io.skeleton_material())
+        skeleton = bpy.data.objects.new(source.name + SKELETON_SUFFIX, skel_me)
+        skeleton["skelform_source"] = source.name
+        skeleton["skelform_result"] = "skeleton"
+        link_like(skeleton, source)
+        # World-space positions; parented so it follows the parts object when that is moved.
+        skeleton.parent = parts
+        skeleton.matrix_parent_inverse = parts.matrix_world.inverted()
+        skeleton.show_in_front = True
+    return parts, skeleton
+
+
+def decompose_object(context, source, resolution, with_skeleton=True):
+    """Synchronous: prepare, decompose, build. Returns (parts, skeleton, result)."""
+    copy, mesh = prepare_source(context, source)
+    try:
+        result = decompose(mesh, resolution)
+        parts, skeleton = build_result_objects(source, copy, mesh, result, resolution, with_skeleton)
+    except Exception:
+        if copy.users == 0:
+            bpy.data.meshes.remove(copy)
+        raise
+    return parts, skeleton, result
+
+
+class SKELFORM_OT_decompose_parts(ModalJobMixin, bpy.types.Operator):
+    """Decompose the selected meshes into parts along their voxel skeleton; adds a coloured copy
+    '<name>.parts' and a '<name>.skeleton' object, leaving the originals untouched"""
+
+    bl_idname = "skelform.decompose_parts"
+    bl_label = "Decompose into Parts"
+    bl_options = {"REGISTER", "UNDO"}
+
+    resolution: resolution_property()
+    show_skeleton: BoolProperty(name="Skeleton Object", description="Also add the refined curve skeleton",
+                                default=True)
+
+    @classmethod
+    def poll(cls, context):
+        return poll_objects(cls, context, source_meshes, "Select one or more mesh objects")
+
+    def execute(self, context):
+        """Synchronous path (background mode, scripts, redo panel)."""
+        done, failed = [], []
+        for source in source_meshes(context):
+            try:
+                parts, skeleton, result = decompose_object(context, source, self.resolution, self.show_skeleton)
+            except Exception as e:  # core errors carry actionable messages
+                failed.append(source.name)
+                self.report({"ERROR"}, f"{source.name}: {e}")
+                continue
+            done.append((source, parts, skeleton, result))
+        return self._finish(context, done, failed)
+
+    def _finish(self, context, done, failed):
+        summary = ", ".join(f"{p.name}: {int(r.num_parts)} parts" for _, p, _, r in done)
+        return self.select_results(context, done, failed, summary)
+
+    # Interactive path: the native work runs on a worker thread, a timer polls its progress into
+    # the status bar, Esc cancels (common.ModalJobMixin).
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+
+        def prepare(source):
+            copy, mesh = prepare_source(context, source)
+            return (source, source.name, copy, mesh)
+
+        items = self.prepare_items(source_meshes(context), prepare)
+        if not items:
+            return {"CANCELLED"}
+        resolution = self.resolution
+        return self.start_job(context, items, lambda item, progress, cancel: decompose(item[3], resolution, progress,
+                                                                                       cancel))
+
+    def job_items_done(self, context, items, results):
+        def build(item, result):
+            source, _, copy, mesh = item
+            parts, skeleton = build_result_objects(source, copy, mesh, result, self.resolution, self.show_skeleton)
+            return (source, parts, skeleton, result)
+
+        finished = self.build_each(items, results, build, on_error=lambda item: _discard_copy(item[2]))
+        return self._finish(context, finished, self._failed)
+
+    def job_discard(self, items):
+        for item in items:
+            _discard_copy(item[2])
+
+
+def _discard_copy(copy):
+    if copy.users == 0:
+        bpy.data.meshes.remove(copy)
+
+
+def menu_entry(self, context):
+    self.layout.operator(SKELFORM_OT_decompose_parts.bl_idname)
+
+
+classes = (SKELFORM_OT_decompose_parts,)
