@@ -85,7 +85,17 @@ endif()
 # is its own library and its tests build without OpenVDB.
 # Refinement, mapping and the entry point:
 set(SKELFORM_SKETCH_FRONT_SOURCES
-  ${SKELFORM_SRC}/sketch/sketch_types.cpp)
+  ${SKELFORM_SRC}/sketch/sketch_types.cpp
+  ${SKELFORM_SRC}/sketch/detail/polygon2d.cpp
+  ${SKELFORM_SRC}/sketch/refine_stroke.cpp
+  ${SKELFORM_SRC}/sketch/curve_fit.cpp
+  ${SKELFORM_SRC}/sketch/map_strokes.cpp
+  ${SKELFORM_SRC}/sketch/part_tree.cpp
+  ${SKELFORM_SRC}/sketch/mirror_element.cpp
+  ${SKELFORM_SRC}/sketch/build_sketch.cpp
+  # TEMPORARY: builders that throw "not built yet" until the element builders are merged;
+  # delete this line and the file then.
+  ${SKELFORM_SRC}/sketch/element_builders_pending.cpp)
 
 # Element geometry and skinning:
 set(SKELFORM_SKETCH_ELEMENT_SOURCES
