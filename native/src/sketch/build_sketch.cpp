@@ -9,6 +9,8 @@
 //   midline becomes a child of the body too).
 #include "skelform/sketch/build_sketch.h"
 
+#include <Eigen/Geometry>  // cross products
+
 #include <algorithm>
 #include <cmath>
 #include <string>

@@ -1,6 +1,8 @@
 // Mirrored copy of an element (mirror_element.h).
 #include "skelform/sketch/mirror_element.h"
 
+#include <Eigen/Geometry>  // cross products
+
 #include <utility>
 
 #include "skelform/core/errors.h"
