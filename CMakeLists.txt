@@ -112,7 +112,8 @@ if(SKELFORM_BUILD_PYTHON)
   find_package(pybind11 2.10 REQUIRED CONFIG)
   pybind11_add_module(_native MODULE
     ${CMAKE_CURRENT_SOURCE_DIR}/native/python/module.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_thumbnail.cpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_thumbnail.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_sketch.cpp)
   target_link_libraries(_native PRIVATE skelform_core skelform_sketch)
 endif()
 

@@ -148,4 +148,7 @@ struct PyDecomposeResult {
 // it once it exists.
 void bind_thumbnail(py::module_& m);
 
+// Sketch to elements (Pipeline B), native/python/bind_sketch.cpp.
+void bind_sketch(py::module_& m);
+
 }  // namespace skelform::python

@@ -718,5 +718,6 @@ PYBIND11_MODULE(_native, m) {
         py::arg("num_vertices") = py::none(),
         "Fan-triangulate polygons -> (triangles (M, 3) int32, triangle_face (M,) int32).");
   bind_thumbnail(m);  // thumbnail functions (native/python/bind_thumbnail.cpp, engineer E)
+  bind_sketch(m);     // sketch to elements, Pipeline B (native/python/bind_sketch.cpp)
   m.attr("__version__") = "0.1.0";
 }

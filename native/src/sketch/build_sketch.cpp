@@ -41,6 +41,32 @@ void to_world(ElementGeometry& g, const PlaneFrame& f) {
 
 std::string stroke_label(const SketchStroke& s, int i) { return std::string(to_string(s.kind)) + " " + std::to_string(i); }
 
+// Option checks up front, so a bad option is an error even when no stroke would reach the
+// step that uses it.
+void validate_options(const SketchOptions& o) {
+  auto length = [](double v, const char* name) {
+    if (!std::isfinite(v) || v < 0)
+      throw InvalidInputError(std::string(name) + " must be finite and >= 0 (0 = default), got " + std::to_string(v));
+  };
+  length(o.refine.unit, "unit");
+  length(o.refine.min_spacing, "min_spacing");
+  length(o.refine.max_gap, "max_gap");
+  length(o.refine.tolerance, "tolerance");
+  length(o.refine.relative_tolerance, "relative_tolerance");
+  length(o.fit.spacing, "fit_spacing");
+  length(o.mapping.min_size, "min_size");
+  length(o.element.prism_thickness, "prism_thickness");
+  if (!(o.fit.key_angle_degrees > 0 && o.fit.key_angle_degrees <= 180))
+    throw InvalidInputError("key_angle must be in (0, 180] degrees, got " + std::to_string(o.fit.key_angle_degrees));
+  if (!(o.mapping.containment > 0 && o.mapping.containment <= 1))
+    throw InvalidInputError("containment must be in (0, 1], got " + std::to_string(o.mapping.containment));
+  if (o.element.n_seg < 4 || o.element.n_seg % 2 != 0)
+    throw InvalidInputError("n_seg must be an even number >= 4 (caps need diametric ring vertices), got " +
+                            std::to_string(o.element.n_seg));
+  if (o.element.ellipsoid_stacks < 2)
+    throw InvalidInputError("ellipsoid_stacks must be >= 2, got " + std::to_string(o.element.ellipsoid_stacks));
+}
+
 }  // namespace
 
 void validate_frame(const PlaneFrame& f) {
@@ -67,6 +93,7 @@ Vec3 plane_to_world(const Vec3& p, const PlaneFrame& f) { return f.origin + p.x(
 SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneFrame& frame,
                           const SketchOptions& options, const Progress& progress) {
   validate_frame(frame);
+  validate_options(options);
   const int n = int(strokes.size());
   for (int i = 0; i < n; ++i) {
     const SketchStroke& s = strokes[std::size_t(i)];
@@ -99,7 +126,7 @@ SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneF
   result.unit = unit;
 
   progress.update("sketch_refine", 0.0);
-  RefineOptions refine = options.refine;
+  StrokeRefineOptions refine = options.refine;
   refine.unit = unit;
   std::vector<RefinedCurve> refined(static_cast<std::size_t>(n));
   std::vector<SketchStroke> mapped(static_cast<std::size_t>(n));

@@ -222,7 +222,7 @@ std::vector<int> turning_points(const Polyline2& points, bool closed, double tol
   return std::vector<int>(t.begin(), t.end());
 }
 
-RefinedCurve refine_stroke(const Polyline2& points, bool closed, const RefineOptions& options) {
+RefinedCurve refine_stroke(const Polyline2& points, bool closed, const StrokeRefineOptions& options) {
   check_option(options.unit, "unit");
   check_option(options.min_spacing, "min_spacing");
   check_option(options.max_gap, "max_gap");

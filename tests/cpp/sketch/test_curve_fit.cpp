@@ -17,7 +17,7 @@ using test::sample_polygon;
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 RefinedCurve refined_square(double noise = 0.0, double start = 0.0) {
-  RefineOptions o;
+  StrokeRefineOptions o;
   o.unit = std::sqrt(2.0) * 100 / 300;
   return refine_stroke(sample_polygon(rectangle(0, 0, 100, 100), 0.25, noise, start, 7), true, o);
 }
@@ -109,7 +109,7 @@ TEST(CurveFit, FeaturePreservingSquareHasFourKeyPoints) {
 }
 
 TEST(CurveFit, FeaturePreservingCircleHasNoKeyPointAndIsOneClosedCubic) {
-  RefineOptions o;
+  StrokeRefineOptions o;
   o.unit = 100 * std::sqrt(2.0) / 300;
   const RefinedCurve c = refine_stroke(circle_points(Vec2(0, 0), 50, 1000, 0.1), true, o);
   ASSERT_GE(c.turning.size(), 6u);

@@ -69,7 +69,7 @@ MappingResult map_raw(const std::vector<SketchStroke>& strokes) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  RefineOptions r;
+  StrokeRefineOptions r;
   r.unit = (hi - lo).norm() / 300;
   std::vector<SketchStroke> refined;
   for (const auto& s : strokes) refined.push_back({s.kind, refine_stroke(s.points, s.kind != StrokeKind::Skeleton, r).points});

@@ -23,8 +23,8 @@ double seg_dist(const Vec2& p, const Vec2& a, const Vec2& b) {
   return (p - (a + t * ab)).norm();
 }
 
-RefineOptions with_unit(double s) {
-  RefineOptions o;
+StrokeRefineOptions with_unit(double s) {
+  StrokeRefineOptions o;
   o.unit = s;
   return o;
 }
@@ -156,7 +156,7 @@ TEST(RefineStroke, LargerTauGivesASubsetOfTheTurningPoints) {
   // Through refine_stroke (rearrangement included) on the open stroke as well.
   std::vector<int> previous;
   for (double tau : {1.0, 2.0, 4.0, 8.0}) {
-    RefineOptions o = with_unit(0.5);
+    StrokeRefineOptions o = with_unit(0.5);
     o.tolerance = tau;
     const std::vector<int> t = refine_stroke(wiggle, false, o).turning;
     if (!previous.empty()) EXPECT_TRUE(std::includes(previous.begin(), previous.end(), t.begin(), t.end()));
@@ -177,7 +177,7 @@ TEST(RefineStroke, SquareStartedMidEdgeGivesFourControlPointsStartingAtACorner) 
 }
 
 TEST(RefineStroke, WithoutRearrangementTheMidEdgeStartStaysAControlPoint) {
-  RefineOptions o = with_unit(kUnit);
+  StrokeRefineOptions o = with_unit(kUnit);
   o.rearrange = false;
   const RefinedCurve c = refine_stroke(sample_polygon(kSquare, 0.25, 0.0, 0.5), true, o);
   EXPECT_EQ(c.turning.size(), 5u);  // Fig. 5.2a: S splits the edge (K_n, K_1)
@@ -224,7 +224,7 @@ TEST(RefineStroke, DegenerateAndInvalidInput) {
   EXPECT_EQ(one.points.size(), 1u);
   EXPECT_THROW(refine_stroke({}, false, {}), InvalidInputError);
   EXPECT_THROW(refine_stroke({Vec2(0, 0), Vec2(NAN, 1)}, false, {}), InvalidInputError);
-  RefineOptions bad;
+  StrokeRefineOptions bad;
   bad.tolerance = -1;
   EXPECT_THROW(refine_stroke({Vec2(0, 0), Vec2(1, 1)}, false, bad), InvalidInputError);
 }

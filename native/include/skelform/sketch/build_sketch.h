@@ -27,7 +27,7 @@ struct MirrorRequest {
 struct SketchOptions {
   // Refinement (§5.2). refine.unit = 0: the unit s is L/300, L the bounding-box diagonal of
   // all strokes; the same s is passed to the mapping and to the element builders.
-  RefineOptions refine;
+  StrokeRefineOptions refine;
   // Fit of the contours (skeletons get no fit; ellipse strokes are used as refined).
   FitOptions fit;
   // Containment and size thresholds (mapping.unit is overwritten with s).

@@ -16,7 +16,7 @@
 
 namespace skelform::sketch {
 
-struct RefineOptions {
+struct StrokeRefineOptions {
   // Sketch unit s. 0 = the stroke's own bounding-box diagonal / 300 (build_sketch always
   // passes the whole sketch's unit, so all strokes share one scale).
   double unit = 0;
@@ -50,7 +50,7 @@ struct RefinedCurve {
 // Steps 1-5 for one stroke. `closed` comes from the tool (contours, ellipses and closed-tube
 // skeletons are closed), never from the shape. Needs >= 1 point; a stroke whose points all
 // coincide comes back as one point with no turning points beyond index 0. Deterministic.
-RefinedCurve refine_stroke(const Polyline2& points, bool closed, const RefineOptions& options = {});
+RefinedCurve refine_stroke(const Polyline2& points, bool closed, const StrokeRefineOptions& options = {});
 
 // Steps 1-2 alone on an open point list (keeps the first and last point).
 Polyline2 resample_stroke(const Polyline2& points, double min_spacing, double max_gap);
