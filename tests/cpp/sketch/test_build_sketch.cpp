@@ -35,7 +35,7 @@ bool pending(const SketchResult& r) {
   return false;
 }
 
-TEST(BuildSketch, BuilderErrorsAndStrokeProblemsAreDiagnosticsOnTheRightStroke) {
+TEST(SketchBuild, BuilderErrorsAndStrokeProblemsAreDiagnosticsOnTheRightStroke) {
   const SketchResult r = build_sketch(sample_sketch());
   EXPECT_NEAR(r.unit, (Vec2(230, 180) - Vec2(-300, -30)).norm() / 300, 1e-9);
   bool orphan = false;
@@ -56,7 +56,7 @@ TEST(BuildSketch, BuilderErrorsAndStrokeProblemsAreDiagnosticsOnTheRightStroke) 
   }
 }
 
-TEST(BuildSketch, ArgumentErrorsThrow) {
+TEST(SketchBuild, ArgumentErrorsThrow) {
   auto s = sample_sketch();
   s[1].points = {Vec2(0, 0)};
   EXPECT_THROW(build_sketch(s), InvalidInputError);
@@ -78,7 +78,7 @@ TEST(BuildSketch, ArgumentErrorsThrow) {
   EXPECT_TRUE(build_sketch({}).elements.empty());
 }
 
-TEST(BuildSketch, FrameMapsPlaneToWorldAndBack) {
+TEST(SketchBuild, FrameMapsPlaneToWorldAndBack) {
   PlaneFrame f;
   const double c = std::cos(0.3), s = std::sin(0.3);
   f.origin = Vec3(1, 2, 3);
@@ -92,7 +92,7 @@ TEST(BuildSketch, FrameMapsPlaneToWorldAndBack) {
   EXPECT_LT((back[0] - Vec2(4, 5)).norm(), 1e-12);
 }
 
-TEST(BuildSketch, CancelStops) {
+TEST(SketchBuild, CancelStops) {
   CancelToken token;
   token.cancel();
   Progress p;
@@ -100,7 +100,7 @@ TEST(BuildSketch, CancelStops) {
   EXPECT_THROW(build_sketch(sample_sketch(), {}, {}, p), CancelledError);
 }
 
-TEST(BuildSketch, MirrorOfAnUnbuiltElementIsADiagnostic) {
+TEST(SketchBuild, MirrorOfAnUnbuiltElementIsADiagnostic) {
   SketchOptions o;
   o.mirrors = {{4, Vec2(0, 0), Vec2(0, 1)}};  // the orphan skeleton builds nothing
   const SketchResult r = build_sketch(sample_sketch(), {}, o);
@@ -109,7 +109,7 @@ TEST(BuildSketch, MirrorOfAnUnbuiltElementIsADiagnostic) {
   EXPECT_EQ(mirror, 1);
 }
 
-TEST(PartTree, LargestIsRootChildrenByContainmentNearestOtherwise) {
+TEST(SketchPartTree, LargestIsRootChildrenByContainmentNearestOtherwise) {
   // Body (large), head overlapping the body's top, an arm whose root is in the body, a hand
   // whose root is in the arm, a hat floating above the head.
   std::vector<PartTreeNode> n(5);
@@ -158,7 +158,7 @@ double signed_volume(const ElementGeometry& g) {
   return v;
 }
 
-TEST(MirrorElement, ReflectsAcrossTheAxisAndKeepsTheMeshOutward) {
+TEST(SketchMirrorElement, ReflectsAcrossTheAxisAndKeepsTheMeshOutward) {
   const ElementGeometry g = tetra();
   ASSERT_GT(signed_volume(g), 0);
   const ElementGeometry m = mirror_element(g, Vec2(0, 0), Vec2(0, 1));  // the line x = 0

@@ -40,7 +40,7 @@ FitOptions method(FitMethod m) {
   return o;
 }
 
-TEST(CurveFit, LineFitKeepsTheSquaresArea) {
+TEST(SketchCurveFit, LineFitKeepsTheSquaresArea) {
   const RefinedCurve c = refined_square();
   const Polyline2 line = fit_curve(c, method(FitMethod::Line));
   ASSERT_EQ(line.size(), 4u);
@@ -49,7 +49,7 @@ TEST(CurveFit, LineFitKeepsTheSquaresArea) {
   EXPECT_NEAR(std::abs(test::polygon_area(fit_curve(refined_square(0.3, 0.5), method(FitMethod::Line)))), 1e4, 150);
 }
 
-TEST(CurveFit, NaturalCubicInterpolatesWithZeroSecondDerivativeAtTheEnds) {
+TEST(SketchCurveFit, NaturalCubicInterpolatesWithZeroSecondDerivativeAtTheEnds) {
   const Polyline2 k{Vec2(0, 0), Vec2(10, 5), Vec2(25, -3), Vec2(30, 10), Vec2(50, 0)};
   const CubicSpline2 s = natural_cubic_spline(k);
   ASSERT_EQ(s.knots.size(), k.size());
@@ -70,7 +70,7 @@ TEST(CurveFit, NaturalCubicInterpolatesWithZeroSecondDerivativeAtTheEnds) {
   EXPECT_LT((fitted.front() - c.points[0]).norm(), 1e-12);
 }
 
-TEST(CurveFit, CollinearInputStaysCollinear) {
+TEST(SketchCurveFit, CollinearInputStaysCollinear) {
   const RefinedCurve c = refine_stroke(test::line_points(Vec2(0, 0), Vec2(80, 60), 500), false, {});
   RefinedCurve with_mid = c;  // force an interior control point so the fits have work to do
   with_mid.turning = {0, int(c.points.size()) / 3, int(c.points.size()) - 1};
@@ -82,7 +82,7 @@ TEST(CurveFit, CollinearInputStaysCollinear) {
   }
 }
 
-TEST(CurveFit, QuadraticBezierPassesThroughTheMidArcPoint) {
+TEST(SketchCurveFit, QuadraticBezierPassesThroughTheMidArcPoint) {
   // An arc from (0,0) to (100,0) bulging to y = 20: the piece interpolates the mid-arc point.
   Polyline2 arc;
   for (int i = 0; i <= 200; ++i) {
@@ -101,14 +101,14 @@ TEST(CurveFit, QuadraticBezierPassesThroughTheMidArcPoint) {
   EXPECT_LT((f.back() - Vec2(100, 0)).norm(), 1e-12);
 }
 
-TEST(CurveFit, FeaturePreservingSquareHasFourKeyPoints) {
+TEST(SketchCurveFit, FeaturePreservingSquareHasFourKeyPoints) {
   const RefinedCurve c = refined_square(0.2, 0.5);
   EXPECT_EQ(feature_key_points(control(c), true, 120).size(), 4u);
   const Polyline2 f = fit_curve(c, {});
   EXPECT_EQ(f.size(), 4u);  // four key points, no regular point between: four lines
 }
 
-TEST(CurveFit, FeaturePreservingCircleHasNoKeyPointAndIsOneClosedCubic) {
+TEST(SketchCurveFit, FeaturePreservingCircleHasNoKeyPointAndIsOneClosedCubic) {
   StrokeRefineOptions o;
   o.unit = 100 * std::sqrt(2.0) / 300;
   const RefinedCurve c = refine_stroke(circle_points(Vec2(0, 0), 50, 1000, 0.1), true, o);
@@ -119,7 +119,7 @@ TEST(CurveFit, FeaturePreservingCircleHasNoKeyPointAndIsOneClosedCubic) {
   EXPECT_GT(f.size(), 100u);  // dense
 }
 
-TEST(CurveFit, FeaturePreservingDHasTwoKeyPoints) {
+TEST(SketchCurveFit, FeaturePreservingDHasTwoKeyPoints) {
   // Straight back from (0, 100) down to (0, 0), then a half circle of radius 50 back up.
   Polyline2 d;
   for (int i = 0; i < 400; ++i) d.push_back(Vec2(0, 100 - 0.25 * i));
@@ -138,7 +138,7 @@ TEST(CurveFit, FeaturePreservingDHasTwoKeyPoints) {
   for (int i : keys) EXPECT_NEAR(k[std::size_t(i)].x(), 0, 2);
 }
 
-TEST(CurveFit, FeaturePreservingFlagsTheSCurveInflection) {
+TEST(SketchCurveFit, FeaturePreservingFlagsTheSCurveInflection) {
   Polyline2 s;
   for (int i = 0; i <= 800; ++i) {
     const double x = i * 0.25;
@@ -163,7 +163,7 @@ TEST(CurveFit, FeaturePreservingFlagsTheSCurveInflection) {
   EXPECT_EQ(feature_key_points(control(h), false, 120).size(), 2u);
 }
 
-TEST(CurveFit, AngleThresholdIsAnOption) {
+TEST(SketchCurveFit, AngleThresholdIsAnOption) {
   // A regular hexagon: 120-degree corners are key only when the threshold exceeds 120.
   Polyline2 hex;
   for (int i = 0; i < 6; ++i) hex.push_back(50 * Vec2(std::cos(test::kPi * i / 3), std::sin(test::kPi * i / 3)));
@@ -174,7 +174,7 @@ TEST(CurveFit, AngleThresholdIsAnOption) {
   EXPECT_THROW(fit_curve(refined_square(), bad), InvalidInputError);
 }
 
-TEST(CurveFit, EveryFitKeepsTheControlPoints) {
+TEST(SketchCurveFit, EveryFitKeepsTheControlPoints) {
   const RefinedCurve c = refined_square(0.2, 0.4);
   for (FitMethod m : {FitMethod::QuadraticBezier, FitMethod::NaturalCubic, FitMethod::Line, FitMethod::FeaturePreserving}) {
     const Polyline2 f = fit_curve(c, method(m));

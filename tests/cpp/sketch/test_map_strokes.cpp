@@ -99,7 +99,7 @@ void expect_every_order(const std::vector<SketchStroke>& strokes, ElementKind ki
   } while (std::next_permutation(order.begin(), order.end()));
 }
 
-TEST(MapStrokes, EachFigure56FixtureInEveryStrokeOrder) {
+TEST(SketchMapStrokes, EachFigure56FixtureInEveryStrokeOrder) {
   expect_every_order(open_tube(Vec2(0, 0)), ElementKind::OpenTube);
   expect_every_order(closed_tube(Vec2(0, 0)), ElementKind::ClosedTube);
   expect_every_order(ellipsoid(Vec2(0, 0)), ElementKind::Ellipsoid);
@@ -107,7 +107,7 @@ TEST(MapStrokes, EachFigure56FixtureInEveryStrokeOrder) {
   expect_every_order(complex_prism(Vec2(0, 0)), ElementKind::ComplexPrism);
 }
 
-TEST(MapStrokes, AllFiveFixturesInOneSketchInShuffledOrders) {
+TEST(SketchMapStrokes, AllFiveFixturesInOneSketchInShuffledOrders) {
   std::vector<SketchStroke> all;
   for (auto part : {open_tube(Vec2(0, 0)), closed_tube(Vec2(200, 0)), ellipsoid(Vec2(400, 0)), prism(Vec2(0, 200)),
                     complex_prism(Vec2(200, 200))})
@@ -137,7 +137,7 @@ TEST(MapStrokes, AllFiveFixturesInOneSketchInShuffledOrders) {
   }
 }
 
-TEST(MapStrokes, TheToolNotClosednessDecidesTheKind) {
+TEST(SketchMapStrokes, TheToolNotClosednessDecidesTheKind) {
   // A contour drawn open (a "C" missing a quarter) is still a prism; an ellipse-tool rectangle
   // is an ellipsoid; an elliptic contour is a prism; a closed skeleton loop in a contour with no
   // hole is an open tube's skeleton.
@@ -176,7 +176,7 @@ void expect_bystanders(const MappingResult& r) {
   EXPECT_EQ(prisms, 1);
 }
 
-TEST(MapStrokes, SkeletonOutsideEveryContour) {
+TEST(SketchMapStrokes, SkeletonOutsideEveryContour) {
   int k = 0;
   const MappingResult r = with_bystanders({skeleton(line_points(Vec2(-200, -200), Vec2(-100, -150), 100))}, k);
   expect_bystanders(r);
@@ -185,7 +185,7 @@ TEST(MapStrokes, SkeletonOutsideEveryContour) {
   EXPECT_NE(r.diagnostics[0].message.find("outside every contour"), std::string::npos);
 }
 
-TEST(MapStrokes, TwoSkeletonsInOneContour) {
+TEST(SketchMapStrokes, TwoSkeletonsInOneContour) {
   int k = 0;
   const MappingResult r = with_bystanders({contour(sample_polygon(rectangle(-200, -100, -50, -20), 0.5)),
                                            skeleton(line_points(Vec2(-190, -40), Vec2(-60, -40), 100)),
@@ -200,7 +200,7 @@ TEST(MapStrokes, TwoSkeletonsInOneContour) {
   EXPECT_EQ(tubes, 1);
 }
 
-TEST(MapStrokes, TwoHolesInOneContour) {
+TEST(SketchMapStrokes, TwoHolesInOneContour) {
   int k = 0;
   const MappingResult r = with_bystanders({contour(sample_polygon(rectangle(-300, -100, -50, 0), 0.5)),
                                            contour(sample_polygon(rectangle(-280, -80, -200, -20), 0.5)),
@@ -212,7 +212,7 @@ TEST(MapStrokes, TwoHolesInOneContour) {
   EXPECT_NE(r.diagnostics[0].message.find("hole"), std::string::npos);
 }
 
-TEST(MapStrokes, SelfIntersectingContour) {
+TEST(SketchMapStrokes, SelfIntersectingContour) {
   // A figure-eight (bow tie) drawn as one contour.
   int k = 0;
   const MappingResult r = with_bystanders(
@@ -223,7 +223,7 @@ TEST(MapStrokes, SelfIntersectingContour) {
   EXPECT_NE(r.diagnostics[0].message.find("crosses itself"), std::string::npos);
 }
 
-TEST(MapStrokes, ContourTooSmallToBuild) {
+TEST(SketchMapStrokes, ContourTooSmallToBuild) {
   // The sketch is ~ 500 across, s ~ 2.2: a 5 x 5 contour is under 5 s.
   int k = 0;
   const MappingResult r = with_bystanders({contour(sample_polygon(rectangle(-100, -100, -95, -95), 0.2)),
@@ -236,7 +236,7 @@ TEST(MapStrokes, ContourTooSmallToBuild) {
   EXPECT_NE(r.diagnostics[0].message.find("too small"), std::string::npos);
 }
 
-TEST(MapStrokes, SkeletonInsideAHoleAndSkeletonNotAroundTheHole) {
+TEST(SketchMapStrokes, SkeletonInsideAHoleAndSkeletonNotAroundTheHole) {
   int k = 0;
   const MappingResult r = with_bystanders({contour(sample_polygon(rectangle(-300, -100, -50, 0), 0.5)),
                                            contour(sample_polygon(rectangle(-280, -80, -200, -20), 0.5)),
@@ -257,7 +257,7 @@ TEST(MapStrokes, SkeletonInsideAHoleAndSkeletonNotAroundTheHole) {
   EXPECT_EQ(complex, 1);
 }
 
-TEST(MapStrokes, HandDrawnVariantsMapToTheSameKinds) {
+TEST(SketchMapStrokes, HandDrawnVariantsMapToTheSameKinds) {
   // Noise, a gap before the start, an overshoot past it and doubled-back ends on every stroke.
   auto hand = [](Polyline2 p, uint64_t seed, bool closed) {
     test::Noise rng;
@@ -292,7 +292,7 @@ TEST(MapStrokes, HandDrawnVariantsMapToTheSameKinds) {
   }
 }
 
-TEST(MapStrokes, BadOptions) {
+TEST(SketchMapStrokes, BadOptions) {
   MappingOptions o;
   EXPECT_THROW(map_strokes({}, o), InvalidInputError);  // unit 0
   o.unit = 1;

@@ -60,7 +60,7 @@ void expect_corners(const RefinedCurve& c, const Polyline2& corners, double tol)
 const Polyline2 kSquare = rectangle(0, 0, 100, 100);
 const double kUnit = std::sqrt(2.0) * 100 / 300;  // L / 300 of the square
 
-TEST(RefineStroke, SpacingWithinOneToTwoUnitsOnDenseNoisyAndSparseStrokes) {
+TEST(SketchRefineStroke, SpacingWithinOneToTwoUnitsOnDenseNoisyAndSparseStrokes) {
   // Dense noisy circle drawn with a gap at the end, sparse polygon (gaps to split), open line.
   Polyline2 circle = circle_points(Vec2(50, 50), 50, 3000, 0.1);
   circle.resize(circle.size() * 95 / 100);  // 5 % of the perimeter missing: ~16 s of gap
@@ -69,7 +69,7 @@ TEST(RefineStroke, SpacingWithinOneToTwoUnitsOnDenseNoisyAndSparseStrokes) {
   expect_spacing(refine_stroke(line_points(Vec2(0, 0), Vec2(100, 30), 2000, 0.05), false, with_unit(kUnit)), kUnit);
 }
 
-TEST(RefineStroke, ContoursEndWithinTwoUnitsOfTheirStart) {
+TEST(SketchRefineStroke, ContoursEndWithinTwoUnitsOfTheirStart) {
   for (double missing : {0.0, 0.02, 0.1, 0.25}) {
     Polyline2 p = sample_polygon(kSquare, 0.2, 0.05);
     p.resize(std::size_t(double(p.size()) * (1 - missing)));
@@ -80,14 +80,14 @@ TEST(RefineStroke, ContoursEndWithinTwoUnitsOfTheirStart) {
   }
 }
 
-TEST(RefineStroke, ClosedTubeSkeletonLoopIsClosedToo) {
+TEST(SketchRefineStroke, ClosedTubeSkeletonLoopIsClosedToo) {
   Polyline2 loop = circle_points(Vec2(0, 0), 40, 800, 0.1);
   loop.resize(700);  // drawn as an open arc of 315 degrees
   const RefinedCurve c = refine_stroke(loop, true, with_unit(80.0 * std::sqrt(2.0) / 300));
   EXPECT_LE((c.points.back() - c.points.front()).norm(), 2 * 80.0 * std::sqrt(2.0) / 300 + 1e-9);
 }
 
-TEST(RefineStroke, NoTurningPointsOnAStraightStroke) {
+TEST(SketchRefineStroke, NoTurningPointsOnAStraightStroke) {
   for (double noise : {0.0, 0.1, 0.3}) {
     const RefinedCurve c = refine_stroke(line_points(Vec2(0, 0), Vec2(100, 40), 1000, noise), false, with_unit(0.36));
     ASSERT_GE(c.points.size(), 2u);
@@ -95,7 +95,7 @@ TEST(RefineStroke, NoTurningPointsOnAStraightStroke) {
   }
 }
 
-TEST(RefineStroke, NoisySquareHasExactlyItsFourCorners) {
+TEST(SketchRefineStroke, NoisySquareHasExactlyItsFourCorners) {
   for (uint64_t seed : {1u, 2u, 3u, 4u})
     for (double start : {0.0, 0.3, 0.5}) {
       const RefinedCurve c = refine_stroke(sample_polygon(kSquare, 0.25, 0.3, start, seed), true, with_unit(kUnit));
@@ -103,7 +103,7 @@ TEST(RefineStroke, NoisySquareHasExactlyItsFourCorners) {
     }
 }
 
-TEST(RefineStroke, EverySubCurveWithinTauOfItsChord) {
+TEST(SketchRefineStroke, EverySubCurveWithinTauOfItsChord) {
   // A wiggly open stroke and a closed blob.
   Polyline2 wiggle;
   for (int i = 0; i <= 2000; ++i) {
@@ -130,7 +130,7 @@ TEST(RefineStroke, EverySubCurveWithinTauOfItsChord) {
   }
 }
 
-TEST(RefineStroke, LargerTauGivesASubsetOfTheTurningPoints) {
+TEST(SketchRefineStroke, LargerTauGivesASubsetOfTheTurningPoints) {
   Polyline2 wiggle;
   for (int i = 0; i <= 1500; ++i) {
     const double x = i * 0.1;
@@ -164,7 +164,7 @@ TEST(RefineStroke, LargerTauGivesASubsetOfTheTurningPoints) {
   }
 }
 
-TEST(RefineStroke, SquareStartedMidEdgeGivesFourControlPointsStartingAtACorner) {
+TEST(SketchRefineStroke, SquareStartedMidEdgeGivesFourControlPointsStartingAtACorner) {
   for (double start : {0.5, 0.37}) {
     const RefinedCurve c = refine_stroke(sample_polygon(kSquare, 0.25, 0.2, start, 9), true, with_unit(kUnit));
     ASSERT_EQ(c.turning.size(), 4u);
@@ -176,14 +176,14 @@ TEST(RefineStroke, SquareStartedMidEdgeGivesFourControlPointsStartingAtACorner) 
   }
 }
 
-TEST(RefineStroke, WithoutRearrangementTheMidEdgeStartStaysAControlPoint) {
+TEST(SketchRefineStroke, WithoutRearrangementTheMidEdgeStartStaysAControlPoint) {
   StrokeRefineOptions o = with_unit(kUnit);
   o.rearrange = false;
   const RefinedCurve c = refine_stroke(sample_polygon(kSquare, 0.25, 0.0, 0.5), true, o);
   EXPECT_EQ(c.turning.size(), 5u);  // Fig. 5.2a: S splits the edge (K_n, K_1)
 }
 
-TEST(RefineStroke, OvershootPastTheStartIsTrimmed) {
+TEST(SketchRefineStroke, OvershootPastTheStartIsTrimmed) {
   // The pen runs 15 units past the start along the first edge, 1 unit beside it (crossing it
   // on the way back up would be a self-crossing; this one crosses: it ends below the edge).
   Polyline2 p = sample_polygon(kSquare, 0.25, 0.05);
@@ -199,7 +199,7 @@ TEST(RefineStroke, OvershootPastTheStartIsTrimmed) {
   EXPECT_NEAR(std::abs(test::polygon_area(d.points)), 1e4, 100);
 }
 
-TEST(RefineStroke, DoubledBackEndsAreTrimmed) {
+TEST(SketchRefineStroke, DoubledBackEndsAreTrimmed) {
   // An open stroke that goes to (100, 0) and comes 20 units back over itself, and starts with a
   // 10-unit retrace too.
   Polyline2 p;
@@ -219,7 +219,7 @@ TEST(RefineStroke, DoubledBackEndsAreTrimmed) {
   expect_corners(d, kSquare, 3.0);
 }
 
-TEST(RefineStroke, DegenerateAndInvalidInput) {
+TEST(SketchRefineStroke, DegenerateAndInvalidInput) {
   const RefinedCurve one = refine_stroke({Vec2(1, 1), Vec2(1, 1), Vec2(1, 1)}, true, {});
   EXPECT_EQ(one.points.size(), 1u);
   EXPECT_THROW(refine_stroke({}, false, {}), InvalidInputError);
@@ -229,7 +229,7 @@ TEST(RefineStroke, DegenerateAndInvalidInput) {
   EXPECT_THROW(refine_stroke({Vec2(0, 0), Vec2(1, 1)}, false, bad), InvalidInputError);
 }
 
-TEST(RefineStroke, Deterministic) {
+TEST(SketchRefineStroke, Deterministic) {
   const Polyline2 p = sample_polygon(kSquare, 0.25, 0.3, 0.3, 11);
   const RefinedCurve a = refine_stroke(p, true, {}), b = refine_stroke(p, true, {});
   EXPECT_EQ(a.points, b.points);
