@@ -86,7 +86,7 @@ endif()
 # Refinement, mapping and the entry point:
 set(SKELFORM_SKETCH_FRONT_SOURCES
   ${SKELFORM_SRC}/sketch/sketch_types.cpp
-  ${SKELFORM_SRC}/sketch/detail/polygon2d.cpp
+  ${SKELFORM_SRC}/sketch/detail/stroke_polygon.cpp
   ${SKELFORM_SRC}/sketch/refine_stroke.cpp
   ${SKELFORM_SRC}/sketch/curve_fit.cpp
   ${SKELFORM_SRC}/sketch/map_strokes.cpp

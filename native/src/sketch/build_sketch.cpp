@@ -15,7 +15,7 @@
 #include <cmath>
 #include <string>
 
-#include "detail/polygon2d.h"
+#include "detail/stroke_polygon.h"
 #include "skelform/sketch/mirror_element.h"
 #include "skelform/sketch/part_tree.h"
 
@@ -24,7 +24,7 @@ namespace skelform::sketch {
 namespace {
 
 Polyline2 counter_clockwise(Polyline2 p) {
-  if (detail::signed_area(p) < 0) std::reverse(p.begin(), p.end());
+  if (front_detail::signed_area(p) < 0) std::reverse(p.begin(), p.end());
   return p;
 }
 
@@ -119,7 +119,7 @@ SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneF
   // The sketch unit s = L / 300 (refine_stroke.h).
   Polyline2 all;
   for (const SketchStroke& s : strokes) all.insert(all.end(), s.points.begin(), s.points.end());
-  const double diagonal = detail::bounding_box(all).diagonal();
+  const double diagonal = front_detail::bounding_box(all).diagonal();
   double unit = options.refine.unit > 0 ? options.refine.unit : diagonal / 300.0;
   if (!(unit > 0) || !std::isfinite(unit))
     throw InvalidInputError("all points of the sketch coincide: draw strokes with some extent");

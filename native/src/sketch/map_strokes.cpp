@@ -20,14 +20,14 @@
 #include <functional>
 #include <sstream>
 
-#include "detail/polygon2d.h"
+#include "detail/stroke_polygon.h"
 #include "skelform/core/errors.h"
 
 namespace skelform::sketch {
 
 namespace {
 
-using detail::Box2;
+using front_detail::Box2;
 
 std::string number(double v) {
   std::ostringstream s;
@@ -47,7 +47,7 @@ bool holds(const Polyline2& polygon, const Box2& box, const Polyline2& points, d
   std::size_t inside = 0, tested = 0;
   for (const Vec2& p : points) {
     ++tested;
-    if (box.contains(p) && detail::point_in_polygon(p, polygon)) ++inside;
+    if (box.contains(p) && front_detail::point_in_polygon(p, polygon)) ++inside;
     if (inside >= need) return true;
     if (inside + (points.size() - tested) < need) return false;
   }
@@ -78,9 +78,9 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
   std::vector<Box2> box(static_cast<std::size_t>(n));
   std::vector<double> area(static_cast<std::size_t>(n), 0.0);
   for (int i = 0; i < n; ++i) {
-    box[std::size_t(i)] = detail::bounding_box(strokes[std::size_t(i)].points);
+    box[std::size_t(i)] = front_detail::bounding_box(strokes[std::size_t(i)].points);
     if (strokes[std::size_t(i)].kind == StrokeKind::Contour)
-      area[std::size_t(i)] = std::abs(detail::signed_area(strokes[std::size_t(i)].points));
+      area[std::size_t(i)] = std::abs(front_detail::signed_area(strokes[std::size_t(i)].points));
   }
 
   // Container of every contour and skeleton: the smallest-area contour holding it.
@@ -118,7 +118,7 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
     if (st.points.size() < 3 || narrow < min_size) {
       fault[std::size_t(i)] = std::string(what) + " is too small to build: " + number(narrow) + " across, at least " +
                               number(min_size) + " (5 sketch units) needed; draw it larger";
-    } else if (st.kind == StrokeKind::Contour && detail::polygon_self_intersects(st.points)) {
+    } else if (st.kind == StrokeKind::Contour && front_detail::polygon_self_intersects(st.points)) {
       fault[std::size_t(i)] = "contour crosses itself: redraw it as one loop without a figure-eight or a knot";
     }
   }
@@ -136,7 +136,7 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
       } else if (depth_of(c) % 2 == 1) {
         report(i, "skeleton lies inside the hole contour " + std::to_string(c) +
                       ": draw a closed tube's skeleton between its outer and inner contour");
-      } else if (detail::polyline_length(st.points, false) < 2 * s || st.points.size() < 2) {
+      } else if (front_detail::polyline_length(st.points, false) < 2 * s || st.points.size() < 2) {
         report(i, "skeleton is too short to build (under 2 sketch units): draw it along the tube");
       } else {
         skeletons[std::size_t(c)].push_back(i);
@@ -165,7 +165,7 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
     });
     std::vector<int>& k = skeletons[std::size_t(i)];
     std::vector<double> length(static_cast<std::size_t>(n), 0.0);
-    for (int j : k) length[std::size_t(j)] = detail::polyline_length(strokes[std::size_t(j)].points, false);
+    for (int j : k) length[std::size_t(j)] = front_detail::polyline_length(strokes[std::size_t(j)].points, false);
     std::sort(k.begin(), k.end(), [&](int a, int b) {
       return length[std::size_t(a)] != length[std::size_t(b)] ? length[std::size_t(a)] > length[std::size_t(b)] : a < b;
     });
@@ -196,7 +196,7 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
       e.kind = ElementKind::ComplexPrism;
     } else {
       const Polyline2& loop = strokes[std::size_t(skel)].points;
-      if (holds(loop, detail::bounding_box(loop), strokes[std::size_t(hole)].points, options.containment)) {
+      if (holds(loop, front_detail::bounding_box(loop), strokes[std::size_t(hole)].points, options.containment)) {
         e.kind = ElementKind::ClosedTube;
       } else {
         report(skel, "skeleton does not go around the hole contour " + std::to_string(hole) +

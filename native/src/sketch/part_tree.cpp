@@ -6,7 +6,7 @@
 #include <limits>
 #include <numeric>
 
-#include "detail/polygon2d.h"
+#include "detail/stroke_polygon.h"
 
 namespace skelform::sketch {
 
@@ -15,7 +15,7 @@ std::vector<int> build_part_tree(const std::vector<PartTreeNode>& nodes) {
   std::vector<int> parent(n, -1);
   if (n < 2) return parent;
   std::vector<double> area(n);
-  for (std::size_t i = 0; i < n; ++i) area[i] = std::abs(detail::signed_area(nodes[i].outline));
+  for (std::size_t i = 0; i < n; ++i) area[i] = std::abs(front_detail::signed_area(nodes[i].outline));
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return area[a] > area[b]; });
@@ -28,10 +28,10 @@ std::vector<int> build_part_tree(const std::vector<PartTreeNode>& nodes) {
       const std::size_t c = order[q];
       const Polyline2& outline = nodes[c].outline;
       if (outline.size() < 3) continue;
-      if (detail::point_in_polygon(root, outline)) {
+      if (front_detail::point_in_polygon(root, outline)) {
         if (holder < 0 || area[c] < area[std::size_t(holder)]) holder = int(c);
       }
-      const double d = detail::distance_to_polygon(root, outline);
+      const double d = front_detail::distance_to_polygon(root, outline);
       if (d < best) {
         best = d;
         nearest = int(c);

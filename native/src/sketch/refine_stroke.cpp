@@ -34,14 +34,14 @@
 #include <string>
 #include <utility>
 
-#include "detail/polygon2d.h"
+#include "detail/stroke_polygon.h"
 #include "skelform/core/errors.h"
 
 namespace skelform::sketch {
 
 namespace {
 
-using detail::distance_to_segment;
+using front_detail::distance_to_segment;
 
 std::vector<double> arc_lengths(const Polyline2& p) {
   std::vector<double> a(p.size(), 0.0);
@@ -63,7 +63,7 @@ void append_with_gap(Polyline2& out, const Vec2& b, double min_spacing, double m
 // Choice (doubled-back ends): see the ledger. Drops end points that retrace the stroke.
 void trim_doubled_back_end(Polyline2& p, double s) {
   if (p.size() < 4) return;
-  const double half = 0.5 * detail::polyline_length(p, false);
+  const double half = 0.5 * front_detail::polyline_length(p, false);
   while (p.size() >= 4) {
     const std::vector<double> a = arc_lengths(p);
     const std::size_t e = p.size() - 1;
@@ -95,7 +95,7 @@ Polyline2 trim_overshoot(const Polyline2& p, double max_gap) {
   for (std::size_t i = 0; i < head_end; ++i) {
     for (std::size_t j = n - 1; j-- > tail_begin;) {
       if (j <= i + 1) break;
-      if (auto hit = detail::segment_intersection(p[i], p[i + 1], p[j], p[j + 1])) {
+      if (auto hit = front_detail::segment_intersection(p[i], p[i + 1], p[j], p[j + 1])) {
         Polyline2 loop;
         loop.push_back(p[i] + hit->t * (p[i + 1] - p[i]));
         for (std::size_t k = i + 1; k <= j; ++k) loop.push_back(p[k]);
@@ -234,7 +234,7 @@ RefinedCurve refine_stroke(const Polyline2& points, bool closed, const StrokeRef
 
   RefinedCurve out;
   out.closed = closed;
-  const double diag = detail::bounding_box(points).diagonal();
+  const double diag = front_detail::bounding_box(points).diagonal();
   const double s = options.unit > 0 ? options.unit : diag / 300.0;
   out.unit = s;
   if (s <= 0 || diag == 0) {  // every point coincides: nothing to refine
@@ -259,7 +259,7 @@ RefinedCurve refine_stroke(const Polyline2& points, bool closed, const StrokeRef
 
   const double tau =
       options.tolerance > 0 ? options.tolerance
-                            : std::max(2.0 * s, options.relative_tolerance * detail::bounding_box(p).diagonal());
+                            : std::max(2.0 * s, options.relative_tolerance * front_detail::bounding_box(p).diagonal());
   out.tolerance = tau;
   std::vector<int> t = turning_points(p, closed, tau);
 

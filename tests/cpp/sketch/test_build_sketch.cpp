@@ -7,7 +7,7 @@
 #include <atomic>
 #include <cmath>
 
-#include "sketch_test_util.h"
+#include "front_test_util.h"
 #include "skelform/core/errors.h"
 #include "skelform/sketch/build_sketch.h"
 #include "skelform/sketch/mirror_element.h"

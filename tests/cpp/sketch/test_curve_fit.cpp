@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "sketch_test_util.h"
+#include "front_test_util.h"
 #include "skelform/core/errors.h"
 #include "skelform/sketch/curve_fit.h"
 

@@ -6,7 +6,7 @@
 #include <map>
 #include <numeric>
 
-#include "sketch_test_util.h"
+#include "front_test_util.h"
 #include "skelform/core/errors.h"
 #include "skelform/sketch/map_strokes.h"
 #include "skelform/sketch/refine_stroke.h"

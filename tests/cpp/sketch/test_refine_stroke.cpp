@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <set>
 
-#include "sketch_test_util.h"
+#include "front_test_util.h"
 #include "skelform/core/errors.h"
 #include "skelform/sketch/refine_stroke.h"
 

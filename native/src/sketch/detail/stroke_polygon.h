@@ -1,6 +1,7 @@
-// Private 2D polygon helpers of the sketch family: area, bounding box, point-in-polygon,
-// segment crossings and the self-intersection test. Polygons are closed point lists without
-// the repeated first point.
+// Private 2D polygon helpers of the sketch front half (refinement, mapping, part tree): area,
+// bounding box, point-in-polygon, segment crossings and the self-intersection test. Polygons are
+// closed point lists without the repeated first point. Own namespace (front_detail) so these
+// never clash with the element builders' private helpers.
 #pragma once
 
 #include <optional>
@@ -8,7 +9,7 @@
 
 #include "skelform/sketch/sketch_types.h"
 
-namespace skelform::sketch::detail {
+namespace skelform::sketch::front_detail {
 
 struct Box2 {
   Vec2 lo{0, 0};
@@ -46,4 +47,4 @@ bool polygon_self_intersects(const Polyline2& polygon);
 // Arc length of a polyline (closed adds the closing edge).
 double polyline_length(const Polyline2& points, bool closed);
 
-}  // namespace skelform::sketch::detail
+}  // namespace skelform::sketch::front_detail

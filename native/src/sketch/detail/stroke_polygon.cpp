@@ -1,12 +1,12 @@
-// Private 2D polygon helpers of the sketch family (polygon2d.h).
-#include "polygon2d.h"
+// Private 2D polygon helpers of the sketch family (stroke_polygon.h).
+#include "stroke_polygon.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 
-namespace skelform::sketch::detail {
+namespace skelform::sketch::front_detail {
 
 namespace {
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -109,4 +109,4 @@ double polyline_length(const Polyline2& points, bool closed) {
   return len;
 }
 
-}  // namespace skelform::sketch::detail
+}  // namespace skelform::sketch::front_detail
