@@ -186,15 +186,34 @@ def test_3d_points_in_a_tilted_frame_match_plane_points(sketch):
     m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = frame.u, frame.v, frame.normal, frame.origin
     for f in (m, (frame.origin, frame.u, frame.v), {"origin": frame.origin, "u": frame.u, "v": frame.v}):
         assert [d.message for d in sketch.build(lifted, frame=f).diagnostics] == [d.message for d in b.diagnostics]
-    if not b.pending:
-        for e in b.elements:
-            off_plane = (e.vertices - frame.origin) @ frame.normal
-            assert np.abs(off_plane).max() <= 60  # depth only within the thickest element
-            ea = next(x for x in a.elements if x.strokes == e.strokes)
-            # World = origin + x u + y v + z n of the flat build's vertices.
-            world = frame.origin + ea.vertices[:, :1] * frame.u + ea.vertices[:, 1:2] * frame.v \
-                + ea.vertices[:, 2:3] * frame.normal
-            assert np.allclose(world, e.vertices, atol=1e-6 * a.unit * 300)
+    if b.pending:
+        return
+    assert [e.strokes for e in a.elements] == [e.strokes for e in b.elements]
+    for ea, eb in zip(a.elements, b.elements):
+        # Back in plane coordinates, the tilted build is the flat one (up to the refinement's
+        # rounding-sensitive choices): same extent, same volume, same depth range.
+        local = np.c_[(eb.vertices - frame.origin) @ frame.u, (eb.vertices - frame.origin) @ frame.v,
+                      (eb.vertices - frame.origin) @ frame.normal]
+        assert np.allclose(local.min(0), ea.vertices.min(0), atol=2 * a.unit)
+        assert np.allclose(local.max(0), ea.vertices.max(0), atol=2 * a.unit)
+        assert mesh_volume(eb.vertices, eb.faces) == pytest.approx(mesh_volume(ea.vertices, ea.faces), rel=0.01)
+        assert np.allclose(eb.root, frame.origin + ea.root[0] * frame.u + ea.root[1] * frame.v, atol=2 * a.unit)
+
+
+def test_vertical_frame_is_exact(sketch):
+    """A frame whose axes are coordinate axes projects exactly: world = (x, 0, y) of the flat build."""
+    frame = sketch.Frame(u=(1.0, 0.0, 0.0), v=(0.0, 0.0, 1.0))  # the plane y = 0, normal -Y
+    assert np.array_equal(frame.normal, [0.0, -1.0, 0.0])
+    flat = five_elements()
+    lifted = [(k, np.c_[p[:, 0], np.full(len(p), 0.25), p[:, 1]]) for k, p in flat]  # 0.25 off the plane
+    a, b = sketch.build(flat), sketch.build(lifted, frame=frame)
+    assert [(d.stroke, d.message) for d in a.diagnostics] == [(d.stroke, d.message) for d in b.diagnostics]
+    for ea, eb in zip(a.elements, b.elements):
+        assert np.array_equal(eb.vertices, np.c_[ea.vertices[:, 0], -ea.vertices[:, 2], ea.vertices[:, 1]])
+        assert np.array_equal(eb.faces, ea.faces)
+        assert np.array_equal(eb.segment_frames.axis,
+                              np.c_[ea.segment_frames.axis[:, 0], -ea.segment_frames.axis[:, 2],
+                                    ea.segment_frames.axis[:, 1]])
 
 
 def test_progress_and_cancel(sketch, native):

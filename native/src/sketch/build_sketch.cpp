@@ -4,7 +4,8 @@
 // - Contours are handed to the builders counter-clockwise, after the chosen fit.
 // - A skeleton mapped to a closed tube is refined again as a closed curve (its loop is closed
 //   like a contour); every other skeleton stays open.
-// - A builder's SketchElementError becomes a diagnostic on the element's outer stroke.
+// - A builder's SketchElementError (or any InvalidInputError it throws: every argument was
+//   checked before) becomes a diagnostic on the element's outer stroke.
 // - Mirrored copies join the part tree like drawn elements (an arm mirrored across the body's
 //   midline becomes a child of the body too).
 #include "skelform/sketch/build_sketch.h"
@@ -188,7 +189,9 @@ SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneF
       out.geometry.kind = m.kind;
       outlines.push_back(std::move(outline));
       result.elements.push_back(std::move(out));
-    } catch (const SketchElementError& err) {
+    } catch (const InvalidInputError& err) {
+      // SketchElementError is the builders' contract; any other InvalidInputError from them is
+      // about these strokes too (every argument was checked above), so it is a diagnostic as well.
       result.diagnostics.push_back(
           {m.outer, std::string(to_string(m.kind)) + " from " + stroke_label(strokes[std::size_t(m.outer)], m.outer) +
                         " could not be built: " + err.what()});
