@@ -45,12 +45,12 @@ def element(kind, cx, cy, n, rng, noise=0.15):
 
     if kind == "open_tube":
         m = n * 3 // 4
-        skel = np.c_[np.linspace(cx - 35, cx + 35, n - m), np.full(n - m, cy)] + rng.normal(0, noise, (n - m, 2))
-        return [("contour", closed(box(40, 10), m, rng, noise)), ("skeleton", skel)]
+        skel = np.c_[np.linspace(cx - 34, cx + 34, n - m), np.full(n - m, cy)] + rng.normal(0, noise, (n - m, 2))
+        return [("contour", closed(box(40, 16), m, rng, noise)), ("skeleton", skel)]
     if kind == "closed_tube":
         a, b = n * 2 // 5, n * 1 // 4
-        return [("contour", closed(ring(40), a, rng, noise)), ("contour", closed(ring(22), b, rng, noise)),
-                ("skeleton", closed(ring(31), n - a - b, rng, noise))]
+        return [("contour", closed(ring(40), a, rng, noise)), ("contour", closed(ring(20), b, rng, noise)),
+                ("skeleton", closed(ring(30), n - a - b, rng, noise))]
     if kind == "ellipsoid":
         return [("ellipse", closed(ring(25, 40), n, rng, noise))]
     if kind == "prism":
@@ -65,7 +65,7 @@ def synthetic_sketch(elements, points):
     cols = int(np.ceil(np.sqrt(elements)))
     strokes = []
     for i in range(elements):
-        strokes += element(kinds[i % 5], 120.0 * (i % cols), 120.0 * (i // cols), points // elements, rng)
+        strokes += element(kinds[i % 5], 100.0 * (i % cols), 100.0 * (i // cols), points // elements, rng)
     return strokes
 
 
