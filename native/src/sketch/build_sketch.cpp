@@ -3,7 +3,8 @@
 //   length on every stroke and a small part is not refined finer than a large one.
 // - Contours are handed to the builders counter-clockwise, after the chosen fit.
 // - A skeleton mapped to a closed tube is refined again as a closed curve (its loop is closed
-//   like a contour); every other skeleton stays open.
+//   like a contour, without the rearrangement: skeletons get steps 1-4 only, so the drawn start
+//   stays the root); every other skeleton stays open.
 // - A builder's SketchElementError (or any InvalidInputError it throws: every argument was
 //   checked before) becomes a diagnostic on the element's outer stroke.
 // - Mirrored copies join the part tree like drawn elements (an arm mirrored across the body's
@@ -149,7 +150,11 @@ SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneF
   auto contour = [&](int i) { return counter_clockwise(fit_curve(refined[std::size_t(i)], options.fit)); };
   auto skeleton = [&](int i, bool closed) {
     SkeletonCurve k;
-    const RefinedCurve c = closed ? refine_stroke(strokes[std::size_t(i)].points, true, refine) : refined[std::size_t(i)];
+    // Skeletons get steps 1-4 only: no rearrangement, so a loop keeps its drawn start (the
+    // §5.4 default root) as K_0.
+    StrokeRefineOptions loop = refine;
+    loop.rearrange = false;
+    const RefinedCurve c = closed ? refine_stroke(strokes[std::size_t(i)].points, true, loop) : refined[std::size_t(i)];
     k.points = c.points;
     k.turning = c.turning;
     k.closed = closed;

@@ -67,7 +67,8 @@ Vec3 plane_to_world(const Vec3& p, const PlaneFrame& frame);
 // Builds the sketch. Throws InvalidInputError for argument-level errors (a stroke with fewer
 // than 2 points or a non-finite point, all points coinciding, a bad frame, a bad option, a
 // mirror request naming no stroke); CancelledError through `progress`. Stroke-level problems
-// (and SketchElementError from a builder) become diagnostics. Deterministic.
+// (and SketchElementError, or any InvalidInputError, from a builder) become diagnostics.
+// Deterministic.
 SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneFrame& frame = {},
                           const SketchOptions& options = {}, const Progress& progress = {});
 
