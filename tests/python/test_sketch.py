@@ -216,6 +216,22 @@ def test_vertical_frame_is_exact(sketch):
                                     ea.segment_frames.axis[:, 1]])
 
 
+def test_python_options_match_the_binding(sketch, native):
+    """OPTION_NAMES is exactly the binding's keyword arguments (minus the frame), so neither drifts."""
+    import re
+
+    signature = native.build_sketch.__doc__.splitlines()[0]
+    bound = re.findall(r"(\w+): ", signature.split("*,", 1)[1])
+    assert tuple(n for n in bound if n not in ("origin", "u", "v", "normal")) == sketch.OPTION_NAMES
+    defaults = dict(unit=0.0, min_spacing=0.0, max_gap=0.0, tolerance=0.0, relative_tolerance=0.02, trim_ends=True,
+                    rearrange=True, fit="feature", fit_spacing=0.0, key_angle=120.0, containment=0.9, min_size=0.0,
+                    n_seg=36, prism_thickness=0.0, prism_centered=False, correct_skeleton=True, ellipsoid_stacks=18,
+                    part_tree=True, mirror=None, progress=None, cancel=None)
+    assert set(defaults) == set(sketch.OPTION_NAMES)
+    a, b = sketch.build(five_elements(), **defaults), sketch.build(five_elements())
+    assert [d.message for d in a.diagnostics] == [d.message for d in b.diagnostics]
+
+
 def test_progress_and_cancel(sketch, native):
     seen = []
     sketch.build(five_elements(), progress=lambda stage, f: seen.append(stage))
