@@ -137,6 +137,32 @@ TEST(SketchMapStrokes, AllFiveFixturesInOneSketchInShuffledOrders) {
   }
 }
 
+TEST(SketchMapStrokes, NestedContoursAlternateOuterHoleIsland) {
+  // A frame with a window (complex prism), and inside the window an island with its own
+  // skeleton (open tube): each stroke belongs to the smallest contour holding it, in any order.
+  const std::vector<SketchStroke> all{contour(sample_polygon(rectangle(0, 0, 200, 200), 0.5)),
+                                      contour(sample_polygon(rectangle(20, 20, 180, 180), 0.5)),
+                                      contour(sample_polygon(rectangle(50, 90, 150, 110), 0.5)),
+                                      skeleton(line_points(Vec2(55, 100), Vec2(145, 100), 100))};
+  std::vector<int> order{0, 1, 2, 3};
+  do {
+    std::vector<SketchStroke> s;
+    for (int i : order) s.push_back(all[std::size_t(i)]);
+    const MappingResult r = map_raw(s);
+    ASSERT_EQ(r.elements.size(), 2u);
+    EXPECT_TRUE(r.diagnostics.empty());
+    std::map<ElementKind, std::vector<int>> used;  // kind -> original stroke indices
+    for (const auto& e : r.elements) {
+      std::vector<int> orig;
+      for (int i : e.strokes()) orig.push_back(order[std::size_t(i)]);
+      std::sort(orig.begin(), orig.end());
+      used[e.kind] = orig;
+    }
+    EXPECT_EQ(used[ElementKind::ComplexPrism], (std::vector<int>{0, 1}));
+    EXPECT_EQ(used[ElementKind::OpenTube], (std::vector<int>{2, 3}));
+  } while (std::next_permutation(order.begin(), order.end()));
+}
+
 TEST(SketchMapStrokes, TheToolNotClosednessDecidesTheKind) {
   // A contour drawn open (a "C" missing a quarter) is still a prism; an ellipse-tool rectangle
   // is an ellipsoid; an elliptic contour is a prism; a closed skeleton loop in a contour with no
