@@ -89,7 +89,20 @@ set(SKELFORM_SKETCH_FRONT_SOURCES
 
 # Element geometry and skinning:
 set(SKELFORM_SKETCH_ELEMENT_SOURCES
-  )
+  ${SKELFORM_SRC}/sketch/closed_tube.cpp
+  ${SKELFORM_SRC}/sketch/complex_prism.cpp
+  ${SKELFORM_SRC}/sketch/ellipsoid.cpp
+  ${SKELFORM_SRC}/sketch/medial_axis_guide.cpp
+  ${SKELFORM_SRC}/sketch/open_tube.cpp
+  ${SKELFORM_SRC}/sketch/prism.cpp
+  ${SKELFORM_SRC}/sketch/detail/extrude_region.cpp
+  ${SKELFORM_SRC}/sketch/detail/polygon2d.cpp
+  ${SKELFORM_SRC}/sketch/detail/ring_mesh.cpp
+  ${SKELFORM_SRC}/sketch/detail/skeleton_correction.cpp
+  ${SKELFORM_SRC}/sketch/detail/triangulate_polygon.cpp
+  ${SKELFORM_SRC}/sketch/detail/tube_core.cpp
+  ${SKELFORM_SRC}/sketch/detail/tube_cross_section.cpp
+  ${SKELFORM_SRC}/sketch/detail/tube_skinning.cpp)
 
 add_library(skelform_sketch STATIC ${SKELFORM_SKETCH_FRONT_SOURCES} ${SKELFORM_SKETCH_ELEMENT_SOURCES})
 target_include_directories(skelform_sketch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/native/include)

@@ -32,6 +32,9 @@ struct ElementOptions {
   bool correct_skeleton = true;
   // Stacks of the ellipsoid (§5.3.2B).
   int ellipsoid_stacks = 18;
+  // Tubes: regular ring spacing along the skeleton between key points; 0 = 4 * unit. Rings are
+  // added beyond it where the radius departs from linear interpolation (Fig. 5.9c).
+  double tube_ring_spacing = 0;
 };
 
 // A skeleton as the tube builders take it: its points and the indices of its turning points

@@ -51,6 +51,25 @@ struct SegmentFrame {
   double length = 0;
 };
 
+// One ring of a tube or ellipsoid (a d-cylinder ellipse, §3.2.3.2 / Eq. 5.1): its n_seg vertices
+// are E_j = center + radius_in_plane cos(a_j) side + radius_depth sin(a_j) z, a_j = 2 pi j / n_seg,
+// stored at ElementGeometry::vertices[first_vertex + j]. `normal` is the ring's unit normal N
+// (along the skeleton), side = normalize(z x N) lies in the drawing plane, so vertex 0 of every
+// ring is on the same side of the skeleton (no twist). The chord ends are the Eq. 5.2 crossings
+// with the contour (tubes only; the "estimated cross-sections" drawn in Fig. 5.19).
+struct CrossSection {
+  Vec3 center{0, 0, 0};
+  Vec3 normal{1, 0, 0};
+  Vec3 side{0, 1, 0};
+  double radius_in_plane = 0;
+  double radius_depth = 0;
+  Vec2 chord_left{0, 0};
+  Vec2 chord_right{0, 0};
+  int32_t first_vertex = 0;
+  bool key = false;    // at a turning point or an end of the skeleton
+  bool extra = false;  // added because the radius departs from linear interpolation (Fig. 5.9c)
+};
+
 // What every element builder returns (plane coordinates until build_sketch maps it).
 struct ElementGeometry {
   ElementKind kind = ElementKind::Prism;
@@ -71,6 +90,8 @@ struct ElementGeometry {
   // The refined 2D curves this element was built from, for display: contours first (outer
   // then inner), then the (corrected) skeleton.
   std::vector<Polyline2> curves;
+  // Tubes and ellipsoid: the body rings in skeleton order (empty for prisms).
+  std::vector<CrossSection> cross_sections;
 };
 
 }  // namespace skelform::sketch

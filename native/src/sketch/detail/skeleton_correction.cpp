@@ -1,0 +1,267 @@
+// Skeleton preparation and correction (skeleton_correction.h).
+#include "skeleton_correction.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace skelform::sketch::detail {
+namespace {
+
+std::string where(const Vec2& p) {
+  std::ostringstream s;
+  s.precision(4);
+  s << "(" << p.x() << ", " << p.y() << ")";
+  return s.str();
+}
+
+double polyline_length(const Polyline2& pts) {
+  double len = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i) len += (pts[i] - pts[i - 1]).norm();
+  return len;
+}
+
+// Point at arc length s along an open polyline.
+Vec2 point_along(const Polyline2& pts, const std::vector<double>& cum, double s) {
+  if (s <= 0) return pts.front();
+  if (s >= cum.back()) return pts.back();
+  const auto it = std::upper_bound(cum.begin(), cum.end(), s);
+  const std::size_t i = std::size_t(it - cum.begin()) - 1;
+  const double len = cum[i + 1] - cum[i];
+  const double t = len > 0 ? (s - cum[i]) / len : 0.0;
+  return pts[i] + t * (pts[i + 1] - pts[i]);
+}
+
+// One contour arc between two boundary positions: start arc position and signed length.
+struct Arc {
+  double start = 0;
+  double length = 0;
+};
+
+bool arc_contains(double start, double length, double total, double s) {
+  double d = s - start;
+  if (length < 0) d = -d;
+  d = std::fmod(d, total);
+  if (d < 0) d += total;
+  return d > 1e-12 * total && d < std::abs(length) - 1e-12 * total;
+}
+
+// The arc from a to b that does not pass the other side's crossings (same contour), else the one
+// whose middle lies nearer the span's middle point.
+Arc choose_arc(const Polyline2& contour, const ArcLength& arc, double a, double b, const std::vector<double>& forbidden,
+               const Vec2& span_mid) {
+  double fwd = std::fmod(b - a, arc.total);
+  if (fwd < 0) fwd += arc.total;
+  const Arc candidates[2] = {{a, fwd}, {a, fwd - arc.total}};
+  int best = -1;
+  double best_d = 0;
+  for (int c = 0; c < 2; ++c) {
+    bool blocked = false;
+    for (double f : forbidden) blocked = blocked || arc_contains(candidates[c].start, candidates[c].length, arc.total, f);
+    const double d = (point_at_arc(contour, arc, candidates[c].start + 0.5 * candidates[c].length) - span_mid).norm();
+    const double score = d + (blocked ? 1e300 : 0.0);
+    if (best < 0 || score < best_d) {
+      best = c;
+      best_d = score;
+    }
+  }
+  return candidates[best];
+}
+
+}  // namespace
+
+std::vector<int> TubeSkeleton::span_indices(int i) const {
+  std::vector<int> idx;
+  const int n = int(points.size());
+  const int a = key[std::size_t(i)];
+  const int b = (closed && i + 1 == int(key.size())) ? n : key[std::size_t(i + 1)];
+  for (int k = a; k <= b; ++k) idx.push_back(k % n);
+  return idx;
+}
+
+TubeSkeleton resample_skeleton(const TubeSkeleton& sk, double spacing) {
+  TubeSkeleton out;
+  out.closed = sk.closed;
+  double total = 0;
+  for (int i = 0; i < sk.spans(); ++i) {
+    Polyline2 pts;
+    for (int k : sk.span_indices(i)) pts.push_back(sk.points[std::size_t(k)]);
+    total += polyline_length(pts);
+  }
+  spacing = std::max(spacing, total / 4000.0);  // bounded work on any input
+  for (int i = 0; i < sk.spans(); ++i) {
+    Polyline2 pts;
+    for (int k : sk.span_indices(i)) pts.push_back(sk.points[std::size_t(k)]);
+    std::vector<double> cum(1, 0.0);
+    for (std::size_t k = 1; k < pts.size(); ++k) cum.push_back(cum.back() + (pts[k] - pts[k - 1]).norm());
+    const int q = std::max(1, int(std::lround(cum.back() / spacing)));
+    out.key.push_back(int(out.points.size()));
+    for (int k = 0; k < q; ++k) out.points.push_back(point_along(pts, cum, cum.back() * double(k) / q));
+  }
+  if (!sk.closed) {
+    out.key.push_back(int(out.points.size()));
+    out.points.push_back(sk.points.back());
+  }
+  return out;
+}
+
+TubeSkeleton prepare_skeleton(const SkeletonCurve& skeleton, const TubeBoundary& boundary, double unit,
+                              double spacing) {
+  const Polyline2& raw = skeleton.points;
+  for (const Vec2& p : raw)
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()))
+      throw SketchElementError("the skeleton has a non-finite coordinate; redraw it");
+  // Distinct points, remembering which were turning points.
+  std::vector<char> turning_flag(raw.size(), 0);
+  for (int t : skeleton.turning)
+    if (t >= 0 && t < int(raw.size())) turning_flag[std::size_t(t)] = 1;
+  Polyline2 pts;
+  std::vector<char> flag;
+  const double eps = 1e-9 * std::max(1.0, boundary.contours.empty() ? 1.0 : bounding_box(boundary.contours[0]).diagonal());
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    if (!pts.empty() && (raw[i] - pts.back()).norm() <= eps) {
+      flag.back() = char(flag.back() | turning_flag[i]);
+      continue;
+    }
+    pts.push_back(raw[i]);
+    flag.push_back(turning_flag[i]);
+  }
+  if (skeleton.closed)
+    while (pts.size() > 1 && (pts.back() - pts.front()).norm() <= eps) {
+      flag.front() = char(flag.front() | flag.back());
+      pts.pop_back();
+      flag.pop_back();
+    }
+  if (pts.size() < 2) throw SketchElementError("the skeleton has fewer than 2 distinct points; draw a longer line");
+
+  std::vector<char> in(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) in[i] = boundary.inside(pts[i]);
+  std::size_t first = 0, last = pts.size() - 1;
+  if (!skeleton.closed) {
+    while (first < pts.size() && !in[first]) ++first;
+    if (first == pts.size())
+      throw SketchElementError("the skeleton lies outside its contour; draw the skeleton inside the outline");
+    while (!in[last]) --last;
+  }
+  for (std::size_t i = first; i <= last; ++i)
+    if (!in[i])
+      throw SketchElementError("the skeleton leaves its contour near " + where(pts[i]) +
+                               "; keep the skeleton inside the outline (and outside any hole)");
+  // Segments between inside points may still cut through a thin wall: check midpoints too.
+  const std::size_t end = skeleton.closed ? pts.size() : last;
+  for (std::size_t i = first; i < end; ++i) {
+    const Vec2& a = pts[i];
+    const Vec2& b = pts[(i + 1) % pts.size()];
+    const int steps = std::min(64, std::max(1, int(std::ceil((b - a).norm() / std::max(unit, 1e-300)))));
+    for (int k = 1; k < steps; ++k)
+      if (!boundary.inside(a + (b - a) * (double(k) / steps)))
+        throw SketchElementError("the skeleton crosses its contour between " + where(a) + " and " + where(b) +
+                                 "; keep the skeleton inside the outline (and outside any hole)");
+  }
+
+  TubeSkeleton sk;
+  sk.closed = skeleton.closed;
+  sk.points.assign(pts.begin() + std::ptrdiff_t(first), pts.begin() + std::ptrdiff_t(last) + 1);
+  for (std::size_t i = first; i <= last; ++i)
+    if (flag[i] || i == first || (i == last && !skeleton.closed)) sk.key.push_back(int(i - first));
+  double length = 0;
+  for (std::size_t i = 1; i < sk.points.size(); ++i) length += (sk.points[i] - sk.points[i - 1]).norm();
+  if (sk.closed) length += (sk.points.back() - sk.points.front()).norm();
+  if (length < 2 * unit)
+    throw SketchElementError("the skeleton is too short (" + std::to_string(length) + "); draw it at least " +
+                             std::to_string(2 * unit) + " long");
+  if (sk.closed && sk.points.size() < 3)
+    throw SketchElementError("a closed skeleton needs at least 3 distinct points; draw the loop around the hole");
+  if (sk.closed && sk.key.size() < 3) {
+    // Equal-arc key points so the loop has at least three bones.
+    std::vector<double> cum(1, 0.0);
+    for (std::size_t i = 1; i < sk.points.size(); ++i) cum.push_back(cum.back() + (sk.points[i] - sk.points[i - 1]).norm());
+    const double base = cum[std::size_t(sk.key[0])];
+    for (int k = 1; k < 3; ++k) {
+      const double target = std::fmod(base + length * k / 3.0, length);
+      int best = 0;
+      for (std::size_t i = 0; i < cum.size(); ++i)
+        if (std::abs(cum[i] - target) < std::abs(cum[std::size_t(best)] - target)) best = int(i);
+      sk.key.push_back(best);
+    }
+    std::sort(sk.key.begin(), sk.key.end());
+    sk.key.erase(std::unique(sk.key.begin(), sk.key.end()), sk.key.end());
+    if (sk.key.size() < 3) throw SketchElementError("the closed skeleton is too coarse; draw the loop with more points");
+  }
+  if (sk.closed && sk.key[0] != 0) {
+    // Start the loop at its first key point.
+    const int shift = sk.key[0];
+    std::rotate(sk.points.begin(), sk.points.begin() + shift, sk.points.end());
+    for (int& k : sk.key) k -= shift;
+  }
+  return resample_skeleton(sk, spacing);
+}
+
+Vec2 key_tangent(const TubeSkeleton& sk, int i) {
+  const int m = int(sk.key.size());
+  auto K = [&](int j) -> const Vec2& { return sk.points[std::size_t(sk.key[std::size_t(((j % m) + m) % m)])]; };
+  Vec2 d;
+  if (sk.closed) d = K(i + 1) - K(i - 1);
+  else if (i == 0) d = K(1) - K(0);
+  else if (i == m - 1) d = K(m - 1) - K(m - 2);
+  else d = K(i + 1) - K(i - 1);
+  if (d.norm() <= 0) {
+    // Coincident neighbours (a hairpin): fall back to the local polyline direction.
+    const int n = int(sk.points.size());
+    const int p = sk.key[std::size_t(i)];
+    d = sk.points[std::size_t(std::min(n - 1, p + 1))] - sk.points[std::size_t(std::max(0, p - 1))];
+  }
+  return d.norm() > 0 ? Vec2(d.normalized()) : Vec2(1, 0);
+}
+
+void correct_skeleton(TubeSkeleton& sk, const TubeBoundary& boundary) {
+  const int m = int(sk.key.size());
+  std::vector<Chord> chords(static_cast<std::size_t>(m));
+  for (int i = 0; i < m; ++i)
+    chords[std::size_t(i)] = perpendicular_chord(boundary, sk.points[std::size_t(sk.key[std::size_t(i)])], key_tangent(sk, i));
+  std::vector<ArcLength> arcs;
+  for (const Polyline2& c : boundary.contours) arcs.push_back(arc_length(c));
+  Polyline2 moved = sk.points;
+
+  for (int s = 0; s < sk.spans(); ++s) {
+    const Chord& c0 = chords[std::size_t(s)];
+    const Chord& c1 = chords[std::size_t((s + 1) % m)];
+    const std::vector<int> idx = sk.span_indices(s);
+    const int j = int(idx.size()) - 2;
+    if (j <= 0 || !c0.complete() || !c1.complete()) continue;
+    if (c0.left->contour != c1.left->contour || c0.right->contour != c1.right->contour) continue;
+    const Vec2 mid = sk.points[std::size_t(idx[idx.size() / 2])];
+    auto side_arc = [&](const TubeBoundary::Hit& h0, const TubeBoundary::Hit& h1, const TubeBoundary::Hit& o0,
+                        const TubeBoundary::Hit& o1) {
+      const Polyline2& poly = boundary.contours[std::size_t(h0.contour)];
+      const ArcLength& arc = arcs[std::size_t(h0.contour)];
+      std::vector<double> forbidden;
+      if (o0.contour == h0.contour) forbidden.push_back(arc_position(arc, o0.position, poly));
+      if (o1.contour == h0.contour) forbidden.push_back(arc_position(arc, o1.position, poly));
+      return choose_arc(poly, arc, arc_position(arc, h0.position, poly), arc_position(arc, h1.position, poly), forbidden,
+                        mid);
+    };
+    const Arc left = side_arc(*c0.left, *c1.left, *c0.right, *c1.right);
+    const Arc right = side_arc(*c0.right, *c1.right, *c0.left, *c1.left);
+    const Polyline2& lpoly = boundary.contours[std::size_t(c0.left->contour)];
+    const Polyline2& rpoly = boundary.contours[std::size_t(c0.right->contour)];
+    const ArcLength& larc = arcs[std::size_t(c0.left->contour)];
+    const ArcLength& rarc = arcs[std::size_t(c0.right->contour)];
+    for (int k = 1; k <= j; ++k) {
+      const double f = double(k) / double(j + 1);
+      const Vec2 S = point_at_arc(lpoly, larc, left.start + f * left.length);
+      const Vec2 Q = point_at_arc(rpoly, rarc, right.start + f * right.length);
+      const Vec2 p = 0.5 * (S + Q);
+      if (boundary.inside(p)) moved[std::size_t(idx[std::size_t(k)])] = p;
+    }
+  }
+  for (int i = 0; i < m; ++i) {
+    const Chord& c = chords[std::size_t(i)];
+    if (!c.complete()) continue;
+    const Vec2 p = 0.5 * (c.left_point + c.right_point);
+    if (boundary.inside(p)) moved[std::size_t(sk.key[std::size_t(i)])] = p;
+  }
+  sk.points = std::move(moved);
+}
+
+}  // namespace skelform::sketch::detail
