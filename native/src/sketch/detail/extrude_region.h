@@ -7,6 +7,8 @@
 #include <array>
 #include <vector>
 
+#include <Eigen/Geometry>  // cross products
+
 #include "skelform/sketch/sketch_types.h"
 
 namespace skelform::sketch::detail {

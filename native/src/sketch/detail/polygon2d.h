@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>  // cross products
+
 #include "skelform/sketch/sketch_types.h"
 
 namespace skelform::sketch::detail {

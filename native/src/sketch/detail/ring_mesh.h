@@ -10,6 +10,8 @@
 #include <optional>
 #include <vector>
 
+#include <Eigen/Geometry>  // cross products
+
 #include "skelform/sketch/sketch_types.h"
 
 namespace skelform::sketch::detail {

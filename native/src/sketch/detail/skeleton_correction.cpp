@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace skelform::sketch::detail {
@@ -138,10 +139,20 @@ TubeSkeleton prepare_skeleton(const SkeletonCurve& skeleton, const TubeBoundary&
   for (std::size_t i = 0; i < pts.size(); ++i) in[i] = boundary.inside(pts[i]);
   std::size_t first = 0, last = pts.size() - 1;
   if (!skeleton.closed) {
-    while (first < pts.size() && !in[first]) ++first;
+    // An end counts only once it is a sampling unit clear of the contour (an end on the
+    // outline would give a flat cap and a chord along the outline).
+    auto clear = [&](std::size_t i) {
+      if (!in[i]) return false;
+      double d = std::numeric_limits<double>::infinity();
+      for (const Polyline2& c : boundary.contours) d = std::min(d, distance_to_boundary(c, pts[i]));
+      return d >= unit;
+    };
+    while (first < pts.size() && !clear(first)) ++first;
     if (first == pts.size())
       throw SketchElementError("the skeleton lies outside its contour; draw the skeleton inside the outline");
-    while (!in[last]) --last;
+    while (!clear(last)) --last;
+    if (first == last)
+      throw SketchElementError("the skeleton has only one point inside its contour; draw it along the shape");
   }
   for (std::size_t i = first; i <= last; ++i)
     if (!in[i])

@@ -51,13 +51,17 @@ std::optional<TubeBoundary::Hit> TubeBoundary::first_hit(const Vec2& p, const Ve
   return best;
 }
 
-double TubeBoundary::side_distance(const Vec2& p, const Vec2& tangent) const {
+double TubeBoundary::side_distance(const Vec2& p, const Vec2& tangent, double bound) const {
   const Vec2 across = left_of(tangent);
-  double best = std::numeric_limits<double>::infinity();
+  double best = bound;
   for (const Polyline2& poly : contours) {
     const std::size_t n = poly.size();
     for (std::size_t i = 0; i < n; ++i) {
       const Vec2 a = poly[i] - p, b = poly[(i + 1) % n] - p;
+      // Cheap reject: the edge's box is farther than the best distance so far.
+      const double bx = std::max({0.0, std::min(a.x(), b.x()), -std::max(a.x(), b.x())});
+      const double by = std::max({0.0, std::min(a.y(), b.y()), -std::max(a.y(), b.y())});
+      if (bx * bx + by * by >= best * best) continue;
       const Vec2 la(a.dot(tangent), a.dot(across)), lb(b.dot(tangent), b.dot(across));
       best = std::min(best, wedge_distance(la, lb));
       best = std::min(best, wedge_distance(Vec2(la.x(), -la.y()), Vec2(lb.x(), -lb.y())));
@@ -80,7 +84,11 @@ RadiusEstimate estimate_radius(const TubeBoundary& boundary, const Vec2& p, cons
                                double unit) {
   RadiusEstimate r;
   r.chord = perpendicular_chord(boundary, p, n);
-  const double d_min = boundary.side_distance(p, n);
+  // A perpendicular crossing lies in the cone, so the chord bounds d_min from above.
+  double bound = std::numeric_limits<double>::infinity();
+  if (r.chord.left) bound = std::min(bound, r.chord.left->t);
+  if (r.chord.right) bound = std::min(bound, r.chord.right->t);
+  const double d_min = boundary.side_distance(p, n, bound * (1 + 1e-12));
   const double theta = std::clamp(turning_angle, 0.0, 2.0 * M_PI / 3.0);
   const double c = std::max(0.5, std::cos(0.5 * theta));
   double half = r.chord.complete() ? r.chord.half_length() : std::numeric_limits<double>::infinity();

@@ -4,6 +4,7 @@
 // contour), and the distance d_min that constraint I clamps the radius with.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -29,7 +30,9 @@ struct TubeBoundary {
   // rough tangent; the walls beside the skeleton matter for that, the wall ahead of a tube's end
   // does not (otherwise every end ring would shrink to its distance from the end of the
   // contour). Infinity when no boundary point lies in the cone.
-  double side_distance(const Vec2& p, const Vec2& tangent) const;
+  // `bound`: a known upper bound (edges farther away are skipped).
+  double side_distance(const Vec2& p, const Vec2& tangent,
+                       double bound = std::numeric_limits<double>::infinity()) const;
 };
 
 // Eq. 5.2 at point p with unit tangent n: chord ends on the left (z x n side) and right.
