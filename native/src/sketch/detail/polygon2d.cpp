@@ -117,9 +117,17 @@ double distance_to_boundary(const Polyline2& polygon, const Vec2& p) {
 std::optional<RayHit> first_ray_hit(const Polyline2& polygon, const Vec2& origin, const Vec2& dir, double t_min) {
   std::optional<RayHit> best;
   const int n = int(polygon.size());
+  if (n == 0) return best;
+  // Side of the ray's line for each vertex, computed once: an edge whose ends are strictly on
+  // the same side cannot cross, which rejects almost every edge for two multiplications.
+  double side_a = cross(dir, polygon[0] - origin);
   for (int i = 0; i < n; ++i) {
     const Vec2& a = polygon[std::size_t(i)];
     const Vec2& b = polygon[std::size_t((i + 1) % n)];
+    const double side_b = cross(dir, b - origin);
+    const bool same_side = (side_a > 0 && side_b > 0) || (side_a < 0 && side_b < 0);
+    side_a = side_b;
+    if (same_side) continue;
     const Vec2 e = b - a;
     const double denom = cross(dir, e);
     if (std::abs(denom) <= 1e-14 * e.norm() * dir.norm()) continue;  // parallel: no single crossing
@@ -175,6 +183,21 @@ bool boundaries_touch(const Polyline2& a, const Polyline2& b) {
     const Edge& eb2 = e.polygon == 0 ? f : e;
     return segments_intersect(a[std::size_t(ea.index)], a[std::size_t((ea.index + 1) % na)],
                               b[std::size_t(eb2.index)], b[std::size_t((eb2.index + 1) % nb)]);
+  });
+}
+
+bool polyline_touches(const Polyline2& line, const Polyline2& polygon) {
+  std::vector<Edge> edges = sorted_edges(line, 0);
+  if (!edges.empty()) edges.pop_back();  // open: no closing edge
+  const std::vector<Edge> ep = sorted_edges(polygon, 1);
+  edges.insert(edges.end(), ep.begin(), ep.end());
+  const int np = int(polygon.size());
+  return any_overlapping_pair(std::move(edges), [&](const Edge& e, const Edge& f) {
+    if (e.polygon == f.polygon) return false;
+    const Edge& el = e.polygon == 0 ? e : f;
+    const Edge& eg = e.polygon == 0 ? f : e;
+    return segments_intersect(line[std::size_t(el.index)], line[std::size_t(el.index + 1)],
+                              polygon[std::size_t(eg.index)], polygon[std::size_t((eg.index + 1) % np)]);
   });
 }
 

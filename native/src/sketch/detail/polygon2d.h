@@ -54,6 +54,9 @@ bool is_simple(const Polyline2& polygon);
 // True when some edge of a touches some edge of b (same sweep as is_simple).
 bool boundaries_touch(const Polyline2& a, const Polyline2& b);
 
+// True when some edge of the open polyline `line` touches some edge of `polygon`.
+bool polyline_touches(const Polyline2& line, const Polyline2& polygon);
+
 // Arc-length bookkeeping around a closed polygon: cumulative[i] = length from p0 to p_i,
 // total = perimeter.
 struct ArcLength {

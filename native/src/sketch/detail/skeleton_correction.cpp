@@ -158,17 +158,12 @@ TubeSkeleton prepare_skeleton(const SkeletonCurve& skeleton, const TubeBoundary&
     if (!in[i])
       throw SketchElementError("the skeleton leaves its contour near " + where(pts[i]) +
                                "; keep the skeleton inside the outline (and outside any hole)");
-  // Segments between inside points may still cut through a thin wall: check midpoints too.
-  const std::size_t end = skeleton.closed ? pts.size() : last;
-  for (std::size_t i = first; i < end; ++i) {
-    const Vec2& a = pts[i];
-    const Vec2& b = pts[(i + 1) % pts.size()];
-    const int steps = std::min(64, std::max(1, int(std::ceil((b - a).norm() / std::max(unit, 1e-300)))));
-    for (int k = 1; k < steps; ++k)
-      if (!boundary.inside(a + (b - a) * (double(k) / steps)))
-        throw SketchElementError("the skeleton crosses its contour between " + where(a) + " and " + where(b) +
-                                 "; keep the skeleton inside the outline (and outside any hole)");
-  }
+  // Segments between inside points may still cut through a thin wall.
+  Polyline2 kept(pts.begin() + std::ptrdiff_t(first), pts.begin() + std::ptrdiff_t(last) + 1);
+  if (skeleton.closed) kept.push_back(kept.front());
+  for (const Polyline2& c : boundary.contours)
+    if (polyline_touches(kept, c))
+      throw SketchElementError("the skeleton crosses its contour; keep the skeleton inside the outline (and outside any hole)");
 
   TubeSkeleton sk;
   sk.closed = skeleton.closed;
