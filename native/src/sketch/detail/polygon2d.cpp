@@ -28,7 +28,7 @@ bool on_segment(const Vec2& a, const Vec2& b, const Vec2& p) {
 }
 
 struct Edge {
-  double xmin, xmax;
+  double xmin, xmax, ymin, ymax;
   int polygon, index;
 };
 
@@ -39,12 +39,13 @@ std::vector<Edge> sorted_edges(const Polyline2& p, int polygon) {
   for (int i = 0; i < n; ++i) {
     const Vec2& a = p[std::size_t(i)];
     const Vec2& b = p[std::size_t((i + 1) % n)];
-    edges.push_back({std::min(a.x(), b.x()), std::max(a.x(), b.x()), polygon, i});
+    edges.push_back({std::min(a.x(), b.x()), std::max(a.x(), b.x()), std::min(a.y(), b.y()), std::max(a.y(), b.y()),
+                     polygon, i});
   }
   return edges;
 }
 
-// Calls visit(e, f) for every pair of edges whose x ranges overlap (sweep over sorted xmin).
+// Calls visit(e, f) for every pair of edges whose boxes overlap (sweep over sorted xmin).
 template <typename Visit>
 bool any_overlapping_pair(std::vector<Edge> edges, const Visit& visit) {
   std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) {
@@ -54,7 +55,7 @@ bool any_overlapping_pair(std::vector<Edge> edges, const Visit& visit) {
   });
   for (std::size_t i = 0; i < edges.size(); ++i)
     for (std::size_t j = i + 1; j < edges.size() && edges[j].xmin <= edges[i].xmax; ++j)
-      if (visit(edges[i], edges[j])) return true;
+      if (edges[j].ymin <= edges[i].ymax && edges[i].ymin <= edges[j].ymax && visit(edges[i], edges[j])) return true;
   return false;
 }
 

@@ -6,7 +6,7 @@
 //   neighbouring d-cylinders (one welded vertex ring, Fig. 5.8b).
 // Choice (normals, §5.3.1 B): N at ring k = normalize(C_{k+1} - C_{k-1}) over ring centres; the
 //   two end rings of an open tube use their own segment.
-// Choice (sampling, §5.3.1 C, Fig. 5.9c): the skeleton is resampled at spacing s; rings sit at
+// Choice (sampling, §5.3.1 C, Fig. 5.9c): the skeleton is resampled at spacing 2 s; rings sit at
 //   every key point (turning points and ends), at a regular spacing h (options.tube_ring_spacing,
 //   default 4 s) between them, and wherever the radius departs from the linear interpolation
 //   between two rings by more than max(2 s, 0.1 r): the point of largest departure is added and
@@ -198,10 +198,13 @@ ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& sk
     throw SketchElementError(skeleton.closed ? "a closed skeleton needs an outer and an inner contour (closed tube)"
                                              : "an open tube takes one contour and an open skeleton");
   const double spacing = options.tube_ring_spacing > 0 ? options.tube_ring_spacing : 4.0 * unit;
-  TubeSkeleton sk = prepare_skeleton(skeleton, boundary, unit, unit);
+  // Candidate ring positions every 2 s: finer than the radius threshold (2 s) can resolve
+  // along the skeleton anyway, and half the ray casts of a spacing of s.
+  const double dense = std::min(2.0 * unit, 0.5 * spacing);
+  TubeSkeleton sk = prepare_skeleton(skeleton, boundary, unit, dense);
   if (options.correct_skeleton) {
     correct_skeleton(sk, boundary);
-    sk = resample_skeleton(sk, unit);
+    sk = resample_skeleton(sk, dense);
   }
   const std::vector<Ring> rings = choose_rings(boundary, sk, unit, spacing);
   const int R = int(rings.size());
