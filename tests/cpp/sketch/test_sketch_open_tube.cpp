@@ -133,6 +133,13 @@ TEST(sketch_open_tube, l_bend_mitre_corner) {
     if (r > 0) EXPECT_GT(cs.side.dot(g.cross_sections[r - 1].side), 0.6);  // continuous, twist-free
   }
   EXPECT_EQ(corners, 1);
+  // The contour's orientation does not matter.
+  Polyline2 reversed = contour;
+  std::reverse(reversed.begin() + 1, reversed.end());
+  const ElementGeometry gr = build_open_tube(reversed, sk, opts());
+  ASSERT_EQ(gr.cross_sections.size(), g.cross_sections.size());
+  for (std::size_t r = 0; r < g.cross_sections.size(); ++r)
+    EXPECT_NEAR(gr.cross_sections[r].radius_in_plane, g.cross_sections[r].radius_in_plane, 1e-9);
   for (const Vec3& p : g.vertices) EXPECT_LE(std::abs(p.z()), w / 2 * 1.03);
   // Apexes on the contour: the end-edge midpoints.
   EXPECT_NEAR((start_apex(g) - Vec3(60, 5, 0)).norm(), 0, 1e-6);

@@ -1,5 +1,6 @@
 // Rough, hand-drawn-like input (seeded, so deterministic): every builder returns a valid mesh or
 // throws SketchElementError; never NaN, never an open or inverted mesh, never a crash.
+#include <ctime>
 #include <random>
 
 #include "sketch/sketch_test_util.h"
@@ -71,6 +72,43 @@ TEST(sketch_robustness, wobbly_prisms_rings_and_ellipses) {
     expect_valid_or_refused([&] { return build_closed_tube(outer, inner, loop, o); }, "closed_tube_" + std::to_string(trial), built);
   }
   EXPECT_GE(built, 100);
+}
+
+
+// A 20-element sketch at the sketch scale the refiner produces (s = L/300, contours sampled
+// every s): the builders' share of "approximate" must stay far below 20 ms. Measured in process
+// CPU time, because the test machine is shared; the bound is loose so it fails only on a
+// complexity regression, and the time is printed.
+TEST(sketch_robustness, twenty_element_sketch_builds_quickly) {
+  const double L = 1000, s = L / 300;
+  ElementOptions o;
+  o.unit = s;
+  std::vector<Polyline2> tubes;
+  std::vector<SkeletonCurve> skeletons;
+  for (int i = 0; i < 12; ++i) {
+    const double x = 60.0 * i, len = 120 + 10 * i, w = 30 + 2 * i;
+    if (i % 2) {
+      tubes.push_back(test::dense_polygon({{x, 0}, {x + w, 0}, {x + w, len}, {x, len}}, s));
+      skeletons.push_back(test::skeleton_through({{x + w / 2, 8}, {x + w / 2, len / 2}, {x + w / 2 + 3, len - 8}}, s));
+    } else {
+      tubes.push_back(test::dense_polygon({{x, 0}, {x + w, 0}, {x + w, len - w}, {x + 3 * w, len - w}, {x + 3 * w, len}, {x, len}}, s));
+      skeletons.push_back(test::skeleton_through({{x + w / 2, 8}, {x + w / 2, len - w / 2}, {x + 3 * w - 8, len - w / 2}}, s));
+    }
+  }
+  const clock_t t0 = std::clock();
+  std::size_t vertices = 0;
+  for (std::size_t i = 0; i < tubes.size(); ++i) vertices += build_open_tube(tubes[i], skeletons[i], o).vertices.size();
+  for (int i = 0; i < 4; ++i) vertices += build_prism(test::dense_polygon({{0, 0}, {80, 0}, {40, 60 + 5.0 * i}}, s), o).vertices.size();
+  for (int i = 0; i < 2; ++i) vertices += build_ellipsoid(test::ellipse({0, 0}, 60, 40 + 10.0 * i, 120), o).vertices.size();
+  vertices += build_complex_prism(test::circle({0, 0}, 80, 150), test::circle({0, 0}, 40, 75), o).vertices.size();
+  SkeletonCurve loop;
+  loop.points = test::circle({0, 0}, 60, 113);
+  loop.turning = {0, 28, 56, 84};
+  loop.closed = true;
+  vertices += build_closed_tube(test::circle({0, 0}, 80, 150), test::circle({0, 0}, 40, 75), loop, o).vertices.size();
+  const double ms = 1000.0 * double(std::clock() - t0) / CLOCKS_PER_SEC;
+  std::printf("20 elements, %zu vertices: %.2f ms CPU\n", vertices, ms);
+  EXPECT_LT(ms, 100.0);
 }
 
 }  // namespace
