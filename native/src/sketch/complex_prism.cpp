@@ -146,6 +146,7 @@ ElementGeometry build_complex_prism(const Polyline2& outer_in, const Polyline2& 
   detail::extrude_region(region, z_top, z_top - t, g);
   detail::set_rigid_bone(region, outer[0], g);
   g.curves = {outer, inner};
+  detail::require_finite(g, "complex prism");
   return g;
 }
 

@@ -98,6 +98,7 @@ ElementGeometry build_ellipsoid(const Polyline2& stroke, const ElementOptions& o
   g.weights = detail::segment_weights(vertex_arc, {0.0, 0.5 * h, h}, {0.0, b_mid, 0.0}, false);
   g.curves.push_back(stroke);
   g.curves.push_back({Vec2(c.x(), c.y() - 0.5 * h), Vec2(c.x(), c.y() + 0.5 * h)});
+  detail::require_finite(g, "ellipsoid");
   return g;
 }
 

@@ -32,6 +32,7 @@ ElementGeometry build_prism(const Polyline2& contour, const ElementOptions& opti
   detail::extrude_region(region, z_top, z_top - t, g);
   detail::set_rigid_bone(region, region.points[0], g);
   g.curves.push_back(region.points);
+  detail::require_finite(g, "prism");
   return g;
 }
 

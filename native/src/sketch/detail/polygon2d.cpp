@@ -270,6 +270,16 @@ Polyline2 checked_contour(const Polyline2& polygon, const std::string& what, dou
   return counter_clockwise(clean);
 }
 
+void require_finite(const ElementGeometry& g, const char* element) {
+  bool ok = true;
+  for (const Vec3& p : g.vertices) ok = ok && p.allFinite();
+  for (const Vec3& p : g.skeleton) ok = ok && p.allFinite();
+  for (double w : g.weights) ok = ok && std::isfinite(w);
+  if (!ok)
+    throw SketchElementError(std::string("the ") + element +
+                             " came out with non-finite coordinates; redraw the strokes larger or smoother");
+}
+
 double sampling_unit(double option_unit, const Box2& reference) {
   if (option_unit > 0 && std::isfinite(option_unit)) return option_unit;
   return std::max(reference.diagonal(), 1e-12) / 300.0;

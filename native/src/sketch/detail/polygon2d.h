@@ -85,6 +85,10 @@ Box2 bounding_box(const Polyline2& points);
 // simple. Returns the cleaned polygon counter-clockwise, first point kept.
 Polyline2 checked_contour(const Polyline2& polygon, const std::string& what, double min_size);
 
+// Last line of defence of every builder: throws SketchElementError if any vertex, weight or
+// skeleton point is not finite (a builder must never hand back NaN geometry).
+void require_finite(const ElementGeometry& g, const char* element);
+
 // The sampling unit s: options.unit, or 1/300 of the diagonal of `reference` when unit is 0.
 double sampling_unit(double option_unit, const Box2& reference);
 

@@ -15,6 +15,11 @@
 //   contour on each side (constraint II by construction); a = half the chord; constraint I as a
 //   clamp: a <= (d_min + dr) / cos(theta/2), dr = max(s, 0.05 d_min), d_min the distance to the
 //   walls beside the skeleton, theta the skeleton's turning angle at the ring.
+// Choice (d_min): the distance to the contour counted only within 45 degrees of the chord's
+//   direction (the walls beside the skeleton). Constraint I exists to catch chords made oblique
+//   by a rough tangent, and such a chord's wall lies in that cone; the wall ahead of a tube's end
+//   does not, and counting it would shrink every end ring to its distance from the end of the
+//   contour (a rectangle's end ring would no longer have r = w/2).
 // Choice (L-bend conflict): at a turning point the averaged normal makes the chord a mitre. A
 //   tube of radius R bent by theta has a mitre cross-section that is an ellipse with semi-axes
 //   R / cos(theta/2) in the plane and R in depth. So the clamp is divided by cos(theta/2) and the
@@ -349,6 +354,7 @@ ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& sk
 
   for (const Polyline2& c : boundary.contours) g.curves.push_back(c);
   g.curves.push_back(sk.points);
+  require_finite(g, "tube");
   return g;
 }
 
