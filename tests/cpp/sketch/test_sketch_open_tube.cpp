@@ -185,6 +185,27 @@ TEST(sketch_open_tube, u_shape_picks_the_near_wall) {
   EXPECT_NEAR((start_apex(g) - Vec3(7.5, 0, 0)).norm(), 0, 1e-6);
 }
 
+TEST(sketch_open_tube, u_shape_along_the_whole_u) {
+  const Polyline2 contour =
+      test::dense_polygon({{0, 0}, {50, 0}, {50, 60}, {35, 60}, {35, 15}, {15, 15}, {15, 60}, {0, 60}}, 0.5);
+  const SkeletonCurve sk = test::skeleton_through({{7.5, 55}, {7.5, 7.5}, {42.5, 7.5}, {42.5, 55}}, 0.5);
+  const ElementGeometry g = build_open_tube(contour, sk, opts());
+  test::maybe_dump_obj(g, "open_tube_u");
+  expect_valid(g);
+  EXPECT_EQ(g.num_segments, 3);
+  int mitres = 0;
+  for (std::size_t r = 0; r < g.cross_sections.size(); ++r) {
+    const CrossSection& cs = g.cross_sections[r];
+    EXPECT_NEAR(cs.radius_depth, 7.5, 0.03 * 7.5);
+    if (cs.key && r != 0 && r + 1 != g.cross_sections.size()) {
+      ++mitres;
+      EXPECT_NEAR(cs.radius_in_plane, 7.5 * std::sqrt(2.0), 0.03 * 7.5 * std::sqrt(2.0));
+    }
+  }
+  EXPECT_EQ(mitres, 2);
+  for (const Vec3& p : g.vertices) EXPECT_LE(std::abs(p.z()), 7.5 * 1.03);
+}
+
 int extra_samples(const ElementGeometry& g) {
   int n = 0;
   for (const CrossSection& cs : g.cross_sections) n += cs.extra;

@@ -203,14 +203,51 @@ TubeSkeleton prepare_skeleton(const SkeletonCurve& skeleton, const TubeBoundary&
   return resample_skeleton(sk, spacing);
 }
 
+namespace {
+
+// The point at arc distance `dist` from point `start` walking the skeleton forwards (step +1) or
+// backwards (step -1); an open skeleton stops at its ends.
+Vec2 walk(const TubeSkeleton& sk, int start, double dist, int step) {
+  const int n = int(sk.points.size());
+  int k = start;
+  Vec2 p = sk.points[std::size_t(k)];
+  for (int guard = 0; guard < n && dist > 0; ++guard) {
+    int next = k + step;
+    if (sk.closed) next = (next + n) % n;
+    else if (next < 0 || next >= n) break;
+    const Vec2& q = sk.points[std::size_t(next)];
+    const double len = (q - p).norm();
+    if (len >= dist) return p + (q - p) * (dist / len);
+    dist -= len;
+    p = q;
+    k = next;
+  }
+  return p;
+}
+
+double span_length(const TubeSkeleton& sk, int span) {
+  double len = 0;
+  const std::vector<int> idx = sk.span_indices(span);
+  for (std::size_t k = 1; k < idx.size(); ++k) len += (sk.points[std::size_t(idx[k])] - sk.points[std::size_t(idx[k - 1])]).norm();
+  return len;
+}
+
+}  // namespace
+
 Vec2 key_tangent(const TubeSkeleton& sk, int i) {
   const int m = int(sk.key.size());
   auto K = [&](int j) -> const Vec2& { return sk.points[std::size_t(sk.key[std::size_t(((j % m) + m) % m)])]; };
   Vec2 d;
-  if (sk.closed) d = K(i + 1) - K(i - 1);
-  else if (i == 0) d = K(1) - K(0);
-  else if (i == m - 1) d = K(m - 1) - K(m - 2);
-  else d = K(i + 1) - K(i - 1);
+  if (!sk.closed && i == 0) d = K(1) - K(0);
+  else if (!sk.closed && i == m - 1) d = K(m - 1) - K(m - 2);
+  else {
+    // V(K_{i-1}, K_{i+1}) taken at equal arc distance on both sides, so that the chord is the
+    // mitre (the bisector) even when the two segments differ in length.
+    const int before = (i - 1 + m) % m, after = i % m;
+    const double delta = 0.5 * std::min(span_length(sk, sk.closed ? before : i - 1), span_length(sk, after));
+    const int p = sk.key[std::size_t(i)];
+    d = walk(sk, p, delta, +1) - walk(sk, p, delta, -1);
+  }
   if (d.norm() <= 0) {
     // Coincident neighbours (a hairpin): fall back to the local polyline direction.
     const int n = int(sk.points.size());

@@ -32,8 +32,10 @@ TubeSkeleton prepare_skeleton(const SkeletonCurve& skeleton, const TubeBoundary&
 // The same skeleton resampled evenly (key points kept) at about `spacing`.
 TubeSkeleton resample_skeleton(const TubeSkeleton& skeleton, double spacing);
 
-// Unit tangent at key point i: normalize(K_{i+1} - K_{i-1}) over key points, an end using its
-// own segment (§5.3.1 B, Fig. 5.8b).
+// Unit tangent at key point i (§5.3.1 B, Fig. 5.8b): an end uses its own segment; an inner key
+// point uses V(P-, P+) with P-, P+ the skeleton points at equal arc distance (half the shorter
+// neighbouring segment) before and after it. For segments of equal length that is the text's
+// V(K_{i-1}, K_{i+1}); for unequal ones it stays the bisector, so the chord is the mitre.
 Vec2 key_tangent(const TubeSkeleton& skeleton, int i);
 
 // §5.3.1 D. Each key point moves to the middle of its chord's two crossings C, D; the j points

@@ -19,7 +19,8 @@
 //   direction (the walls beside the skeleton). Constraint I exists to catch chords made oblique
 //   by a rough tangent, and such a chord's wall lies in that cone; the wall ahead of a tube's end
 //   does not, and counting it would shrink every end ring to its distance from the end of the
-//   contour (a rectangle's end ring would no longer have r = w/2).
+//   contour (a rectangle's end ring would no longer have r = w/2); for the same reason the two
+//   end rings of an open tube count only the walls behind them.
 // Choice (L-bend conflict): at a turning point the averaged normal makes the chord a mitre. A
 //   tube of radius R bent by theta has a mitre cross-section that is an ellipse with semi-axes
 //   R / cos(theta/2) in the plane and R in depth. So the clamp is divided by cos(theta/2) and the
@@ -92,6 +93,16 @@ class SpanSampler {
       if (j > 0 && (j > last || target - arc[std::size_t(j - 1)] < arc[std::size_t(j)] - target)) --j;
       if (j > 0 && j < last) chosen.emplace(j, false);
     }
+    // Beside a turning point the first ring sits right at the keep-out distance, on both sides
+    // alike, so the turning point's ring normal (from its neighbours) is the bisector.
+    if (lo > 0) {
+      const int j = int(std::lower_bound(arc.begin(), arc.end(), lo) - arc.begin());
+      if (j > 0 && j < last && arc[std::size_t(j)] <= hi) chosen.emplace(j, false);
+    }
+    if (hi < L) {
+      const int j = int(std::upper_bound(arc.begin(), arc.end(), hi) - arc.begin()) - 1;
+      if (j > 0 && j < last && arc[std::size_t(j)] >= lo) chosen.emplace(j, false);
+    }
     std::vector<int> order{0};
     for (const auto& c : chosen) order.push_back(c.first);
     order.push_back(last);
@@ -104,7 +115,10 @@ class SpanSampler {
     const int p = (*idx_)[std::size_t(j)];
     const auto it = cache_.find(p);
     if (it != cache_.end()) return it->second;
-    const double r = estimate_radius(boundary_, sk_.points[std::size_t(p)], tangents_[std::size_t(p)], 0.0, unit_).in_plane;
+    const int n = int(sk_.points.size());
+    const int end_side = sk_.closed ? 0 : (p == 0 ? -1 : (p == n - 1 ? 1 : 0));
+    const double r =
+        estimate_radius(boundary_, sk_.points[std::size_t(p)], tangents_[std::size_t(p)], 0.0, unit_, end_side).in_plane;
     cache_.emplace(p, r);
     return r;
   }
@@ -234,7 +248,8 @@ ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& sk
     }
     if (d.norm() <= 0) throw SketchElementError("the skeleton folds back onto itself; draw it without reversing");
     const Vec2 N = d.normalized();
-    const RadiusEstimate r = estimate_radius(boundary, at(k), N, theta, unit);
+    const int end_side = closed ? 0 : (k == 0 ? -1 : (k == R - 1 ? 1 : 0));
+    const RadiusEstimate r = estimate_radius(boundary, at(k), N, theta, unit, end_side);
     if (!(r.in_plane > 1e-6 * diag) || !(r.depth > 1e-6 * diag))
       throw SketchElementError("the skeleton touches its contour near (" + std::to_string(at(k).x()) + ", " +
                                std::to_string(at(k).y()) + "); move it inside the outline");

@@ -11,14 +11,17 @@ namespace {
 Vec2 left_of(const Vec2& n) { return Vec2(-n.y(), n.x()); }  // z x n
 
 // Smallest |q| over q in segment [a, b] (local coordinates: x along the tangent, y across)
-// restricted to the wedge y >= |x|; infinity when the segment misses the wedge.
-double wedge_distance(const Vec2& a, const Vec2& b) {
+// restricted to the wedge y >= |x| and, when end_side != 0, to end_side * x <= 0; infinity when
+// the segment misses that region.
+double wedge_distance(const Vec2& a, const Vec2& b, int end_side) {
   double lo = 0, hi = 1;
   const Vec2 d = b - a;
-  // Half-planes y - x >= 0 and y + x >= 0.
-  for (const double sx : {-1.0, 1.0}) {
-    const double f0 = a.y() + sx * a.x();
-    const double df = d.y() + sx * d.x();
+  // Half-planes y - x >= 0, y + x >= 0 and -end_side x >= 0, each as f0 + t df >= 0.
+  for (int h = 0; h < 3; ++h) {
+    if (h == 2 && end_side == 0) break;
+    const double sx = h == 0 ? -1.0 : 1.0;
+    const double f0 = h == 2 ? -end_side * a.x() : a.y() + sx * a.x();
+    const double df = h == 2 ? -end_side * d.x() : d.y() + sx * d.x();
     if (std::abs(df) < 1e-300) {
       if (f0 < 0) return std::numeric_limits<double>::infinity();
       continue;
@@ -51,7 +54,7 @@ std::optional<TubeBoundary::Hit> TubeBoundary::first_hit(const Vec2& p, const Ve
   return best;
 }
 
-double TubeBoundary::side_distance(const Vec2& p, const Vec2& tangent, double bound) const {
+double TubeBoundary::side_distance(const Vec2& p, const Vec2& tangent, double bound, int end_side) const {
   const Vec2 across = left_of(tangent);
   double best = bound;
   for (const Polyline2& poly : contours) {
@@ -63,8 +66,8 @@ double TubeBoundary::side_distance(const Vec2& p, const Vec2& tangent, double bo
       const double by = std::max({0.0, std::min(a.y(), b.y()), -std::max(a.y(), b.y())});
       if (bx * bx + by * by >= best * best) continue;
       const Vec2 la(a.dot(tangent), a.dot(across)), lb(b.dot(tangent), b.dot(across));
-      best = std::min(best, wedge_distance(la, lb));
-      best = std::min(best, wedge_distance(Vec2(la.x(), -la.y()), Vec2(lb.x(), -lb.y())));
+      best = std::min(best, wedge_distance(la, lb, end_side));
+      best = std::min(best, wedge_distance(Vec2(la.x(), -la.y()), Vec2(lb.x(), -lb.y()), end_side));
     }
   }
   return best;
@@ -81,14 +84,14 @@ Chord perpendicular_chord(const TubeBoundary& boundary, const Vec2& p, const Vec
 }
 
 RadiusEstimate estimate_radius(const TubeBoundary& boundary, const Vec2& p, const Vec2& n, double turning_angle,
-                               double unit) {
+                               double unit, int end_side) {
   RadiusEstimate r;
   r.chord = perpendicular_chord(boundary, p, n);
   // A perpendicular crossing lies in the cone, so the chord bounds d_min from above.
   double bound = std::numeric_limits<double>::infinity();
   if (r.chord.left) bound = std::min(bound, r.chord.left->t);
   if (r.chord.right) bound = std::min(bound, r.chord.right->t);
-  const double d_min = boundary.side_distance(p, n, bound * (1 + 1e-12));
+  const double d_min = boundary.side_distance(p, n, bound * (1 + 1e-12), end_side);
   const double theta = std::clamp(turning_angle, 0.0, 2.0 * M_PI / 3.0);
   const double c = std::max(0.5, std::cos(0.5 * theta));
   double half = r.chord.complete() ? r.chord.half_length() : std::numeric_limits<double>::infinity();

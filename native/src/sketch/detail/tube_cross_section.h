@@ -30,9 +30,12 @@ struct TubeBoundary {
   // rough tangent; the walls beside the skeleton matter for that, the wall ahead of a tube's end
   // does not (otherwise every end ring would shrink to its distance from the end of the
   // contour). Infinity when no boundary point lies in the cone.
-  // `bound`: a known upper bound (edges farther away are skipped).
-  double side_distance(const Vec2& p, const Vec2& tangent,
-                       double bound = std::numeric_limits<double>::infinity()) const;
+  // `bound`: a known upper bound (edges farther away are skipped). end_side = +1 / -1 at the
+  // last / first ring of an open tube: only boundary points behind the end (on the tube's side
+  // of the perpendicular) count, because the wall ahead of an end is the cap's business, and
+  // it would otherwise shrink an end ring that sits closer than r/sqrt2 to the end of the contour.
+  double side_distance(const Vec2& p, const Vec2& tangent, double bound = std::numeric_limits<double>::infinity(),
+                       int end_side = 0) const;
 };
 
 // Eq. 5.2 at point p with unit tangent n: chord ends on the left (z x n side) and right.
@@ -56,6 +59,6 @@ struct RadiusEstimate {
   Chord chord;
 };
 RadiusEstimate estimate_radius(const TubeBoundary& boundary, const Vec2& p, const Vec2& n, double turning_angle,
-                               double unit);
+                               double unit, int end_side = 0);
 
 }  // namespace skelform::sketch::detail
