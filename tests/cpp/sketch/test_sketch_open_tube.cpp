@@ -46,6 +46,29 @@ TEST(sketch_open_tube, rectangle_centred_skeleton) {
   EXPECT_NEAR(g.segment_frames[0].axis.x(), 1, 1e-9);
 }
 
+TEST(sketch_open_tube, caps_are_quadratic_beziers_through_the_apex) {
+  const Polyline2 contour = test::rectangle(0, 0, 60, 10, 0.5);
+  const SkeletonCurve sk = test::skeleton_through({{3, 5}, {55, 5}}, 0.5);
+  const ElementOptions o = opts();
+  const ElementGeometry g = build_open_tube(contour, sk, o);
+  expect_valid(g);
+  const int n = o.n_seg, m = std::max(2, n / 6);
+  // Start cap: the first (m - 1) rings of the chain, apex = start pole. The Bezier from P_j
+  // through T to P_{j+n/2} with control point 2T - C sweeps the paraboloid
+  // d = H (1 - (rho / r)^2) about the end ring's axis.
+  const CrossSection& end = g.cross_sections.front();
+  const Vec3 T = start_apex(g);
+  const double H = (T - end.center).norm();
+  EXPECT_NEAR(H, 3, 1e-6);
+  const Vec3 out = (T - end.center) / H;
+  for (int v = 0; v < (m - 1) * n; ++v) {
+    const Vec3 e = g.vertices[std::size_t(v)] - end.center;
+    const double d = e.dot(out);
+    const double rho = (e - d * out).norm();
+    EXPECT_NEAR(d, H * (1 - std::pow(rho / end.radius_in_plane, 2)), 1e-9);
+  }
+}
+
 TEST(sketch_open_tube, off_centre_skeleton_moves_to_midline) {
   const Polyline2 contour = test::rectangle(0, 0, 60, 10, 0.5);
   const SkeletonCurve sk = test::skeleton_through({{5, 3.2}, {55, 3.6}}, 0.5);
