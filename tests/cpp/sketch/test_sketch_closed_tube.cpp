@@ -33,6 +33,13 @@ TEST(sketch_closed_tube, annulus_is_a_torus) {
     EXPECT_NEAR(cs.radius_in_plane, 2, 0.06);
     EXPECT_NEAR(cs.radius_depth, 2, 0.06);
   }
+  // A clockwise loop gives the same torus radii (and still a valid, outward mesh).
+  SkeletonCurve cw = loop(c, 7.3, 120, {0, 30, 60, 90});
+  std::reverse(cw.points.begin() + 1, cw.points.end());
+  const ElementGeometry r = build_closed_tube(outer, inner, cw, o);
+  test::expect_valid(r);
+  EXPECT_EQ(test::euler_characteristic(r), 0);
+  for (const CrossSection& cs : r.cross_sections) EXPECT_NEAR(cs.radius_depth, 2, 0.06);
   // Weights blend at every joint, including the one that closes the loop.
   const double* row0 = &g.weights[std::size_t(g.cross_sections.front().first_vertex) * 4];
   EXPECT_NEAR(row0[0], 0.5, 1e-9);
