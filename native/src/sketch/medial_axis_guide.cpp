@@ -54,11 +54,9 @@ void edt_1d(std::vector<double>& f, std::vector<double>& d, std::vector<int>& v,
 }  // namespace
 
 MedialAxisGuide medial_axis_guide(const Polyline2& contour, double cell) {
-  const detail::Box2 box0 = detail::bounding_box(contour);
   const Polyline2 poly = detail::checked_contour(contour, "contour", 0.0);
   const detail::Box2 box = detail::bounding_box(poly);
   if (!(cell > 0) || !std::isfinite(cell)) cell = box.diagonal() / 128.0;
-  (void)box0;
   cell = std::max({cell, box.width() / 1020.0, box.height() / 1020.0});
   MedialAxisGuide g;
   g.cell = cell;

@@ -212,8 +212,7 @@ ArcLength arc_length(const Polyline2& polygon) {
   return arc;
 }
 
-double arc_position(const ArcLength& arc, const BoundaryPosition& pos, const Polyline2& polygon) {
-  (void)polygon;
+double arc_position(const ArcLength& arc, const BoundaryPosition& pos) {
   const std::size_t e = std::size_t(pos.edge);
   return arc.cumulative[e] + pos.param * (arc.cumulative[e + 1] - arc.cumulative[e]);
 }

@@ -64,7 +64,7 @@ struct ArcLength {
   double total = 0;
 };
 ArcLength arc_length(const Polyline2& polygon);
-double arc_position(const ArcLength& arc, const BoundaryPosition& pos, const Polyline2& polygon);
+double arc_position(const ArcLength& arc, const BoundaryPosition& pos);
 Vec2 point_at_arc(const Polyline2& polygon, const ArcLength& arc, double s);
 
 // Drops consecutive points closer than eps (and a last point equal to the first).

@@ -279,9 +279,9 @@ void correct_skeleton(TubeSkeleton& sk, const TubeBoundary& boundary) {
       const Polyline2& poly = boundary.contours[std::size_t(h0.contour)];
       const ArcLength& arc = arcs[std::size_t(h0.contour)];
       std::vector<double> forbidden;
-      if (o0.contour == h0.contour) forbidden.push_back(arc_position(arc, o0.position, poly));
-      if (o1.contour == h0.contour) forbidden.push_back(arc_position(arc, o1.position, poly));
-      return choose_arc(poly, arc, arc_position(arc, h0.position, poly), arc_position(arc, h1.position, poly), forbidden,
+      if (o0.contour == h0.contour) forbidden.push_back(arc_position(arc, o0.position));
+      if (o1.contour == h0.contour) forbidden.push_back(arc_position(arc, o1.position));
+      return choose_arc(poly, arc, arc_position(arc, h0.position), arc_position(arc, h1.position), forbidden,
                         mid);
     };
     const Arc left = side_arc(*c0.left, *c1.left, *c0.right, *c1.right);

@@ -31,7 +31,14 @@
 //   1.1 (d_min + dr) tan(theta/2) along the skeleton, so a neighbouring ring cannot cut through
 //   the mitre ring on the inside of the bend.
 // Choice (correction, §5.3.1 D): done before sampling (on by default); N and r are computed
-//   afterwards on the corrected skeleton.
+//   afterwards on the corrected skeleton. The key points' chords use the tangent of
+//   skeleton_correction.h (the text's V(K_{i-1}, K_{i+1}) taken at equal arc distance).
+// Choice (skeleton ends): end points outside the contour or within s of it are trimmed (an
+//   overshoot is a drawing slip); any other point outside, or a skeleton edge crossing the
+//   contour, is refused with SketchElementError.
+// Known limits: rings are not tested against each other, so a skeleton that bends more tightly
+//   than the tube's radius without a turning point there, or a hairpin (> 120 deg) turn, can
+//   give rings that overlap on the inside of the bend (the mesh stays closed and oriented).
 // Choice (caps, §5.3.1 F): apex T = first crossing of the end tangent's outward ray with the
 //   contour (no crossing: end + a N). Each ring vertex P_j is joined to its diametric vertex
 //   P_{j+n/2} by the quadratic Bezier with control point 2T - C, which passes through T at
