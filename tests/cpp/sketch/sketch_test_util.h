@@ -98,9 +98,27 @@ inline std::string weights_problem(const ElementGeometry& g) {
   return "";
 }
 
+// Tubes: index of the first pair of consecutive rings whose planes cut through each other
+// (an in-plane extreme of one on the wrong side of the other's plane), -1 if none.
+inline int first_crossing_rings(const ElementGeometry& g) {
+  const auto& cs = g.cross_sections;
+  const bool closed = g.kind == ElementKind::ClosedTube;
+  const int R = int(cs.size());
+  for (int k = 0; k + (closed ? 0 : 1) < R; ++k) {
+    const CrossSection& a = cs[std::size_t(k)];
+    const CrossSection& b = cs[std::size_t((k + 1) % R)];
+    for (const double s : {-1.0, 1.0}) {
+      if ((b.center + s * b.radius_in_plane * b.side - a.center).dot(a.normal) <= 0) return k;
+      if ((a.center + s * a.radius_in_plane * a.side - b.center).dot(b.normal) >= 0) return k;
+    }
+  }
+  return -1;
+}
+
 inline void expect_valid(const ElementGeometry& g) {
   EXPECT_EQ(mesh_problem(g), "");
   EXPECT_EQ(weights_problem(g), "");
+  if (g.kind == ElementKind::OpenTube || g.kind == ElementKind::ClosedTube) EXPECT_EQ(first_crossing_rings(g), -1);
 }
 
 // OBJ dump for eyeballing (only when SKELFORM_SKETCH_OBJ_DIR is set).

@@ -229,6 +229,24 @@ TEST(sketch_open_tube, u_shape_along_the_whole_u) {
   for (const Vec3& p : g.vertices) EXPECT_LE(std::abs(p.z()), 7.5 * 1.03);
 }
 
+TEST(sketch_open_tube, wiggly_uncorrected_skeleton_gives_no_crossing_rings) {
+  // A wide tube with a wavy skeleton and no turning points between its ends: the ring normals
+  // swing by ~40 degrees over a few units, so neighbouring rings would cut through each other.
+  const Polyline2 contour = test::rectangle(0, 0, 100, 30, 0.5);
+  SkeletonCurve sk;
+  for (int i = 0; i <= 180; ++i) {
+    const double x = 5 + 0.5 * i;
+    sk.points.push_back({x, 15 + 3 * std::sin(2 * M_PI * x / 20)});
+  }
+  sk.turning = {0, 180};
+  ElementOptions o = opts();
+  o.correct_skeleton = false;
+  const ElementGeometry g = build_open_tube(contour, sk, o);
+  test::maybe_dump_obj(g, "open_tube_wiggly");
+  expect_valid(g);
+  EXPECT_GE(g.cross_sections.size(), 5u);
+}
+
 int extra_samples(const ElementGeometry& g) {
   int n = 0;
   for (const CrossSection& cs : g.cross_sections) n += cs.extra;

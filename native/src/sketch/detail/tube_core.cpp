@@ -36,9 +36,13 @@
 // Choice (skeleton ends): end points outside the contour or within s of it are trimmed (an
 //   overshoot is a drawing slip); any other point outside, or a skeleton edge crossing the
 //   contour, is refused with SketchElementError.
-// Known limits: rings are not tested against each other, so a skeleton that bends more tightly
-//   than the tube's radius without a turning point there, or a hairpin (> 120 deg) turn, can
-//   give rings that overlap on the inside of the bend (the mesh stays closed and oriented).
+// Choice (crossing rings): where the skeleton bends more tightly than the tube is thick (a wavy
+//   or jittery skeleton, uncorrected), neighbouring rings would cut through each other and fold
+//   the surface; the non-key ring of such a pair is dropped and its neighbours re-framed until
+//   no neighbouring rings cross (remove_crossing_rings).
+// Known limits: two key rings (turning points) that cross are kept, e.g. turning points closer
+//   together than the tube's radius or a hairpin (> 120 deg) turn; rings are only tested against
+//   their neighbours, not against distant parts of the tube. The mesh stays closed and oriented.
 // Choice (caps, §5.3.1 F): apex T = first crossing of the end tangent's outward ray with the
 //   contour (no crossing: end + a N). Each ring vertex P_j is joined to its diametric vertex
 //   P_{j+n/2} by the quadratic Bezier with control point 2T - C, which passes through T at
@@ -213,6 +217,82 @@ std::vector<Ring> choose_rings(const TubeBoundary& boundary, const TubeSkeleton&
   return rings;
 }
 
+// Cross-section of ring k: normal from the neighbouring centres, radius by Eq. 5.2 + clamp.
+CrossSection ring_section(const TubeBoundary& boundary, const std::vector<Vec2>& C, const std::vector<Ring>& rings,
+                          int k, bool closed, double unit, double diag) {
+  const int R = int(C.size());
+  auto at = [&](int j) -> const Vec2& { return C[std::size_t(((j % R) + R) % R)]; };
+  Vec2 d;
+  double theta = 0;
+  if (!closed && k == 0) d = at(1) - at(0);
+  else if (!closed && k == R - 1) d = at(R - 1) - at(R - 2);
+  else {
+    d = at(k + 1) - at(k - 1);
+    theta = angle_between(at(k) - at(k - 1), at(k + 1) - at(k));
+  }
+  if (d.norm() <= 0) throw SketchElementError("the skeleton folds back onto itself; draw it without reversing");
+  const Vec2 N = d.normalized();
+  const int end_side = closed ? 0 : (k == 0 ? -1 : (k == R - 1 ? 1 : 0));
+  const RadiusEstimate r = estimate_radius(boundary, at(k), N, theta, unit, end_side);
+  if (!(r.in_plane > 1e-6 * diag) || !(r.depth > 1e-6 * diag))
+    throw SketchElementError("the skeleton touches its contour near (" + std::to_string(at(k).x()) + ", " +
+                             std::to_string(at(k).y()) + "); move it inside the outline");
+  CrossSection cs;
+  cs.center = lift(at(k));
+  cs.normal = lift(N);
+  cs.side = Vec3(-N.y(), N.x(), 0);
+  cs.radius_in_plane = r.in_plane;
+  cs.radius_depth = r.depth;
+  cs.chord_left = r.chord.left ? r.chord.left_point : at(k);
+  cs.chord_right = r.chord.right ? r.chord.right_point : at(k);
+  cs.key = rings[std::size_t(k)].key;
+  cs.extra = rings[std::size_t(k)].extra;
+  return cs;
+}
+
+// Two consecutive rings cross when an in-plane extreme of either lies on the wrong side of the
+// other's plane (the rings are planar, so their extremes along `side` are the worst points).
+bool rings_cross(const CrossSection& a, const CrossSection& b) {
+  for (const double s : {-1.0, 1.0}) {
+    if ((b.center + s * b.radius_in_plane * b.side - a.center).dot(a.normal) <= 0) return true;
+    if ((a.center + s * a.radius_in_plane * a.side - b.center).dot(b.normal) >= 0) return true;
+  }
+  return false;
+}
+
+// Where the skeleton bends more tightly than the tube is thick, neighbouring rings cut through
+// each other and the surface folds. Drop the non-key ring of the first crossing pair, refresh
+// its neighbours' frames, and repeat (each round removes a ring, so this ends). Two crossing
+// key rings are left as they are (the user's turning points are kept).
+void remove_crossing_rings(const TubeBoundary& boundary, std::vector<Vec2>& C, std::vector<Ring>& rings,
+                           std::vector<CrossSection>& sections, bool closed, double unit, double diag) {
+  std::size_t start = 0;
+  while (rings.size() > (closed ? 3u : 2u)) {
+    const int R = int(rings.size());
+    const int pairs = closed ? R : R - 1;
+    int remove = -1;
+    for (int k = int(start); k < pairs && remove < 0; ++k) {
+      const int k1 = (k + 1) % R;
+      if (!rings_cross(sections[std::size_t(k)], sections[std::size_t(k1)])) continue;
+      if (!rings[std::size_t(k1)].key) remove = k1;
+      else if (!rings[std::size_t(k)].key) remove = k;
+    }
+    if (remove < 0) return;
+    C.erase(C.begin() + remove);
+    rings.erase(rings.begin() + remove);
+    sections.erase(sections.begin() + remove);
+    const int R1 = int(rings.size());
+    for (const int k : {remove - 1, remove}) {
+      int kk = closed ? ((k % R1) + R1) % R1 : k;
+      if (kk < 0 || kk >= R1) continue;
+      sections[std::size_t(kk)] = ring_section(boundary, C, rings, kk, closed, unit, diag);
+    }
+    // Earlier pairs other than the refreshed ones are unchanged; resume just before them.
+    start = std::size_t(std::max(0, remove - 2));
+    if (closed && remove <= 1) start = 0;
+  }
+}
+
 }  // namespace
 
 ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& skeleton, const ElementOptions& options,
@@ -232,51 +312,30 @@ ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& sk
     correct_skeleton(sk, boundary);
     sk = resample_skeleton(sk, dense);
   }
-  const std::vector<Ring> rings = choose_rings(boundary, sk, unit, spacing);
-  const int R = int(rings.size());
+  std::vector<Ring> rings = choose_rings(boundary, sk, unit, spacing);
   const bool closed = sk.closed;
   const double diag = bounding_box(boundary.contours[0]).diagonal();
 
-  // Ring frames and radii.
+  // Ring frames and radii, then no two neighbouring rings crossing.
   ElementGeometry g;
   g.kind = closed ? ElementKind::ClosedTube : ElementKind::OpenTube;
-  std::vector<Vec2> C(static_cast<std::size_t>(R));
-  for (int k = 0; k < R; ++k) C[std::size_t(k)] = sk.points[std::size_t(rings[std::size_t(k)].index)];
+  std::vector<Vec2> C;
+  for (const Ring& r : rings) C.push_back(sk.points[std::size_t(r.index)]);
+  std::vector<CrossSection> sections;
+  for (int k = 0; k < int(rings.size()); ++k) sections.push_back(ring_section(boundary, C, rings, k, closed, unit, diag));
+  remove_crossing_rings(boundary, C, rings, sections, closed, unit, diag);
+  const int R = int(rings.size());
   auto at = [&](int k) -> const Vec2& { return C[std::size_t(((k % R) + R) % R)]; };
   std::vector<std::vector<Vec3>> ring_pts(static_cast<std::size_t>(R));
   for (int k = 0; k < R; ++k) {
-    Vec2 d;
-    double theta = 0;
-    if (!closed && k == 0) d = at(1) - at(0);
-    else if (!closed && k == R - 1) d = at(R - 1) - at(R - 2);
-    else {
-      d = at(k + 1) - at(k - 1);
-      theta = angle_between(at(k) - at(k - 1), at(k + 1) - at(k));
-    }
-    if (d.norm() <= 0) throw SketchElementError("the skeleton folds back onto itself; draw it without reversing");
-    const Vec2 N = d.normalized();
-    const int end_side = closed ? 0 : (k == 0 ? -1 : (k == R - 1 ? 1 : 0));
-    const RadiusEstimate r = estimate_radius(boundary, at(k), N, theta, unit, end_side);
-    if (!(r.in_plane > 1e-6 * diag) || !(r.depth > 1e-6 * diag))
-      throw SketchElementError("the skeleton touches its contour near (" + std::to_string(at(k).x()) + ", " +
-                               std::to_string(at(k).y()) + "); move it inside the outline");
-    CrossSection cs;
-    cs.center = lift(at(k));
-    cs.normal = lift(N);
-    cs.side = Vec3(-N.y(), N.x(), 0);
-    cs.radius_in_plane = r.in_plane;
-    cs.radius_depth = r.depth;
-    cs.chord_left = r.chord.left ? r.chord.left_point : at(k);
-    cs.chord_right = r.chord.right ? r.chord.right_point : at(k);
-    cs.key = rings[std::size_t(k)].key;
-    cs.extra = rings[std::size_t(k)].extra;
+    const CrossSection& cs = sections[std::size_t(k)];
     auto& pts = ring_pts[std::size_t(k)];
     for (int j = 0; j < n; ++j) {
       const double a = 2.0 * M_PI * j / n;
-      pts.push_back(cs.center + r.in_plane * std::cos(a) * cs.side + r.depth * std::sin(a) * Vec3::UnitZ());
+      pts.push_back(cs.center + cs.radius_in_plane * std::cos(a) * cs.side + cs.radius_depth * std::sin(a) * Vec3::UnitZ());
     }
-    g.cross_sections.push_back(cs);
   }
+  g.cross_sections = std::move(sections);
 
   // Ring arc lengths (for weights) along the ring centres.
   std::vector<double> ring_arc(std::size_t(R), 0.0);
