@@ -118,7 +118,9 @@ inline int first_crossing_rings(const ElementGeometry& g) {
 inline void expect_valid(const ElementGeometry& g) {
   EXPECT_EQ(mesh_problem(g), "");
   EXPECT_EQ(weights_problem(g), "");
-  if (g.kind == ElementKind::OpenTube || g.kind == ElementKind::ClosedTube) EXPECT_EQ(first_crossing_rings(g), -1);
+  if (g.kind == ElementKind::OpenTube || g.kind == ElementKind::ClosedTube) {
+    EXPECT_EQ(first_crossing_rings(g), -1);
+  }
 }
 
 // OBJ dump for eyeballing (only when SKELFORM_SKETCH_OBJ_DIR is set).

@@ -43,7 +43,9 @@ TEST(sketch_ellipsoid, weights_follow_height) {
   EXPECT_DOUBLE_EQ(g.weights[(V - 2) * 2], 1.0);
   EXPECT_DOUBLE_EQ(g.weights[(V - 1) * 2 + 1], 1.0);
   for (const CrossSection& cs : g.cross_sections)
-    if (cs.key) EXPECT_NEAR(g.weights[std::size_t(cs.first_vertex) * 2], 0.5, 1e-9);
+    if (cs.key) {
+      EXPECT_NEAR(g.weights[std::size_t(cs.first_vertex) * 2], 0.5, 1e-9);
+    }
 }
 
 }  // namespace

@@ -113,12 +113,16 @@ TEST(sketch_open_tube, ring_properties_shared_and_twist_free) {
       EXPECT_NEAR(e.dot(cs.normal), 0, 1e-9);
       const double u = e.dot(cs.side) / cs.radius_in_plane, z = e.z() / cs.radius_depth;
       EXPECT_NEAR(u * u + z * z, 1, 1e-9);
-      if (std::abs(cs.radius_in_plane - cs.radius_depth) < 1e-12) EXPECT_NEAR(e.norm(), cs.radius_in_plane, 1e-9);
+      if (std::abs(cs.radius_in_plane - cs.radius_depth) < 1e-12) {
+        EXPECT_NEAR(e.norm(), cs.radius_in_plane, 1e-9);
+      }
     }
     // No twist: vertex 0 on the side z x N, and neighbouring sides agree.
     EXPECT_GT((g.vertices[std::size_t(cs.first_vertex)] - cs.center).dot(cs.side), 0);
     EXPECT_NEAR((Vec3::UnitZ().cross(cs.normal) - cs.side).norm(), 0, 1e-12);
-    if (r > 0) EXPECT_GT(cs.side.dot(g.cross_sections[std::size_t(r - 1)].side), 0.9);
+    if (r > 0) {
+      EXPECT_GT(cs.side.dot(g.cross_sections[std::size_t(r - 1)].side), 0.9);
+    }
     if (r > 0 && r + 1 < R) {
       const Vec3 d = g.cross_sections[std::size_t(r + 1)].center - g.cross_sections[std::size_t(r - 1)].center;
       EXPECT_NEAR((d.normalized() - cs.normal).norm(), 0, 1e-9);
@@ -153,7 +157,9 @@ TEST(sketch_open_tube, l_bend_mitre_corner) {
     } else {
       EXPECT_NEAR(cs.radius_in_plane, w / 2, 0.03 * w / 2);
     }
-    if (r > 0) EXPECT_GT(cs.side.dot(g.cross_sections[r - 1].side), 0.6);  // continuous, twist-free
+    if (r > 0) {
+      EXPECT_GT(cs.side.dot(g.cross_sections[r - 1].side), 0.6);  // continuous, twist-free
+    }
   }
   EXPECT_EQ(corners, 1);
   // The contour's orientation does not matter.
@@ -188,7 +194,9 @@ TEST(sketch_open_tube, skinning_weights_blend_across_the_joint) {
       EXPECT_LE(w, prev + 1e-12);  // monotone from bone 0 to bone 1
       EXPECT_LE(prev - w, 0.5 + 1e-9);
     }
-    if (cs.key && cs.center.x() < 6 && cs.center.y() < 6) EXPECT_NEAR(w, 0.5, 1e-9);
+    if (cs.key && cs.center.x() < 6 && cs.center.y() < 6) {
+      EXPECT_NEAR(w, 0.5, 1e-9);
+    }
     prev = w;
   }
   EXPECT_NEAR(prev, 0.0, 1e-12);

@@ -21,8 +21,9 @@ void expect_valid_or_refused(const Build& build, const std::string& what, int& b
     const ElementGeometry g = build();
     EXPECT_EQ(test::mesh_problem(g), "") << what;
     EXPECT_EQ(test::weights_problem(g), "") << what;
-    if (g.kind == ElementKind::OpenTube || g.kind == ElementKind::ClosedTube)
+    if (g.kind == ElementKind::OpenTube || g.kind == ElementKind::ClosedTube) {
       EXPECT_EQ(test::first_crossing_rings(g), -1) << what;
+    }
     test::maybe_dump_obj(g, "robust_" + what);
     ++built;
   } catch (const SketchElementError& e) {
