@@ -97,8 +97,7 @@ TEST(sketch_complex_prism, star_with_off_centre_round_hole) {
   const ElementGeometry g = build_complex_prism(outer, inner, o);
   test::expect_valid(g);
   EXPECT_EQ(test::euler_characteristic(g), 0);
-  const double t = 0.25 * 2 * 12 * std::sin(M_PI / 3) / std::sin(M_PI / 3);  // recomputed below
-  (void)t;
+  // Default thickness (a quarter of the smaller bounding-box side): read it back from the mesh.
   double zmin = 0;
   for (const Vec3& p : g.vertices) zmin = std::min(zmin, p.z());
   const double area = test::polygon_area(outer) - test::polygon_area(inner);
