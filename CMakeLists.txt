@@ -92,10 +92,7 @@ set(SKELFORM_SKETCH_FRONT_SOURCES
   ${SKELFORM_SRC}/sketch/map_strokes.cpp
   ${SKELFORM_SRC}/sketch/part_tree.cpp
   ${SKELFORM_SRC}/sketch/mirror_element.cpp
-  ${SKELFORM_SRC}/sketch/build_sketch.cpp
-  # TEMPORARY: builders that throw "not built yet" until the element builders are merged;
-  # delete this line and the file then.
-  ${SKELFORM_SRC}/sketch/element_builders_pending.cpp)
+  ${SKELFORM_SRC}/sketch/build_sketch.cpp)
 
 # Element geometry and skinning:
 set(SKELFORM_SKETCH_ELEMENT_SOURCES

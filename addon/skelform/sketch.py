@@ -35,13 +35,11 @@ import numpy as np
 from . import native
 
 __all__ = ["build", "Frame", "Element", "Diagnostic", "SketchResult", "SegmentFrames", "OPTION_NAMES", "OPTION_HELP",
-           "STROKE_KINDS", "ELEMENT_KINDS", "FIT_METHODS", "PENDING_MESSAGE"]
+           "STROKE_KINDS", "ELEMENT_KINDS", "FIT_METHODS"]
 
 STROKE_KINDS = ("contour", "skeleton", "ellipse")
 ELEMENT_KINDS = ("open_tube", "closed_tube", "ellipsoid", "prism", "complex_prism")
 FIT_METHODS = ("feature", "bezier", "cubic", "line", "none")
-# The diagnostic the temporary element-builder stub gives (native/src/sketch/element_builders_pending.cpp).
-PENDING_MESSAGE = "not built yet"
 
 # Keyword options -> what they mean (defaults in the C++ headers: refine_stroke.h, curve_fit.h,
 # map_strokes.h, element_builders.h, build_sketch.h).
@@ -216,11 +214,6 @@ class SketchResult:
         self.diagnostics = [Diagnostic(s, m) for s, m in d["diagnostics"]]
         self.unit = float(d["unit"])
         self.frame = frame
-
-    @property
-    def pending(self):
-        """True while the element geometry is the temporary stub (every builder says "not built yet")."""
-        return any(PENDING_MESSAGE in d.message for d in self.diagnostics)
 
     def __repr__(self):
         return "SketchResult(elements=%d, diagnostics=%d, unit=%g)" % (len(self.elements), len(self.diagnostics),

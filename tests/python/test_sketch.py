@@ -1,8 +1,7 @@
 """Plain-Python tests of skelform.sketch (Pipeline B, dissertation ch. 5).
 
-Geometry known answers (volumes, radii, IoU, closed meshes, weights) skip only while the
-element builders are the temporary stub, i.e. while ``sketch.build`` reports the pending
-"not built yet" diagnostic; everything else runs now.
+API, arguments, determinism and diagnostics, and the geometry known answers end to end
+(volumes, radii, IoU, closed meshes, weights).
 """
 import numpy as np
 import pytest
@@ -69,14 +68,8 @@ def five_elements():
     ]
 
 
-def built(result):
-    if result.pending:
-        pytest.skip("element builders pending: sketch.build reports 'not built yet'")
-    return result
-
-
 # ---------------------------------------------------------------------------------------------
-# API, arguments, determinism, diagnostics (run now)
+# API, arguments, determinism, diagnostics
 
 
 def test_result_shapes_and_diagnostics(sketch):
@@ -86,12 +79,6 @@ def test_result_shapes_and_diagnostics(sketch):
     assert len(orphan) == 1 and "outside every contour" in orphan[0].message
     assert [d.stroke for d in r.diagnostics] == sorted(d.stroke for d in r.diagnostics)
     assert all(isinstance(d.message, str) and d.message for d in r.diagnostics)
-    if r.pending:
-        # One diagnostic per element on its outer stroke: the five elements were mapped.
-        failed = sorted(d.stroke for d in r.diagnostics if "could not be built" in d.message)
-        assert failed == [0, 2, 5, 6, 7]
-        assert r.elements == []
-        return
     assert sorted(e.kind for e in r.elements) == sorted(sketch.ELEMENT_KINDS)
     for e in r.elements:
         assert e.vertices.dtype == np.float64 and e.vertices.ndim == 2 and e.vertices.shape[1] == 3
@@ -164,11 +151,8 @@ def test_diagnostics_name_their_stroke_and_the_rest_is_mapped(sketch):
     assert any("crosses itself" in m for m in by_stroke[3])
     assert any("only one" in m and "hole" in m for m in by_stroke[6])
     assert any("too small" in m for m in by_stroke[7])
-    if r.pending:
-        assert sorted(s for s, ms in by_stroke.items() if any("could not be built" in m for m in ms)) == [0, 4]
-    else:
-        kinds = sorted(e.kind for e in r.elements)
-        assert kinds == ["complex_prism", "open_tube"]
+    kinds = sorted(e.kind for e in r.elements)
+    assert kinds == ["complex_prism", "open_tube"]
 
 
 def test_3d_points_in_a_tilted_frame_match_plane_points(sketch):
@@ -186,8 +170,6 @@ def test_3d_points_in_a_tilted_frame_match_plane_points(sketch):
     m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = frame.u, frame.v, frame.normal, frame.origin
     for f in (m, (frame.origin, frame.u, frame.v), {"origin": frame.origin, "u": frame.u, "v": frame.v}):
         assert [d.message for d in sketch.build(lifted, frame=f).diagnostics] == [d.message for d in b.diagnostics]
-    if b.pending:
-        return
     assert [e.strokes for e in a.elements] == [e.strokes for e in b.elements]
     for ea, eb in zip(a.elements, b.elements):
         # Back in plane coordinates, the tilted build is the flat one (up to the refinement's
@@ -258,17 +240,17 @@ def body_and_arm():
 
 
 def test_part_tree(sketch):
-    r = built(sketch.build(body_and_arm()))
+    r = sketch.build(body_and_arm())
     body = next(i for i, e in enumerate(r.elements) if e.strokes == (0,))
     arm = next(i for i, e in enumerate(r.elements) if e.strokes == (1, 2))
     assert r.elements[body].parent == -1
     assert r.elements[arm].parent == body
-    off = built(sketch.build(body_and_arm(), part_tree=False))
+    off = sketch.build(body_and_arm(), part_tree=False)
     assert all(e.parent == -1 for e in off.elements)
 
 
 def test_mirror_copies_across_a_vertical_line(sketch):
-    r = built(sketch.build(body_and_arm(), mirror=[(2, (50.0, 0.0), (0.0, 1.0))]))  # x = 50
+    r = sketch.build(body_and_arm(), mirror=[(2, (50.0, 0.0), (0.0, 1.0))])  # x = 50
     arm = next(i for i, e in enumerate(r.elements) if e.strokes == (1, 2) and e.mirror_of < 0)
     copy = next(e for e in r.elements if e.mirror_of == arm)
     a = r.elements[arm]
@@ -328,7 +310,7 @@ def projected_iou(e, outer, inner=None, cells=240):
 
 def test_every_element_is_closed_weighted_and_covers_its_contour(sketch):
     strokes = five_elements()
-    r = built(sketch.build(strokes, prism_thickness=5.0))
+    r = sketch.build(strokes, prism_thickness=5.0)
     for e in r.elements:
         assert_closed(e.vertices, e.faces)
         assert np.allclose(e.weights.sum(axis=1), 1.0)
@@ -339,7 +321,7 @@ def test_every_element_is_closed_weighted_and_covers_its_contour(sketch):
 
 
 def test_rectangle_tube_radius(sketch):
-    r = built(sketch.build([("contour", rect(0, 0, 100, 20)), ("skeleton", line((5, 10), (95, 10)))]))
+    r = sketch.build([("contour", rect(0, 0, 100, 20)), ("skeleton", line((5, 10), (95, 10)))])
     (e,) = r.elements
     assert e.kind == "open_tube"
     v = e.vertices
@@ -350,7 +332,7 @@ def test_rectangle_tube_radius(sketch):
 
 
 def test_ellipse_volume(sketch):
-    r = built(sketch.build([("ellipse", circle(0, 0, 30, 300, ry=50))]))
+    r = sketch.build([("ellipse", circle(0, 0, 30, 300, ry=50))])
     (e,) = r.elements
     assert e.kind == "ellipsoid"
     assert mesh_volume(e.vertices, e.faces) == pytest.approx(4 / 3 * np.pi * 30 * 50 * 30, rel=0.06)
@@ -360,23 +342,23 @@ def test_ellipse_volume(sketch):
 
 def test_star_prism_volume(sketch):
     corners = star_corners(0, 0, 50, 20)
-    r = built(sketch.build([("contour", polygon(corners))], prism_thickness=5.0))
+    r = sketch.build([("contour", polygon(corners))], prism_thickness=5.0)
     (e,) = r.elements
     assert e.kind == "prism"
     assert mesh_volume(e.vertices, e.faces) == pytest.approx(shoelace(corners) * 5.0, rel=0.02)
 
 
 def test_square_with_hole_volume(sketch):
-    r = built(sketch.build([("contour", rect(0, 0, 100, 100)), ("contour", rect(30, 30, 70, 70))],
-                           prism_thickness=4.0))
+    r = sketch.build([("contour", rect(0, 0, 100, 100)), ("contour", rect(30, 30, 70, 70))],
+                           prism_thickness=4.0)
     (e,) = r.elements
     assert e.kind == "complex_prism"
     assert mesh_volume(e.vertices, e.faces) == pytest.approx((100 * 100 - 40 * 40) * 4.0, rel=0.02)
 
 
 def test_annulus_torus(sketch):
-    r = built(sketch.build([("contour", circle(0, 0, 50)), ("contour", circle(0, 0, 30, 300)),
-                            ("skeleton", circle(0, 0, 40, 350))]))
+    r = sketch.build([("contour", circle(0, 0, 50)), ("contour", circle(0, 0, 30, 300)),
+                            ("skeleton", circle(0, 0, 40, 350))])
     (e,) = r.elements
     assert e.kind == "closed_tube"
     assert mesh_volume(e.vertices, e.faces) == pytest.approx(2 * np.pi ** 2 * 40 * 10 ** 2, rel=0.08)

@@ -38,6 +38,13 @@ void to_world(ElementGeometry& g, const PlaneFrame& f) {
     s.axis = s.axis.x() * f.u + s.axis.y() * f.v + s.axis.z() * f.normal;
     s.side = s.side.x() * f.u + s.side.y() * f.v + s.side.z() * f.normal;
   }
+  // Ring centres and directions go to world space like the mesh; the chord hits stay in plane
+  // coordinates, like `curves` (they are 2D display data).
+  for (CrossSection& c : g.cross_sections) {
+    c.center = plane_to_world(c.center, f);
+    c.normal = c.normal.x() * f.u + c.normal.y() * f.v + c.normal.z() * f.normal;
+    c.side = c.side.x() * f.u + c.side.y() * f.v + c.side.z() * f.normal;
+  }
   g.root = plane_to_world(g.root, f);
 }
 

@@ -48,6 +48,15 @@ ElementGeometry mirror_element(const ElementGeometry& element, const Vec2& axis_
     const Vec3 side = Vec3::UnitZ().cross(f.axis);
     f.side = side.norm() > 0 ? side.normalized() : mirror_vector(f.side, d);
   }
+  // Rings are reflected whole (a reflected side vector, not z x normal, so each ring vertex's
+  // mirror image keeps its place relative to `side`).
+  for (CrossSection& c : m.cross_sections) {
+    c.center = mirror3(c.center, axis_point, d);
+    c.normal = mirror_vector(c.normal, d);
+    c.side = mirror_vector(c.side, d);
+    c.chord_left = mirror_point(c.chord_left, axis_point, d);
+    c.chord_right = mirror_point(c.chord_right, axis_point, d);
+  }
   m.root = mirror3(m.root, axis_point, d);
   for (Polyline2& c : m.curves)
     for (Vec2& p : c) p = mirror_point(p, axis_point, d);

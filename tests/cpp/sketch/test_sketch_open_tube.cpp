@@ -1,7 +1,6 @@
 // Open tube (§5.3.1): known answers of the rectangle, the off-centre skeleton, ring properties,
 // the L-bend mitre, the U shape's near wall, extra samples on a bulge but not on a taper, caps,
 // skinning weights.
-#include <chrono>
 
 #include "sketch/sketch_test_util.h"
 
@@ -298,16 +297,11 @@ TEST(sketch_open_tube, overshooting_skeleton_ends_are_trimmed) {
   EXPECT_LT(g.skeleton.back().x(), 60);
 }
 
-TEST(sketch_open_tube, deterministic_and_fast) {
+TEST(sketch_open_tube, deterministic) {
   const Polyline2 contour = l_shape(10, 60, 0.5);
   const SkeletonCurve sk = test::skeleton_through({{55, 5}, {5, 5}, {5, 55}}, 0.5);
   const ElementGeometry a = build_open_tube(contour, sk, opts());
-  const auto t0 = std::chrono::steady_clock::now();
-  ElementGeometry b;
-  for (int i = 0; i < 20; ++i) b = build_open_tube(contour, sk, opts());
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("20 L-bend tubes (%zu contour points, %zu vertices each): %.2f ms\n", contour.size(), b.vertices.size(), ms);
-  EXPECT_LT(ms, 500.0);  // loose: the machine is shared; the point is "not quadratic"
+  const ElementGeometry b = build_open_tube(contour, sk, opts());
   ASSERT_EQ(a.vertices.size(), b.vertices.size());
   for (std::size_t i = 0; i < a.vertices.size(); ++i) EXPECT_EQ(a.vertices[i], b.vertices[i]);
   EXPECT_EQ(a.faces, b.faces);

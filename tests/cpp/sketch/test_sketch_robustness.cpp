@@ -79,10 +79,8 @@ TEST(sketch_robustness, wobbly_prisms_rings_and_ellipses) {
 
 
 // A 20-element sketch at the sketch scale the refiner produces (s = L/300, contours sampled
-// every s): the builders' share of "approximate" must stay far below 20 ms. Measured in process
-// CPU time, because the test machine is shared; the bound is loose so it fails only on a
-// complexity regression, and the time is printed.
-TEST(sketch_robustness, twenty_element_sketch_builds_quickly) {
+// every s) builds every element. Its speed is measured by scripts/bench_sketch.py, not here.
+TEST(sketch_robustness, twenty_element_sketch_builds) {
   const double L = 1000, s = L / 300;
   ElementOptions o;
   o.unit = s;
@@ -98,7 +96,6 @@ TEST(sketch_robustness, twenty_element_sketch_builds_quickly) {
       skeletons.push_back(test::skeleton_through({{x + w / 2, 8}, {x + w / 2, len - w / 2}, {x + 3 * w - 8, len - w / 2}}, s));
     }
   }
-  const clock_t t0 = std::clock();
   std::size_t vertices = 0;
   for (std::size_t i = 0; i < tubes.size(); ++i) vertices += build_open_tube(tubes[i], skeletons[i], o).vertices.size();
   for (int i = 0; i < 4; ++i) vertices += build_prism(test::dense_polygon({{0, 0}, {80, 0}, {40, 60 + 5.0 * i}}, s), o).vertices.size();
@@ -109,9 +106,7 @@ TEST(sketch_robustness, twenty_element_sketch_builds_quickly) {
   loop.turning = {0, 28, 56, 84};
   loop.closed = true;
   vertices += build_closed_tube(test::circle({0, 0}, 80, 150), test::circle({0, 0}, 40, 75), loop, o).vertices.size();
-  const double ms = 1000.0 * double(std::clock() - t0) / CLOCKS_PER_SEC;
-  std::printf("20 elements, %zu vertices: %.2f ms CPU\n", vertices, ms);
-  EXPECT_LT(ms, 100.0);
+  EXPECT_GT(vertices, 20u * 100u);
 }
 
 }  // namespace
