@@ -89,10 +89,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=15)
     args = parser.parse_args()
-    results = [bench(20, 5000, args.repeat), bench(100, 25000, max(3, args.repeat // 3))]
-    if any(r.pending for r in results):
-        print("note: the element builders are the temporary stub ('not built yet'): these times cover refinement, "
-              "fits and mapping only")
+    bench(20, 5000, args.repeat)
+    bench(100, 25000, max(3, args.repeat // 3))
 
 
 if __name__ == "__main__":
