@@ -1,0 +1,1 @@
+"""bpy-free logic of the add-on (importable and tested in plain Python)."""
