@@ -8,6 +8,7 @@ the panel shows the one actionable error (operators.native_problem).
 import bpy
 
 from . import operators, panel, proxy_operators
+from . import sketch as sketch_ui  # Pipeline B: Sketch panel, part operators
 
 # Registered in order, unregistered in reverse (property groups before what uses them).
 classes = (
@@ -27,9 +28,11 @@ def register():
     panel.register_properties()
     bpy.types.VIEW3D_MT_object.append(_menu_entry)
     proxy_operators.register()  # thumbnail proxies: operators, Scene.skelform_proxy, sub-panel
+    sketch_ui.register()
 
 
 def unregister():
+    sketch_ui.unregister()
     proxy_operators.unregister()
     bpy.types.VIEW3D_MT_object.remove(_menu_entry)
     panel.unregister_properties()

@@ -1,0 +1,14 @@
+"""Pipeline B in Blender: the "Sketch" panel and the part operators (Grease Pencil -> rigged
+elements). The object building lives in ../sketch_rig.py, stroke reading in ../gpencil_adapter.py."""
+
+from . import operators, panel
+
+
+def register():
+    panel.register()
+    operators.register()
+
+
+def unregister():
+    operators.unregister()
+    panel.unregister()

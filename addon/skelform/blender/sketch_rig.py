@@ -1,0 +1,502 @@
+"""Sketch elements as Blender objects: one mesh per element, one armature per sketch, and the
+part tree (dissertation §5.3-§5.4) kept on them.
+
+Layout of a built sketch ``S`` (a Grease Pencil object):
+- a collection ``S.sketch`` (custom property ``skelform_sketch`` = S's name) holding everything
+  below; Build Elements on S again empties and refills it, so results never pile up;
+- the armature object ``S.rig`` (``skelform_sketch``, the plane frame ``skelform_frame`` and the
+  sketch centre ``skelform_centre`` for mirroring);
+- one mesh object per element, object-parented to the rig with an Armature modifier, with
+  ``skelform_element`` (the kind), ``skelform_part`` (a stable id "P03", the bone-name prefix),
+  ``skelform_parent`` (the parent's id or ""), ``skelform_skeleton`` (the bone joints, flat
+  world xyz), and one vertex group per bone holding the engine's weights.
+
+The armature is derived from the parts: ``sync_rig`` makes bones ``<part>.<segment>`` from the
+joints (a chain per part, connected), parents each part's first bone to the parent part's bone
+nearest the child's root (not connected: the offset is kept and the child turns about its own
+root), deletes bones of parts that are gone, and leaves the pose of untouched bones alone.
+The tree logic itself lives in ``skelform.core.sketch_tree`` (bpy-free, tested in plain Python).
+"""
+
+import time
+
+import bpy
+import numpy as np
+
+from .. import palette
+from ..core import sketch_tree
+from . import gpencil_adapter, mesh_io
+
+CONTROLLABLE = ("open_tube", "closed_tube", "ellipsoid")
+KINDS = CONTROLLABLE + ("prism", "complex_prism")
+RIG_SUFFIX = ".rig"
+COLLECTION_SUFFIX = ".sketch"
+
+# Test hook: an object with ``build(strokes, frame=..., **options)`` used instead of
+# ``skelform.sketch`` (tests/blender/sketch_standin.py when the native engine is not built).
+ENGINE_OVERRIDE = None
+
+
+class SketchError(RuntimeError):
+    """Something the user can fix (no strokes, no engine...); the message says what."""
+
+
+def engine():
+    if ENGINE_OVERRIDE is not None:
+        return ENGINE_OVERRIDE
+    try:
+        from .. import sketch  # noqa: PLC0415 - the engine's Python API (native sketch family)
+    except ImportError as exc:
+        raise SketchError("the sketch engine (skelform.sketch) is not in this build; rebuild with "
+                          f"scripts/setup.sh ({exc})") from exc
+    return sketch
+
+
+# --- reading the engine's result -------------------------------------------------------------
+
+
+def _get(obj, name, default=None):
+    if isinstance(obj, dict):
+        return obj.get(name, default)
+    return getattr(obj, name, default)
+
+
+def element_arrays(el):
+    """Plain arrays of one engine element: kind, vertices (V,3), faces (F,3), skeleton (K,3),
+    weights (V,S), root (3,), strokes, parent (int or None when the engine gave none)."""
+    kind = str(_get(el, "kind"))
+    verts = np.asarray(_get(el, "vertices"), dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(_get(el, "faces"), dtype=np.int64).reshape(-1, 3)
+    skel = np.asarray(_get(el, "skeleton", np.zeros((0, 3))), dtype=np.float64).reshape(-1, 3)
+    w = np.asarray(_get(el, "weights", np.ones((len(verts), 1))), dtype=np.float64)
+    if w.ndim == 1:
+        w = w.reshape(len(verts), -1)
+    root = np.asarray(_get(el, "root", verts[0] if len(verts) else np.zeros(3)), dtype=np.float64).reshape(3)
+    parent = _get(el, "parent", None)
+    parent = None if parent is None else int(parent)
+    return dict(kind=kind, vertices=verts, faces=faces, skeleton=skel, weights=w, root=root,
+                strokes=[int(s) for s in _get(el, "strokes", [])], parent=parent,
+                frames=list(_get(el, "segment_frames", []) or []))
+
+
+def bone_joints(arrays, min_length):
+    """(joints (K,3), weights (V,K-1)) the rig uses for an element. Controllable elements: the
+    engine's skeleton with too-short segments merged away. Prisms: one rigid bone from the root
+    (its first segment frame if the engine gave one, else towards the element's centre)."""
+    verts, skel, w = arrays["vertices"], arrays["skeleton"], arrays["weights"]
+    if arrays["kind"] in CONTROLLABLE and len(skel) >= 2 and w.shape[1] == len(skel) - 1:
+        joints, w2 = sketch_tree.clean_segments(skel, w, min_length)
+        if len(joints) >= 2 and np.linalg.norm(joints[-1] - joints[0]) + np.linalg.norm(joints[1] - joints[0]) > 0:
+            return joints, w2
+    root = arrays["root"]
+    tail = None
+    if arrays["frames"]:
+        fr = arrays["frames"][0]
+        origin, axis, length = (_get(fr, "origin"), _get(fr, "axis"), _get(fr, "length"))
+        if isinstance(fr, (tuple, list)):
+            origin, axis, _side, length = fr
+        if length and float(length) >= min_length:
+            root = np.asarray(origin, dtype=np.float64)
+            tail = root + np.asarray(axis, dtype=np.float64) * float(length)
+    if tail is None:
+        centre = (verts.min(0) + verts.max(0)) / 2 if len(verts) else root
+        d = centre - root
+        size = float(np.linalg.norm(np.ptp(verts, axis=0))) if len(verts) else 1.0
+        if np.linalg.norm(d) < max(min_length, 0.05 * size):
+            d = np.array([0, 0, 1.0]) * 0.25 * size
+        tail = root + d
+    return np.array([root, tail]), np.ones((len(verts), 1))
+
+
+# --- objects ---------------------------------------------------------------------------------
+
+
+def part_objects(rig):
+    """Mesh objects of a rig's parts, by part id order."""
+    return sorted((c for c in rig.children if c.type == "MESH" and "skelform_part" in c),
+                  key=lambda o: o["skelform_part"])
+
+
+def rig_of(ob):
+    """The sketch armature a part (or the rig itself) belongs to, else None."""
+    if ob is None:
+        return None
+    if ob.type == "ARMATURE" and "skelform_sketch" in ob:
+        return ob
+    if "skelform_part" in ob and ob.parent is not None and ob.parent.type == "ARMATURE":
+        return ob.parent
+    return None
+
+
+def joints_of(part):
+    return np.asarray(part["skelform_skeleton"], dtype=np.float64).reshape(-1, 3)
+
+
+def bone_names(part, count=None):
+    n = len(joints_of(part)) - 1 if count is None else count
+    return [f"{part['skelform_part']}.{j}" for j in range(n)]
+
+
+def tree_of(rig):
+    parts = part_objects(rig)
+    ids = {p["skelform_part"] for p in parts}
+    return {p["skelform_part"]: (p.get("skelform_parent") or None) if p.get("skelform_parent") in ids else None
+            for p in parts}
+
+
+def write_tree(rig, tree):
+    for p in part_objects(rig):
+        p["skelform_parent"] = tree.get(p["skelform_part"]) or ""
+
+
+def next_part_id(rig):
+    used = {p["skelform_part"] for p in part_objects(rig)}
+    k = 0
+    while f"P{k:02d}" in used:
+        k += 1
+    return f"P{k:02d}"
+
+
+def part_material(part, rgb):
+    """A material of the part's own (so its colour can change per part, §5.4 'colour')."""
+    name = part.name + ".color"
+    mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+    set_material_color(mat, rgb)
+    part.data.materials.clear()
+    part.data.materials.append(mat)
+    return mat
+
+
+def set_material_color(mat, rgb):
+    lin = (*mesh_io._srgb_to_linear(tuple(rgb)[:3]), 1.0)
+    mat.diffuse_color = lin
+    mat.use_nodes = True
+    bsdf = mat.node_tree.nodes.get("Principled BSDF")
+    if bsdf is not None:
+        bsdf.inputs["Base Color"].default_value = lin
+
+
+def make_part(rig, collection, name, part_id, kind, vertices, faces, joints, weights, rgb):
+    """One element mesh object, skinned to `rig` through vertex groups named after its bones."""
+    offsets = np.arange(0, 3 * len(faces) + 1, 3)
+    me = mesh_io.new_mesh(name, vertices, offsets, np.asarray(faces, dtype=np.int32).ravel())
+    mesh_io.shade_smooth(me, angle_deg=60.0 if kind in ("prism", "complex_prism") else 180.0)
+    ob = bpy.data.objects.new(name, me)
+    collection.objects.link(ob)
+    ob["skelform_element"] = kind
+    ob["skelform_part"] = part_id
+    ob["skelform_parent"] = ""
+    ob["skelform_skeleton"] = [float(x) for x in np.asarray(joints).ravel()]
+    ob.parent = rig
+    ob.matrix_parent_inverse = rig.matrix_world.inverted()
+    set_weights(ob, weights)
+    mod = ob.modifiers.new("Skelform Rig", "ARMATURE")
+    mod.object = rig
+    mod.use_vertex_groups = True
+    part_material(ob, rgb)
+    return ob
+
+
+def set_weights(ob, weights):
+    """Replaces the part's vertex groups by one per bone (column) of `weights` (V, S)."""
+    for vg in list(ob.vertex_groups):
+        ob.vertex_groups.remove(vg)
+    weights = np.asarray(weights, dtype=np.float64)
+    idx = np.arange(weights.shape[0])
+    for j, name in enumerate(bone_names(ob, weights.shape[1])):
+        vg = ob.vertex_groups.new(name=name)
+        col = weights[:, j]
+        for value in np.unique(np.round(col[col > 1e-6], 4)):
+            vg.add(idx[np.isclose(np.round(col, 4), value)].tolist(), float(value), "REPLACE")
+
+
+def rename_groups(ob, mapping):
+    """Renames vertex groups old -> new in two steps (so swapping names is safe)."""
+    groups = {vg.name: vg for vg in ob.vertex_groups}
+    for old in mapping:
+        if old in groups:
+            groups[old].name = "~tmp~" + old
+    for old, new in mapping.items():
+        vg = ob.vertex_groups.get("~tmp~" + old)
+        if vg is not None:
+            vg.name = new
+
+
+class _EditMode:
+    """Armature edit mode on `rig` for the duration, restoring the previous active object/mode."""
+
+    def __init__(self, context, rig):
+        self.context, self.rig = context, rig
+
+    def __enter__(self):
+        vl = self.context.view_layer
+        self.prev_active = vl.objects.active
+        self.prev_mode = self.context.mode
+        self.prev_hide = self.rig.hide_get()
+        self.rig.hide_set(False)
+        if self.context.object is not None and self.context.mode != "OBJECT":
+            bpy.ops.object.mode_set(mode="OBJECT")
+        vl.objects.active = self.rig
+        bpy.ops.object.mode_set(mode="EDIT")
+        return self.rig.data.edit_bones
+
+    def __exit__(self, *exc):
+        bpy.ops.object.mode_set(mode="OBJECT")
+        self.rig.hide_set(self.prev_hide)
+        if self.prev_active is not None and self.prev_active.name in self.context.view_layer.objects:
+            self.context.view_layer.objects.active = self.prev_active
+        return False
+
+
+def sync_rig(context, rig, reset=()):
+    """Makes the armature match the parts and their tree (module docstring). Bones of parts in
+    `reset` (part ids) lose their pose (their rest changed, e.g. after a root switch)."""
+    parts = part_objects(rig)
+    tree = tree_of(rig)
+    by_id = {p["skelform_part"]: p for p in parts}
+    order = sketch_tree.topological_order(tree)
+    frame = rig.get("skelform_frame")
+    normal = np.asarray(frame[9:12], dtype=np.float64) if frame is not None else np.array([0, -1.0, 0])
+    wanted = {}
+    with _EditMode(context, rig) as ebones:
+        for pid in order:
+            part = by_id[pid]
+            joints = joints_of(part)
+            names = bone_names(part)
+            for j, name in enumerate(names):
+                wanted[name] = (part, j)
+                eb = ebones.get(name) or ebones.new(name)
+                eb.use_connect = False
+                eb.parent = None
+                eb.head = joints[j].tolist()
+                eb.tail = joints[j + 1].tolist()
+                eb.align_roll(normal.tolist())
+        for eb in list(ebones):
+            if eb.name not in wanted:
+                ebones.remove(eb)
+        for name, (part, j) in wanted.items():
+            eb = ebones[name]
+            if j > 0:
+                eb.parent = ebones[bone_names(part)[j - 1]]
+                eb.use_connect = True
+            else:
+                parent_id = tree.get(part["skelform_part"])
+                if parent_id is not None:
+                    parent = by_id[parent_id]
+                    k = sketch_tree.nearest_segment(joints_of(parent), joints_of(part)[0])
+                    eb.parent = ebones[bone_names(parent)[max(k, 0)]]
+                    eb.use_connect = False
+    for pid in reset:
+        if pid in by_id:
+            for name in bone_names(by_id[pid]):
+                pb = rig.pose.bones.get(name)
+                if pb is not None:
+                    pb.matrix_basis.identity()
+    return rig
+
+
+# --- build -----------------------------------------------------------------------------------
+
+
+def _sketch_collection(gp_ob, scene):
+    name = gp_ob.name + COLLECTION_SUFFIX
+    coll = next((c for c in bpy.data.collections if c.get("skelform_sketch") == gp_ob.name), None)
+    if coll is None:
+        coll = bpy.data.collections.new(name)
+        coll["skelform_sketch"] = gp_ob.name
+        parent = gp_ob.users_collection[0] if gp_ob.users_collection else scene.collection
+        parent.children.link(coll)
+    return coll
+
+
+def clear_previous(gp_ob):
+    """Removes the previous result of Build Elements on this sketch (objects and their data)."""
+    removed = 0
+    for coll in [c for c in bpy.data.collections if c.get("skelform_sketch") == gp_ob.name]:
+        for ob in list(coll.objects):
+            data = ob.data
+            mats = list(data.materials) if ob.type == "MESH" else []
+            bpy.data.objects.remove(ob)
+            removed += 1
+            if data is not None and data.users == 0:
+                (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.armatures).remove(data)
+            for m in mats:
+                if m is not None and m.users == 0:
+                    bpy.data.materials.remove(m)
+    return removed
+
+
+def _call_engine(eng, strokes, frame, options):
+    """The engine's build with the options it accepts (older/newer option sets are tolerated
+    by dropping unknown keywords one at a time)."""
+    opts = {k: v for k, v in options.items() if v is not None}
+    while True:
+        try:
+            return eng.build(strokes, frame=frame, **opts)
+        except TypeError as exc:
+            bad = next((k for k in opts if k in str(exc)), None)
+            if bad is None:
+                raise
+            opts.pop(bad)
+
+
+def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True, viewer=None):
+    """Reads `gp_ob`'s strokes, runs the engine, replaces the sketch's previous result.
+
+    Returns a dict: rig, parts (objects in element order), diagnostics [(stroke, message)],
+    skipped (strokes on no chosen layer/material), seconds (engine + objects)."""
+    t0 = time.perf_counter()
+    depsgraph = context.evaluated_depsgraph_get()
+    strokes, skipped = gpencil_adapter.read_strokes(gp_ob, classifier, depsgraph)
+    if not strokes:
+        raise SketchError(f"'{gp_ob.name}' has no strokes on the chosen layers/materials "
+                          f"({skipped} strokes elsewhere)")
+    frame = gpencil_adapter.fit_plane(np.vstack([s.points for s in strokes]),
+                                      viewer if viewer is not None else gpencil_adapter.FRONT_VIEWER)
+    plane_strokes = [(s.kind, np.ascontiguousarray(frame.to_plane(s.points))) for s in strokes]
+    opts = dict(options or {})
+    opts.setdefault("auto_tree", bool(auto_tree))
+    result = _call_engine(engine(), plane_strokes, frame.as_tuple(), opts)
+    diagnostics = [(int(_get(d, "stroke", -1)), str(_get(d, "message", d))) for d in (_get(result, "diagnostics") or [])]
+    elements = [element_arrays(e) for e in (_get(result, "elements") or [])]
+
+    clear_previous(gp_ob)
+    coll = _sketch_collection(gp_ob, context.scene)
+    arm = bpy.data.armatures.get(gp_ob.name + RIG_SUFFIX)
+    if arm is not None and arm.users == 0:
+        bpy.data.armatures.remove(arm)
+    arm = bpy.data.armatures.new(gp_ob.name + RIG_SUFFIX)
+    arm.display_type = "STICK"
+    rig = bpy.data.objects.new(gp_ob.name + RIG_SUFFIX, arm)
+    coll.objects.link(rig)
+    rig.show_in_front = True
+    rig["skelform_sketch"] = gp_ob.name
+    rig["skelform_frame"] = [float(c) for a in frame.as_tuple() for c in a]
+    all_pts = np.vstack([s.points for s in strokes])
+    rig["skelform_centre"] = ((all_pts.min(0) + all_pts.max(0)) / 2).tolist()
+    size = float(np.linalg.norm(np.ptp(all_pts, axis=0))) or 1.0
+    rig["skelform_min_bone"] = 1e-4 * size
+
+    parts = []
+    for i, el in enumerate(elements):
+        if el["kind"] not in KINDS or len(el["faces"]) == 0:
+            diagnostics.append((el["strokes"][0] if el["strokes"] else -1, f"element {i} ({el['kind']}) has no mesh"))
+            continue
+        joints, weights = bone_joints(el, 1e-4 * size)
+        pid = f"P{i:02d}"
+        ob = make_part(rig, coll, f"{gp_ob.name}.{el['kind']}.{i:02d}", pid, el["kind"], el["vertices"],
+                       el["faces"], joints, weights, palette.part_color(i))
+        ob["skelform_strokes"] = el["strokes"]
+        parts.append((ob, el))
+
+    tree = {ob["skelform_part"]: None for ob, _ in parts}
+    if auto_tree and parts:
+        if any(el["parent"] is not None for _, el in parts):  # the engine made the tree
+            index = {i: ob["skelform_part"] for i, (ob, _) in enumerate(parts)}
+            for ob, el in parts:
+                p = el["parent"]
+                if p is not None and p >= 0 and p in index and not sketch_tree.would_cycle(tree, ob["skelform_part"], index[p]):
+                    tree[ob["skelform_part"]] = index[p]
+        else:
+            tree = sketch_tree.automatic_tree(
+                [(ob["skelform_part"], el["vertices"], el["faces"], joints_of(ob)[0]) for ob, el in parts])
+    write_tree(rig, tree)
+    sync_rig(context, rig)
+    return dict(rig=rig, parts=[ob for ob, _ in parts], diagnostics=diagnostics, skipped=skipped,
+                seconds=time.perf_counter() - t0, frame=frame)
+
+
+# --- part operations (§5.4) ------------------------------------------------------------------
+
+
+def attach(context, child, parent):
+    rig = rig_of(child)
+    if rig is None or rig_of(parent) is not rig:
+        raise SketchError("both parts must belong to the same sketch rig")
+    tree = sketch_tree.attach(tree_of(rig), child["skelform_part"], parent["skelform_part"])
+    write_tree(rig, tree)
+    sync_rig(context, rig)
+
+
+def detach(context, part):
+    rig = rig_of(part)
+    write_tree(rig, sketch_tree.detach(tree_of(rig), part["skelform_part"]))
+    sync_rig(context, rig)
+
+
+def _current_weights(ob):
+    """(V, S) weights back from the part's vertex groups, in bone order."""
+    names = bone_names(ob)
+    col = {n: j for j, n in enumerate(names)}
+    w = np.zeros((len(ob.data.vertices), len(names)))
+    index_to_col = {vg.index: col[vg.name] for vg in ob.vertex_groups if vg.name in col}
+    for v in ob.data.vertices:
+        for g in v.groups:
+            j = index_to_col.get(g.group)
+            if j is not None:
+                w[v.index, j] = g.weight
+    return w
+
+
+def switch_root(context, part):
+    """Root to the other end of the skeleton; the shape stays (controllable parts only)."""
+    if part.get("skelform_element") not in CONTROLLABLE:
+        raise SketchError(f"'{part.name}' is a {part.get('skelform_element')}: only tubes and ellipsoids "
+                          "have a root to switch")
+    rig = rig_of(part)
+    joints = joints_of(part)
+    n = len(joints) - 1
+    names = bone_names(part)
+    rename_groups(part, {names[j]: names[n - 1 - j] for j in range(n)})
+    part["skelform_skeleton"] = [float(x) for x in joints[::-1].ravel()]
+    sync_rig(context, rig, reset=(part["skelform_part"],))
+
+
+def duplicate(context, part, mirror=False):
+    """A copy without parent or children; mirrored across the sketch's vertical axis if asked."""
+    rig = rig_of(part)
+    pid = next_part_id(rig)
+    me = part.data.copy()
+    ob = part.copy()
+    ob.data = me
+    old_names = bone_names(part)
+    ob["skelform_part"] = pid
+    ob["skelform_parent"] = ""
+    for coll in part.users_collection:
+        coll.objects.link(ob)
+    ob.name = part.name + (".mirror" if mirror else ".copy")
+    rename_groups(ob, {o: f"{pid}.{j}" for j, o in enumerate(old_names)})
+    if mirror:
+        frame = np.asarray(rig["skelform_frame"], dtype=np.float64)
+        centre, axis = np.asarray(rig["skelform_centre"]), frame[3:6]
+        co = np.empty(len(me.vertices) * 3)
+        me.vertices.foreach_get("co", co)
+        me.vertices.foreach_set("co", sketch_tree.mirror_points(co.reshape(-1, 3), centre, axis).ravel())
+        me.flip_normals()
+        me.update()
+        ob["skelform_skeleton"] = [float(x) for x in sketch_tree.mirror_points(joints_of(part), centre, axis).ravel()]
+    rgb = palette.part_color(int(pid[1:]))
+    part_material(ob, rgb)
+    sync_rig(context, rig)
+    return ob
+
+
+def delete(context, part):
+    """Removes the part and its bones; its children are detached, not deleted."""
+    rig = rig_of(part)
+    tree = sketch_tree.delete(tree_of(rig), part["skelform_part"])
+    me = part.data
+    mats = list(me.materials)
+    bpy.data.objects.remove(part)
+    if me.users == 0:
+        bpy.data.meshes.remove(me)
+    for m in mats:
+        if m is not None and m.users == 0:
+            bpy.data.materials.remove(m)
+    write_tree(rig, tree)
+    sync_rig(context, rig)
+
+
+def set_color(part, rgb):
+    mat = part.data.materials[0] if len(part.data.materials) else part_material(part, rgb)
+    set_material_color(mat, rgb)
