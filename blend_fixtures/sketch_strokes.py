@@ -47,12 +47,12 @@ def _rect(x0, y0, x1, y1, n=12):
 def clean(name):
     """The sketch as exact strokes (kind, (N,2))."""
     if name == "stick_person":
-        out = [("ellipse", _ellipse((0.0, 1.76), 0.2, 0.25)),
+        out = [("ellipse", _ellipse((0.0, 1.74), 0.2, 0.25)),
                ("contour", _capsule([(0, 0.98), (0, 1.44)], 0.2)),
-               ("skeleton", _polyline([(0, 0.96), (0, 1.46)], 20))]
+               ("skeleton", _polyline([(0, 0.92), (0, 1.55)], 20))]
         for sx in (-1, 1):
-            arm = [(sx * 0.12, 1.40), (sx * 0.45, 1.22), (sx * 0.72, 0.98)]
-            leg = [(sx * 0.09, 0.98), (sx * 0.17, 0.52), (sx * 0.21, 0.06)]
+            arm = [(sx * 0.12, 1.40), (sx * 0.42, 1.32), (sx * 0.62, 1.0)]
+            leg = [(sx * 0.09, 0.98), (sx * 0.22, 0.55), (sx * 0.15, 0.06)]
             out += [("contour", _capsule(arm, 0.065)), ("skeleton", _polyline(arm, 24)),
                     ("contour", _capsule(leg, 0.08)), ("skeleton", _polyline(leg, 24))]
         return out
@@ -66,9 +66,9 @@ def clean(name):
     if name == "cat":
         out = [("contour", _capsule([(-0.6, 0.6), (0.6, 0.6)], 0.28)),
                ("skeleton", _polyline([(-0.62, 0.6), (0.0, 0.62), (0.62, 0.6)], 30)),
-               ("ellipse", _ellipse((0.7, 1.05), 0.3, 0.27)),
-               ("ellipse", _ellipse((0.55, 1.32), 0.07, 0.11)),
-               ("ellipse", _ellipse((0.85, 1.32), 0.07, 0.11))]
+               ("ellipse", _ellipse((0.6, 1.05), 0.3, 0.27)),
+               ("ellipse", _ellipse((0.45, 1.32), 0.07, 0.11)),
+               ("ellipse", _ellipse((0.75, 1.32), 0.07, 0.11))]
         for x in (-0.45, -0.28, 0.28, 0.45):
             leg = [(x, 0.45), (x + 0.03, 0.22), (x, 0.0)]
             out += [("contour", _capsule(leg, 0.06)), ("skeleton", _polyline(leg, 16))]

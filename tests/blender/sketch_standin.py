@@ -109,7 +109,7 @@ def _ear_clip(poly):
 
 def _orient(v, f):
     a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    if np.einsum("ij,ij->i", a - v.mean(0), np.cross(b - a, c - a)).sum() < 0:
+    if np.einsum("ij,ij->i", a, np.cross(b, c)).sum() < 0:  # signed volume
         f = f[:, ::-1]
     return np.ascontiguousarray(f, dtype=np.int32)
 
@@ -194,7 +194,8 @@ def _tube(skel, contours, closed, depth_scale=1.0):
             ai = len(verts) - 1
             for k in range(N_SEG):
                 k2 = (k + 1) % N_SEG
-                faces.append((ai, end * N_SEG + k2, end * N_SEG + k))
+                faces.append((ai, end * N_SEG + k2, end * N_SEG + k) if sgn < 0 else
+                             (ai, end * N_SEG + k, end * N_SEG + k2))
             weights = np.vstack([weights, w_ring[end][None]])
     return np.array(verts), np.array(faces), joints2, weights
 

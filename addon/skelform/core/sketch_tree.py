@@ -230,7 +230,7 @@ def automatic_tree(parts):
         for other, v, f, _ in parts:
             if other == key or vols[other] <= vols[key] or len(f) == 0:
                 continue
-            if winding_number(v, f, root) > 0.5 and (best is None or vols[other] < vols[best]):
+            if abs(winding_number(v, f, root)) > 0.5 and (best is None or vols[other] < vols[best]):
                 best = other
         tree[key] = best
     return tree

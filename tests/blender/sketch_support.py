@@ -1,0 +1,128 @@
+"""Helpers of the sketch tests (test_sketch_*.py): which engine runs, the add-on registered for
+a test module, sketches drawn into fresh scenes, evaluated vertices.
+
+The engine is the native ``skelform.sketch`` when it imports, else the numpy stand-in
+(sketch_standin.py); SKELFORM_SKETCH_ENGINE=standin forces the stand-in. Every test module
+prints which one ran (pytest -s) and the report says it too.
+"""
+
+import os
+import sys
+
+import bpy
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+FIXTURES = os.path.join(ROOT, "blend_fixtures")
+if FIXTURES not in sys.path:
+    sys.path.insert(0, FIXTURES)
+
+import make_sketch_fixtures  # noqa: E402
+import sketch_standin  # noqa: E402
+import sketch_strokes  # noqa: E402
+from skelform.blender import sketch_rig  # noqa: E402
+
+
+def real_engine():
+    if os.environ.get("SKELFORM_SKETCH_ENGINE") == "standin":
+        return None
+    try:
+        from skelform import sketch
+    except ImportError:
+        return None
+    return sketch if hasattr(sketch, "build") else None
+
+
+ENGINE = real_engine()
+ENGINE_NAME = "native skelform.sketch" if ENGINE is not None else "numpy stand-in (tests/blender/sketch_standin.py)"
+
+
+class Recorder:
+    """Wraps the engine and keeps the last result (to compare the rig with what it returned)."""
+
+    def __init__(self, eng):
+        self.eng, self.last = eng, None
+
+    def build(self, strokes, frame=None, **options):
+        self.last = self.eng.build(strokes, frame=frame, **options)
+        return self.last
+
+
+RECORDER = Recorder(ENGINE if ENGINE is not None else sketch_standin)
+
+
+def install_engine():
+    sketch_rig.ENGINE_OVERRIDE = RECORDER
+    print(f"\n[sketch tests] engine: {ENGINE_NAME}")
+
+
+def new_sketch(name, hand=True, seed=7, layer_of=None, strokes=None):
+    """Empty scene with one legacy Grease Pencil sketch, active and selected."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    strokes = strokes if strokes is not None else sketch_strokes.draw(name, hand, seed)
+    ob = make_sketch_fixtures.make_sketch_object(name, strokes, layer_of=layer_of)
+    bpy.context.view_layer.objects.active = ob
+    ob.select_set(True)
+    return ob
+
+
+def open_fixture(name):
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(FIXTURES, name + ".blend"))
+    ob = bpy.data.objects[name]
+    bpy.context.view_layer.objects.active = ob
+    return ob
+
+
+def build(ob, **settings):
+    s = bpy.context.scene.skelform_sketch
+    for k, v in settings.items():
+        setattr(s, k, v)
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.skelform.build_elements() == {"FINISHED"}
+    return bpy.data.objects[ob.name + sketch_rig.RIG_SUFFIX]
+
+
+def parts_by_kind(rig):
+    out = {}
+    for p in sketch_rig.part_objects(rig):
+        out.setdefault(p["skelform_element"], []).append(p)
+    return out
+
+
+def evaluated(ob):
+    """World-space evaluated vertex positions (V, 3)."""
+    bpy.context.view_layer.update()
+    dg = bpy.context.evaluated_depsgraph_get()
+    ev = ob.evaluated_get(dg)
+    me = ev.to_mesh()
+    co = np.empty(len(me.vertices) * 3)
+    me.vertices.foreach_get("co", co)
+    mw = np.array(ev.matrix_world)
+    ev.to_mesh_clear()
+    co = co.reshape(-1, 3)
+    return co @ mw[:3, :3].T + mw[:3, 3]
+
+
+def edges(ob):
+    e = np.empty(len(ob.data.edges) * 2, dtype=np.int64)
+    ob.data.edges.foreach_get("vertices", e)
+    return e.reshape(-1, 2)
+
+
+def select_only(*obs, active=None):
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    for o in obs:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = active or obs[-1]
+
+
+def bones_of(rig, part):
+    return [b for b in rig.data.bones if b.name.startswith(part["skelform_part"] + ".")]
+
+
+def part_at(rig, kind, where):
+    """The part of `kind` whose bounding-box centre is extreme along `where` ('+x', '-x', '+z', '-z')."""
+    sign, axis = (1 if where[0] == "+" else -1), "xyz".index(where[1])
+    cands = parts_by_kind(rig)[kind]
+    return max(cands, key=lambda p: sign * np.mean([v.co[axis] for v in p.data.vertices]))
