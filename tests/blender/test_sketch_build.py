@@ -154,7 +154,7 @@ def test_plane_is_fitted_not_assumed():
     ob.matrix_world = m
     bpy.context.view_layer.update()
     rig = sup.build(ob)
-    frame = np.asarray(rig["skelform_frame"]).reshape(4, 3)
+    frame = np.array(list(rig["skelform_frame"])).reshape(4, 3)
     expect_n = np.array(m.to_3x3() @ __import__("mathutils").Vector((0, -1, 0)))
     assert abs(abs(frame[3] @ expect_n) - 1) < 1e-3, "normal of the tilted drawing plane"
     assert frame[3] @ np.array([0, -1.0, 0]) > 0, "faces the front viewer"

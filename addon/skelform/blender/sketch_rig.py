@@ -129,7 +129,7 @@ def rig_of(ob):
 
 
 def joints_of(part):
-    return np.asarray(part["skelform_skeleton"], dtype=np.float64).reshape(-1, 3)
+    return np.array(list(part["skelform_skeleton"]), dtype=np.float64).reshape(-1, 3)  # a copy, not a view
 
 
 def bone_names(part, count=None):
@@ -467,8 +467,8 @@ def duplicate(context, part, mirror=False):
     ob.name = part.name + (".mirror" if mirror else ".copy")
     rename_groups(ob, {o: f"{pid}.{j}" for j, o in enumerate(old_names)})
     if mirror:
-        frame = np.asarray(rig["skelform_frame"], dtype=np.float64)
-        centre, axis = np.asarray(rig["skelform_centre"]), frame[3:6]
+        frame = np.array(list(rig["skelform_frame"]), dtype=np.float64)
+        centre, axis = np.array(list(rig["skelform_centre"])), frame[3:6]
         co = np.empty(len(me.vertices) * 3)
         me.vertices.foreach_get("co", co)
         me.vertices.foreach_set("co", sketch_tree.mirror_points(co.reshape(-1, 3), centre, axis).ravel())
