@@ -212,15 +212,37 @@ class SKELFORM_OT_part_color(_OnSelectedParts, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (SKELFORM_OT_build_elements, SKELFORM_OT_attach_part, SKELFORM_OT_detach_part, SKELFORM_OT_switch_root,
+class SKELFORM_MT_sketch(bpy.types.Menu):
+    """Object > Skelform Sketch: puts every sketch operator in a menu, which is what F3 (menu
+    search) finds in Blender 3.x without Developer Extras."""
+
+    bl_idname = "SKELFORM_MT_sketch"
+    bl_label = "Skelform Sketch"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator(SKELFORM_OT_build_elements.bl_idname, icon="OUTLINER_OB_ARMATURE")
+        layout.separator()
+        for cls in (SKELFORM_OT_attach_part, SKELFORM_OT_detach_part, SKELFORM_OT_switch_root,
+                    SKELFORM_OT_duplicate_part, SKELFORM_OT_delete_part, SKELFORM_OT_part_color):
+            layout.operator(cls.bl_idname)
+
+
+def _menu_entry(self, context):
+    self.layout.menu(SKELFORM_MT_sketch.bl_idname)
+
+
+classes = (SKELFORM_MT_sketch, SKELFORM_OT_build_elements, SKELFORM_OT_attach_part, SKELFORM_OT_detach_part, SKELFORM_OT_switch_root,
            SKELFORM_OT_duplicate_part, SKELFORM_OT_delete_part, SKELFORM_OT_part_color)
 
 
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
+    bpy.types.VIEW3D_MT_object.append(_menu_entry)
 
 
 def unregister():
+    bpy.types.VIEW3D_MT_object.remove(_menu_entry)
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)
