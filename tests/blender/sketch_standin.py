@@ -296,7 +296,7 @@ def build(strokes, frame=None, prism_thickness=0.0, **_options):
             s = skeletons[sk[0]]
             closed = bool(hl)
             if closed:
-                s = _resample(s, 96, True)
+                s = _clean_contour(s)  # trims the overshoot or closes the gap of a hand-drawn loop
                 verts, faces, joints2, w = _tube(s, [c, contours[hl[0]]], True)
             else:
                 verts, faces, joints2, w = _tube(s, [c], False)
