@@ -42,6 +42,7 @@ class Recorder:
 
     def __init__(self, eng):
         self.eng, self.last = eng, None
+        self.OPTION_NAMES = getattr(eng, "OPTION_NAMES", None)
 
     def build(self, strokes, frame=None, **options):
         self.last = self.eng.build(strokes, frame=frame, **options)

@@ -76,7 +76,19 @@ def element_arrays(el):
     parent = None if parent is None else int(parent)
     return dict(kind=kind, vertices=verts, faces=faces, skeleton=skel, weights=w, root=root,
                 strokes=[int(s) for s in _get(el, "strokes", [])], parent=parent,
-                frames=list(_get(el, "segment_frames", []) or []))
+                frames=segment_frames(_get(el, "segment_frames", None)))
+
+
+def segment_frames(frames):
+    """[(origin, axis, side, length)] from the engine's SegmentFrames (arrays origin/axis/side
+    (S, 3), length (S,)) or from a list of per-segment frames."""
+    if frames is None:
+        return []
+    if hasattr(frames, "origin") and hasattr(frames, "length"):
+        o, a, s, ln = (np.asarray(getattr(frames, k), dtype=np.float64) for k in ("origin", "axis", "side", "length"))
+        return [(o[i], a[i], s[i], float(ln[i])) for i in range(len(ln))]
+    return [tuple(f) if isinstance(f, (tuple, list)) else
+            (_get(f, "origin"), _get(f, "axis"), _get(f, "side"), _get(f, "length")) for f in frames]
 
 
 def bone_joints(arrays, min_length):
@@ -91,10 +103,7 @@ def bone_joints(arrays, min_length):
     root = arrays["root"]
     tail = None
     if arrays["frames"]:
-        fr = arrays["frames"][0]
-        origin, axis, length = (_get(fr, "origin"), _get(fr, "axis"), _get(fr, "length"))
-        if isinstance(fr, (tuple, list)):
-            origin, axis, _side, length = fr
+        origin, axis, _side, length = arrays["frames"][0]
         if length and float(length) >= min_length:
             root = np.asarray(origin, dtype=np.float64)
             tail = root + np.asarray(axis, dtype=np.float64) * float(length)
@@ -327,17 +336,11 @@ def clear_previous(gp_ob):
 
 
 def _call_engine(eng, strokes, frame, options):
-    """The engine's build with the options it accepts (older/newer option sets are tolerated
-    by dropping unknown keywords one at a time)."""
-    opts = {k: v for k, v in options.items() if v is not None}
-    while True:
-        try:
-            return eng.build(strokes, frame=frame, **opts)
-        except TypeError as exc:
-            bad = next((k for k in opts if k in str(exc)), None)
-            if bad is None:
-                raise
-            opts.pop(bad)
+    """The engine's build with the options it knows (``OPTION_NAMES`` of skelform.sketch; an
+    engine without that list gets them all)."""
+    known = getattr(eng, "OPTION_NAMES", None)
+    opts = {k: v for k, v in options.items() if v is not None and (known is None or k in known)}
+    return eng.build(strokes, frame=frame, **opts)
 
 
 def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True, viewer=None):
@@ -355,7 +358,7 @@ def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True
                                       viewer if viewer is not None else gpencil_adapter.FRONT_VIEWER)
     plane_strokes = [(s.kind, np.ascontiguousarray(frame.to_plane(s.points))) for s in strokes]
     opts = dict(options or {})
-    opts.setdefault("auto_tree", bool(auto_tree))
+    opts.setdefault("part_tree", bool(auto_tree))
     result = _call_engine(engine(), plane_strokes, frame.as_tuple(), opts)
     diagnostics = [(int(_get(d, "stroke", -1)), str(_get(d, "message", d))) for d in (_get(result, "diagnostics") or [])]
     elements = [element_arrays(e) for e in (_get(result, "elements") or [])]

@@ -10,6 +10,7 @@ CURVE_FITS = (
     ("bezier", "Quadratic Bézier", "One quadratic piece between consecutive turning points"),
     ("cubic", "Natural Cubic", "A natural cubic spline through the turning points"),
     ("line", "Line", "Straight segments between turning points"),
+    ("none", "None", "The refined points as they are"),
 )
 
 
@@ -48,7 +49,7 @@ class SkelformSketchSettings(bpy.types.PropertyGroup):
         return gpencil_adapter.Classifier(self.classify_by, names)
 
     def engine_options(self):
-        return {"curve_fit": self.curve_fit, "prism_thickness": float(self.prism_thickness)}
+        return {"fit": self.curve_fit, "prism_thickness": float(self.prism_thickness)}
 
 
 class SKELFORM_PT_sketch(bpy.types.Panel):
