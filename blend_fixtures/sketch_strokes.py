@@ -25,9 +25,34 @@ def _polyline(points, n=40):
     return np.stack([np.interp(t, s, p[:, 0]), np.interp(t, s, p[:, 1])], axis=1)
 
 
+def _fillet(points, radius, steps=8):
+    """The polyline with each inner corner replaced by a circular arc of `radius` (so an outline
+    at a distance below `radius` has no loop on the inner side of a bend)."""
+    p = [np.asarray(q, float) for q in points]
+    out = [p[0]]
+    for a, b, c in zip(p[:-2], p[1:-1], p[2:]):
+        d1, d2 = (b - a) / np.linalg.norm(b - a), (c - b) / np.linalg.norm(c - b)
+        turn = np.arccos(np.clip(d1 @ d2, -1, 1))
+        if turn < 1e-6:
+            out.append(b)
+            continue
+        cut = min(radius * np.tan(turn / 2), 0.45 * np.linalg.norm(b - a), 0.45 * np.linalg.norm(c - b))
+        rad = cut / np.tan(turn / 2)
+        s0 = b - d1 * cut
+        side = np.array([-d1[1], d1[0]]) * (1 if d1[0] * d2[1] - d1[1] * d2[0] > 0 else -1)
+        centre = s0 + side * rad
+        a0 = np.arctan2(*(s0 - centre)[::-1])
+        sign = 1 if d1[0] * d2[1] - d1[1] * d2[0] > 0 else -1
+        for t in np.linspace(0, turn, steps):
+            out.append(centre + rad * np.array([np.cos(a0 + sign * t), np.sin(a0 + sign * t)]))
+    out.append(p[-1])
+    return np.array(out)
+
+
 def _capsule(points, r, n=48):
-    """Closed outline around a polyline at distance r (a limb's contour), counter-clockwise."""
-    p = _polyline(points, n)
+    """Closed outline around a polyline at distance r (a limb's contour), counter-clockwise;
+    corners are filleted at 2r first so the outline never crosses itself."""
+    p = _polyline(_fillet(points, 2.0 * r), n)
     d = np.gradient(p, axis=0)
     d /= np.linalg.norm(d, axis=1)[:, None]
     nrm = np.stack([-d[:, 1], d[:, 0]], axis=1)

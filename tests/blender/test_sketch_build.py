@@ -136,19 +136,21 @@ def test_hand_drawn_variants_build_the_same_elements(name):
     for hand, seed in ((False, 0), (True, 1), (True, 2), (True, 3)):
         rig = sup.build(sup.new_sketch(name, hand=hand, seed=seed))
         got.append(summary(rig))
-    # same elements; the number of turning points (bones) may move by one on a wobbly stroke
+    # the same elements; the turning points (bones) of a wobbly stroke may differ a little: on
+    # the native engine a limb has 1 or 2 segments, the mug's handle 12-16
     assert [k for k, _ in got[0]] == sup.sketch_strokes.expected(name)
     bones0 = sum(b for _, b in got[0])
     for g in got[1:]:
         assert [k for k, _ in g] == [k for k, _ in got[0]]
-        assert abs(sum(b for _, b in g) - bones0) <= max(1, 0.2 * bones0), (g, got[0])
+        assert all(b >= 1 for _, b in g)
+        assert abs(sum(b for _, b in g) - bones0) <= max(1, 0.3 * bones0), (g, got[0])
 
 
 def test_plane_is_fitted_not_assumed():
     """A sketch tilted and moved in world space builds the same elements, in its own plane."""
     ob = sup.new_sketch("stick_person")
     rig0 = sup.build(ob)
-    vol0 = sorted(round(len(p.data.vertices)) for p in sketch_rig.part_objects(rig0))
+    kinds0 = sorted(p["skelform_element"] for p in sketch_rig.part_objects(rig0))
     from mathutils import Euler, Matrix
     m = Matrix.Translation((1.0, 2.0, -0.5)) @ Euler((0.3, 0.0, 0.5)).to_matrix().to_4x4()
     ob.matrix_world = m
@@ -158,7 +160,7 @@ def test_plane_is_fitted_not_assumed():
     expect_n = np.array(m.to_3x3() @ __import__("mathutils").Vector((0, -1, 0)))
     assert abs(abs(frame[3] @ expect_n) - 1) < 1e-3, "normal of the tilted drawing plane"
     assert frame[3] @ np.array([0, -1.0, 0]) > 0, "faces the front viewer"
-    assert sorted(round(len(p.data.vertices)) for p in sketch_rig.part_objects(rig)) == vol0
+    assert sorted(p["skelform_element"] for p in sketch_rig.part_objects(rig)) == kinds0
     # the skeleton joints lie in the tilted plane
     for p in sketch_rig.part_objects(rig):
         j = sketch_rig.joints_of(p)

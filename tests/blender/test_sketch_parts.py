@@ -57,7 +57,8 @@ def test_automatic_tree_off_gives_roots():
 
 
 def test_attach_keeps_offset_and_refuses_cycles():
-    rig = sup.build(sup.new_sketch("mug"))
+    rig = sup.build(sup.new_sketch("mug"), auto_tree=False)
+    bpy.context.scene.skelform_sketch.auto_tree = True
     by = sup.parts_by_kind(rig)
     body, handle = by["prism"][0], by["closed_tube"][0]
     assert tree(rig)[handle["skelform_part"]] is None
