@@ -63,8 +63,9 @@ def pose(rig):
         for j, name in enumerate(names):
             pb = rig.pose.bones[name]
             pb.rotation_mode = "XYZ"
-            if j > 0 and part["skelform_element"] != "closed_tube":  # a bent loop cannot close
-                pb.rotation_euler = (0, 0, 0.35)
+            if j > 0:
+                if part["skelform_element"] != "closed_tube":  # a loop bent at every joint cannot close
+                    pb.rotation_euler = (0, 0, 0.35)
             elif tree[part["skelform_part"]] is not None:
                 pb.rotation_euler = (0, 0, 0.3)
             else:
