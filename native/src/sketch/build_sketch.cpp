@@ -4,7 +4,8 @@
 // - Contours are handed to the builders counter-clockwise, after the chosen fit.
 // - A skeleton mapped to a closed tube is refined again as a closed curve (its loop is closed
 //   like a contour); every other skeleton stays open.
-// - A builder's SketchElementError becomes a diagnostic on the element's outer stroke.
+// - A builder's SketchElementError (or any InvalidInputError it throws: every argument was
+//   checked before) becomes a diagnostic on the element's outer stroke.
 // - Mirrored copies join the part tree like drawn elements (an arm mirrored across the body's
 //   midline becomes a child of the body too).
 #include "skelform/sketch/build_sketch.h"
@@ -15,7 +16,7 @@
 #include <cmath>
 #include <string>
 
-#include "detail/polygon2d.h"
+#include "detail/stroke_polygon.h"
 #include "skelform/sketch/mirror_element.h"
 #include "skelform/sketch/part_tree.h"
 
@@ -24,7 +25,7 @@ namespace skelform::sketch {
 namespace {
 
 Polyline2 counter_clockwise(Polyline2 p) {
-  if (detail::signed_area(p) < 0) std::reverse(p.begin(), p.end());
+  if (front_detail::signed_area(p) < 0) std::reverse(p.begin(), p.end());
   return p;
 }
 
@@ -119,7 +120,7 @@ SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneF
   // The sketch unit s = L / 300 (refine_stroke.h).
   Polyline2 all;
   for (const SketchStroke& s : strokes) all.insert(all.end(), s.points.begin(), s.points.end());
-  const double diagonal = detail::bounding_box(all).diagonal();
+  const double diagonal = front_detail::bounding_box(all).diagonal();
   double unit = options.refine.unit > 0 ? options.refine.unit : diagonal / 300.0;
   if (!(unit > 0) || !std::isfinite(unit))
     throw InvalidInputError("all points of the sketch coincide: draw strokes with some extent");
@@ -188,7 +189,9 @@ SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneF
       out.geometry.kind = m.kind;
       outlines.push_back(std::move(outline));
       result.elements.push_back(std::move(out));
-    } catch (const SketchElementError& err) {
+    } catch (const InvalidInputError& err) {
+      // SketchElementError is the builders' contract; any other InvalidInputError from them is
+      // about these strokes too (every argument was checked above), so it is a diagnostic as well.
       result.diagnostics.push_back(
           {m.outer, std::string(to_string(m.kind)) + " from " + stroke_label(strokes[std::size_t(m.outer)], m.outer) +
                         " could not be built: " + err.what()});

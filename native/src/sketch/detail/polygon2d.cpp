@@ -28,7 +28,7 @@ bool on_segment(const Vec2& a, const Vec2& b, const Vec2& p) {
 }
 
 struct Edge {
-  double xmin, xmax;
+  double xmin, xmax, ymin, ymax;
   int polygon, index;
 };
 
@@ -39,12 +39,13 @@ std::vector<Edge> sorted_edges(const Polyline2& p, int polygon) {
   for (int i = 0; i < n; ++i) {
     const Vec2& a = p[std::size_t(i)];
     const Vec2& b = p[std::size_t((i + 1) % n)];
-    edges.push_back({std::min(a.x(), b.x()), std::max(a.x(), b.x()), polygon, i});
+    edges.push_back({std::min(a.x(), b.x()), std::max(a.x(), b.x()), std::min(a.y(), b.y()), std::max(a.y(), b.y()),
+                     polygon, i});
   }
   return edges;
 }
 
-// Calls visit(e, f) for every pair of edges whose x ranges overlap (sweep over sorted xmin).
+// Calls visit(e, f) for every pair of edges whose boxes overlap (sweep over sorted xmin).
 template <typename Visit>
 bool any_overlapping_pair(std::vector<Edge> edges, const Visit& visit) {
   std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) {
@@ -54,7 +55,7 @@ bool any_overlapping_pair(std::vector<Edge> edges, const Visit& visit) {
   });
   for (std::size_t i = 0; i < edges.size(); ++i)
     for (std::size_t j = i + 1; j < edges.size() && edges[j].xmin <= edges[i].xmax; ++j)
-      if (visit(edges[i], edges[j])) return true;
+      if (edges[j].ymin <= edges[i].ymax && edges[i].ymin <= edges[j].ymax && visit(edges[i], edges[j])) return true;
   return false;
 }
 
@@ -117,9 +118,17 @@ double distance_to_boundary(const Polyline2& polygon, const Vec2& p) {
 std::optional<RayHit> first_ray_hit(const Polyline2& polygon, const Vec2& origin, const Vec2& dir, double t_min) {
   std::optional<RayHit> best;
   const int n = int(polygon.size());
+  if (n == 0) return best;
+  // Side of the ray's line for each vertex, computed once: an edge whose ends are strictly on
+  // the same side cannot cross, which rejects almost every edge for two multiplications.
+  double side_a = cross(dir, polygon[0] - origin);
   for (int i = 0; i < n; ++i) {
     const Vec2& a = polygon[std::size_t(i)];
     const Vec2& b = polygon[std::size_t((i + 1) % n)];
+    const double side_b = cross(dir, b - origin);
+    const bool same_side = (side_a > 0 && side_b > 0) || (side_a < 0 && side_b < 0);
+    side_a = side_b;
+    if (same_side) continue;
     const Vec2 e = b - a;
     const double denom = cross(dir, e);
     if (std::abs(denom) <= 1e-14 * e.norm() * dir.norm()) continue;  // parallel: no single crossing
@@ -175,6 +184,21 @@ bool boundaries_touch(const Polyline2& a, const Polyline2& b) {
     const Edge& eb2 = e.polygon == 0 ? f : e;
     return segments_intersect(a[std::size_t(ea.index)], a[std::size_t((ea.index + 1) % na)],
                               b[std::size_t(eb2.index)], b[std::size_t((eb2.index + 1) % nb)]);
+  });
+}
+
+bool polyline_touches(const Polyline2& line, const Polyline2& polygon) {
+  std::vector<Edge> edges = sorted_edges(line, 0);
+  if (!edges.empty()) edges.pop_back();  // open: no closing edge
+  const std::vector<Edge> ep = sorted_edges(polygon, 1);
+  edges.insert(edges.end(), ep.begin(), ep.end());
+  const int np = int(polygon.size());
+  return any_overlapping_pair(std::move(edges), [&](const Edge& e, const Edge& f) {
+    if (e.polygon == f.polygon) return false;
+    const Edge& el = e.polygon == 0 ? e : f;
+    const Edge& eg = e.polygon == 0 ? f : e;
+    return segments_intersect(line[std::size_t(el.index)], line[std::size_t(el.index + 1)],
+                              polygon[std::size_t(eg.index)], polygon[std::size_t((eg.index + 1) % np)]);
   });
 }
 
@@ -246,95 +270,19 @@ Polyline2 checked_contour(const Polyline2& polygon, const std::string& what, dou
   return counter_clockwise(clean);
 }
 
+void require_finite(const ElementGeometry& g, const char* element) {
+  bool ok = true;
+  for (const Vec3& p : g.vertices) ok = ok && p.allFinite();
+  for (const Vec3& p : g.skeleton) ok = ok && p.allFinite();
+  for (double w : g.weights) ok = ok && std::isfinite(w);
+  if (!ok)
+    throw SketchElementError(std::string("the ") + element +
+                             " came out with non-finite coordinates; redraw the strokes larger or smoother");
+}
+
 double sampling_unit(double option_unit, const Box2& reference) {
   if (option_unit > 0 && std::isfinite(option_unit)) return option_unit;
   return std::max(reference.diagonal(), 1e-12) / 300.0;
 }
-
-// --- from the sketch-front branch (MERGE NOTE in polygon2d.h) ---
-namespace {
-double front_cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-}  // namespace
-
-
-
-
-
-bool point_in_polygon(const Vec2& p, const Polyline2& polygon) {
-  bool inside = false;
-  const std::size_t n = polygon.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vec2& a = polygon[i];
-    const Vec2& b = polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (p.x() < x) inside = !inside;
-    }
-  }
-  return inside;
-}
-
-double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  double t = len2 > 0 ? (p - a).dot(ab) / len2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return (p - (a + t * ab)).norm();
-}
-
-double distance_to_polygon(const Vec2& p, const Polyline2& polygon) {
-  double best = std::numeric_limits<double>::infinity();
-  const std::size_t n = polygon.size();
-  for (std::size_t i = 0; i < n; ++i) best = std::min(best, distance_to_segment(p, polygon[i], polygon[(i + 1) % n]));
-  return best;
-}
-
-std::optional<SegmentHit> segment_intersection(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
-  const Vec2 r = b - a, s = d - c;
-  const double denom = front_cross(r, s);
-  const double scale = r.norm() * s.norm();
-  if (scale == 0.0 || std::abs(denom) <= 1e-12 * scale) return std::nullopt;
-  const double t = front_cross(c - a, s) / denom;
-  const double u = front_cross(c - a, r) / denom;
-  if (t < 0.0 || t > 1.0 || u < 0.0 || u > 1.0) return std::nullopt;
-  return SegmentHit{t, u};
-}
-
-bool polygon_self_intersects(const Polyline2& polygon) {
-  const std::size_t n = polygon.size();
-  if (n < 4) return false;
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  auto left = [&](std::size_t e) { return std::min(polygon[e].x(), polygon[(e + 1) % n].x()); };
-  auto right = [&](std::size_t e) { return std::max(polygon[e].x(), polygon[(e + 1) % n].x()); };
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    const double la = left(a), lb = left(b);
-    return la != lb ? la < lb : a < b;
-  });
-  for (std::size_t oi = 0; oi < n; ++oi) {
-    const std::size_t e = order[oi];
-    const double re = right(e);
-    const double ylo = std::min(polygon[e].y(), polygon[(e + 1) % n].y());
-    const double yhi = std::max(polygon[e].y(), polygon[(e + 1) % n].y());
-    for (std::size_t oj = oi + 1; oj < n && left(order[oj]) <= re; ++oj) {
-      const std::size_t f = order[oj];
-      // Adjacent edges share a vertex by construction; that is not a crossing.
-      if (f == (e + 1) % n || e == (f + 1) % n) continue;
-      const double flo = std::min(polygon[f].y(), polygon[(f + 1) % n].y());
-      const double fhi = std::max(polygon[f].y(), polygon[(f + 1) % n].y());
-      if (fhi < ylo || flo > yhi) continue;
-      if (segment_intersection(polygon[e], polygon[(e + 1) % n], polygon[f], polygon[(f + 1) % n])) return true;
-    }
-  }
-  return false;
-}
-
-double polyline_length(const Polyline2& points, bool closed) {
-  double len = 0.0;
-  for (std::size_t i = 1; i < points.size(); ++i) len += (points[i] - points[i - 1]).norm();
-  if (closed && points.size() > 2) len += (points.front() - points.back()).norm();
-  return len;
-}
-
 
 }  // namespace skelform::sketch::detail

@@ -54,6 +54,9 @@ bool is_simple(const Polyline2& polygon);
 // True when some edge of a touches some edge of b (same sweep as is_simple).
 bool boundaries_touch(const Polyline2& a, const Polyline2& b);
 
+// True when some edge of the open polyline `line` touches some edge of `polygon`.
+bool polyline_touches(const Polyline2& line, const Polyline2& polygon);
+
 // Arc-length bookkeeping around a closed polygon: cumulative[i] = length from p0 to p_i,
 // total = perimeter.
 struct ArcLength {
@@ -74,7 +77,6 @@ struct Box2 {
   double width() const { return hi.x() - lo.x(); }
   double height() const { return hi.y() - lo.y(); }
   double diagonal() const { return (hi - lo).norm(); }
-  bool contains(const Vec2& p) const { return p.x() >= lo.x() && p.x() <= hi.x() && p.y() >= lo.y() && p.y() <= hi.y(); }
 };
 Box2 bounding_box(const Polyline2& points);
 
@@ -83,34 +85,11 @@ Box2 bounding_box(const Polyline2& points);
 // simple. Returns the cleaned polygon counter-clockwise, first point kept.
 Polyline2 checked_contour(const Polyline2& polygon, const std::string& what, double min_size);
 
+// Last line of defence of every builder: throws SketchElementError if any vertex, weight or
+// skeleton point is not finite (a builder must never hand back NaN geometry).
+void require_finite(const ElementGeometry& g, const char* element);
+
 // The sampling unit s: options.unit, or 1/300 of the diagonal of `reference` when unit is 0.
 double sampling_unit(double option_unit, const Box2& reference);
-
-// --- from the sketch-front branch (refinement and mapping use these) ---------------------
-// MERGE NOTE (gp-rig): sketch-front and sketch-elements each added this private header; this
-// is their union so both build together. The engine owners may fold the duplicates.
-
-// Even-odd rule; points on the boundary may go either way (argument order of the front code).
-bool point_in_polygon(const Vec2& p, const Polyline2& polygon);
-
-// Distance from p to the closed polygon's boundary.
-double distance_to_polygon(const Vec2& p, const Polyline2& polygon);
-
-// Distance from p to the segment ab.
-double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b);
-
-// Proper or touching crossing of segments ab and cd: the parameter t along ab (0..1) and u
-// along cd; nullopt when they do not meet or are parallel.
-struct SegmentHit {
-  double t = 0;
-  double u = 0;
-};
-std::optional<SegmentHit> segment_intersection(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d);
-
-// True when two non-adjacent edges of the closed polygon cross or touch.
-bool polygon_self_intersects(const Polyline2& polygon);
-
-// Arc length of a polyline (closed adds the closing edge).
-double polyline_length(const Polyline2& points, bool closed);
 
 }  // namespace skelform::sketch::detail
