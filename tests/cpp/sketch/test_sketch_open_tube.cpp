@@ -46,6 +46,29 @@ TEST(sketch_open_tube, rectangle_centred_skeleton) {
   EXPECT_NEAR(g.segment_frames[0].axis.x(), 1, 1e-9);
 }
 
+TEST(sketch_open_tube, caps_are_quadratic_beziers_through_the_apex) {
+  const Polyline2 contour = test::rectangle(0, 0, 60, 10, 0.5);
+  const SkeletonCurve sk = test::skeleton_through({{3, 5}, {55, 5}}, 0.5);
+  const ElementOptions o = opts();
+  const ElementGeometry g = build_open_tube(contour, sk, o);
+  expect_valid(g);
+  const int n = o.n_seg, m = std::max(2, n / 6);
+  // Start cap: the first (m - 1) rings of the chain, apex = start pole. The Bezier from P_j
+  // through T to P_{j+n/2} with control point 2T - C sweeps the paraboloid
+  // d = H (1 - (rho / r)^2) about the end ring's axis.
+  const CrossSection& end = g.cross_sections.front();
+  const Vec3 T = start_apex(g);
+  const double H = (T - end.center).norm();
+  EXPECT_NEAR(H, 3, 1e-6);
+  const Vec3 out = (T - end.center) / H;
+  for (int v = 0; v < (m - 1) * n; ++v) {
+    const Vec3 e = g.vertices[std::size_t(v)] - end.center;
+    const double d = e.dot(out);
+    const double rho = (e - d * out).norm();
+    EXPECT_NEAR(d, H * (1 - std::pow(rho / end.radius_in_plane, 2)), 1e-9);
+  }
+}
+
 TEST(sketch_open_tube, off_centre_skeleton_moves_to_midline) {
   const Polyline2 contour = test::rectangle(0, 0, 60, 10, 0.5);
   const SkeletonCurve sk = test::skeleton_through({{5, 3.2}, {55, 3.6}}, 0.5);
@@ -133,6 +156,13 @@ TEST(sketch_open_tube, l_bend_mitre_corner) {
     if (r > 0) EXPECT_GT(cs.side.dot(g.cross_sections[r - 1].side), 0.6);  // continuous, twist-free
   }
   EXPECT_EQ(corners, 1);
+  // The contour's orientation does not matter.
+  Polyline2 reversed = contour;
+  std::reverse(reversed.begin() + 1, reversed.end());
+  const ElementGeometry gr = build_open_tube(reversed, sk, opts());
+  ASSERT_EQ(gr.cross_sections.size(), g.cross_sections.size());
+  for (std::size_t r = 0; r < g.cross_sections.size(); ++r)
+    EXPECT_NEAR(gr.cross_sections[r].radius_in_plane, g.cross_sections[r].radius_in_plane, 1e-9);
   for (const Vec3& p : g.vertices) EXPECT_LE(std::abs(p.z()), w / 2 * 1.03);
   // Apexes on the contour: the end-edge midpoints.
   EXPECT_NEAR((start_apex(g) - Vec3(60, 5, 0)).norm(), 0, 1e-6);
@@ -176,6 +206,27 @@ TEST(sketch_open_tube, u_shape_picks_the_near_wall) {
     EXPECT_NEAR(std::max(cs.chord_left.x(), cs.chord_right.x()), 15, 1e-6);
   }
   EXPECT_NEAR((start_apex(g) - Vec3(7.5, 0, 0)).norm(), 0, 1e-6);
+}
+
+TEST(sketch_open_tube, u_shape_along_the_whole_u) {
+  const Polyline2 contour =
+      test::dense_polygon({{0, 0}, {50, 0}, {50, 60}, {35, 60}, {35, 15}, {15, 15}, {15, 60}, {0, 60}}, 0.5);
+  const SkeletonCurve sk = test::skeleton_through({{7.5, 55}, {7.5, 7.5}, {42.5, 7.5}, {42.5, 55}}, 0.5);
+  const ElementGeometry g = build_open_tube(contour, sk, opts());
+  test::maybe_dump_obj(g, "open_tube_u");
+  expect_valid(g);
+  EXPECT_EQ(g.num_segments, 3);
+  int mitres = 0;
+  for (std::size_t r = 0; r < g.cross_sections.size(); ++r) {
+    const CrossSection& cs = g.cross_sections[r];
+    EXPECT_NEAR(cs.radius_depth, 7.5, 0.03 * 7.5);
+    if (cs.key && r != 0 && r + 1 != g.cross_sections.size()) {
+      ++mitres;
+      EXPECT_NEAR(cs.radius_in_plane, 7.5 * std::sqrt(2.0), 0.03 * 7.5 * std::sqrt(2.0));
+    }
+  }
+  EXPECT_EQ(mitres, 2);
+  for (const Vec3& p : g.vertices) EXPECT_LE(std::abs(p.z()), 7.5 * 1.03);
 }
 
 int extra_samples(const ElementGeometry& g) {

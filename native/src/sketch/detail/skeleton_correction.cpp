@@ -158,17 +158,12 @@ TubeSkeleton prepare_skeleton(const SkeletonCurve& skeleton, const TubeBoundary&
     if (!in[i])
       throw SketchElementError("the skeleton leaves its contour near " + where(pts[i]) +
                                "; keep the skeleton inside the outline (and outside any hole)");
-  // Segments between inside points may still cut through a thin wall: check midpoints too.
-  const std::size_t end = skeleton.closed ? pts.size() : last;
-  for (std::size_t i = first; i < end; ++i) {
-    const Vec2& a = pts[i];
-    const Vec2& b = pts[(i + 1) % pts.size()];
-    const int steps = std::min(64, std::max(1, int(std::ceil((b - a).norm() / std::max(unit, 1e-300)))));
-    for (int k = 1; k < steps; ++k)
-      if (!boundary.inside(a + (b - a) * (double(k) / steps)))
-        throw SketchElementError("the skeleton crosses its contour between " + where(a) + " and " + where(b) +
-                                 "; keep the skeleton inside the outline (and outside any hole)");
-  }
+  // Segments between inside points may still cut through a thin wall.
+  Polyline2 kept(pts.begin() + std::ptrdiff_t(first), pts.begin() + std::ptrdiff_t(last) + 1);
+  if (skeleton.closed) kept.push_back(kept.front());
+  for (const Polyline2& c : boundary.contours)
+    if (polyline_touches(kept, c))
+      throw SketchElementError("the skeleton crosses its contour; keep the skeleton inside the outline (and outside any hole)");
 
   TubeSkeleton sk;
   sk.closed = skeleton.closed;
@@ -208,14 +203,51 @@ TubeSkeleton prepare_skeleton(const SkeletonCurve& skeleton, const TubeBoundary&
   return resample_skeleton(sk, spacing);
 }
 
+namespace {
+
+// The point at arc distance `dist` from point `start` walking the skeleton forwards (step +1) or
+// backwards (step -1); an open skeleton stops at its ends.
+Vec2 walk(const TubeSkeleton& sk, int start, double dist, int step) {
+  const int n = int(sk.points.size());
+  int k = start;
+  Vec2 p = sk.points[std::size_t(k)];
+  for (int guard = 0; guard < n && dist > 0; ++guard) {
+    int next = k + step;
+    if (sk.closed) next = (next + n) % n;
+    else if (next < 0 || next >= n) break;
+    const Vec2& q = sk.points[std::size_t(next)];
+    const double len = (q - p).norm();
+    if (len >= dist) return p + (q - p) * (dist / len);
+    dist -= len;
+    p = q;
+    k = next;
+  }
+  return p;
+}
+
+double span_length(const TubeSkeleton& sk, int span) {
+  double len = 0;
+  const std::vector<int> idx = sk.span_indices(span);
+  for (std::size_t k = 1; k < idx.size(); ++k) len += (sk.points[std::size_t(idx[k])] - sk.points[std::size_t(idx[k - 1])]).norm();
+  return len;
+}
+
+}  // namespace
+
 Vec2 key_tangent(const TubeSkeleton& sk, int i) {
   const int m = int(sk.key.size());
   auto K = [&](int j) -> const Vec2& { return sk.points[std::size_t(sk.key[std::size_t(((j % m) + m) % m)])]; };
   Vec2 d;
-  if (sk.closed) d = K(i + 1) - K(i - 1);
-  else if (i == 0) d = K(1) - K(0);
-  else if (i == m - 1) d = K(m - 1) - K(m - 2);
-  else d = K(i + 1) - K(i - 1);
+  if (!sk.closed && i == 0) d = K(1) - K(0);
+  else if (!sk.closed && i == m - 1) d = K(m - 1) - K(m - 2);
+  else {
+    // V(K_{i-1}, K_{i+1}) taken at equal arc distance on both sides, so that the chord is the
+    // mitre (the bisector) even when the two segments differ in length.
+    const int before = (i - 1 + m) % m, after = i % m;
+    const double delta = 0.5 * std::min(span_length(sk, sk.closed ? before : i - 1), span_length(sk, after));
+    const int p = sk.key[std::size_t(i)];
+    d = walk(sk, p, delta, +1) - walk(sk, p, delta, -1);
+  }
   if (d.norm() <= 0) {
     // Coincident neighbours (a hairpin): fall back to the local polyline direction.
     const int n = int(sk.points.size());
@@ -247,9 +279,9 @@ void correct_skeleton(TubeSkeleton& sk, const TubeBoundary& boundary) {
       const Polyline2& poly = boundary.contours[std::size_t(h0.contour)];
       const ArcLength& arc = arcs[std::size_t(h0.contour)];
       std::vector<double> forbidden;
-      if (o0.contour == h0.contour) forbidden.push_back(arc_position(arc, o0.position, poly));
-      if (o1.contour == h0.contour) forbidden.push_back(arc_position(arc, o1.position, poly));
-      return choose_arc(poly, arc, arc_position(arc, h0.position, poly), arc_position(arc, h1.position, poly), forbidden,
+      if (o0.contour == h0.contour) forbidden.push_back(arc_position(arc, o0.position));
+      if (o1.contour == h0.contour) forbidden.push_back(arc_position(arc, o1.position));
+      return choose_arc(poly, arc, arc_position(arc, h0.position), arc_position(arc, h1.position), forbidden,
                         mid);
     };
     const Arc left = side_arc(*c0.left, *c1.left, *c0.right, *c1.right);

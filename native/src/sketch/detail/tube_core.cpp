@@ -6,7 +6,7 @@
 //   neighbouring d-cylinders (one welded vertex ring, Fig. 5.8b).
 // Choice (normals, §5.3.1 B): N at ring k = normalize(C_{k+1} - C_{k-1}) over ring centres; the
 //   two end rings of an open tube use their own segment.
-// Choice (sampling, §5.3.1 C, Fig. 5.9c): the skeleton is resampled at spacing s; rings sit at
+// Choice (sampling, §5.3.1 C, Fig. 5.9c): the skeleton is resampled at spacing 2 s; rings sit at
 //   every key point (turning points and ends), at a regular spacing h (options.tube_ring_spacing,
 //   default 4 s) between them, and wherever the radius departs from the linear interpolation
 //   between two rings by more than max(2 s, 0.1 r): the point of largest departure is added and
@@ -15,6 +15,12 @@
 //   contour on each side (constraint II by construction); a = half the chord; constraint I as a
 //   clamp: a <= (d_min + dr) / cos(theta/2), dr = max(s, 0.05 d_min), d_min the distance to the
 //   walls beside the skeleton, theta the skeleton's turning angle at the ring.
+// Choice (d_min): the distance to the contour counted only within 45 degrees of the chord's
+//   direction (the walls beside the skeleton). Constraint I exists to catch chords made oblique
+//   by a rough tangent, and such a chord's wall lies in that cone; the wall ahead of a tube's end
+//   does not, and counting it would shrink every end ring to its distance from the end of the
+//   contour (a rectangle's end ring would no longer have r = w/2); for the same reason the two
+//   end rings of an open tube count only the walls behind them.
 // Choice (L-bend conflict): at a turning point the averaged normal makes the chord a mitre. A
 //   tube of radius R bent by theta has a mitre cross-section that is an ellipse with semi-axes
 //   R / cos(theta/2) in the plane and R in depth. So the clamp is divided by cos(theta/2) and the
@@ -25,7 +31,14 @@
 //   1.1 (d_min + dr) tan(theta/2) along the skeleton, so a neighbouring ring cannot cut through
 //   the mitre ring on the inside of the bend.
 // Choice (correction, §5.3.1 D): done before sampling (on by default); N and r are computed
-//   afterwards on the corrected skeleton.
+//   afterwards on the corrected skeleton. The key points' chords use the tangent of
+//   skeleton_correction.h (the text's V(K_{i-1}, K_{i+1}) taken at equal arc distance).
+// Choice (skeleton ends): end points outside the contour or within s of it are trimmed (an
+//   overshoot is a drawing slip); any other point outside, or a skeleton edge crossing the
+//   contour, is refused with SketchElementError.
+// Known limits: rings are not tested against each other, so a skeleton that bends more tightly
+//   than the tube's radius without a turning point there, or a hairpin (> 120 deg) turn, can
+//   give rings that overlap on the inside of the bend (the mesh stays closed and oriented).
 // Choice (caps, §5.3.1 F): apex T = first crossing of the end tangent's outward ray with the
 //   contour (no crossing: end + a N). Each ring vertex P_j is joined to its diametric vertex
 //   P_{j+n/2} by the quadratic Bezier with control point 2T - C, which passes through T at
@@ -87,6 +100,16 @@ class SpanSampler {
       if (j > 0 && (j > last || target - arc[std::size_t(j - 1)] < arc[std::size_t(j)] - target)) --j;
       if (j > 0 && j < last) chosen.emplace(j, false);
     }
+    // Beside a turning point the first ring sits right at the keep-out distance, on both sides
+    // alike, so the turning point's ring normal (from its neighbours) is the bisector.
+    if (lo > 0) {
+      const int j = int(std::lower_bound(arc.begin(), arc.end(), lo) - arc.begin());
+      if (j > 0 && j < last && arc[std::size_t(j)] <= hi) chosen.emplace(j, false);
+    }
+    if (hi < L) {
+      const int j = int(std::upper_bound(arc.begin(), arc.end(), hi) - arc.begin()) - 1;
+      if (j > 0 && j < last && arc[std::size_t(j)] >= lo) chosen.emplace(j, false);
+    }
     std::vector<int> order{0};
     for (const auto& c : chosen) order.push_back(c.first);
     order.push_back(last);
@@ -99,7 +122,10 @@ class SpanSampler {
     const int p = (*idx_)[std::size_t(j)];
     const auto it = cache_.find(p);
     if (it != cache_.end()) return it->second;
-    const double r = estimate_radius(boundary_, sk_.points[std::size_t(p)], tangents_[std::size_t(p)], 0.0, unit_).in_plane;
+    const int n = int(sk_.points.size());
+    const int end_side = sk_.closed ? 0 : (p == 0 ? -1 : (p == n - 1 ? 1 : 0));
+    const double r =
+        estimate_radius(boundary_, sk_.points[std::size_t(p)], tangents_[std::size_t(p)], 0.0, unit_, end_side).in_plane;
     cache_.emplace(p, r);
     return r;
   }
@@ -198,10 +224,13 @@ ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& sk
     throw SketchElementError(skeleton.closed ? "a closed skeleton needs an outer and an inner contour (closed tube)"
                                              : "an open tube takes one contour and an open skeleton");
   const double spacing = options.tube_ring_spacing > 0 ? options.tube_ring_spacing : 4.0 * unit;
-  TubeSkeleton sk = prepare_skeleton(skeleton, boundary, unit, unit);
+  // Candidate ring positions every 2 s: finer than the radius threshold (2 s) can resolve
+  // along the skeleton anyway, and half the ray casts of a spacing of s.
+  const double dense = std::min(2.0 * unit, 0.5 * spacing);
+  TubeSkeleton sk = prepare_skeleton(skeleton, boundary, unit, dense);
   if (options.correct_skeleton) {
     correct_skeleton(sk, boundary);
-    sk = resample_skeleton(sk, unit);
+    sk = resample_skeleton(sk, dense);
   }
   const std::vector<Ring> rings = choose_rings(boundary, sk, unit, spacing);
   const int R = int(rings.size());
@@ -226,7 +255,8 @@ ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& sk
     }
     if (d.norm() <= 0) throw SketchElementError("the skeleton folds back onto itself; draw it without reversing");
     const Vec2 N = d.normalized();
-    const RadiusEstimate r = estimate_radius(boundary, at(k), N, theta, unit);
+    const int end_side = closed ? 0 : (k == 0 ? -1 : (k == R - 1 ? 1 : 0));
+    const RadiusEstimate r = estimate_radius(boundary, at(k), N, theta, unit, end_side);
     if (!(r.in_plane > 1e-6 * diag) || !(r.depth > 1e-6 * diag))
       throw SketchElementError("the skeleton touches its contour near (" + std::to_string(at(k).x()) + ", " +
                                std::to_string(at(k).y()) + "); move it inside the outline");
@@ -346,6 +376,7 @@ ElementGeometry build_tube(const TubeBoundary& boundary, const SkeletonCurve& sk
 
   for (const Polyline2& c : boundary.contours) g.curves.push_back(c);
   g.curves.push_back(sk.points);
+  require_finite(g, "tube");
   return g;
 }
 
