@@ -49,6 +49,23 @@ def test_automatic_tree_stick_person(person):
         assert not rig.data.bones[f"{p['skelform_part']}.0"].use_connect
 
 
+def test_automatic_tree_cat():
+    """Legs, tail and head under the body; the ears under the head (Fig. 5.17's pattern)."""
+    rig = sup.build(sup.new_sketch("cat"))
+    by = sup.parts_by_kind(rig)
+    body = max(by["open_tube"], key=lambda p: len(p.data.vertices) and np.ptp([v.co[0] for v in p.data.vertices]))
+    head = max(by["ellipsoid"], key=lambda p: np.ptp([v.co[0] for v in p.data.vertices]))
+    t = tree(rig)
+    assert t[body["skelform_part"]] is None
+    for p in by["open_tube"]:
+        if p is not body:
+            assert t[p["skelform_part"]] == body["skelform_part"], p.name
+    assert t[head["skelform_part"]] == body["skelform_part"]
+    ears = [p for p in by["ellipsoid"] if p is not head]
+    assert len(ears) == 2 and all(t[e["skelform_part"]] == head["skelform_part"] for e in ears)
+    assert all(first_bone_parent(rig, e) == head["skelform_part"] for e in ears)
+
+
 def test_automatic_tree_off_gives_roots():
     rig = sup.build(sup.new_sketch("stick_person"), auto_tree=False)
     assert all(v is None for v in tree(rig).values())
