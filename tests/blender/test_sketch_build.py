@@ -88,8 +88,14 @@ def test_rebuild_replaces_previous_result():
     assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.armatures), len(bpy.data.materials)) == n
     assert {o.name for o in bpy.data.objects} == first
     assert rig.name == "stick_person.rig"
-    colls = [c for c in bpy.data.collections if c.get("skelform_sketch") == ob.name]
+    colls = [c for c in bpy.data.collections if "skelform_sketch" in c]
     assert len(colls) == 1 and ob.name not in colls[0].objects
+    # renamed sketch: still replaced, not piled up
+    ob.name = "stickman"
+    sup.build(ob)
+    assert len([c for c in bpy.data.collections if "skelform_sketch" in c]) == 1
+    assert "stickman.rig" in bpy.data.objects and "stick_person.rig" not in bpy.data.objects
+    assert len(bpy.data.objects) == n[0] and len(bpy.data.meshes) == n[1]
 
 
 def test_two_sketches_keep_their_own_results():

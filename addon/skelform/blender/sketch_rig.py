@@ -2,7 +2,8 @@
 part tree (dissertation §5.3-§5.4) kept on them.
 
 Layout of a built sketch ``S`` (a Grease Pencil object):
-- a collection ``S.sketch`` (custom property ``skelform_sketch`` = S's name) holding everything
+- a collection ``S.sketch`` (custom property ``skelform_sketch`` = S's sketch key: a random id
+  stored on S as ``skelform_sketch_id``, so renaming S keeps the link) holding everything
   below; Build Elements on S again empties and refills it, so results never pile up;
 - the armature object ``S.rig`` (``skelform_sketch``, the plane frame ``skelform_frame`` and the
   sketch centre ``skelform_centre`` for mirroring);
@@ -307,12 +308,28 @@ def sync_rig(context, rig, reset=()):
 # --- build -----------------------------------------------------------------------------------
 
 
+def sketch_key(gp_ob):
+    """The id linking a sketch to its result (kept on the object; its name for objects that take
+    no custom properties, e.g. the v3 test stand-in)."""
+    try:
+        key = gp_ob.get("skelform_sketch_id")
+        if not key:
+            import uuid  # noqa: PLC0415
+            key = gp_ob["skelform_sketch_id"] = uuid.uuid4().hex[:12]
+        return str(key)
+    except (AttributeError, TypeError):
+        return gp_ob.name
+
+
 def _sketch_collection(gp_ob, scene):
     name = gp_ob.name + COLLECTION_SUFFIX
-    coll = next((c for c in bpy.data.collections if c.get("skelform_sketch") == gp_ob.name), None)
+    key = sketch_key(gp_ob)
+    coll = next((c for c in bpy.data.collections if c.get("skelform_sketch") == key), None)
+    if coll is not None and coll.name != name:
+        coll.name = name
     if coll is None:
         coll = bpy.data.collections.new(name)
-        coll["skelform_sketch"] = gp_ob.name
+        coll["skelform_sketch"] = key
         parent = gp_ob.users_collection[0] if gp_ob.users_collection else scene.collection
         parent.children.link(coll)
     return coll
@@ -321,7 +338,8 @@ def _sketch_collection(gp_ob, scene):
 def clear_previous(gp_ob):
     """Removes the previous result of Build Elements on this sketch (objects and their data)."""
     removed = 0
-    for coll in [c for c in bpy.data.collections if c.get("skelform_sketch") == gp_ob.name]:
+    key = sketch_key(gp_ob)
+    for coll in [c for c in bpy.data.collections if c.get("skelform_sketch") == key]:
         for ob in list(coll.objects):
             data = ob.data
             mats = list(data.materials) if ob.type == "MESH" else []
@@ -373,7 +391,7 @@ def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True
     rig = bpy.data.objects.new(gp_ob.name + RIG_SUFFIX, arm)
     coll.objects.link(rig)
     rig.show_in_front = True
-    rig["skelform_sketch"] = gp_ob.name
+    rig["skelform_sketch"] = sketch_key(gp_ob)
     rig["skelform_frame"] = [float(c) for a in frame.as_tuple() for c in a]
     all_pts = np.vstack([s.points for s in strokes])
     rig["skelform_centre"] = ((all_pts.min(0) + all_pts.max(0)) / 2).tolist()

@@ -68,7 +68,7 @@ class SKELFORM_PT_sketch(bpy.types.Panel):
         gp_data = ob.data if ob is not None and gpencil_adapter.is_grease_pencil(ob) else None
         for kind in ("contour", "skeleton", "ellipse"):
             if s.classify_by == "LAYER":
-                if gp_data is not None and gpencil_adapter.is_legacy(ob):
+                if gp_data is not None:  # legacy and v3 data both have a named `layers` collection
                     col.prop_search(s, kind + "_layer", gp_data, "layers", icon="OUTLINER_DATA_GP_LAYER")
                 else:
                     col.prop(s, kind + "_layer", icon="OUTLINER_DATA_GP_LAYER")
