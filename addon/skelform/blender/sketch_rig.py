@@ -24,7 +24,6 @@ import time
 import bpy
 import numpy as np
 
-from .. import palette
 from ..core import sketch_tree
 from . import gpencil_adapter, mesh_io
 
@@ -36,6 +35,17 @@ COLLECTION_SUFFIX = ".sketch"
 # Test hook: an object with ``build(strokes, frame=..., **options)`` used instead of
 # ``skelform.sketch`` (tests/blender/sketch_standin.py when the native engine is not built).
 ENGINE_OVERRIDE = None
+
+
+def element_color(index):
+    """sRGB colour of element `index` from the add-on's one part palette (skelform.core.palette
+    once the add-on's core/ package has it; skelform.palette before)."""
+    try:
+        from ..core.palette import palette_bytes  # noqa: PLC0415
+    except ImportError:
+        from ..palette import part_color  # noqa: PLC0415
+        return tuple(part_color(index))
+    return tuple(c / 255.0 for c in palette_bytes(index))
 
 
 class SketchError(RuntimeError):
@@ -406,7 +416,7 @@ def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True
         joints, weights = bone_joints(el, 1e-4 * size)
         pid = f"P{i:02d}"
         ob = make_part(rig, coll, f"{gp_ob.name}.{el['kind']}.{i:02d}", pid, el["kind"], el["vertices"],
-                       el["faces"], joints, weights, palette.part_color(i))
+                       el["faces"], joints, weights, element_color(i))
         ob["skelform_strokes"] = el["strokes"]
         parts.append((ob, el))
 
@@ -496,7 +506,7 @@ def duplicate(context, part, mirror=False):
         me.flip_normals()
         me.update()
         ob["skelform_skeleton"] = [float(x) for x in sketch_tree.mirror_points(joints_of(part), centre, axis).ravel()]
-    rgb = palette.part_color(int(pid[1:]))
+    rgb = element_color(int(pid[1:]))
     part_material(ob, rgb)
     sync_rig(context, rig)
     return ob
