@@ -14,7 +14,8 @@ import pytest
 import skelform
 from conftest import BATCH_SCRIPT, ROOT
 from skelform import api, thumbnail
-from skelform.blender import mesh_io, proxy_operators
+from skelform.blender import mesh_io
+from skelform.blender.operators import thumbnail_proxy as proxy_operators
 
 SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
 BUDGETS = (7, 20, 50)
@@ -98,7 +99,7 @@ def test_glb_reimports_with_part_colours(runs):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         if not hasattr(np, "bool"):
-            np.bool = bool  # BLENDER_NOTES: 3.4's glTF importer and numpy 1.24
+            np.bool = bool  # 3.4's glTF importer and numpy 1.24 (docs/blender.md)
     d = runs[0] / "quadruped"
     for b in (7, 20):
         doc = json.load(open(d / ("thumb_%d.json" % b)))
@@ -250,7 +251,7 @@ def test_generate_proxy_and_refit(registered):
     assert px[proxy_operators.SHAPE_PROPERTY] == cached
 
     # generating again replaces the proxy instead of adding Quad.proxy.001 (INVOKE_DEFAULT runs
-    # execute in background mode: BLENDER_NOTES)
+    # execute in background mode: docs/blender.md)
     _select_only(src)
     assert bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT", budget=7) == {"FINISHED"}
     assert [o.name for o in bpy.data.objects if o.name.startswith("Quad.proxy")] == ["Quad.proxy"]
@@ -329,14 +330,15 @@ def test_compute_proxy_reports_progress_and_cancels(registered):
 def test_obj_and_mtl_import_into_blender(tmp_path):
     """thumb_<B>.obj/.mtl as Blender's OBJ importer reads them: one object, one material per part
     with the part colour, faces = quads + triangles of the proxy."""
-    from skelform import proxy_outputs
+    from skelform.batch import outputs
+    from skelform.core import pipeline
 
     verts, offsets, indices = api.read_mesh(SAMPLE)
     result = api.decompose(np.asarray(verts), (offsets, indices), resolution=48)
     thumb = thumbnail.fit(thumbnail.shape_from_decomposition(result), 9)
-    mesh = thumbnail.thumbnail_mesh(thumb, n_seg=proxy_outputs.N_SEG, quads=True)
-    (tmp_path / "thumb_9.mtl").write_text(proxy_outputs.mtl_text(mesh["part_colors"]))
-    (tmp_path / "thumb_9.obj").write_text(proxy_outputs.obj_text(mesh, "thumb_9.mtl", name="q"))
+    mesh = thumbnail.thumbnail_mesh(thumb, n_seg=pipeline.N_SEG, quads=True)
+    (tmp_path / "thumb_9.mtl").write_text(outputs.mtl_text(mesh["part_colors"]))
+    (tmp_path / "thumb_9.obj").write_text(outputs.obj_text(mesh, "thumb_9.mtl", name="q"))
     before = set(bpy.data.objects)
     bpy.ops.wm.obj_import(filepath=str(tmp_path / "thumb_9.obj"))
     new = [o for o in bpy.data.objects if o not in before]

@@ -1,7 +1,7 @@
 """Thumbnail proxies in Blender: the proxy mesh (one mesh, d-cylinders coloured per part), its
 glTF binary export and its Workbench still. bpy code only; the d-cylinder meshes come from
 skelform.thumbnail.thumbnail_mesh (C++), the file names and report fields from
-skelform.proxy_outputs.
+skelform.batch.outputs.
 
 A proxy mesh: body quads then cap triangles of every d-cylinder (thumbnail_mesh quads=True),
 positions in the descriptor's world coordinates; a POINT byte colour attribute
@@ -14,7 +14,7 @@ import os
 import bpy
 import numpy as np
 
-from . import mesh_io, render
+from . import compat, mesh_io, render
 
 COLOR_ATTRIBUTE = "skelform_parts"
 
@@ -33,7 +33,7 @@ def proxy_material(rgb_bytes):
         mat = bpy.data.materials.new(name)
         lin = tuple(float(v) for v in _srgb_to_linear(np.array([r, g, b]) / 255.0))
         mat.diffuse_color = (*lin, 1.0)
-        mat.use_nodes = True
+        compat.use_material_nodes(mat)
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
         if bsdf is not None:
             bsdf.inputs["Base Color"].default_value = (*lin, 1.0)
@@ -103,13 +103,15 @@ def replace_mesh_data(ob, mesh):
     return me
 
 
-def _gltf_color_option():
-    """Name of the glTF exporter's vertex colour switch: export_colors (3.4) or its later name."""
-    props = bpy.ops.export_scene.gltf.get_rna_type().properties
-    for name in ("export_colors", "export_vertex_color"):
-        if name in props:
-            return name
-    return None
+def _deterministic_normals(me):
+    """Make the exported normals the same on every run. Blender 3.4 sums the normals of smooth
+    vertices on several threads with atomic float adds, so a mesh of more than ~1000 faces gets
+    normals that differ in the last bit from one run to the next, and the glTF exporter, which
+    sorts vertices by their normals, then writes the same geometry in another order. Zero custom
+    split normals mean "the automatic normal", but computed per smooth fan of each corner, in
+    a fixed order. (Only for the export: the proxy objects users edit keep plain normals.)"""
+    if hasattr(me, "normals_split_custom_set") and len(me.loops):
+        me.normals_split_custom_set(np.zeros((len(me.loops), 3), dtype=np.float32).tolist())
 
 
 def export_glb(path, name, mesh):
@@ -117,6 +119,7 @@ def export_glb(path, name, mesh):
     The object is linked into the current scene for the export, selected alone (use_selection),
     and removed again; the selection of the other objects is restored."""
     me = build_proxy_mesh(name, mesh)
+    _deterministic_normals(me)
     ob = bpy.data.objects.new(name, me)
     scene = bpy.context.scene
     view_layer = bpy.context.view_layer
@@ -130,14 +133,12 @@ def export_glb(path, name, mesh):
             o.select_set(False)
         ob.select_set(True)
         props = bpy.ops.export_scene.gltf.get_rna_type().properties
-        kwargs = dict(export_format="GLB", use_selection=True, export_apply=False, export_materials="EXPORT",
-                      export_yup=True)
+        # use_active_scene: only this scene, not every scene in the file (the stills' private
+        # render scene would otherwise be listed once a PNG has been rendered in this process).
+        kwargs = dict(export_format="GLB", use_selection=True, use_active_scene=True, export_apply=False,
+                      export_materials="EXPORT", export_yup=True)
         kwargs = {k: v for k, v in kwargs.items() if k in props}
-        color_opt = _gltf_color_option()
-        if color_opt == "export_vertex_color":  # newer Blender: an enum
-            kwargs[color_opt] = "ACTIVE"
-        elif color_opt is not None:
-            kwargs[color_opt] = True
+        kwargs.update(compat.gltf_vertex_color_kwargs(props))
         status = bpy.ops.export_scene.gltf(filepath=tmp, **kwargs)
         if "FINISHED" not in status or not os.path.exists(tmp):
             raise RuntimeError("Blender's glTF exporter did not write %s" % path)

@@ -1,0 +1,247 @@
+"""Thumbnail proxy operators: Generate Thumbnail Proxy and Re-fit Thumbnail.
+
+* Generate Thumbnail Proxy (skelform.generate_proxy): every selected mesh object (modifiers
+  applied, world space) -> decompose -> shape descriptor -> fit at the budget -> a new object
+  `<source>.proxy` (one mesh, d-cylinders coloured per part; blender/proxy.py). The source is
+  never modified. The shape descriptor is cached on the proxy as the custom property
+  `skelform_shape` (shape.json text), so re-fitting never touches the mesh again.
+* Re-fit Thumbnail (skelform.refit_proxy): the active proxy (or selected proxies) re-fitted from
+  its cached descriptor at another budget / weights; only its mesh data is replaced.
+
+Settings live in `Scene.skelform_proxy` (budget, weights; ui/panel.py); changing the budget in
+the panel re-fits the active proxy (:func:`budget_changed`). All operators are undoable (REGISTER, UNDO), have a
+poll with a message, and report() their errors.
+"""
+
+import bpy
+
+from ... import thumbnail
+from ...core.errors import BatchError
+from ...core.mesh import MeshData
+from ...core.pipeline import N_SEG, compute_proxy  # noqa: F401 - compute_proxy: the worker-thread half
+from .. import mesh_io, proxy
+from ..common import (ModalJobMixin, budget_property, link_like, poll_objects, resolution_property, source_meshes,
+                      take_panel_settings, weights_property)
+
+PROXY_SUFFIX = ".proxy"
+SHAPE_PROPERTY = "skelform_shape"
+
+
+def is_proxy(ob):
+    return ob is not None and ob.type == "MESH" and ob.get("skelform_result") == "proxy" and SHAPE_PROPERTY in ob
+
+
+def selected_proxies(context):
+    obs = [ob for ob in context.selected_objects if is_proxy(ob)]
+    active = context.view_layer.objects.active
+    if is_proxy(active) and active not in obs:
+        obs.append(active)
+    return sorted(obs, key=lambda o: o.name)
+
+
+def _weights(values):
+    return thumbnail.parse_weights(tuple(float(v) for v in values))
+
+
+def _remove_previous(name, source_name):
+    ob = bpy.data.objects.get(name)
+    if ob is not None and ob.get("skelform_result") == "proxy" and ob.get("skelform_source") == source_name:
+        data = ob.data
+        bpy.data.objects.remove(ob)
+        if data is not None and data.users == 0:
+            bpy.data.meshes.remove(data)
+
+
+def _set_fit_properties(ob, thumb, fr, budget, weights):
+    ob["skelform_budget"] = int(budget)
+    ob["skelform_weights"] = [float(w) for w in weights]
+    ob["skelform_dcylinders"] = int(thumb.num_dcylinders)
+    ob["skelform_dropped_parts"] = [int(p) for p in thumb.dropped_parts]
+    ob["skelform_fit_error"] = float(fr.total_error)
+
+
+def prepare_source(context, source):
+    """Main thread: world-space arrays of the evaluated source (modifiers applied); nothing is
+    created or modified."""
+    depsgraph = context.evaluated_depsgraph_get()
+    verts, offsets, indices = mesh_io.evaluated_world_arrays([source], depsgraph)
+    if len(offsets) < 2:
+        raise BatchError("the mesh has no faces")
+    return MeshData(vertices=verts, face_offsets=offsets, face_indices=indices)
+
+
+def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
+    """Main thread: `<source>.proxy` (replacing an earlier proxy of the same source), linked
+    into the source's collections; world coordinates, identity transform."""
+    thumb = fr.thumbnail
+    name = source.name + PROXY_SUFFIX
+    _remove_previous(name, source.name)
+    me = proxy.build_proxy_mesh(name, thumbnail.thumbnail_mesh(thumb, n_seg=N_SEG, quads=True))
+    ob = bpy.data.objects.new(name, me)
+    ob["skelform_source"] = source.name
+    ob["skelform_result"] = "proxy"
+    ob["skelform_resolution"] = int(resolution)
+    ob["skelform_num_parts"] = int(result.num_parts)
+    ob[SHAPE_PROPERTY] = thumbnail.shape_to_json(shape)
+    _set_fit_properties(ob, thumb, fr, budget, weights)
+    link_like(ob, source)
+    return ob
+
+
+def generate_proxy(context, source, resolution, budget, weights):
+    """Synchronous: source object -> `<source>.proxy`. Returns (proxy object, thumbnail)."""
+    mesh = prepare_source(context, source)
+    result, shape, fr = compute_proxy(mesh, resolution, budget, weights)
+    return build_proxy_object(source, result, shape, fr, resolution, budget, weights), fr.thumbnail
+
+
+def refit_proxy(ob, budget, weights):
+    """Re-fit a proxy from its cached shape descriptor (no mesh, no voxels); replaces its mesh
+    data only. Returns the thumbnail."""
+    text = ob.get(SHAPE_PROPERTY)
+    if not isinstance(text, str):
+        raise BatchError(f"{ob.name} has no cached shape descriptor ({SHAPE_PROPERTY})")
+    shape = thumbnail.shape_from_json(text)
+    fr = thumbnail.fit_result(shape, int(budget), weights)
+    thumb = fr.thumbnail
+    proxy.replace_mesh_data(ob, thumbnail.thumbnail_mesh(thumb, n_seg=N_SEG, quads=True))
+    _set_fit_properties(ob, thumb, fr, budget, weights)
+    return thumb
+
+
+def _parsed_weights(op):
+    """The operator's weights normalised, or None after reporting why they are unusable."""
+    try:
+        return _weights(op.weights)
+    except ValueError as e:
+        op.report({"ERROR"}, f"Skelform: {e}")
+        return None
+
+
+class SKELFORM_OT_generate_proxy(ModalJobMixin, bpy.types.Operator):
+    """Build a thumbnail proxy of d-cylinders for each selected mesh: a new '<name>.proxy' object
+    coloured by part; the original is not modified"""
+
+    bl_idname = "skelform.generate_proxy"
+    bl_label = "Generate Thumbnail Proxy"
+    bl_options = {"REGISTER", "UNDO"}
+
+    job_label = "Skelform proxy"
+
+    resolution: resolution_property()
+    budget: budget_property("Number of d-cylinders of the proxy (at least one per kept part)")
+    weights: weights_property()
+
+    @classmethod
+    def poll(cls, context):
+        return poll_objects(cls, context, source_meshes, "Select one or more mesh objects")
+
+    def invoke(self, context, event):
+        take_panel_settings(self, context, ("budget", "weights"))
+        main = getattr(context.scene, "skelform", None)
+        if main is not None and not self.properties.is_property_set("resolution"):
+            self.resolution = main.resolution
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        return self._start_modal(context)
+
+    def execute(self, context):
+        """Synchronous path (background mode, scripts, redo panel)."""
+        weights = _parsed_weights(self)
+        if weights is None:
+            return {"CANCELLED"}
+        done, failed = [], []
+        for source in source_meshes(context):
+            try:
+                ob, thumb = generate_proxy(context, source, self.resolution, self.budget, weights)
+            except Exception as e:  # core errors carry actionable messages
+                failed.append(source.name)
+                self.report({"ERROR"}, f"{source.name}: {e}")
+                continue
+            done.append((source, ob, thumb))
+        return self._finish(context, done, failed)
+
+    # Interactive path: decompose + measure + fit on a worker thread, a timer polls progress into
+    # the status bar, Esc cancels (common.ModalJobMixin, as Decompose into Parts).
+
+    def _start_modal(self, context):
+        weights = _parsed_weights(self)
+        if weights is None:
+            return {"CANCELLED"}
+        items = self.prepare_items(source_meshes(context),
+                                   lambda source: (source, source.name, prepare_source(context, source)))
+        if not items:
+            return {"CANCELLED"}
+        self._weights = weights
+        resolution, budget = self.resolution, self.budget
+        return self.start_job(context, items, lambda item, progress, cancel: compute_proxy(
+            item[2], resolution, budget, weights, progress, cancel))
+
+    def job_items_done(self, context, items, results):
+        def build(item, res):
+            source = item[0]
+            result, shape, fr = res
+            ob = build_proxy_object(source, result, shape, fr, self.resolution, self.budget, self._weights)
+            return (source, ob, fr.thumbnail)
+
+        return self._finish(context, self.build_each(items, results, build), self._failed)
+
+    def _finish(self, context, done, failed):
+        summary = ", ".join(f"{ob.name}: {int(t.num_dcylinders)} d-cylinders" for _, ob, t in done)
+        return self.select_results(context, done, failed, summary)
+
+
+class SKELFORM_OT_refit_proxy(bpy.types.Operator):
+    """Re-fit the selected thumbnail proxies at another budget from their cached shape
+    descriptor (the source mesh is not read again)"""
+
+    bl_idname = "skelform.refit_proxy"
+    bl_label = "Re-fit Thumbnail"
+    bl_options = {"REGISTER", "UNDO"}
+
+    budget: budget_property()
+    weights: weights_property()
+
+    @classmethod
+    def poll(cls, context):
+        return poll_objects(cls, context, selected_proxies, "Select a thumbnail proxy ('<name>.proxy')")
+
+    def invoke(self, context, event):
+        take_panel_settings(self, context, ("budget", "weights"))
+        return self.execute(context)
+
+    def execute(self, context):
+        weights = _parsed_weights(self)
+        if weights is None:
+            return {"CANCELLED"}
+        done = []
+        for ob in selected_proxies(context):
+            try:
+                thumb = refit_proxy(ob, self.budget, weights)
+            except Exception as e:
+                self.report({"ERROR"}, f"{ob.name}: {e}")
+                continue
+            done.append((ob, thumb))
+        if not done:
+            return {"CANCELLED"}
+        self.report({"INFO"}, ", ".join(f"{ob.name}: {int(t.num_dcylinders)} d-cylinders" for ob, t in done))
+        return {"FINISHED"}
+
+
+def budget_changed(settings, context):
+    """Panel budget changed: re-fit the active proxy right away (cheap: descriptor only)."""
+    ob = context.view_layer.objects.active if context.view_layer is not None else None
+    if not settings.auto_refit or not is_proxy(ob) or ob.get("skelform_budget") == settings.budget:
+        return
+    try:
+        refit_proxy(ob, settings.budget, _weights(settings.weights))
+    except Exception as e:  # no operator to report() from: print, keep the old mesh
+        print(f"Skelform: re-fit of {ob.name} failed: {e}")
+
+
+def menu_entry(self, context):
+    self.layout.operator(SKELFORM_OT_generate_proxy.bl_idname)
+    self.layout.operator(SKELFORM_OT_refit_proxy.bl_idname)
+
+
+classes = (SKELFORM_OT_generate_proxy, SKELFORM_OT_refit_proxy)
