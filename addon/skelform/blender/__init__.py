@@ -11,6 +11,7 @@ from bpy.props import PointerProperty
 
 from .operators import decompose_parts, thumbnail_proxy
 from .ui import panel
+from . import sketch as sketch_ui  # Pipeline B: Sketch panel, part operators
 
 # Registered in order, unregistered in reverse (property groups before what uses them; the
 # main panel before its sub-panel). Each step: classes, then the scene property, then the menu.
@@ -37,9 +38,11 @@ def register():
         bpy.utils.register_class(cls)
     bpy.types.Scene.skelform_proxy = PointerProperty(type=panel.SkelformProxySettings)
     bpy.types.VIEW3D_MT_object.append(thumbnail_proxy.menu_entry)
+    sketch_ui.register()
 
 
 def unregister():
+    sketch_ui.unregister()
     bpy.types.VIEW3D_MT_object.remove(thumbnail_proxy.menu_entry)
     del bpy.types.Scene.skelform_proxy
     for cls in reversed(PROXY_CLASSES):
