@@ -54,6 +54,7 @@ OPTION_HELP = {
     "fit": "contour fit: 'feature' (default), 'bezier', 'cubic', 'line' or 'none'",
     "fit_spacing": "sample spacing of fitted curves; 0 = s",
     "key_angle": "feature-preserving fit: corners sharper than this many degrees are kept (default 120)",
+    "max_deviation": "feature-preserving fit: a curved span may leave the drawn stroke by this much; 0 = tau",
     "containment": "a stroke belongs to a contour holding this fraction of its points (default 0.9)",
     "min_size": "contours narrower than this are too small to build; 0 = 5 s",
     "n_seg": "quads around a tube ring (even, default 36)",
@@ -61,6 +62,7 @@ OPTION_HELP = {
     "prism_centered": "prisms centred on the plane instead of extruded towards -normal (default False)",
     "correct_skeleton": "move tube skeletons to the contour midline first (default True)",
     "ellipsoid_stacks": "stacks of an ellipsoid (default 18)",
+    "tube_ring_spacing": "distance between tube rings along the skeleton; 0 = 4 s",
     "part_tree": "automatic part tree: parent = smallest larger element holding the root (default True)",
     "mirror": "mirrored copies: list of (stroke, (px, py), (dx, dy)): the element using `stroke` mirrored "
               "across the plane line through (px, py) along (dx, dy); (0, 1) is the vertical line x = px",

@@ -160,8 +160,8 @@ void bind_sketch(py::module_& m) {
       [](py::object strokes, std::array<double, 3> origin, std::array<double, 3> u, std::array<double, 3> v,
          std::array<double, 3> normal, double unit, double min_spacing, double max_gap, double tolerance,
          double relative_tolerance, bool trim_ends, bool rearrange, const std::string& fit, double fit_spacing,
-         double key_angle, double containment, double min_size, int n_seg, double prism_thickness,
-         bool prism_centered, bool correct_skeleton, int ellipsoid_stacks, bool part_tree, py::object mirror,
+         double key_angle, double max_deviation, double containment, double min_size, int n_seg, double prism_thickness,
+         bool prism_centered, bool correct_skeleton, int ellipsoid_stacks, double tube_ring_spacing, bool part_tree, py::object mirror,
          py::object progress, py::object cancel) {
         sk::PlaneFrame frame;
         frame.origin = sk::Vec3(origin[0], origin[1], origin[2]);
@@ -181,6 +181,7 @@ void bind_sketch(py::module_& m) {
         o.fit.method = fit_method(fit);
         o.fit.spacing = fit_spacing;
         o.fit.key_angle_degrees = key_angle;
+        o.fit.max_deviation = max_deviation;
         o.mapping.containment = containment;
         o.mapping.min_size = min_size;
         o.element.n_seg = n_seg;
@@ -188,6 +189,7 @@ void bind_sketch(py::module_& m) {
         o.element.prism_centered = prism_centered;
         o.element.correct_skeleton = correct_skeleton;
         o.element.ellipsoid_stacks = ellipsoid_stacks;
+        o.element.tube_ring_spacing = tube_ring_spacing;
         o.part_tree = part_tree;
         o.mirrors = convert_mirrors(mirror);
         ProgressBridge bridge(progress, cancel);
@@ -209,9 +211,11 @@ void bind_sketch(py::module_& m) {
       py::arg("relative_tolerance") = r.relative_tolerance, py::arg("trim_ends") = r.trim_ends,
       py::arg("rearrange") = r.rearrange, py::arg("fit") = std::string(sk::to_string(f.method)),
       py::arg("fit_spacing") = f.spacing, py::arg("key_angle") = f.key_angle_degrees,
+      py::arg("max_deviation") = f.max_deviation,
       py::arg("containment") = mo.containment, py::arg("min_size") = mo.min_size, py::arg("n_seg") = eo.n_seg,
       py::arg("prism_thickness") = eo.prism_thickness, py::arg("prism_centered") = eo.prism_centered,
       py::arg("correct_skeleton") = eo.correct_skeleton, py::arg("ellipsoid_stacks") = eo.ellipsoid_stacks,
+      py::arg("tube_ring_spacing") = eo.tube_ring_spacing,
       py::arg("part_tree") = true, py::arg("mirror") = py::none(), py::arg("progress") = py::none(),
       py::arg("cancel") = py::none(),
       "Pipeline B (ch. 5): strokes [(kind, points (N, 2) or (N, 3))] -> dict(elements=[dict], "

@@ -1,9 +1,8 @@
 """Helpers of the sketch tests (test_sketch_*.py): which engine runs, the add-on registered for
 a test module, sketches drawn into fresh scenes, evaluated vertices.
 
-The engine is the native ``skelform.sketch`` when it imports, else the numpy stand-in
-(sketch_standin.py); SKELFORM_SKETCH_ENGINE=standin forces the stand-in. Every test module
-prints which one ran (pytest -s) and the report says it too.
+The engine is always the native ``skelform.sketch``; a recorder wraps it so the tests can
+compare the rig with what the engine returned.
 """
 
 import os
@@ -18,23 +17,13 @@ if FIXTURES not in sys.path:
     sys.path.insert(0, FIXTURES)
 
 import make_sketch_fixtures  # noqa: E402
-import sketch_standin  # noqa: E402
 import sketch_strokes  # noqa: E402
 from skelform.blender import sketch_rig  # noqa: E402
 
 
-def real_engine():
-    if os.environ.get("SKELFORM_SKETCH_ENGINE") == "standin":
-        return None
-    try:
-        from skelform import sketch
-    except ImportError:
-        return None
-    return sketch if hasattr(sketch, "build") else None
+from skelform import sketch as ENGINE  # noqa: E402
 
-
-ENGINE = real_engine()
-ENGINE_NAME = "native skelform.sketch" if ENGINE is not None else "numpy stand-in (tests/blender/sketch_standin.py)"
+ENGINE_NAME = "native skelform.sketch"
 
 
 class Recorder:
@@ -49,7 +38,7 @@ class Recorder:
         return self.last
 
 
-RECORDER = Recorder(ENGINE if ENGINE is not None else sketch_standin)
+RECORDER = Recorder(ENGINE)
 
 
 def install_engine():

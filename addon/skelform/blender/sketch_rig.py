@@ -24,7 +24,7 @@ import time
 import bpy
 import numpy as np
 
-from ..core import sketch_tree
+from ..core import palette, sketch_tree
 from . import gpencil_adapter, mesh_io
 
 CONTROLLABLE = ("open_tube", "closed_tube", "ellipsoid")
@@ -32,20 +32,14 @@ KINDS = CONTROLLABLE + ("prism", "complex_prism")
 RIG_SUFFIX = ".rig"
 COLLECTION_SUFFIX = ".sketch"
 
-# Test hook: an object with ``build(strokes, frame=..., **options)`` used instead of
-# ``skelform.sketch`` (tests/blender/sketch_standin.py when the native engine is not built).
+# Test hook: an object with ``build(strokes, frame=..., **options)`` that wraps
+# ``skelform.sketch`` (the tests record what the engine returned through it).
 ENGINE_OVERRIDE = None
 
 
 def element_color(index):
-    """sRGB colour of element `index` from the add-on's one part palette (skelform.core.palette
-    once the add-on's core/ package has it; skelform.palette before)."""
-    try:
-        from ..core.palette import palette_bytes  # noqa: PLC0415
-    except ImportError:
-        from ..palette import part_color  # noqa: PLC0415
-        return tuple(part_color(index))
-    return tuple(c / 255.0 for c in palette_bytes(index))
+    """sRGB colour of element `index` from the add-on's one part palette."""
+    return tuple(c / 255.0 for c in palette.palette_bytes(index))
 
 
 class SketchError(RuntimeError):

@@ -63,6 +63,8 @@ void validate_options(const SketchOptions& o) {
   length(o.refine.tolerance, "tolerance");
   length(o.refine.relative_tolerance, "relative_tolerance");
   length(o.fit.spacing, "fit_spacing");
+  length(o.fit.max_deviation, "max_deviation");
+  length(o.element.tube_ring_spacing, "tube_ring_spacing");
   length(o.mapping.min_size, "min_size");
   length(o.element.prism_thickness, "prism_thickness");
   if (!(o.fit.key_angle_degrees > 0 && o.fit.key_angle_degrees <= 180))

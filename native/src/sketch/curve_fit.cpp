@@ -5,7 +5,10 @@
 // - Natural cubic: chord-length parameterisation (uniform parameters overshoot on uneven
 //   spacing); closed curves are the open spline K_1..K_n, K_1, so S'' = 0 at K_1 on both sides.
 // - Feature-preserving: key-point threshold 120 degrees (an option); indices wrap on closed
-//   curves, ends of open curves are key, a closed curve without key points is one closed cubic.
+//   curves, ends of open curves are key, a closed curve without key points is one closed cubic;
+//   a cubic span farther than max_deviation (default: the curve's turning tolerance tau, which
+//   the line fit through the control points already meets) from the drawn stroke gets its
+//   sharpest regular point as an extra key point (see fit_feature_preserving).
 // - Output density: curved pieces sampled at spacing s; straight pieces keep only their ends,
 //   so a polygon stays the same polygon (areas and corners exact).
 #include "skelform/sketch/curve_fit.h"
@@ -14,6 +17,7 @@
 #include <cmath>
 #include <string>
 
+#include "detail/stroke_polygon.h"
 #include "skelform/core/errors.h"
 
 namespace skelform::sketch {
@@ -100,31 +104,99 @@ Polyline2 fit_natural_cubic(const Polyline2& k, bool closed, double spacing) {
   return out;
 }
 
-Polyline2 fit_feature_preserving(const Polyline2& k, bool closed, double spacing, double angle) {
-  const std::vector<int> keys = feature_key_points(k, closed, angle);
+// Largest distance between the refined points of the span (indices ra..rb of `raw`, wrapping)
+// and the fitted samples, both ways: a fitted point far from every drawn point is an overshoot
+// (a cubic bulging past a straight edge), a drawn point far from the fit is a cut corner.
+double span_deviation(const Polyline2& raw, long ra, long rb, const Polyline2& fitted) {
+  const long n = long(raw.size());
+  Polyline2 drawn;
+  for (long j = ra; j <= rb; ++j) drawn.push_back(raw[std::size_t(j % n)]);
+  auto to_polyline = [](const Vec2& p, const Polyline2& line) {
+    double best = line.empty() ? 0 : (p - line.front()).norm();
+    for (std::size_t i = 0; i + 1 < line.size(); ++i)
+      best = std::min(best, front_detail::distance_to_segment(p, line[i], line[i + 1]));
+    return best;
+  };
+  double worst = 0;
+  for (const Vec2& q : fitted) worst = std::max(worst, to_polyline(q, drawn));
+  for (const Vec2& q : drawn) worst = std::max(worst, to_polyline(q, fitted));
+  return worst;
+}
+
+// Interior angle at control point i (pi on a straight run).
+double control_angle(const Polyline2& k, int i) {
   const int m = int(k.size());
-  if (keys.empty()) return fit_natural_cubic(k, true, spacing);  // closed curve, no key point
-  Polyline2 out;
-  const std::size_t spans = closed ? keys.size() : keys.size() - 1;
-  for (std::size_t i = 0; i < spans; ++i) {
-    const int a = keys[i];
-    const int b = i + 1 < keys.size() ? keys[i + 1] : keys[0] + m;
-    if (b - a >= 2) {  // regular points between: natural cubic through K_a..K_b
-      Polyline2 control;
-      for (int j = a; j <= b; ++j) control.push_back(k[std::size_t(j % m)]);
-      append_cubic(control, spacing, out);
-    } else {
-      out.push_back(k[std::size_t(a % m)]);
+  const Vec2& p = k[std::size_t(i % m)];
+  const Vec2 a = k[std::size_t(((i - 1) % m + m) % m)] - p, b = k[std::size_t((i + 1) % m)] - p;
+  if (a.norm() == 0 || b.norm() == 0) return kPi;
+  return std::atan2(std::abs(cross(a, b)), a.dot(b));
+}
+
+// The feature-preserving fit with a guard the text does not have: a cubic span that departs
+// from the drawn stroke by more than `max_deviation` promotes its sharpest regular point to a
+// key point and is fitted again. A hand-drawn rectangle with a chamfered corner has two 135-degree
+// turns there, neither below the key angle, and one natural cubic through its four corners
+// bulges far outside the drawing; with the guard it stays a rectangle, while a circle (no key
+// points, the cubic within tolerance) stays one smooth curve.
+Polyline2 fit_feature_preserving(const RefinedCurve& curve, const Polyline2& k, double spacing, double angle,
+                                 double max_deviation) {
+  const bool closed = curve.closed;
+  const int m = int(k.size());
+  const long n = long(curve.points.size());
+  std::vector<char> is_key(std::size_t(m), 0);
+  for (int i : feature_key_points(k, closed, angle)) is_key[std::size_t(i)] = 1;
+  auto raw_index = [&](int control) { return long(curve.turning[std::size_t(control % m)]) + (control >= m ? n : 0); };
+  for (;;) {
+    std::vector<int> keys;
+    for (int i = 0; i < m; ++i)
+      if (is_key[std::size_t(i)]) keys.push_back(i);
+    if (keys.empty()) {  // closed curve, no key point: one closed cubic if it follows the drawing
+      const Polyline2 out = fit_natural_cubic(k, true, spacing);
+      Polyline2 loop = out;
+      loop.push_back(out.front());
+      if (!(max_deviation > 0) || span_deviation(curve.points, 0, n, loop) <= max_deviation) return out;
+      int sharpest = 0;
+      for (int i = 1; i < m; ++i)
+        if (control_angle(k, i) < control_angle(k, sharpest)) sharpest = i;
+      is_key[std::size_t(sharpest)] = 1;
+      continue;
     }
+    Polyline2 out;
+    bool refit = false;
+    const std::size_t spans = closed ? keys.size() : keys.size() - 1;
+    for (std::size_t i = 0; i < spans && !refit; ++i) {
+      const int a = keys[i];
+      const int b = i + 1 < keys.size() ? keys[i + 1] : keys[0] + m;
+      if (b - a >= 2) {  // regular points between: natural cubic through K_a..K_b
+        Polyline2 control;
+        for (int j = a; j <= b; ++j) control.push_back(k[std::size_t(j % m)]);
+        Polyline2 piece;
+        append_cubic(control, spacing, piece);
+        piece.push_back(control.back());
+        if (max_deviation > 0 && span_deviation(curve.points, raw_index(a), raw_index(b), piece) > max_deviation) {
+          int sharpest = a + 1;
+          for (int j = a + 2; j < b; ++j)
+            if (control_angle(k, j) < control_angle(k, sharpest)) sharpest = j;
+          is_key[std::size_t(sharpest % m)] = 1;
+          refit = true;
+          break;
+        }
+        piece.pop_back();
+        out.insert(out.end(), piece.begin(), piece.end());
+      } else {
+        out.push_back(k[std::size_t(a % m)]);
+      }
+    }
+    if (refit) continue;
+    if (!closed) out.push_back(k.back());
+    // A closed curve whose span started after index 0 begins at a key point, not at K_1; rotate
+    // so the output starts at K_1 like every other fit.
+    if (closed && keys.front() != 0) {
+      auto it = std::find_if(out.begin(), out.end(), [&](const Vec2& q) { return q == k.front(); });
+      if (it != out.end()) std::rotate(out.begin(), it, out.end());
+    }
+    return out;
   }
-  if (!closed) out.push_back(k.back());
-  // A closed curve whose span started after index 0 begins at a key point, not at K_1; rotate
-  // so the output starts at K_1 like every other fit.
-  if (closed && keys.front() != 0) {
-    auto it = std::find_if(out.begin(), out.end(), [&](const Vec2& q) { return q == k.front(); });
-    if (it != out.end()) std::rotate(out.begin(), it, out.end());
-  }
-  return out;
 }
 
 }  // namespace
@@ -242,8 +314,10 @@ Polyline2 fit_curve(const RefinedCurve& curve, const FitOptions& options) {
     case FitMethod::QuadraticBezier: return fit_bezier(curve, spacing);
     case FitMethod::NaturalCubic: return fit_natural_cubic(k, curve.closed, spacing);
     case FitMethod::Line: return k;
-    case FitMethod::FeaturePreserving:
-      return fit_feature_preserving(k, curve.closed, spacing, options.key_angle_degrees);
+    case FitMethod::FeaturePreserving: {
+      const double deviation = options.max_deviation > 0 ? options.max_deviation : curve.tolerance;
+      return fit_feature_preserving(curve, k, spacing, options.key_angle_degrees, deviation);
+    }
     case FitMethod::None: break;
   }
   return curve.points;

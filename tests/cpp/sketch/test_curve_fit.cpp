@@ -119,6 +119,34 @@ TEST(SketchCurveFit, FeaturePreservingCircleHasNoKeyPointAndIsOneClosedCubic) {
   EXPECT_GT(f.size(), 100u);  // dense
 }
 
+// A hand-drawn mug body: a tall rectangle whose corners are cut by short chamfers, so each
+// corner is two 135-degree turns and neither is a key point by the angle test. Without the
+// deviation guard the natural cubic through the corners bulged 30 % of the width past the
+// right edge; with it the fit stays within tau of the drawing.
+TEST(SketchCurveFit, FeaturePreservingStaysOnAChamferedRectangle) {
+  const Polyline2 corners = {{0, 0}, {76, 0}, {80, 4}, {80, 96}, {76, 100}, {4, 100}, {0, 96}};
+  StrokeRefineOptions o;
+  o.unit = std::hypot(80.0, 100.0) / 300;
+  const RefinedCurve c = refine_stroke(sample_polygon(corners, 0.25, 0.1, 0.3, 3), true, o);
+  const Polyline2 f = fit_curve(c, {});
+  double x_lo = 1e9, x_hi = -1e9, y_lo = 1e9, y_hi = -1e9;
+  for (const Vec2& p : f) {
+    x_lo = std::min(x_lo, p.x()), x_hi = std::max(x_hi, p.x());
+    y_lo = std::min(y_lo, p.y()), y_hi = std::max(y_hi, p.y());
+  }
+  const double slack = c.tolerance + 0.5;  // tau plus the drawing's noise
+  EXPECT_GT(x_lo, -slack);
+  EXPECT_LT(x_hi, 80 + slack);
+  EXPECT_GT(y_lo, -slack);
+  EXPECT_LT(y_hi, 100 + slack);
+  // Turned off, the guard lets the cubic bulge: the test above can fail.
+  FitOptions loose;
+  loose.max_deviation = 1e9;
+  double loose_hi = -1e9;
+  for (const Vec2& p : fit_curve(c, loose)) loose_hi = std::max(loose_hi, p.x());
+  EXPECT_GT(loose_hi, 80 + slack);
+}
+
 TEST(SketchCurveFit, FeaturePreservingDHasTwoKeyPoints) {
   // Straight back from (0, 100) down to (0, 0), then a half circle of radius 50 back up.
   Polyline2 d;

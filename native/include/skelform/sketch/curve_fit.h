@@ -35,6 +35,9 @@ struct FitOptions {
   // Feature-preserving fit, criterion (2): K_i is a key point when the angle
   // K_{i-1} K_i K_{i+1} is below this (degrees, in (0, 180]). The text gives no value.
   double key_angle_degrees = 120.0;
+  // Feature-preserving fit: a cubic span may depart from the drawn stroke by at most this much
+  // before its sharpest regular point becomes a key point. 0 = the curve's tolerance tau.
+  double max_deviation = 0;
 };
 
 // The dense polyline of the chosen fit. Closed curves do not repeat their first point; every
