@@ -1,11 +1,10 @@
 """Renders each sketch fixture before building, after Build Elements and after posing (Workbench,
 headless), for looking at:
 
-    blender --background --factory-startup --python blend_fixtures/render_sketch_fixtures.py -- OUT_DIR [--standin]
+    blender --background --factory-startup --python blend_fixtures/render_sketch_fixtures.py -- OUT_DIR
 
 Writes OUT_DIR/<name>_1_sketch.png, _2_built.png, _3_posed.png and prints each build time.
---standin uses the numpy test stand-in (tests/blender/sketch_standin.py) instead of the native
-engine. The pose: every joint inside a part bent by 0.35 rad in the drawing plane, every child
+The pose: every joint inside a part bent by 0.35 rad in the drawing plane, every child
 part turned by 0.3 rad about its root (closed tubes: only that), every root part tilted by 0.25 rad out of the plane.
 """
 
@@ -78,9 +77,6 @@ def main():
     out = argv[0] if argv and not argv[0].startswith("--") else os.path.join(ROOT, "out", "sketch_renders")
     os.makedirs(out, exist_ok=True)
     skelform.register()
-    if "--standin" in argv:
-        import sketch_standin
-        sketch_rig.ENGINE_OVERRIDE = sketch_standin
     for name in sketch_strokes.SKETCHES:
         bpy.ops.wm.open_mainfile(filepath=os.path.join(HERE, name + ".blend"))
         gp = bpy.data.objects[name]
