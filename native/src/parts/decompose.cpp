@@ -48,8 +48,8 @@
 #include <deque>
 #include <limits>
 #include <numeric>
-#include <queue>
 
+#include "detail/shortest_paths.h"
 #include "skelform/core/errors.h"
 
 namespace skelform {
@@ -91,6 +91,20 @@ struct Part {
   bool turning_piece = false;      // cut from `parent` at a turning point (Step 2.C): same limb
 };
 
+// Union-find over internal part ids: the tiny-part merges of finish().
+class PartMerges {
+ public:
+  explicit PartMerges(int num_parts) : root_(std::size_t(num_parts)) { std::iota(root_.begin(), root_.end(), 0); }
+  int find(int p) {
+    while (root_[p] != p) p = root_[p] = root_[root_[p]];
+    return p;
+  }
+  void merge_into(int victim, int target) { root_[victim] = target; }
+
+ private:
+  std::vector<int> root_;
+};
+
 class Decomposer {
  public:
   Decomposer(const VoxelGrid& solid, const SkeletonGraph& sk, const SurfaceAssignment& surface,
@@ -100,10 +114,13 @@ class Decomposer {
   PartDecomposition run();
 
  private:
+  void validate_inputs() const;
+  void fill_single_part(PartDecomposition& out, int64_t total) const;
   void build_graph();
   void assign_voxels_to_svs();
   void smooth_radii();
-  std::vector<double> dijkstra(int src) const;
+  void measure_groups(int64_t total);
+  void decompose_components();
   int choose_base(const std::vector<int>& comp_groups) const;
   void process_component(int base_group);
   std::vector<int> oriented(int g, int j) const;
@@ -112,8 +129,19 @@ class Decomposer {
                     double* delta1, double* child_radius) const;
   std::vector<int> skeleton_svs_of(int part) const;
   void run_frontier();
+  void assign_svs_outside_groups();
   void split_turning_points();
   void finish(PartDecomposition& out);
+  std::vector<int64_t> label_voxels_by_owner(std::vector<int32_t>& part_of_cell) const;
+  int64_t count_surface_voxels(const std::vector<int32_t>& part_of_cell, std::vector<int64_t>& per_part) const;
+  int largest_base_part(const std::vector<int64_t>& count) const;
+  int merge_target(int victim, PartMerges& merges, const std::vector<int64_t>& count) const;
+  void merge_tiny_parts(PartMerges& merges, std::vector<int64_t>& count, std::vector<int64_t>& surface_count,
+                        int64_t surface_total, int main_base) const;
+  std::vector<int> final_part_ids(PartMerges& merges, int main_base, int& num_parts) const;
+  void link_limbs_and_parents(PartDecomposition& out, PartMerges& merges, const std::vector<int>& final_id) const;
+  std::vector<int> longest_path_in_part(const std::vector<int32_t>& sv_part, int part) const;
+  void trace_part_skeletons(PartDecomposition& out, PartMerges& merges, const std::vector<int>& final_id) const;
 
   const VoxelGrid& solid_;
   const SkeletonGraph& sk_;
@@ -122,7 +150,7 @@ class Decomposer {
   const Progress& progress_;
   const int n_;
 
-  std::vector<std::vector<std::pair<int, double>>> adj_;  // SV graph
+  detail::WeightedAdjacency adj_;  // SV graph
   std::vector<std::vector<int>> groups_of_sv_;
   std::vector<int> comp_of_sv_;
   std::vector<int32_t> own_voxel_sv_;         // per cell, when the caller's field needs repairs
@@ -271,27 +299,6 @@ void Decomposer::smooth_radii() {
     if (r < 0) r = 1.0;  // a component without any surface voxel (cannot happen for a thinned solid)
 }
 
-std::vector<double> Decomposer::dijkstra(int src) const {
-  std::vector<double> d(n_, kInf);
-  using QE = std::pair<double, int>;
-  std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
-  d[src] = 0;
-  pq.push({0.0, src});
-  while (!pq.empty()) {
-    auto [du, u] = pq.top();
-    pq.pop();
-    if (du > d[u]) continue;
-    for (auto& e : adj_[u]) {
-      const double nd = du + e.second;
-      if (nd < d[e.first]) {
-        d[e.first] = nd;
-        pq.push({nd, e.first});
-      }
-    }
-  }
-  return d;
-}
-
 // Step 2.A, Eq. 4.5: rho(P_i) = d_E(cen(P_i), cen(P)) s(P_i) + sum_j d_P(mid(P_i), mid(P_j)) s(P_j).
 int Decomposer::choose_base(const std::vector<int>& comp_groups) const {
   if (comp_groups.size() == 1) return comp_groups[0];
@@ -319,7 +326,7 @@ int Decomposer::choose_base(const std::vector<int>& comp_groups) const {
                                 (c[1] - model_centre_[1]) * (c[1] - model_centre_[1]) +
                                 (c[2] - model_centre_[2]) * (c[2] - model_centre_[2]));
     double rho = de * double(group_size_[g]);
-    const std::vector<double> d = dijkstra(mid[a]);
+    const std::vector<double> d = detail::shortest_paths(adj_, mid[a]).distance;
     for (std::size_t b = 0; b < comp_groups.size(); ++b) {
       if (b == a) continue;
       const double dp = d[mid[b]];
@@ -679,116 +686,206 @@ void Decomposer::split_turning_points() {
   }
 }
 
-void Decomposer::finish(PartDecomposition& out) {
+// Voxel -> SV -> part (invalidated SVs hand their voxels to the part that owns them): the
+// internal part of every object voxel into part_of_cell (-1 elsewhere). Returns the voxels per part.
+std::vector<int64_t> Decomposer::label_voxels_by_owner(std::vector<int32_t>& part_of_cell) const {
   const GridGeometry& g = solid_.geometry;
-  int np = int(parts_.size());
-  // Voxel -> SV -> part (invalidated SVs hand their voxels to the part that owns them).
-  // Internal part per cell, written straight into the output and renumbered at the end.
-  out.voxel_labels.assign(g.size(), -1);
-  std::vector<int32_t>& part_of_cell = out.voxel_labels;
-  std::vector<int64_t> count(np, 0);
-  int64_t total = 0;
+  part_of_cell.assign(g.size(), -1);
+  std::vector<int64_t> count(parts_.size(), 0);
   for (std::size_t c = 0; c < g.size(); ++c) {
     if (!solid_.cells[c]) continue;
     const int s = (*voxel_sv_ptr_)[c];
     const int p = s >= 0 ? owner_[s] : -1;
     part_of_cell[c] = p;
     if (p >= 0) ++count[p];
-    ++total;
   }
-  // Choice: a part's size for the tiny-part rule is its number of surface voxels (what the
-  // eye and the per-face labels see: a thin leg has little volume but a fair share of the
-  // surface). Tiny parts are noise: merge each part below min_part_fraction of the surface
-  // voxels into its skeleton neighbour with the most voxels (smallest first; repeat).
-  std::vector<int64_t> scount(np, 0);
-  int64_t stotal = 0;
-  {
-    auto add_surface = [&](const Voxel& v) {
-      const int p = part_of_cell[g.index(v)];
-      if (p >= 0) ++scount[p];
-      ++stotal;
-    };
-    if (!surface_.surface_voxels.empty()) {
-      for (const Voxel& v : surface_.surface_voxels)
-        if (solid_.at(v)) add_surface(v);
-    } else {
-      for (std::size_t c = 0; c < g.size(); ++c)
-        if (solid_.cells[c] && is_surface_voxel(solid_, g.voxel(c))) add_surface(g.voxel(c));
+  return count;
+}
+
+// Choice: a part's size for the tiny-part rule is its number of surface voxels (what the eye
+// and the per-face labels see: a thin leg has little volume but a fair share of the surface).
+// Returns the surface voxels per part into `per_part` and all surface voxels.
+int64_t Decomposer::count_surface_voxels(const std::vector<int32_t>& part_of_cell, std::vector<int64_t>& per_part) const {
+  const GridGeometry& g = solid_.geometry;
+  per_part.assign(parts_.size(), 0);
+  int64_t total = 0;
+  auto add_surface = [&](const Voxel& v) {
+    const int p = part_of_cell[g.index(v)];
+    if (p >= 0) ++per_part[p];
+    ++total;
+  };
+  if (!surface_.surface_voxels.empty()) {
+    for (const Voxel& v : surface_.surface_voxels)
+      if (solid_.at(v)) add_surface(v);
+  } else {
+    for (std::size_t c = 0; c < g.size(); ++c)
+      if (solid_.cells[c] && is_surface_voxel(solid_, g.voxel(c))) add_surface(g.voxel(c));
+  }
+  return total;
+}
+
+// The base of the largest component (most voxels; ties: the lower id), -1 without a base.
+int Decomposer::largest_base_part(const std::vector<int64_t>& count) const {
+  int main_base = -1;
+  for (int p = 0; p < int(parts_.size()); ++p)
+    if (parts_[p].is_base && (main_base < 0 || count[p] > count[main_base])) main_base = p;
+  return main_base;
+}
+
+// Where tiny part `victim` goes: its skeleton neighbour (through SV graph edges) with the most
+// voxels (ties: the lower id); for an isolated component, the part with the nearest SV. -1 when
+// it is the only part.
+int Decomposer::merge_target(int victim, PartMerges& merges, const std::vector<int64_t>& count) const {
+  int best = -1;
+  for (int s = 0; s < n_; ++s) {
+    if (owner_[s] < 0 || merges.find(owner_[s]) != victim) continue;
+    for (auto& e : adj_[s]) {
+      if (owner_[e.first] < 0) continue;
+      const int q = merges.find(owner_[e.first]);
+      if (q == victim) continue;
+      if (best < 0 || count[q] > count[best] || (count[q] == count[best] && q < best)) best = q;
     }
   }
-  std::vector<int> remap(np);
-  std::iota(remap.begin(), remap.end(), 0);
-  auto find = [&](int p) {
-    while (remap[p] != p) p = remap[p] = remap[remap[p]];
-    return p;
-  };
-  const double min_count = opt_.min_part_fraction * double(stotal);
-  // The base of the largest component is never merged away.
-  int main_base = -1;
-  for (int p = 0; p < np; ++p)
-    if (parts_[p].is_base && (main_base < 0 || count[p] > count[main_base])) main_base = p;
+  if (best >= 0) return best;
+  double bd = kInf;
+  for (int s = 0; s < n_; ++s) {
+    if (owner_[s] < 0 || merges.find(owner_[s]) != victim) continue;
+    for (int t = 0; t < n_; ++t) {
+      if (owner_[t] < 0) continue;
+      const int q = merges.find(owner_[t]);
+      if (q == victim) continue;
+      const double d = vdist(sk_.positions[s], sk_.positions[t]);
+      if (d < bd) {
+        bd = d;
+        best = q;
+      }
+    }
+  }
+  return best;
+}
+
+// Tiny parts are noise: each part below min_part_fraction of the surface voxels merges into
+// merge_target(), smallest first, until none is left (the main base is never merged away).
+void Decomposer::merge_tiny_parts(PartMerges& merges, std::vector<int64_t>& count, std::vector<int64_t>& surface_count,
+                                  int64_t surface_total, int main_base) const {
+  const int np = int(parts_.size());
+  const double min_count = opt_.min_part_fraction * double(surface_total);
   for (;;) {
     int victim = -1;
     for (int p = 0; p < np; ++p) {
-      if (find(p) != p || p == main_base) continue;
-      if (double(scount[p]) >= min_count) continue;
-      if (victim < 0 || scount[p] < scount[victim]) victim = p;
+      if (merges.find(p) != p || p == main_base) continue;
+      if (double(surface_count[p]) >= min_count) continue;
+      if (victim < 0 || surface_count[p] < surface_count[victim]) victim = p;
     }
     if (victim < 0) break;
-    // Neighbours through skeleton edges.
-    int best = -1;
-    for (int s = 0; s < n_; ++s) {
-      if (owner_[s] < 0 || find(owner_[s]) != victim) continue;
-      for (auto& e : adj_[s]) {
-        if (owner_[e.first] < 0) continue;
-        const int q = find(owner_[e.first]);
-        if (q == victim) continue;
-        if (best < 0 || count[q] > count[best] || (count[q] == count[best] && q < best)) best = q;
-      }
-    }
-    if (best < 0) {
-      // An isolated component: the part with the nearest skeleton voxel.
-      double bd = kInf;
-      for (int s = 0; s < n_; ++s) {
-        if (owner_[s] < 0 || find(owner_[s]) != victim) continue;
-        for (int t = 0; t < n_; ++t) {
-          if (owner_[t] < 0) continue;
-          const int q = find(owner_[t]);
-          if (q == victim) continue;
-          const double d = vdist(sk_.positions[s], sk_.positions[t]);
-          if (d < bd) {
-            bd = d;
-            best = q;
-          }
-        }
-      }
-    }
+    const int best = merge_target(victim, merges, count);
     if (best < 0) break;  // the only part
-    remap[victim] = best;
+    merges.merge_into(victim, best);
     count[best] += count[victim];
     count[victim] = 0;
-    scount[best] += scount[victim];
-    scount[victim] = 0;
+    surface_count[best] += surface_count[victim];
+    surface_count[victim] = 0;
   }
-  // Contiguous ids: the base of the largest component first, then by lowest SV index.
+}
+
+// Contiguous ids for the surviving parts: the main base first, then by lowest SV index.
+// Returns the final id of every internal part (merged parts take their root's) and sets
+// num_parts.
+std::vector<int> Decomposer::final_part_ids(PartMerges& merges, int main_base, int& num_parts) const {
+  const int np = int(parts_.size());
   std::vector<int> roots;
   for (int p = 0; p < np; ++p)
-    if (find(p) == p) roots.push_back(p);
+    if (merges.find(p) == p) roots.push_back(p);
   std::vector<int> lowest_sv(np, std::numeric_limits<int>::max());
   for (int s = n_ - 1; s >= 0; --s)
-    if (owner_[s] >= 0) lowest_sv[find(owner_[s])] = s;
-  const int base_root = main_base;
+    if (owner_[s] >= 0) lowest_sv[merges.find(owner_[s])] = s;
   std::sort(roots.begin(), roots.end(), [&](int a, int b) {
-    if ((a == base_root) != (b == base_root)) return a == base_root;
+    if ((a == main_base) != (b == main_base)) return a == main_base;
     if (lowest_sv[a] != lowest_sv[b]) return lowest_sv[a] < lowest_sv[b];
     return a < b;
   });
   std::vector<int> final_id(np, -1);
   for (std::size_t i = 0; i < roots.size(); ++i) final_id[roots[i]] = int(i);
-  for (int p = 0; p < np; ++p) final_id[p] = final_id[find(p)];
+  for (int p = 0; p < np; ++p) final_id[p] = final_id[merges.find(p)];
+  num_parts = int(roots.size());
+  return final_id;
+}
 
-  out.num_parts = int(roots.size());
-  out.base_part = base_root >= 0 ? 0 : -1;
+// Limbs: follow turning-point cuts back to the first piece. A piece whose chain reaches a part
+// merged into the base (or into another limb's piece) keeps its own id: a limb never contains
+// the body. Parents: the part each one protrudes from or was cut from.
+void Decomposer::link_limbs_and_parents(PartDecomposition& out, PartMerges& merges,
+                                        const std::vector<int>& final_id) const {
+  const int np = int(parts_.size());
+  out.part_limb.assign(out.num_parts, -1);
+  for (int p = 0; p < np; ++p) {
+    if (merges.find(p) != p) continue;
+    int root = p;
+    while (parts_[root].turning_piece && parts_[root].parent >= 0) root = parts_[root].parent;
+    int limb = final_id[root];
+    if (limb == out.base_part && final_id[p] != out.base_part) limb = final_id[p];
+    out.part_limb[final_id[p]] = limb;
+  }
+  out.part_parent.assign(out.num_parts, -1);
+  for (int p = 0; p < np; ++p) {
+    if (merges.find(p) != p || parts_[p].parent < 0) continue;
+    const int q = final_id[p], par = final_id[merges.find(parts_[p].parent)];
+    if (par != q) out.part_parent[q] = par;
+  }
+  for (int q = 0; q < out.num_parts; ++q) {
+    const int l = out.part_limb[q];
+    if (l < 0 || out.part_limb[l] != l) out.part_limb[q] = q;  // the limb's root piece was merged away
+  }
+}
+
+// Part skeleton polyline: the longest path (Euclidean, along the SV graph) through the part's
+// skeleton SVs, found by two farthest-vertex searches.
+std::vector<int> Decomposer::longest_path_in_part(const std::vector<int32_t>& sv_part, int part) const {
+  std::vector<char> in(n_, 0);
+  int first = -1;
+  for (int s = 0; s < n_; ++s)
+    if (sv_part[s] == part) {
+      in[s] = 1;
+      if (first < 0) first = s;
+    }
+  if (first < 0) return {};
+  const int a = detail::farthest_vertex(detail::shortest_paths(adj_, first, &in), first);
+  const detail::ShortestPaths from_a = detail::shortest_paths(adj_, a, &in);
+  const int b = detail::farthest_vertex(from_a, a);
+  std::vector<int> path;
+  for (int s = b; s >= 0; s = from_a.previous[s]) path.push_back(s);
+  return path;
+}
+
+// Every part's skeleton polyline; protruding parts run outward (first SV nearest the parent).
+void Decomposer::trace_part_skeletons(PartDecomposition& out, PartMerges& merges, const std::vector<int>& final_id) const {
+  out.part_skeletons.assign(out.num_parts, {});
+  for (int p = 0; p < out.num_parts; ++p) out.part_skeletons[p] = longest_path_in_part(out.sv_part, p);
+  for (int p = 0; p < int(parts_.size()); ++p) {
+    if (merges.find(p) != p || parts_[p].polyline.empty() || parts_[p].is_base) continue;
+    auto& path = out.part_skeletons[final_id[p]];
+    if (path.size() >= 2) {
+      const int start = parts_[p].polyline.front();
+      if (path.back() == start) std::reverse(path.begin(), path.end());
+    }
+  }
+}
+
+// From the walk's parts to the result: voxel labels, tiny parts merged, contiguous ids, limbs,
+// parents and skeleton polylines.
+void Decomposer::finish(PartDecomposition& out) {
+  const GridGeometry& g = solid_.geometry;
+  // Internal part per cell, written straight into the output and renumbered below.
+  std::vector<int32_t>& part_of_cell = out.voxel_labels;
+  std::vector<int64_t> count = label_voxels_by_owner(part_of_cell);
+  std::vector<int64_t> surface_count;
+  const int64_t surface_total = count_surface_voxels(part_of_cell, surface_count);
+  PartMerges merges(int(parts_.size()));
+  const int main_base = largest_base_part(count);
+  merge_tiny_parts(merges, count, surface_count, surface_total, main_base);
+  const std::vector<int> final_id = final_part_ids(merges, main_base, out.num_parts);
+
+  out.base_part = main_base >= 0 ? 0 : -1;
   out.part_voxel_counts.assign(out.num_parts, 0);
   for (std::size_t c = 0; c < g.size(); ++c) {
     const int p = part_of_cell[c];
@@ -799,162 +896,83 @@ void Decomposer::finish(PartDecomposition& out) {
   out.sv_part.assign(n_, -1);
   for (int s = 0; s < n_; ++s)
     if (owner_[s] >= 0 && !invalid_[s]) out.sv_part[s] = final_id[owner_[s]];
-  // Limbs: follow turning-point cuts back to the first piece. A piece whose chain reaches a
-  // part merged into the base (or into another limb's piece) keeps its own id: a limb never
-  // contains the body.
-  out.part_limb.assign(out.num_parts, -1);
-  for (int p = 0; p < np; ++p) {
-    if (find(p) != p) continue;
-    int root = p;
-    while (parts_[root].turning_piece && parts_[root].parent >= 0) root = parts_[root].parent;
-    int limb = final_id[root];
-    if (limb == out.base_part && final_id[p] != out.base_part) limb = final_id[p];
-    out.part_limb[final_id[p]] = limb;
-  }
-  out.part_parent.assign(out.num_parts, -1);
-  for (int p = 0; p < np; ++p) {
-    if (find(p) != p || parts_[p].parent < 0) continue;
-    const int q = final_id[p], par = final_id[find(parts_[p].parent)];
-    if (par != q) out.part_parent[q] = par;
-  }
-  for (int q = 0; q < out.num_parts; ++q) {
-    const int l = out.part_limb[q];
-    if (l < 0 || out.part_limb[l] != l) out.part_limb[q] = q;  // the limb's root piece was merged away
-  }
-  // Part skeleton polyline: the longest path (Euclidean) through the part's skeleton SVs.
-  out.part_skeletons.assign(out.num_parts, {});
-  for (int p = 0; p < out.num_parts; ++p) {
-    std::vector<char> in(n_, 0);
-    int first = -1;
-    for (int s = 0; s < n_; ++s)
-      if (out.sv_part[s] == p) {
-        in[s] = 1;
-        if (first < 0) first = s;
-      }
-    if (first < 0) continue;
-    auto farthest = [&](int src, std::vector<int>* prev) {
-      std::vector<double> d(n_, kInf);
-      prev->assign(n_, -1);
-      using QE = std::pair<double, int>;
-      std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
-      d[src] = 0;
-      pq.push({0, src});
-      int far = src;
-      while (!pq.empty()) {
-        auto [du, u] = pq.top();
-        pq.pop();
-        if (du > d[u]) continue;
-        if (du > d[far] || (du == d[far] && u < far)) far = u;
-        for (auto& e : adj_[u]) {
-          if (!in[e.first]) continue;
-          const double nd = du + e.second;
-          if (nd < d[e.first]) {
-            d[e.first] = nd;
-            (*prev)[e.first] = u;
-            pq.push({nd, e.first});
-          }
-        }
-      }
-      return far;
-    };
-    std::vector<int> prev;
-    const int a = farthest(first, &prev);
-    const int b = farthest(a, &prev);
-    std::vector<int> path;
-    for (int s = b; s >= 0; s = prev[s]) path.push_back(s);
-    // Orient from the end nearest the part's root (its polyline start) when known.
-    out.part_skeletons[p] = path;
-  }
-  // Orientation: protruding parts run outward (first SV nearest the parent).
-  for (int p = 0; p < np; ++p) {
-    if (find(p) != p || parts_[p].polyline.empty() || parts_[p].is_base) continue;
-    auto& path = out.part_skeletons[final_id[p]];
-    if (path.size() >= 2) {
-      const int start = parts_[p].polyline.front();
-      if (path.back() == start) std::reverse(path.begin(), path.end());
-    }
-  }
+  link_limbs_and_parents(out, merges, final_id);
+  trace_part_skeletons(out, merges, final_id);
 }
 
-PartDecomposition Decomposer::run() {
-  PartDecomposition out;
-  const GridGeometry& g = solid_.geometry;
-  if (solid_.cells.size() != g.size()) throw InvalidInputError("decompose_parts: voxel grid cells do not match its dimensions");
+void Decomposer::validate_inputs() const {
+  if (solid_.cells.size() != solid_.geometry.size())
+    throw InvalidInputError("decompose_parts: voxel grid cells do not match its dimensions");
   if (sk_.positions.size() != sk_.kinds.size() && !sk_.kinds.empty())
     throw InvalidInputError("decompose_parts: skeleton kinds and positions differ in length");
   for (const auto& grp : sk_.groups)
     for (int s : grp.svs)
       if (s < 0 || s >= n_) throw InvalidInputError("decompose_parts: a skeleton group refers to an SV index out of range");
-  progress_.update("decompose", 0.0);
-  out.voxel_labels.assign(g.size(), -1);
-  out.sv_part.assign(n_, -1);
-  int64_t total = 0;
-  for (uint8_t c : solid_.cells) total += c != 0;
-  if (total == 0) return out;
-  if (n_ == 0) {
-    // No skeleton: the whole object is one part.
-    out.num_parts = 1;
-    out.base_part = 0;
-    out.part_voxel_counts = {total};
-    out.part_skeletons = {{}};
-    out.part_limb = {0};
-    out.part_parent = {-1};
-    for (std::size_t c = 0; c < g.size(); ++c)
-      if (solid_.cells[c]) out.voxel_labels[c] = 0;
-    return out;
-  }
+}
 
-  build_graph();
-  assign_voxels_to_svs();
-  progress_.update("decompose", 0.3);
-  smooth_radii();
+// No skeleton: the whole object (`total` voxels) is one part.
+void Decomposer::fill_single_part(PartDecomposition& out, int64_t total) const {
+  const GridGeometry& g = solid_.geometry;
+  out.num_parts = 1;
+  out.base_part = 0;
+  out.part_voxel_counts = {total};
+  out.part_skeletons = {{}};
+  out.part_limb = {0};
+  out.part_parent = {-1};
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (solid_.cells[c]) out.voxel_labels[c] = 0;
+}
 
-  // Initial parts (Step 1): group sizes and centres of mass.
+// Initial parts (Step 1): every group's voxel count and centre of mass (voxels of joint SVs
+// count for no group), and the model's centre of mass over all `total` object voxels.
+void Decomposer::measure_groups(int64_t total) {
+  const GridGeometry& g = solid_.geometry;
   const int ng = int(sk_.groups.size());
   group_size_.assign(ng, 0);
   group_centre_.assign(ng, {0, 0, 0});
   std::vector<int> single_group(n_, -1);
   for (int s = 0; s < n_; ++s)
     if (groups_of_sv_[s].size() == 1) single_group[s] = groups_of_sv_[s][0];
-  {
-    double cx = 0, cy = 0, cz = 0;
-    std::vector<std::array<double, 3>> acc(ng, {0, 0, 0});
-    for (std::size_t c = 0; c < g.size(); ++c) {
-      if (!solid_.cells[c]) continue;
-      const Voxel v = g.voxel(c);
-      cx += v[0];
-      cy += v[1];
-      cz += v[2];
-      const int s = (*voxel_sv_ptr_)[c];
-      const int gr = s >= 0 ? single_group[s] : -1;
-      if (gr < 0) continue;
-      ++group_size_[gr];
-      acc[gr][0] += v[0];
-      acc[gr][1] += v[1];
-      acc[gr][2] += v[2];
-    }
-    model_centre_ = {cx / double(total), cy / double(total), cz / double(total)};
-    for (int gr = 0; gr < ng; ++gr) {
-      if (group_size_[gr] > 0) {
-        group_centre_[gr] = {acc[gr][0] / group_size_[gr], acc[gr][1] / group_size_[gr], acc[gr][2] / group_size_[gr]};
-      } else {
-        // No voxel of its own (all on joints): the centre of its SVs.
-        std::array<double, 3> m{0, 0, 0};
-        for (int s : sk_.groups[gr].svs)
-          for (int a = 0; a < 3; ++a) m[a] += sk_.positions[s][a];
-        const double k = std::max<std::size_t>(1, sk_.groups[gr].svs.size());
-        group_centre_[gr] = {m[0] / k, m[1] / k, m[2] / k};
-      }
+  double cx = 0, cy = 0, cz = 0;
+  std::vector<std::array<double, 3>> acc(ng, {0, 0, 0});
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    if (!solid_.cells[c]) continue;
+    const Voxel v = g.voxel(c);
+    cx += v[0];
+    cy += v[1];
+    cz += v[2];
+    const int s = (*voxel_sv_ptr_)[c];
+    const int gr = s >= 0 ? single_group[s] : -1;
+    if (gr < 0) continue;
+    ++group_size_[gr];
+    acc[gr][0] += v[0];
+    acc[gr][1] += v[1];
+    acc[gr][2] += v[2];
+  }
+  model_centre_ = {cx / double(total), cy / double(total), cz / double(total)};
+  for (int gr = 0; gr < ng; ++gr) {
+    if (group_size_[gr] > 0) {
+      group_centre_[gr] = {acc[gr][0] / group_size_[gr], acc[gr][1] / group_size_[gr], acc[gr][2] / group_size_[gr]};
+    } else {
+      // No voxel of its own (all on joints): the centre of its SVs.
+      std::array<double, 3> m{0, 0, 0};
+      for (int s : sk_.groups[gr].svs)
+        for (int a = 0; a < 3; ++a) m[a] += sk_.positions[s][a];
+      const double k = std::max<std::size_t>(1, sk_.groups[gr].svs.size());
+      group_centre_[gr] = {m[0] / k, m[1] / k, m[2] / k};
     }
   }
+}
 
+// Steps 2.A-2.B: one base per skeleton component (components by lowest SV index), then the
+// breadth-first walk outward from it.
+void Decomposer::decompose_components() {
+  const int ng = int(sk_.groups.size());
   owner_.assign(n_, -1);
   invalid_.assign(n_, 0);
   group_done_.assign(ng, 0);
   is_base_end_.assign(n_, 0);
   base_end_dir_.assign(n_, {0, 0, 0});
-
-  // One base per skeleton component, components by lowest SV index.
   const int ncomp = n_ > 0 ? *std::max_element(comp_of_sv_.begin(), comp_of_sv_.end()) + 1 : 0;
   std::vector<std::vector<int>> comp_groups(ncomp);
   for (int gr = 0; gr < ng; ++gr)
@@ -967,43 +985,66 @@ PartDecomposition Decomposer::run() {
     for (int gr : comp_groups[c])
       if (!group_done_[gr]) process_component(gr);
   }
-  progress_.update("decompose", 0.7);
-  // SVs in no group (or components without groups): the owner of their nearest owned graph
-  // neighbour, breadth first; then the nearest owned SV.
-  {
-    std::deque<int> q;
-    for (int s = 0; s < n_; ++s)
-      if (owner_[s] >= 0) q.push_back(s);
-    while (!q.empty()) {
-      const int s = q.front();
-      q.pop_front();
-      for (auto& e : adj_[s])
-        if (owner_[e.first] < 0) {
-          owner_[e.first] = owner_[s];
-          invalid_[e.first] = invalid_[s];
-          q.push_back(e.first);
-        }
-    }
-    for (int s = 0; s < n_; ++s) {
-      if (owner_[s] >= 0) continue;
-      if (parts_.empty()) {
-        parts_.push_back(Part{});
-        parts_[0].is_base = true;
+}
+
+// SVs in no group (or components without groups): the owner of their nearest owned graph
+// neighbour, breadth first; then the nearest owned SV.
+void Decomposer::assign_svs_outside_groups() {
+  std::deque<int> q;
+  for (int s = 0; s < n_; ++s)
+    if (owner_[s] >= 0) q.push_back(s);
+  while (!q.empty()) {
+    const int s = q.front();
+    q.pop_front();
+    for (auto& e : adj_[s])
+      if (owner_[e.first] < 0) {
+        owner_[e.first] = owner_[s];
+        invalid_[e.first] = invalid_[s];
+        q.push_back(e.first);
       }
-      double bd = kInf;
-      int bo = 0;
-      for (int t = 0; t < n_; ++t)
-        if (owner_[t] >= 0) {
-          const double d = vdist(sk_.positions[s], sk_.positions[t]);
-          if (d < bd) {
-            bd = d;
-            bo = owner_[t];
-          }
-        }
-      owner_[s] = bo;
-    }
   }
-  split_turning_points();
+  for (int s = 0; s < n_; ++s) {
+    if (owner_[s] >= 0) continue;
+    if (parts_.empty()) {
+      parts_.push_back(Part{});
+      parts_[0].is_base = true;
+    }
+    double bd = kInf;
+    int bo = 0;
+    for (int t = 0; t < n_; ++t)
+      if (owner_[t] >= 0) {
+        const double d = vdist(sk_.positions[s], sk_.positions[t]);
+        if (d < bd) {
+          bd = d;
+          bo = owner_[t];
+        }
+      }
+    owner_[s] = bo;
+  }
+}
+
+PartDecomposition Decomposer::run() {
+  validate_inputs();
+  progress_.update("decompose", 0.0);
+  PartDecomposition out;
+  out.voxel_labels.assign(solid_.geometry.size(), -1);
+  out.sv_part.assign(n_, -1);
+  int64_t total = 0;
+  for (uint8_t c : solid_.cells) total += c != 0;
+  if (total == 0) return out;
+  if (n_ == 0) {
+    fill_single_part(out, total);
+    return out;
+  }
+  build_graph();
+  assign_voxels_to_svs();  // Step 1
+  progress_.update("decompose", 0.3);
+  smooth_radii();
+  measure_groups(total);
+  decompose_components();  // Steps 2.A, 2.B
+  progress_.update("decompose", 0.7);
+  assign_svs_outside_groups();
+  split_turning_points();  // Step 2.C
   finish(out);
   progress_.update("decompose", 1.0);
   return out;
