@@ -67,8 +67,13 @@ set(SKELFORM_PARTS_SOURCES
   ${SKELFORM_SRC}/parts/pipeline.cpp)
 set(SKELFORM_THUMBNAIL_SOURCES
   ${SKELFORM_SRC}/thumbnail/dcylinder.cpp
+  ${SKELFORM_SRC}/thumbnail/detail/part_slices.cpp
+  ${SKELFORM_SRC}/thumbnail/detail/surface_sampler.cpp
+  ${SKELFORM_SRC}/thumbnail/ellipse_measurements.cpp
   ${SKELFORM_SRC}/thumbnail/fit_thumbnail.cpp
   ${SKELFORM_SRC}/thumbnail/measure_parts.cpp
+  ${SKELFORM_SRC}/thumbnail/merge_part_shapes.cpp
+  ${SKELFORM_SRC}/thumbnail/shape_descriptor.cpp
   ${SKELFORM_SRC}/thumbnail/thumbnail_binary.cpp)
 
 add_library(skelform_core STATIC

@@ -223,7 +223,7 @@ void bind_thumbnail(py::module_& m) {
                                py::list l;
                                for (const auto& part : r.slice_errors) {
                                  std::vector<double> v;
-                                 for (const auto& e : part) v.insert(v.end(), e.begin(), e.end());
+                                 for (const SliceDistortion& e : part) v.insert(v.end(), {e.psi1, e.psi2, e.psi3, e.error});
                                  l.append(to_array(std::move(v), {py::ssize_t(part.size()), 4}));
                                }
                                return l;

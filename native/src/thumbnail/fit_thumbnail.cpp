@@ -33,6 +33,7 @@
 
 #include "skelform/io/compact_number.h"
 #include "skelform/core/errors.h"
+#include "skelform/thumbnail/merge_part_shapes.h"
 
 namespace skelform {
 
@@ -44,88 +45,31 @@ int Thumbnail::num_dcylinders() const {
 
 namespace {
 
-// F(k) = (arc-length mean of |a cos t| over the ellipse (a cos t, k a sin t)) / a. By symmetry
-// one quadrant suffices, where the integrand is smooth: Simpson's rule with 64 intervals is
-// accurate to ~1e-9.
-double mean_abs_ratio(double k) {
-  constexpr int kSteps = 64;
-  double len = 0, m = 0;
-  for (int i = 0; i <= kSteps; ++i) {
-    const double t = 0.5 * M_PI * i / kSteps;
-    const double f = (i == 0 || i == kSteps) ? 1.0 : (i % 2 ? 4.0 : 2.0);
-    const double c = std::cos(t), s = std::sin(t);
-    const double ds = f * std::sqrt(s * s + k * k * c * c);
-    len += ds;
-    m += ds * c;
-  }
-  return m / len;
-}
-
-// Inversion table over the axis ratio k = b / a, log-spaced in [1e-3, 1e3]: the measured ratio
-// rh / rw = k F(1/k) / F(k) (mean |z| / mean |y|) grows monotonically with k, so k follows from
-// it by bisection plus linear interpolation, and then a = rw / F(k), b = k a. Built once.
-struct InversionTable {
-  static constexpr int kSize = 4097;
-  std::vector<double> log_k, ratio, f;
-  InversionTable() {
-    for (int i = 0; i < kSize; ++i) {
-      const double lk = std::log(1e-3) + (std::log(1e3) - std::log(1e-3)) * i / (kSize - 1);
-      const double k = std::exp(lk);
-      const double fk = mean_abs_ratio(k);
-      log_k.push_back(lk);
-      f.push_back(fk);
-      ratio.push_back(k * mean_abs_ratio(1.0 / k) / fk);
-    }
-  }
-};
-
-}  // namespace
-
-std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh) {
-  rw = std::max(0.0, rw);
-  rh = std::max(0.0, rh);
-  if (rw <= 0.0 || rh <= 0.0) return {M_PI / 2.0 * rw, M_PI / 2.0 * rh};  // degenerate: a flat section
-  static const InversionTable table;
-  const double target = rh / rw;
-  const auto& r = table.ratio;
-  std::size_t hi = std::size_t(std::lower_bound(r.begin(), r.end(), target) - r.begin());
-  double lk, fk;
-  if (hi == 0) {
-    lk = table.log_k.front();
-    fk = table.f.front();
-  } else if (hi >= r.size()) {
-    lk = table.log_k.back();
-    fk = table.f.back();
-  } else {
-    const std::size_t lo = hi - 1;
-    const double t = (target - r[lo]) / (r[hi] - r[lo]);
-    lk = table.log_k[lo] + t * (table.log_k[hi] - table.log_k[lo]);
-    fk = table.f[lo] + t * (table.f[hi] - table.f[lo]);
-  }
-  const double a = rw / fk;
-  return {a, std::exp(lk) * a};
-}
-
-std::array<double, 2> ellipse_measurements_from_radii(double alpha, double beta) {
-  alpha = std::max(0.0, alpha);
-  beta = std::max(0.0, beta);
-  if (alpha <= 0.0 || beta <= 0.0) return {2.0 / M_PI * alpha, 2.0 / M_PI * beta};  // flat: inverse of the degenerate case
-  return {alpha * mean_abs_ratio(beta / alpha), beta * mean_abs_ratio(alpha / beta)};
-}
-
-namespace {
-
+// A slice as the fit sees it: its position, skeleton point and ellipse semi-axes.
 struct SliceGeom {
   double x, cy, cz, a, b;
 };
 
+// The ellipse of one ring in the part frame: semi-axes along y and z, and its centre.
+struct RingShape {
+  double alpha, beta, cy, cz;
+};
+
+// The four quantities a ring's least-squares fit solves for, one at a time.
+constexpr double RingShape::*kRingComponents[4] = {&RingShape::alpha, &RingShape::beta, &RingShape::cy, &RingShape::cz};
+
+// The slice's measured value of ring component `component` (order of kRingComponents).
+double slice_component(const SliceGeom& g, int component) {
+  return component == 0 ? g.a : component == 1 ? g.b : component == 2 ? g.cy : g.cz;
+}
+
 struct PartState {
   const PartShape* shape = nullptr;
   std::vector<SliceGeom> slices;
-  std::vector<double> ring_x;      // ring position when slice i becomes a ring
-  std::vector<int> rings;          // slice indices of the rings, ascending
-  std::vector<std::array<double, 4>> ring_radii;  // (alpha, beta, centre y, centre z) per ring
-  std::vector<std::array<double, 4>> err;  // psi1, psi2, psi3, E per slice
+  std::vector<double> ring_x;            // ring position when slice i becomes a ring
+  std::vector<int> rings;                // slice indices of the rings, ascending
+  std::vector<RingShape> ring_shapes;    // per ring
+  std::vector<SliceDistortion> err;      // per slice
 };
 
 // Radius of the ellipse (semi-axes a along y, b along z) in the direction (dy, dz), |(dy, dz)| = rho.
@@ -161,12 +105,12 @@ const std::vector<std::array<double, 2>>& sector_directions(int K) {
 // 0.57 / 0.70 / 0.74 with them. With the
 // measured radii a part whose ends taper (a torso, a head: every rounded end) becomes a spindle
 // between its two tip slices at low budgets; the least-squares rings keep its bulk.
-void solve_ring_radii(PartState& st, RingRadii mode) {
+void solve_ring_shapes(PartState& st, RingRadii mode) {
   const std::size_t R = st.rings.size();
-  st.ring_radii.assign(R, {0.0, 0.0, 0.0, 0.0});
+  st.ring_shapes.assign(R, {0.0, 0.0, 0.0, 0.0});
   for (std::size_t k = 0; k < R; ++k) {
     const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
-    st.ring_radii[k] = {g.a, g.b, g.cy, g.cz};
+    st.ring_shapes[k] = {g.a, g.b, g.cy, g.cz};
   }
   if (mode == RingRadii::Measured || R < 2 || st.rings.front() == st.rings.back()) return;
   for (int axis = 0; axis < 4; ++axis) {
@@ -179,7 +123,7 @@ void solve_ring_radii(PartState& st, RingRadii mode) {
       for (int j = ja; j <= last; ++j) {
         const SliceGeom& g = st.slices[std::size_t(j)];
         const double t = xb > xa ? std::clamp((g.x - xa) / (xb - xa), 0.0, 1.0) : 0.0;
-        const double r = axis == 0 ? g.a : axis == 1 ? g.b : axis == 2 ? g.cy : g.cz;
+        const double r = slice_component(g, axis);
         diag[k] += (1 - t) * (1 - t);
         diag[k + 1] += t * t;
         off[k] += (1 - t) * t;
@@ -202,7 +146,7 @@ void solve_ring_radii(PartState& st, RingRadii mode) {
     if (!ok) continue;  // keep the measured radii
     std::vector<double> x(R, 0.0);
     for (std::size_t k = R; k-- > 0;) x[k] = d[k] - (k + 1 < R ? c[k] * x[k + 1] : 0.0);
-    for (std::size_t k = 0; k < R; ++k) st.ring_radii[k][std::size_t(axis)] = axis < 2 ? std::max(0.0, x[k]) : x[k];
+    for (std::size_t k = 0; k < R; ++k) st.ring_shapes[k].*kRingComponents[axis] = axis < 2 ? std::max(0.0, x[k]) : x[k];
   }
   // Centres: interior rings stay on the measured skeleton points (the split slices, Fig. 3.6);
   // only the two end rings — tip slices, whose centroids are the least reliable — move to the
@@ -211,8 +155,8 @@ void solve_ring_radii(PartState& st, RingRadii mode) {
   if (R > 2) {
     for (std::size_t k = 1; k + 1 < R; ++k) {
       const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
-      st.ring_radii[k][2] = g.cy;
-      st.ring_radii[k][3] = g.cz;
+      st.ring_shapes[k].cy = g.cy;
+      st.ring_shapes[k].cz = g.cz;
     }
     for (int end = 0; end < 2; ++end) {
       const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
@@ -225,29 +169,22 @@ void solve_ring_radii(PartState& st, RingRadii mode) {
         if (end == 0) t = 1.0 - t;  // t: weight of the free end ring (at xa for end 0, at xb for end 1)
         const double u = 1.0 - t;   // weight of the fixed neighbour
         den += t * t;
-        num_y += t * (g.cy - u * st.ring_radii[nb][2]);
-        num_z += t * (g.cz - u * st.ring_radii[nb][3]);
+        num_y += t * (g.cy - u * st.ring_shapes[nb].cy);
+        num_z += t * (g.cz - u * st.ring_shapes[nb].cz);
       }
       if (den > 0) {
-        st.ring_radii[k][2] = num_y / den;
-        st.ring_radii[k][3] = num_z / den;
+        st.ring_shapes[k].cy = num_y / den;
+        st.ring_shapes[k].cz = num_z / den;
       }
     }
   }
 }
 
 void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, const std::array<double, 3>& w) {
-  const SliceGeom& A0 = st.slices[std::size_t(ra)];
-  const SliceGeom& B0 = st.slices[std::size_t(rb)];
   const std::size_t ka = std::size_t(std::lower_bound(st.rings.begin(), st.rings.end(), ra) - st.rings.begin());
   const std::size_t kb = (ra == rb) ? ka : ka + 1;
-  struct End {
-    double cy, cz, a, b;
-  };
-  (void)A0;
-  (void)B0;
-  const End A{st.ring_radii[ka][2], st.ring_radii[ka][3], st.ring_radii[ka][0], st.ring_radii[ka][1]};
-  const End B{st.ring_radii[kb][2], st.ring_radii[kb][3], st.ring_radii[kb][0], st.ring_radii[kb][1]};
+  const RingShape& A = st.ring_shapes[ka];
+  const RingShape& B = st.ring_shapes[kb];
   const double xa = st.ring_x[std::size_t(ra)], xb = st.ring_x[std::size_t(rb)];
   const std::vector<BodySlice>& body = st.shape->slices;
   for (int j = ra; j <= rb; ++j) {
@@ -255,7 +192,7 @@ void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, cons
     double t = xb > xa ? (S.x - xa) / (xb - xa) : 0.0;
     t = std::clamp(t, 0.0, 1.0);
     const double cy = A.cy + t * (B.cy - A.cy), cz = A.cz + t * (B.cz - A.cz);
-    const double ca = A.a + t * (B.a - A.a), cb = A.b + t * (B.b - A.b);
+    const double ca = A.alpha + t * (B.alpha - A.alpha), cb = A.beta + t * (B.beta - A.beta);
     // psi1 from the sector profile.
     const std::vector<double>& prof = body[std::size_t(j)].profile;
     double psi1 = 0;
@@ -277,7 +214,7 @@ void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, cons
     const double oy = std::max(0.0, std::min(cy + ca, S.cy + S.a) - std::max(cy - ca, S.cy - S.a));
     const double oz = std::max(0.0, std::min(cz + cb, S.cz + S.b) - std::max(cz - cb, S.cz - S.b));
     const double psi3 = std::max(0.0, orig + cyl - 2.0 * oy * oz) / nm.n3;
-    st.err[std::size_t(j)] = {psi1, psi2, psi3, w[0] * psi1 + w[1] * psi2 + w[2] * psi3};
+    st.err[std::size_t(j)] = SliceDistortion{psi1, psi2, psi3, w[0] * psi1 + w[1] * psi2 + w[2] * psi3};
   }
 }
 
@@ -440,12 +377,21 @@ void quantize_thumbnail(Thumbnail& thumbnail, double quantum) {
   }
 }
 
-FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options) {
+namespace {
+
+// Checks the options; returns the weights normalised to sum 1.
+std::array<double, 3> validate_fit_options(const FitOptions& options) {
   if (options.budget <= 0)
     throw InvalidInputError("budget must be a positive number of d-cylinders, got " + std::to_string(options.budget));
   const std::array<double, 3> w = validate_weights(options.weights);
   if (!std::isfinite(options.tolerance) || options.tolerance < 0.0)
     throw InvalidInputError("fit tolerance must be finite and >= 0");
+  return w;
+}
+
+// The descriptor's parts that have slices (in descriptor order); throws when there is none or
+// a profile is too long.
+std::vector<const PartShape*> measurable_parts(const ShapeDescriptor& shape) {
   std::vector<const PartShape*> measurable;
   for (const auto& p : shape.parts) {
     for (const auto& sl : p.slices)
@@ -454,18 +400,24 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     if (!p.slices.empty()) measurable.push_back(&p);
   }
   if (measurable.empty()) throw InvalidInputError("the shape descriptor has no part with slices: nothing to fit");
-  use_limbs(shape, options, measurable);
-  FitResult result;
-  std::deque<PartShape> merged_store;  // stable addresses for `measurable`
-  if (options.merge_into_parents) result.merged_parts = merge_into_parent_limbs(shape, options, measurable, merged_store);
+  return measurable;
+}
 
-  // Per-part geometry and the normalisers (over all parts of the descriptor).
-  std::vector<PartState> all(measurable.size());
+// Every unit's fit state (one d-cylinder from its first to its last slice), its volume, and
+// the normalisers of the distortion terms over all units.
+struct FitStart {
+  std::vector<PartState> all;
+  std::vector<double> volume;
   Normalisers nm;
+};
+
+FitStart start_fit(const std::vector<const PartShape*>& measurable, double voxel_size) {
+  FitStart out;
+  out.all.resize(measurable.size());
+  out.volume.assign(measurable.size(), 0.0);
   double max_radius = 0, max_center = 0, max_slice = 0;
-  std::vector<double> volume(measurable.size(), 0.0);
   for (std::size_t p = 0; p < measurable.size(); ++p) {
-    PartState& st = all[p];
+    PartState& st = out.all[p];
     st.shape = measurable[p];
     const auto& sl = st.shape->slices;
     const int n = int(sl.size());
@@ -476,7 +428,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
       max_radius = std::max({max_radius, r[0], r[1]});
       max_slice = std::max(max_slice, 4.0 * r[0] * r[1]);
     }
-    volume[p] = slice_volume(*st.shape);
+    out.volume[p] = slice_volume(*st.shape);
     st.ring_x.front() = st.shape->x_min;
     if (n > 1) st.ring_x.back() = st.shape->x_max;
     for (int i = 0; i < n; ++i)
@@ -484,64 +436,69 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
         max_center = std::max(max_center, std::hypot(st.slices[std::size_t(i)].cy - st.slices[std::size_t(j)].cy,
                                                      st.slices[std::size_t(i)].cz - st.slices[std::size_t(j)].cz));
     st.rings = {0, n - 1};
-    st.err.assign(std::size_t(n), {0, 0, 0, 0});
+    st.err.assign(std::size_t(n), SliceDistortion{});
   }
   const double tiny = 1e-12;
-  nm.n1 = std::max(max_radius, tiny);
-  nm.n2 = std::max({max_center, 0.25 * max_radius, 2.0 * shape.voxel_size, tiny});
-  nm.n3 = std::max(2.0 * max_slice, tiny);
+  out.nm.n1 = std::max(max_radius, tiny);
+  out.nm.n2 = std::max({max_center, 0.25 * max_radius, 2.0 * voxel_size, tiny});
+  out.nm.n3 = std::max(2.0 * max_slice, tiny);
+  return out;
+}
 
-  // Budget below the part count: keep the largest parts by volume (ties: lower id kept).
-  result.thumbnail.budget = options.budget;
+// Budget below the number of units: keep the largest by volume (ties: the lower id kept). The
+// others, and the descriptor's parts without slices, go to `dropped` (part ids, ascending).
+std::vector<PartState*> keep_largest_units(FitStart& start, int budget, const ShapeDescriptor& shape,
+                                           std::vector<int>& dropped) {
+  std::vector<PartState>& all = start.all;
   std::vector<std::size_t> order(all.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::vector<bool> keep(all.size(), true);
-  if (std::size_t(options.budget) < all.size()) {
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return volume[a] > volume[b]; });
-    for (std::size_t r = std::size_t(options.budget); r < order.size(); ++r) keep[order[r]] = false;
+  if (std::size_t(budget) < all.size()) {
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return start.volume[a] > start.volume[b]; });
+    for (std::size_t r = std::size_t(budget); r < order.size(); ++r) keep[order[r]] = false;
   }
   for (const auto& p : shape.parts)
-    if (p.slices.empty()) result.thumbnail.dropped_parts.push_back(p.id);
+    if (p.slices.empty()) dropped.push_back(p.id);
   std::vector<PartState*> parts;
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (keep[i]) {
       parts.push_back(&all[i]);
     } else if (!all[i].shape->members.empty()) {
-      for (int m : all[i].shape->members) result.thumbnail.dropped_parts.push_back(m);
+      for (int m : all[i].shape->members) dropped.push_back(m);
     } else {
-      result.thumbnail.dropped_parts.push_back(all[i].shape->id);
+      dropped.push_back(all[i].shape->id);
     }
   }
-  std::sort(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end());
-  result.thumbnail.dropped_parts.erase(std::unique(result.thumbnail.dropped_parts.begin(), result.thumbnail.dropped_parts.end()),
-                                       result.thumbnail.dropped_parts.end());
+  std::sort(dropped.begin(), dropped.end());
+  dropped.erase(std::unique(dropped.begin(), dropped.end()), dropped.end());
+  return parts;
+}
 
-  std::size_t total_slices = 0;
-  auto evaluate_part_with = [&](PartState& st, RingRadii mode) {
-    solve_ring_radii(st, mode);
-    for (std::size_t k = 0; k + 1 < st.rings.size(); ++k) evaluate_segment(st, st.rings[k], st.rings[k + 1], nm, w);
-    if (st.rings.size() == 2 && st.rings[0] == st.rings[1]) evaluate_segment(st, 0, 0, nm, w);
-  };
-  // Split selection uses the measured ring radii (the dissertation's d-cylinders, Fig. 3.6);
-  // the requested ring radii are solved once the rings are placed. Selecting with least-squares
-  // rings instead concentrates E at the two tip slices of every rounded part, so the budget went
-  // to splits one slice from the tips (a sphere at 7 d-cylinders: IoU 0.73 that way, 0.98 this
-  // way; 28 PSB/classic models, mean IoU at 7 / 20 / 50: 0.60 / 0.72 / 0.77 -> 0.63 / 0.74 / 0.78).
-  const RingRadii select_mode = RingRadii::Measured;
-  auto evaluate_part = [&](PartState& st) { evaluate_part_with(st, select_mode); };
-  for (PartState* st : parts) {
-    evaluate_part(*st);
-    total_slices += st->slices.size();
-  }
+// Rings solved in `mode`, then the distortion of every slice against its d-cylinder.
+void evaluate_part(PartState& st, RingRadii mode, const Normalisers& nm, const std::array<double, 3>& w) {
+  solve_ring_shapes(st, mode);
+  for (std::size_t k = 0; k + 1 < st.rings.size(); ++k) evaluate_segment(st, st.rings[k], st.rings[k + 1], nm, w);
+  if (st.rings.size() == 2 && st.rings[0] == st.rings[1]) evaluate_segment(st, 0, 0, nm, w);
+}
+
+// Mean E over all slices of the kept parts.
+double mean_error(const std::vector<PartState*>& parts, std::size_t total_slices) {
+  double s = 0;
+  for (PartState* st : parts)
+    for (const auto& e : st->err) s += e.error;
+  return s / double(std::max<std::size_t>(1, total_slices));
+}
+
+// Coarse-to-fine (Fig. 3.6c): while the budget allows and the mean error is above the
+// tolerance, the interior slice of maximum E over all d-cylinders becomes a ring. Returns the
+// number of splits.
+int split_until_budget(const std::vector<PartState*>& parts, std::size_t total_slices, const FitOptions& options,
+                       RingRadii select_mode, const Normalisers& nm, const std::array<double, 3>& w) {
+  int splits = 0;
   int count = int(parts.size());
-  auto total_error = [&]() {
-    double s = 0;
-    for (PartState* st : parts)
-      for (const auto& e : st->err) s += e[3];
-    return s / double(std::max<std::size_t>(1, total_slices));
-  };
   while (count < options.budget) {
-    if (total_error() < options.tolerance) break;
+    if (mean_error(parts, total_slices) < options.tolerance) break;
     // Global argmax over every interior slice of every d-cylinder (ties: first part, first slice).
     double best = 0.0;
     PartState* best_part = nullptr;
@@ -549,8 +506,8 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     for (PartState* st : parts) {
       for (std::size_t r = 0; r + 1 < st->rings.size(); ++r)
         for (int j = st->rings[r] + 1; j < st->rings[r + 1]; ++j)
-          if (st->err[std::size_t(j)][3] > best) {
-            best = st->err[std::size_t(j)][3];
+          if (st->err[std::size_t(j)].error > best) {
+            best = st->err[std::size_t(j)].error;
             best_part = st;
             best_slice = j;
           }
@@ -558,44 +515,77 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
     if (best_part == nullptr) break;  // nothing left to split
     auto it = std::upper_bound(best_part->rings.begin(), best_part->rings.end(), best_slice);
     best_part->rings.insert(it, best_slice);
-    evaluate_part(*best_part);  // least-squares rings move with every split of their part
+    evaluate_part(*best_part, select_mode, nm, w);  // least-squares rings move with every split of their part
     ++count;
-    ++result.splits;
+    ++splits;
   }
-  if (select_mode != options.ring_radii)
-    for (PartState* st : parts) evaluate_part_with(*st, options.ring_radii);
-  result.total_error = total_error();
+  return splits;
+}
+
+// The thumbnail part of a fitted unit: its frame and one ring per ring slice.
+ThumbnailPart thumbnail_part(const PartState& st) {
+  ThumbnailPart tp;
+  tp.id = st.shape->id;
+  tp.color = st.shape->color;
+  tp.frame = st.shape->frame;
+  for (std::size_t k = 0; k < st.rings.size(); ++k) {
+    const int i = st.rings[k];
+    const RingShape& r = st.ring_shapes[k];
+    tp.rings.push_back({st.ring_x[std::size_t(i)], r.cy, r.cz, r.alpha, r.beta});
+  }
+  if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
+  if (st.slices.size() == 1) {
+    tp.rings[0].x = st.shape->x_min;
+    tp.rings[1].x = st.shape->x_max;
+  }
+  // The thumbnail format requires ascending ring x. Ring positions come from the slices and
+  // the part's extent; a descriptor whose extent does not enclose its slices (read from a
+  // damaged or hand-edited shape.json; found by fuzzing) must not yield a thumbnail that our
+  // own reader then rejects. Quantizing afterwards is monotone, so the order survives it.
+  for (std::size_t k = 1; k < tp.rings.size(); ++k) tp.rings[k].x = std::max(tp.rings[k].x, tp.rings[k - 1].x);
+  return tp;
+}
+
+}  // namespace
+
+FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options) {
+  const std::array<double, 3> w = validate_fit_options(options);
+  std::vector<const PartShape*> measurable = measurable_parts(shape);
+  use_limbs(shape, options, measurable);
+  FitResult result;
+  std::deque<PartShape> merged_store;  // stable addresses for `measurable`
+  if (options.merge_into_parents) result.merged_parts = merge_into_parent_limbs(shape, options, measurable, merged_store);
+
+  FitStart start = start_fit(measurable, shape.voxel_size);
+  result.thumbnail.budget = options.budget;
+  const std::vector<PartState*> parts = keep_largest_units(start, options.budget, shape, result.thumbnail.dropped_parts);
+
+  // Split selection uses the measured ring radii (the dissertation's d-cylinders, Fig. 3.6);
+  // the requested ring radii are solved once the rings are placed. Selecting with least-squares
+  // rings instead concentrates E at the two tip slices of every rounded part, so the budget went
+  // to splits one slice from the tips (a sphere at 7 d-cylinders: IoU 0.73 that way, 0.98 this
+  // way; 28 PSB/classic models, mean IoU at 7 / 20 / 50: 0.60 / 0.72 / 0.77 -> 0.63 / 0.74 / 0.78).
+  const RingRadii select_mode = RingRadii::Measured;
+  std::size_t total_slices = 0;
   for (PartState* st : parts) {
-    for (const auto& e : st->err) result.max_error = std::max(result.max_error, e[3]);
+    evaluate_part(*st, select_mode, start.nm, w);
+    total_slices += st->slices.size();
+  }
+  result.splits = split_until_budget(parts, total_slices, options, select_mode, start.nm, w);
+  if (select_mode != options.ring_radii)
+    for (PartState* st : parts) evaluate_part(*st, options.ring_radii, start.nm, w);
+  result.total_error = mean_error(parts, total_slices);
+  for (PartState* st : parts) {
+    for (const auto& e : st->err) result.max_error = std::max(result.max_error, e.error);
     result.slice_errors.push_back(st->err);
-    ThumbnailPart tp;
-    tp.id = st->shape->id;
-    tp.color = st->shape->color;
-    tp.frame = st->shape->frame;
-    for (std::size_t k = 0; k < st->rings.size(); ++k) {
-      const int i = st->rings[k];
-      const SliceGeom& g = st->slices[std::size_t(i)];
-      (void)g;
-      tp.rings.push_back({st->ring_x[std::size_t(i)], st->ring_radii[k][2], st->ring_radii[k][3], st->ring_radii[k][0], st->ring_radii[k][1]});
-    }
-    if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
-    if (st->slices.size() == 1) {
-      tp.rings[0].x = st->shape->x_min;
-      tp.rings[1].x = st->shape->x_max;
-    }
-    // The thumbnail format requires ascending ring x. Ring positions come from the slices and
-    // the part's extent; a descriptor whose extent does not enclose its slices (read from a
-    // damaged or hand-edited shape.json; found by fuzzing) must not yield a thumbnail that our
-    // own reader then rejects. Quantizing afterwards is monotone, so the order survives it.
-    for (std::size_t k = 1; k < tp.rings.size(); ++k) tp.rings[k].x = std::max(tp.rings[k].x, tp.rings[k - 1].x);
-    result.thumbnail.parts.push_back(std::move(tp));
+    result.thumbnail.parts.push_back(thumbnail_part(*st));
   }
   std::sort(result.thumbnail.parts.begin(), result.thumbnail.parts.end(),
             [](const ThumbnailPart& a, const ThumbnailPart& b) { return a.id < b.id; });
   // Thumbnail numbers: one decimal digit coarser than the shape descriptor (lengths to
   // 1e-4..1e-3 of the model size, i.e. <= 0.08 voxel at resolution 80; rotation entries to
-  // 3 decimals, <= 0.06 degrees), which keeps thumb_<B>.json small (issue size targets) while
-  // staying far below what a thumbnail can show.
+  // 3 decimals, <= 0.06 degrees), which keeps thumb_<B>.json small while staying far below
+  // what a thumbnail can show.
   const double q = shape.quantum > 0 ? shape.quantum * 10.0 : 1e-4;
   quantize_thumbnail(result.thumbnail, decimal_quantum(q, 0));
   return result;

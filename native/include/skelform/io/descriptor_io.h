@@ -31,7 +31,7 @@
 #include <string>
 
 #include "skelform/thumbnail/fit_thumbnail.h"
-#include "skelform/thumbnail/measure_parts.h"
+#include "skelform/thumbnail/shape_descriptor.h"
 
 namespace skelform {
 

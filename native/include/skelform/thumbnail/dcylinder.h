@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "skelform/thumbnail/measure_parts.h"
+#include "skelform/thumbnail/shape_descriptor.h"
 
 namespace skelform {
 

@@ -9,7 +9,8 @@
 #include <vector>
 
 #include "skelform/thumbnail/dcylinder.h"
-#include "skelform/thumbnail/measure_parts.h"
+#include "skelform/thumbnail/ellipse_measurements.h"
+#include "skelform/thumbnail/shape_descriptor.h"
 
 namespace skelform {
 
@@ -62,28 +63,26 @@ struct FitOptions {
   bool merge_into_parents = true;
 };
 
+// The distortion terms of one slice against the d-cylinder that covers it (Eq. 3.1-3.5).
+struct SliceDistortion {
+  double psi1 = 0.0;   // surface distortion (Eq. 3.1-3.2), normalised by the largest radius
+  double psi2 = 0.0;   // location distortion (Eq. 3.3)
+  double psi3 = 0.0;   // volume distortion (Eq. 3.4)
+  double error = 0.0;  // E = w1 psi1 + w2 psi2 + w3 psi3 (Eq. 3.5)
+};
+
 struct FitResult {
   Thumbnail thumbnail;
   double total_error = 0.0;   // mean E over the slices of the kept parts, after the last split
   double max_error = 0.0;     // max E over those slices
   int splits = 0;             // d-cylinders added after the one-per-part start
-  // Distortion terms (psi1, psi2, psi3, E) of every slice of every kept part, in part order —
-  // for inspection, tests and reports.
-  std::vector<std::vector<std::array<double, 4>>> slice_errors;
+  // Distortion terms of every slice of every kept part, in part order — for inspection, tests
+  // and reports.
+  std::vector<std::vector<SliceDistortion>> slice_errors;
   // Budget below the number of parts (after limbs): parts merged into the part they protrude
   // from instead of being dropped, as (part id, id of the thumbnail part that now covers it).
   std::vector<std::array<int, 2>> merged_parts;
 };
-
-// Ellipse semi-axes (alpha, beta) whose cross-section, sampled uniformly in arc length (as the
-// weighted samples of measure_parts are), has mean |dy| = rw and mean |dz| = rh. For a circle
-// of radius r, rw = rh = 2r/pi. Using RW, RH themselves as radii would shrink every part by
-// 2/pi; this inverts the measurement exactly for elliptic cross-sections.
-std::array<double, 2> ellipse_radii_from_measurements(double rw, double rh);
-
-// The forward map: (rw, rh) = arc-length means of |dy|, |dz| over the ellipse with semi-axes
-// (alpha along y, beta along z); ellipse_radii_from_measurements inverts it.
-std::array<double, 2> ellipse_measurements_from_radii(double alpha, double beta);
 
 // The d-cylinder fit. Throws InvalidInputError for budget <= 0, bad weights (negative,
 // non-finite, all zero) or an empty descriptor. Deterministic.

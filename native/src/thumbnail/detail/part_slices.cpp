@@ -1,0 +1,395 @@
+#include "part_slices.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "skelform/io/compact_number.h"
+#include "skelform/thumbnail/ellipse_measurements.h"
+
+namespace skelform {
+namespace detail {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+// Tent membership: a sample between the mid-planes of slices i and i+1 counts for both, with
+// weights falling linearly with the distance (beyond the first / last mid-plane: fully for
+// that slice). A hard cut makes each slice's sample count jump with every triangle the slab
+// boundary crosses, which shows up as a few tenths of a voxel of noise in the centres; the
+// tent makes membership continuous and the noise mostly cancels.
+class TentSlices {
+ public:
+  struct Share {
+    int i;     // slice
+    double f;  // fraction of the sample that counts for it
+  };
+
+  TentSlices(double x_min, double x_max, double spacing)
+      : x_min_(x_min), n_(std::max(1, int(std::lround((x_max - x_min) / spacing)))) {
+    const double length = x_max - x_min;
+    h_ = length > 0 ? length / n_ : 1.0;
+  }
+
+  int count() const { return n_; }
+  double mid_plane(int i) const { return x_min_ + (i + 0.5) * h_; }
+
+  // The slices a sample at x counts for (1 or 2, written to out).
+  int shares(double x, Share out[2]) const {
+    const double u = (x - x_min_) / h_ - 0.5;  // slice-centre coordinates
+    if (u <= 0.0) {
+      out[0] = {0, 1.0};
+      return 1;
+    }
+    if (u >= n_ - 1) {
+      out[0] = {n_ - 1, 1.0};
+      return 1;
+    }
+    const int i = int(std::floor(u));
+    const double f = u - i;
+    out[0] = {i, 1.0 - f};
+    out[1] = {i + 1, f};
+    return 2;
+  }
+
+ private:
+  double x_min_;
+  int n_;
+  double h_ = 1.0;
+};
+
+// The samples of one part in its local frame, with their slice weights.
+struct LocalSamples {
+  const std::vector<Vec3>& local;
+  const std::vector<double>& weight;
+};
+
+struct SliceWeight {
+  double w = 0, wy = 0, wz = 0;  // total weight, weighted sums of y and z
+  int count = 0;                 // samples that count at least half for the slice
+};
+
+// Pass 1: per slice the total weight and the weighted sums of the coordinates.
+std::vector<SliceWeight> accumulate_slice_weights(const LocalSamples& in, const TentSlices& tent) {
+  std::vector<SliceWeight> acc(static_cast<std::size_t>(tent.count()));
+  for (std::size_t s = 0; s < in.local.size(); ++s) {
+    TentSlices::Share sh[2];
+    const int k = tent.shares(in.local[s].x(), sh);
+    for (int q = 0; q < k; ++q) {
+      SliceWeight& a = acc[std::size_t(sh[q].i)];
+      const double w = in.weight[s] * sh[q].f;
+      a.w += w;
+      a.wy += w * in.local[s].y();
+      a.wz += w * in.local[s].z();
+      if (sh[q].f >= 0.5) a.count += 1;
+    }
+  }
+  return acc;
+}
+
+// The slices at their mid-planes, centred on their weighted centroids. A slice is valid when
+// its weight is at least a small fraction of the mean slice weight: below it the slice has no
+// side surface (only caps) and is interpolated instead of trusting a handful of grazing samples.
+std::vector<BodySlice> place_slices(const std::vector<SliceWeight>& acc, const TentSlices& tent,
+                                    std::vector<bool>& valid) {
+  const int n = tent.count();
+  double total_w = 0;
+  for (const auto& a : acc) total_w += a.w;
+  const double min_w = 1e-3 * total_w / n;
+  std::vector<BodySlice> slices(static_cast<std::size_t>(n));
+  valid.assign(std::size_t(n), false);
+  for (int i = 0; i < n; ++i) {
+    BodySlice& sl = slices[std::size_t(i)];
+    const SliceWeight& a = acc[std::size_t(i)];
+    sl.x = tent.mid_plane(i);
+    sl.samples = a.count;
+    valid[std::size_t(i)] = a.w > min_w && a.w > 0;
+    if (valid[std::size_t(i)]) {
+      sl.cy = a.wy / a.w;
+      sl.cz = a.wz / a.w;
+    }
+  }
+  return slices;
+}
+
+// visit(slice, weight, dy, dz, share) for every share of a sample in a valid slice, dy and dz
+// relative to that slice's current centre.
+template <class Visit>
+void for_each_share(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
+                    const std::vector<BodySlice>& slices, Visit&& visit) {
+  for (std::size_t s = 0; s < in.local.size(); ++s) {
+    if (in.weight[s] <= 0) continue;
+    TentSlices::Share sh[2];
+    const int nsh = tent.shares(in.local[s].x(), sh);
+    for (int q = 0; q < nsh; ++q) {
+      const std::size_t i = std::size_t(sh[q].i);
+      if (!valid[i]) continue;
+      visit(i, in.weight[s] * sh[q].f, in.local[s].y() - slices[i].cy, in.local[s].z() - slices[i].cz, sh[q].f);
+    }
+  }
+}
+
+// Weighted sums of one slice for its body measurements and its conic fit (pass 2).
+struct ConicSums {
+  double abs_dy = 0.0, abs_dz = 0.0;                    // sums of w |dy|, w |dz|
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();     // sum of w phi phi^T, phi = (dy^2, dz^2, dy, dz)
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();        // sum of w phi
+  std::array<double, 4> extent{0, 0, 0, 0};             // min dy, max dy, min dz, max dz of its own samples
+};
+
+// The axis-aligned ellipse of a slice's conic fit, relative to the slice's centroid.
+struct FittedEllipse {
+  double y0, z0;  // centre offset
+  double a, b;    // semi-axes along y and z
+};
+
+// Solves A dy^2 + B dz^2 + D dy + E dz = 1 (weighted algebraic least squares) and clamps the
+// semi-axes to the samples' extent from the fitted centre. False when the fit is no ellipse or
+// its centre lies outside the samples' box.
+bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
+  const Eigen::Vector4d c = sums.normal.ldlt().solve(sums.rhs);
+  const double A = c[0], B = c[1];
+  if (!c.allFinite() || !(A > 0 && B > 0)) return false;
+  const double y0 = -c[2] / (2 * A), z0 = -c[3] / (2 * B);
+  const double M = 1 + A * y0 * y0 + B * z0 * z0;
+  const auto& e = sums.extent;
+  if (!(M > 0) || y0 < e[0] || y0 > e[1] || z0 < e[2] || z0 > e[3]) return false;
+  const double a = std::min(std::sqrt(M / A), std::max(e[1] - y0, y0 - e[0]));
+  const double b = std::min(std::sqrt(M / B), std::max(e[3] - z0, z0 - e[2]));
+  if (!(a > 0 && b > 0)) return false;
+  out = {y0, z0, a, b};
+  return true;
+}
+
+// Pass 2: RW/RH about the centroid, and the normal equations of the axis-aligned conic
+// A dy^2 + B dz^2 + D dy + E dz = 1 through the weighted samples (dy, dz relative to the
+// centroid; weighted algebraic least squares).
+//
+// Why a conic fit: mean |dy|, |dz| (and the centroid) describe an ellipse only when the
+// slice's samples go all the way round it. A part's surface is open wherever it meets another
+// part: a palm whose sides belong to the fingers leaves two parallel sheets (mean |dy| ~
+// mean |dz|, a circle instead of a flat ellipse; the sample hand's palm slices had 2-D IoU
+// ~0.57), a limb's slices at its junction keep only part of their ring. Points of any arc of
+// an ellipse lie exactly on the conic, so the fit recovers the ellipse from open and closed
+// rings alike; its semi-axes are clamped to the samples' extent from the fitted centre, which
+// bounds the degenerate cases (two parallel lines fit A -> 0, an unbounded semi-axis). The
+// ellipse is stored as the RW/RH it would measure (ellipse_measurements_from_radii), so the
+// descriptor format and the fit's inversion are unchanged. Measured (IoU vs the solid, 128^3,
+// 7 models: biped, hand, PSB Human 1, Teddy 165, FourLeg 381, Hand 185, Armadillo 281), mean
+// at 7 / 20 / 50 / 400 d-cylinders: 0.642 / 0.710 / 0.749 / 0.763 -> 0.711 / 0.791 / 0.853 /
+// 0.878. A failed fit (not an ellipse, centre outside the samples' box) keeps RW/RH.
+void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
+                            const std::vector<SliceWeight>& acc, std::vector<BodySlice>& slices) {
+  const int n = tent.count();
+  std::vector<ConicSums> sums(static_cast<std::size_t>(n));
+  for_each_share(in, tent, valid, slices, [&](std::size_t i, double w, double dy, double dz, double f) {
+    ConicSums& cs = sums[i];
+    cs.abs_dy += w * std::abs(dy);
+    cs.abs_dz += w * std::abs(dz);
+    const Eigen::Vector4d phi(dy * dy, dz * dz, dy, dz);
+    cs.normal += w * phi * phi.transpose();
+    cs.rhs += w * phi;
+    if (f >= 0.5) {  // the slice's own samples (as BodySlice::samples counts them)
+      cs.extent[0] = std::min(cs.extent[0], dy);
+      cs.extent[1] = std::max(cs.extent[1], dy);
+      cs.extent[2] = std::min(cs.extent[2], dz);
+      cs.extent[3] = std::max(cs.extent[3], dz);
+    }
+  });
+  for (int i = 0; i < n; ++i) {
+    if (!valid[std::size_t(i)]) continue;
+    BodySlice& sl = slices[std::size_t(i)];
+    const double w = acc[std::size_t(i)].w;
+    sl.rw = sums[std::size_t(i)].abs_dy / w;
+    sl.rh = sums[std::size_t(i)].abs_dz / w;
+    FittedEllipse e;
+    if (!fit_axis_aligned_ellipse(sums[std::size_t(i)], e)) continue;
+    sl.cy += e.y0;
+    sl.cz += e.z0;
+    const auto m = ellipse_measurements_from_radii(e.a, e.b);
+    sl.rw = m[0];
+    sl.rh = m[1];
+  }
+}
+
+// Per slice and sector: total weight and weighted sum of distances from the slice's centre.
+struct SectorSums {
+  std::vector<double> w, r;
+  double mean(int k) const { return r[std::size_t(k)] / w[std::size_t(k)]; }
+  bool empty(int k) const { return !(w[std::size_t(k)] > 0); }
+};
+
+// One slice's profile: the sector means; empty sectors (an open mesh, a few samples) take the
+// mean of their nearest non-empty sectors on both sides, circularly.
+void fill_profile(const SectorSums& sec, int sectors, BodySlice& sl) {
+  std::vector<int> have;
+  for (int k = 0; k < sectors; ++k)
+    if (!sec.empty(k)) have.push_back(k);
+  for (int k : have) sl.profile[std::size_t(k)] = sec.mean(k);
+  if (have.empty()) return;
+  for (int k = 0; k < sectors; ++k) {
+    if (!sec.empty(k)) continue;
+    int before = -1, after = -1;
+    for (int d = 1; d < sectors && (before < 0 || after < 0); ++d) {
+      const int kb = ((k - d) % sectors + sectors) % sectors, ka = (k + d) % sectors;
+      if (before < 0 && !sec.empty(kb)) before = kb;
+      if (after < 0 && !sec.empty(ka)) after = ka;
+    }
+    sl.profile[std::size_t(k)] = 0.5 * (sec.mean(before) + sec.mean(after));
+  }
+}
+
+// Pass 3: the sector profile of every valid slice about its final centre (invalid slices get
+// an all-zero profile, filled by interpolate_empty_slices).
+void measure_sector_profiles(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
+                             int sectors, std::vector<BodySlice>& slices) {
+  const int n = tent.count();
+  const double two_pi = 2.0 * M_PI;
+  std::vector<SectorSums> sec(std::size_t(n),
+                              SectorSums{std::vector<double>(std::size_t(sectors), 0.0), std::vector<double>(std::size_t(sectors), 0.0)});
+  for_each_share(in, tent, valid, slices, [&](std::size_t i, double w, double dy, double dz, double /*share*/) {
+    double ang = std::atan2(dz, dy);
+    if (ang < 0) ang += two_pi;
+    const int k = std::min(sectors - 1, int(ang / two_pi * sectors));
+    sec[i].w[std::size_t(k)] += w;
+    sec[i].r[std::size_t(k)] += w * std::hypot(dy, dz);
+  });
+  for (int i = 0; i < n; ++i) {
+    BodySlice& sl = slices[std::size_t(i)];
+    sl.profile.assign(std::size_t(sectors), 0.0);
+    if (valid[std::size_t(i)]) fill_profile(sec[std::size_t(i)], sectors, sl);
+  }
+}
+
+// Empty slices: linear interpolation between the nearest valid slices; beyond the first /
+// last valid slice, copies of it (§3.2.2 leaves this open). False when no slice is valid.
+bool interpolate_empty_slices(const std::vector<bool>& valid, int sectors, std::vector<BodySlice>& slices) {
+  const int n = int(slices.size());
+  std::vector<int> good;
+  for (int i = 0; i < n; ++i)
+    if (valid[std::size_t(i)]) good.push_back(i);
+  if (good.empty()) return false;
+  for (int i = 0; i < n; ++i) {
+    if (valid[std::size_t(i)]) continue;
+    auto it = std::lower_bound(good.begin(), good.end(), i);
+    const BodySlice* a = nullptr;
+    const BodySlice* b = nullptr;
+    double t = 0;
+    if (it == good.begin()) {
+      a = b = &slices[std::size_t(*it)];
+    } else if (it == good.end()) {
+      a = b = &slices[std::size_t(good.back())];
+    } else {
+      const int ib = *it, ia = *(it - 1);
+      a = &slices[std::size_t(ia)];
+      b = &slices[std::size_t(ib)];
+      t = double(i - ia) / double(ib - ia);
+    }
+    BodySlice& sl = slices[std::size_t(i)];
+    sl.cy = a->cy + t * (b->cy - a->cy);
+    sl.cz = a->cz + t * (b->cz - a->cz);
+    sl.rw = a->rw + t * (b->rw - a->rw);
+    sl.rh = a->rh + t * (b->rh - a->rh);
+    for (int k = 0; k < sectors; ++k)
+      sl.profile[std::size_t(k)] = a->profile[std::size_t(k)] + t * (b->profile[std::size_t(k)] - a->profile[std::size_t(k)]);
+    sl.samples = 0;  // marks "interpolated"
+  }
+  return true;
+}
+
+// Sign rule for a principal axis: its largest-magnitude component is positive (first such
+// component on near-ties), so the frame does not flip with numerical noise.
+void fix_sign(Vec3& a) {
+  int best = 0;
+  for (int c = 1; c < 3; ++c)
+    if (std::abs(a[c]) > std::abs(a[best]) + 1e-12) best = c;
+  if (a[best] < 0) a = -a;
+}
+
+// The PCA frame of the points, quantised into `frame`; returns the unquantised first axis (the
+// slicing axis the slice weights are taken against).
+Vec3 fit_principal_frame(const std::vector<Vec3>& points, double quantum, PartFrame& frame) {
+  Vec3 mean = Vec3::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= double(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Vec3 d = p - mean;
+    cov += d * d.transpose();
+  }
+  cov /= double(points.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Vec3 e1 = eig.eigenvectors().col(2), e2 = eig.eigenvectors().col(1);
+  fix_sign(e1);
+  e2 = (e2 - e2.dot(e1) * e1).normalized();
+  fix_sign(e2);
+  const Vec3 e3 = e1.cross(e2);  // right-handed
+  Eigen::Matrix3d R;
+  R.col(0) = e1;
+  R.col(1) = e2;
+  R.col(2) = e3;
+  for (int r = 0; r < 3; ++r) {
+    frame.origin[std::size_t(r)] = quantize(mean[r], quantum);
+    for (int c = 0; c < 3; ++c) frame.rotation[std::size_t(r)][std::size_t(c)] = quantize(R(r, c), 1e-5);
+  }
+  return e1;
+}
+
+// The points in the (quantised) frame's local coordinates.
+std::vector<Vec3> to_local(const PartFrame& frame, const std::vector<Vec3>& points) {
+  Eigen::Matrix3d Rq;
+  Vec3 origin_q;
+  for (int r = 0; r < 3; ++r) {
+    origin_q[r] = frame.origin[std::size_t(r)];
+    for (int c = 0; c < 3; ++c) Rq(r, c) = frame.rotation[std::size_t(r)][std::size_t(c)];
+  }
+  const Eigen::Matrix3d Rinv = Rq.inverse();
+  std::vector<Vec3> local(points.size());
+  for (std::size_t s = 0; s < points.size(); ++s) local[s] = Rinv * (points[s] - origin_q);
+  return local;
+}
+
+}  // namespace
+
+std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std::vector<double>& weight, double x_min,
+                                      double x_max, double spacing, int sectors) {
+  const LocalSamples in{local, weight};
+  const TentSlices tent(x_min, x_max, spacing);
+  const std::vector<SliceWeight> acc = accumulate_slice_weights(in, tent);
+  std::vector<bool> valid;
+  std::vector<BodySlice> slices = place_slices(acc, tent, valid);
+  measure_slice_ellipses(in, tent, valid, acc, slices);
+  measure_sector_profiles(in, tent, valid, sectors, slices);
+  if (!interpolate_empty_slices(valid, sectors, slices)) return {};
+  return slices;
+}
+
+void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
+                              double quantum, double voxel_size, const MeasureOptions& options) {
+  const Vec3 axis = fit_principal_frame(points, quantum, part.frame);
+  const std::vector<Vec3> local = to_local(part.frame, points);
+  std::vector<double> weight(points.size(), 1.0);
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
+  for (std::size_t s = 0; s < points.size(); ++s) {
+    if (normals) {
+      const double nx = (*normals)[s].dot(axis);
+      weight[s] = std::sqrt(std::max(0.0, 1.0 - nx * nx));
+    }
+    x_min = std::min(x_min, local[s].x());
+    x_max = std::max(x_max, local[s].x());
+  }
+  part.x_min = x_min;
+  part.x_max = x_max;
+  const double spacing = options.slice_spacing * voxel_size;
+  part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
+  if (part.slices.empty()) {
+    // Only caps (every normal along X): plain sample means instead of nothing.
+    std::fill(weight.begin(), weight.end(), 1.0);
+    part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
+  }
+}
+
+}  // namespace detail
+}  // namespace skelform
