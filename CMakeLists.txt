@@ -106,9 +106,18 @@ if(SKELFORM_BUILD_PYTHON)
   set(Python_EXECUTABLE /usr/bin/python3)
   find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module NumPy)
   find_package(pybind11 2.10 REQUIRED CONFIG)
+  # module.cpp declares the module; one bind_<family>.cpp per family; bindings.cpp holds the
+  # shared converters, progress bridge and exception translation.
+  set(SKELFORM_PY ${CMAKE_CURRENT_SOURCE_DIR}/native/python)
   pybind11_add_module(_native MODULE
-    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/module.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_thumbnail.cpp)
+    ${SKELFORM_PY}/module.cpp
+    ${SKELFORM_PY}/bindings.cpp
+    ${SKELFORM_PY}/bind_core.cpp
+    ${SKELFORM_PY}/bind_io.cpp
+    ${SKELFORM_PY}/bind_voxel.cpp
+    ${SKELFORM_PY}/bind_skeleton.cpp
+    ${SKELFORM_PY}/bind_parts.cpp
+    ${SKELFORM_PY}/bind_thumbnail.cpp)
   target_link_libraries(_native PRIVATE skelform_core skelform_sketch)
 endif()
 

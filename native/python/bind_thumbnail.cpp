@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "bindings.h"
+#include "docstrings.h"
 #include "skelform/io/descriptor_io.h"
 #include "skelform/thumbnail/dcylinder.h"
 #include "skelform/thumbnail/fit_thumbnail.h"
 #include "skelform/thumbnail/measure_parts.h"
-#include "skelform/core/mesh_hash.h"
 #include "skelform/thumbnail/thumbnail_binary.h"
 
 namespace skelform::python {
@@ -145,8 +145,7 @@ void bind_thumbnail(py::module_& m) {
   const MeasureOptions md;
 
   py::class_<ShapeDescriptor>(m, "ShapeDescriptor",
-                              "Shape descriptor (§3.2.2.1): per-part PCA frames, skeleton polylines and body "
-                              "measurements. Re-fit any budget from it with fit_thumbnail().")
+                              doc::thumbnail::kShapeDescriptor)
       .def_readonly("voxel_size", &ShapeDescriptor::voxel_size)
       .def_readonly("quantum", &ShapeDescriptor::quantum)
       .def_readonly("mesh_hash", &ShapeDescriptor::mesh_hash)
@@ -164,27 +163,24 @@ void bind_thumbnail(py::module_& m) {
                                for (const auto& p : s.limbs) l.append(shape_part_dict(p));
                                return l;
                              },
-                             "Limbs of two or more parts measured whole: dicts like `parts` plus members (part ids). "
-                             "fit() uses them when the budget is below the number of parts.")
+                             doc::thumbnail::kShapeDescriptorLimbs)
       .def_property_readonly("parts",
                              [](const ShapeDescriptor& s) {
                                py::list l;
                                for (const auto& p : s.parts) l.append(shape_part_dict(p));
                                return l;
                              },
-                             "List of dicts: id, color, origin (3,), rotation (3, 3) (world = origin + rotation @ "
-                             "local), x_min, x_max, area, samples, skeleton (K, 3), slice_x (n,), slice_center (n, 2), "
-                             "slice_rw, slice_rh (n,), slice_samples (n,), slice_profile (n, sectors).")
-      .def("to_json", [](const ShapeDescriptor& s) { return write_shape_json(s); }, "shape.json text (deterministic).")
+                             doc::thumbnail::kShapeDescriptorParts)
+      .def("to_json", [](const ShapeDescriptor& s) { return write_shape_json(s); }, doc::thumbnail::kShapeDescriptorToJson)
       .def_static("from_json", [](const std::string& text) { return read_shape_json(text); }, py::arg("text"),
-                  "Parse shape.json text; FormatError when malformed or of an unknown major version.")
+                  doc::thumbnail::kShapeDescriptorFromJson)
       .def("__eq__", [](const ShapeDescriptor& a, const ShapeDescriptor& b) { return write_shape_json(a) == write_shape_json(b); })
       .def("__repr__", [](const ShapeDescriptor& s) {
         return "ShapeDescriptor(parts=" + std::to_string(s.parts.size()) + ", voxel_size=" + std::to_string(s.voxel_size) +
                ", mesh_hash='" + s.mesh_hash + "')";
       });
 
-  py::class_<Thumbnail>(m, "Thumbnail", "Thumbnail descriptor (thumb_<B>.json): d-cylinder rings per part.")
+  py::class_<Thumbnail>(m, "Thumbnail", doc::thumbnail::kThumbnail)
       .def_readonly("budget", &Thumbnail::budget)
       .def_readonly("dropped_parts", &Thumbnail::dropped_parts)
       .def_property_readonly("num_dcylinders", &Thumbnail::num_dcylinders)
@@ -194,18 +190,17 @@ void bind_thumbnail(py::module_& m) {
                                for (const auto& p : t.parts) l.append(thumb_part_dict(p));
                                return l;
                              },
-                             "List of dicts: id, color, origin (3,), rotation (3, 3), rings (R, 5) = x, center y, "
-                             "center z, radius y, radius z in the part frame; consecutive rings bound a d-cylinder.")
-      .def("to_json", [](const Thumbnail& t) { return write_thumbnail_json(t); }, "thumb_<B>.json text (deterministic).")
+                             doc::thumbnail::kThumbnailParts)
+      .def("to_json", [](const Thumbnail& t) { return write_thumbnail_json(t); }, doc::thumbnail::kThumbnailToJson)
       .def_static("from_json", [](const std::string& text) { return read_thumbnail_json(text); }, py::arg("text"),
-                  "Parse thumb_<B>.json text; FormatError when malformed or of an unknown major version.")
+                  doc::thumbnail::kThumbnailFromJson)
       .def("__eq__", [](const Thumbnail& a, const Thumbnail& b) { return write_thumbnail_json(a) == write_thumbnail_json(b); })
       .def("__repr__", [](const Thumbnail& t) {
         return "Thumbnail(budget=" + std::to_string(t.budget) + ", parts=" + std::to_string(t.parts.size()) +
                ", dcylinders=" + std::to_string(t.num_dcylinders()) + ", dropped=" + std::to_string(t.dropped_parts.size()) + ")";
       });
 
-  py::class_<FitResult>(m, "FitResult", "fit_thumbnail() result: the thumbnail and its distortion figures.")
+  py::class_<FitResult>(m, "FitResult", doc::thumbnail::kFitResult)
       .def_readonly("thumbnail", &FitResult::thumbnail)
       .def_readonly("total_error", &FitResult::total_error)
       .def_readonly("max_error", &FitResult::max_error)
@@ -216,8 +211,7 @@ void bind_thumbnail(py::module_& m) {
                                for (const auto& m : r.merged_parts) v.push_back({m[0], m[1]});
                                return v;
                              },
-                             "[(part id, id of the thumbnail part covering it)]: parts merged into their parent "
-                             "because the budget was below the number of parts.")
+                             doc::thumbnail::kFitResultMergedParts)
       .def_property_readonly("slice_errors",
                              [](const FitResult& r) {
                                py::list l;
@@ -228,7 +222,7 @@ void bind_thumbnail(py::module_& m) {
                                }
                                return l;
                              },
-                             "Per kept part an (n, 4) array: psi1, psi2, psi3, E per slice.");
+                             doc::thumbnail::kFitResultSliceErrors);
 
   m.def(
       "measure_parts",
@@ -251,8 +245,7 @@ void bind_thumbnail(py::module_& m) {
       py::arg("min_samples_per_part") = md.min_samples_per_part, py::arg("max_samples") = md.max_samples,
       py::arg("profile_sectors") = md.profile_sectors, py::arg("seed") = md.seed, py::arg("progress") = py::none(),
       py::arg("cancel") = py::none(),
-      "Stage 7 (§3.2.2): shape descriptor of the parts given by one label per triangle (-1 = none).\n"
-      "part_skeletons: optional list indexed by part id of (K, 3) world polylines. The GIL is released.");
+      doc::thumbnail::kMeasureParts);
 
   m.def(
       "measure_decomposition",
@@ -270,7 +263,7 @@ void bind_thumbnail(py::module_& m) {
       py::arg("sample_density") = md.sample_density, py::arg("min_samples_per_part") = md.min_samples_per_part,
       py::arg("max_samples") = md.max_samples, py::arg("profile_sectors") = md.profile_sectors,
       py::arg("seed") = md.seed, py::arg("progress") = py::none(), py::arg("cancel") = py::none(),
-      "Stage 7 from a decompose() result: its triangles, triangle labels, part skeletons, voxel size, base part.");
+      doc::thumbnail::kMeasureDecomposition);
 
   m.def(
       "fit_thumbnail",
@@ -292,10 +285,7 @@ void bind_thumbnail(py::module_& m) {
       },
       py::arg("shape"), py::arg("budget"), py::arg("weights") = std::array<double, 3>{1.0 / 3, 1.0 / 3, 1.0 / 3},
       py::arg("tolerance") = FitOptions{}.tolerance, py::arg("ring_radii") = std::string("least_squares"),
-      "Stage 8 (§3.2.3, §3.3): coarse-to-fine d-cylinder fit from the shape descriptor alone -> FitResult.\n"
-      "weights (w1 surface, w2 location, w3 volume) are normalised; budget > 0.\n"
-      "ring_radii: 'least_squares' (piecewise-linear fit of each part's radius profile) or 'measured' "
-      "(the body measurements at the ring slices, as §3.2.3.3 describes).");
+      doc::thumbnail::kFitThumbnail);
 
   m.def(
       "thumbnail_mesh",
@@ -313,9 +303,7 @@ void bind_thumbnail(py::module_& m) {
       },
       py::arg("thumbnail"), py::kw_only(), py::arg("n_seg") = DCylinderMeshOptions{}.n_seg, py::arg("quads") = false,
       py::arg("merge_part_rings") = true,
-      "All d-cylinders as one closed, outward-oriented mesh -> dict of numpy arrays: vertices (V, 3) float64, "
-      "triangles (T, 3) int32, triangle_part, triangle_dcylinder (T,), quads (Q, 4) (with quads=True; caps stay "
-      "triangles), quad_part, quad_dcylinder, vertex_colors (V, 3) uint8, vertex_part (V,).");
+      doc::thumbnail::kThumbnailMesh);
 
   m.def(
       "dcylinder_mesh",
@@ -343,19 +331,13 @@ void bind_thumbnail(py::module_& m) {
       py::arg("origin") = py::none(), py::arg("rotation") = py::none(), py::arg("lower") = std::array<double, 5>{0, 0, 0, 1, 1},
       py::arg("upper") = std::array<double, 5>{1, 0, 0, 1, 1}, py::arg("color") = std::array<int, 3>{200, 200, 200},
       py::arg("n_seg") = DCylinderMeshOptions{}.n_seg, py::arg("quads") = false,
-      "One d-cylinder (§3.2.3.2): rings (x, center y, center z, alpha, beta) in the frame -> mesh dict.");
+      doc::thumbnail::kDCylinderMesh);
 
-  m.def("mesh_hash",
-        [](py::object vertices, py::object triangles) {
-          const MeshArrays mesh = convert_mesh(vertices, triangles);
-          return mesh_hash_hex(mesh.view());
-        },
-        py::arg("vertices"), py::arg("triangles"), "FNV-1a 64 of the mesh arrays (float64 / int32), 16 hex digits.");
   m.def("shape_from_json", [](const std::string& text) { return read_shape_json(text); }, py::arg("text"));
   m.def("thumbnail_from_json", [](const std::string& text) { return read_thumbnail_json(text); }, py::arg("text"));
   m.def(
       "thumbnail_to_binary", [](const Thumbnail& t) { return py::bytes(write_thumbnail_binary(t)); }, py::arg("thumbnail"),
-      "thumb_<B>.skt bytes (compact binary descriptor, thumbnail_binary.h; deterministic).");
+      doc::thumbnail::kThumbnailToBinary);
   m.def(
       "thumbnail_from_binary",
       [](const py::bytes& data) {
@@ -363,7 +345,7 @@ void bind_thumbnail(py::module_& m) {
         py::gil_scoped_release release;
         return read_thumbnail_binary(bytes).thumbnail;
       },
-      py::arg("data"), "Parse thumb_<B>.skt bytes -> Thumbnail; FormatError when malformed or of an unknown version.");
+      py::arg("data"), doc::thumbnail::kThumbnailFromBinary);
 }
 
 }  // namespace skelform::python

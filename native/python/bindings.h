@@ -1,14 +1,17 @@
 // Shared helpers of the pybind11 layer (native/python/*.cpp). This layer only checks arrays,
-// converts types, releases the GIL and maps errors; no algorithm lives here (STYLE.md,
-// "a thin binding over a Python-free core").
+// converts types, releases the GIL and maps errors; no algorithm lives here (a thin binding
+// over a Python-free core).
 //
-// Other binding files (e.g. the thumbnail functions) define `void bind_xxx(py::module_& m)`
-// and module.cpp calls it from PYBIND11_MODULE.
+// module.cpp declares the module and calls one `void bind_<family>(py::module_& m)` per
+// family (bind_<family>.cpp); each piece below lives once, in bindings.cpp.
 #pragma once
 
+#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <exception>
 #include <memory>
@@ -18,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "docstrings.h"
 #include "skelform/core/errors.h"
 #include "skelform/core/mesh.h"
 #include "skelform/parts/pipeline.h"
@@ -26,6 +30,16 @@
 namespace skelform::python {
 
 namespace py = pybind11;
+
+// ---------------------------------------------------------------------------------------------
+// Array checks: every failure raises InvalidInputError (ValueError in Python).
+
+[[noreturn]] void invalid(const std::string& message);
+std::string dtype_name(const py::array& a);
+std::string shape_string(const py::array& a);  // "(2, 3)", "(4,)"
+// Anything array-like -> ndarray (lists are fine; their dtype is then checked like any other).
+py::array as_ndarray(py::handle obj, const char* name);
+char dtype_kind(const py::array& a);
 
 // ---------------------------------------------------------------------------------------------
 // Input arrays
@@ -141,11 +155,78 @@ struct PyDecomposeResult {
   std::vector<int32_t> triangle_face;                 // empty unless triangle_face was given
   int num_faces = 0;                                  // faces of the input (triangles when no map)
   double pipeline_ms = 0.0;                           // arrays in -> labels out, measured in the binding
-  py::dict arrays;                                    // name -> numpy array / value (see module.cpp)
+  py::dict arrays;                                    // name -> numpy array / value (see bind_parts.cpp)
 };
 
-// Implemented by the thumbnail binding file (added with the thumbnail issue); module.cpp calls
-// it once it exists.
+// ---------------------------------------------------------------------------------------------
+// Option structs: def_readwrite per field, plus a `_fields` tuple, keyword construction,
+// __repr__ and copying, so Python code (skelform.api) can introspect them.
+
+template <class T>
+class OptionClass {
+ public:
+  OptionClass(py::module_& m, const char* name, const char* doc) : cls_(m, name, doc) {}
+
+  template <class M>
+  OptionClass& field(const char* name, M T::*member, const char* doc) {
+    cls_.def_readwrite(name, member, doc);
+    names_.push_back(name);
+    return *this;
+  }
+
+  py::class_<T> finish() {
+    const std::vector<std::string> names = names_;
+    cls_.attr("_fields") = py::tuple(py::cast(names));
+    cls_.def(py::init([names](py::kwargs kwargs) {
+               py::object obj = py::cast(T{});
+               for (auto item : kwargs) {
+                 const std::string key = py::str(item.first);
+                 if (std::find(names.begin(), names.end(), key) == names.end())
+                   throw py::type_error("unknown option '" + key + "'; valid options: " +
+                                        py::str(py::cast(names)).cast<std::string>());
+                 obj.attr(key.c_str()) = item.second;
+               }
+               return obj.cast<T>();
+             }),
+             doc::options::kInit);
+    cls_.def("__repr__", [names](py::object self) {
+      std::string s = py::str(self.get_type().attr("__name__")).cast<std::string>() + "(";
+      for (std::size_t i = 0; i < names.size(); ++i)
+        s += (i ? ", " : "") + names[i] + "=" + py::repr(self.attr(names[i].c_str())).cast<std::string>();
+      return s + ")";
+    });
+    cls_.def("__copy__", [](const T& self) { return T(self); });
+    cls_.def("__deepcopy__", [](const T& self, py::dict) { return T(self); }, py::arg("memo"));
+    cls_.def("copy", [](const T& self) { return T(self); }, doc::options::kCopy);
+    cls_.def(
+        "__eq__",
+        [names](py::object a, py::object b) {
+          if (!py::isinstance(b, a.get_type())) return false;
+          for (const auto& n : names)
+            if (!a.attr(n.c_str()).equal(b.attr(n.c_str()))) return false;
+          return true;
+        },
+        py::is_operator());
+    return cls_;
+  }
+
+ private:
+  py::class_<T> cls_;
+  std::vector<std::string> names_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Exceptions: creates SkelformError and its subclasses in `m` and registers the translation of
+// the core's error hierarchy (core/errors.h) onto them, one to one.
+void register_exceptions(py::module_& m);
+
+// ---------------------------------------------------------------------------------------------
+// One binding function per family (bind_<family>.cpp), called by module.cpp in this order.
+void bind_core(py::module_& m);
+void bind_voxel(py::module_& m);
+void bind_skeleton(py::module_& m);
+void bind_parts(py::module_& m);
+void bind_io(py::module_& m);
 void bind_thumbnail(py::module_& m);
 
 }  // namespace skelform::python
