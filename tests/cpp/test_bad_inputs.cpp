@@ -1,10 +1,9 @@
-// Table-driven bad-input test (issue 4): every row is an input and the exact outcome the core
+// Table-driven bad-input test: every row is an input and the exact outcome the core
 // must give -- success with sane output, or one specific skelform error type. Anything else
 // (a crash, a sanitizer report, a foreign exception such as an OpenVDB or std:: error leaking
 // out, a wrong error type) fails the row. The rows cover the mesh entry point of Pipeline A
 // (decompose_mesh), the OFF/OBJ readers and, once they exist, the thumbnail stages and the
-// shape.json / thumb_*.json readers. The same table is the "bad-input table" of the closing
-// note of issue 4.
+// shape.json / thumb_*.json readers.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Cancellation and the memory cap at the largest allowed resolution (issue 4). Like OpenVDB's
+// Cancellation and the memory cap at the largest allowed resolution. Like OpenVDB's
 // testInterrupt: a worker thread runs the pipeline at resolution 512, another thread cancels
 // it through the CancelToken, and the call must unwind with CancelledError within 1 s -- in
 // every stage, not only between stages. A Blender user pressing Esc must never wait on a

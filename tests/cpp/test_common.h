@@ -155,7 +155,8 @@ inline std::string shared_data_dir() { return SKELFORM_SHARED_DATA; }
 
 inline bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
 
-// Path under ../shared/data; the test calling SKIP_IF_NO_SHARED_DATA(path) skips when absent.
+// Path under the shared test-data folder (shared_data_dir()); the test calling
+// SKIP_IF_NO_SHARED_DATA(path) skips when absent.
 inline std::string shared_data(const std::string& rel) { return shared_data_dir() + "/" + rel; }
 
 #define SKIP_IF_NO_SHARED_DATA(path)                                                  \

@@ -1,4 +1,4 @@
-// thumb_<B>.json and shape.json (SPEC "File formats"): exact round trips, deterministic bytes,
+// thumb_<B>.json and shape.json (docs/formats.md): exact round trips, deterministic bytes,
 // compact numbers, rejection of bad files, and the descriptor sizes at 7, 20 and 50 d-cylinders.
 #include <gtest/gtest.h>
 
@@ -188,8 +188,8 @@ TEST(DescriptorIo, FilesAndSizes) {
   save_shape(figure_shape(), dir + "/shape.json");
   EXPECT_EQ(write_shape_json(load_shape(dir + "/shape.json")), write_shape_json(figure_shape()));
   EXPECT_THROW(load_shape(dir + "/does-not-exist.json"), InvalidInputError);
-  // Sizes, printed for the report (issue targets: 450 / 850 / 2048 B at 7 / 20 / 50). In the
-  // SPEC format every part costs ~190 B of fixed structure (id, colour, frame, keys) plus one
+  // Sizes, printed for the report (targets: 450 / 850 / 2048 B at 7 / 20 / 50). In the
+  // JSON format every part costs ~190 B of fixed structure (id, colour, frame, keys) plus one
   // ~50 B ring object per d-cylinder; the bounds below guard against regressions.
   for (int budget : {7, 20, 50}) {
     const Thumbnail t = fit_budget(budget);

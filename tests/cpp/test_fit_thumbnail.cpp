@@ -57,7 +57,7 @@ TEST(FitThumbnail, ConeRadiiFallLinearly) {
   // Budget 1: the end radii of the cone.
   {
     // Keep the FitResult alive: a reference into the temporary was a heap-use-after-free
-    // under ASan (scripts/sanitize.sh, issue 4).
+    // under ASan (scripts/sanitize.sh).
     const FitResult r1 = fit(s, 1);
     const ThumbnailPart& p = r1.thumbnail.parts[0];
     EXPECT_NEAR(p.rings.front().ry, 10.0, 0.5);

@@ -276,7 +276,7 @@ TEST(Thinning, BoxBecomesOneLine) {
 }
 
 TEST(Thinning, EvenSizedBoxesKeepALine) {
-  // skimage's Lee94 deletes some even boxes entirely (ALGORITHM_NOTES.md); PK8 must not.
+  // skimage's Lee94 deletes some even boxes entirely (docs/algorithms.md); PK8 must not.
   for (const Voxel size : {Voxel{60, 40, 20}, Voxel{20, 20, 40}, Voxel{8, 8, 8}, Voxel{16, 6, 6}}) {
     VoxelGrid g = make_grid(size[0] + 4, size[1] + 4, size[2] + 4);
     skelform::test::fill_box(g, {2, 2, 2}, {size[0] + 1, size[1] + 1, size[2] + 1});

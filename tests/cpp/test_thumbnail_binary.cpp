@@ -75,7 +75,7 @@ TEST(ThumbnailBinary, SizeIsHeaderPlusPartsPlusRings) {
     const std::string bytes = write_thumbnail_binary(t);
     EXPECT_EQ(bytes.size(), 38 + 2 * t.dropped_parts.size() + 19 * t.parts.size() + 10 * rings);
   }
-  // The size targets, on a 6-part figure.
+  // The size targets (450 / 850 / 2048 B at 7 / 20 / 50 d-cylinders), on a 6-part figure.
   EXPECT_LE(write_thumbnail_binary(fitted(7)).size(), 450u);
   EXPECT_LE(write_thumbnail_binary(fitted(20)).size(), 850u);
   EXPECT_LE(write_thumbnail_binary(fitted(50)).size(), 2048u);

@@ -1,6 +1,6 @@
 // Thumbnail stages on a decomposition or a shape descriptor: fit -> d-cylinder mesh ->
 // thumb_*.json / shape.json write -> read -> write (see fuzz_decompose.cpp and
-// fuzz_descriptor_io.cpp). Compiled only once the thumbnail code (issue 3) is in the tree.
+// fuzz_descriptor_io.cpp).
 #pragma once
 
 #if __has_include("skelform/io/descriptor_io.h") && __has_include("skelform/thumbnail/fit_thumbnail.h") && \
@@ -56,7 +56,7 @@ inline void check_shape_round_trip(const ShapeDescriptor& s) {
   SKELFORM_FUZZ_CHECK(write_shape_json(read_shape_json(b)) == b);
 }
 
-// Fit at `budget` and check the promises of issue 3: the budget is never exceeded and every
+// Fit at `budget` and check the fit's promises: the budget is never exceeded and every
 // kept part has at least one d-cylinder. Non-positive budgets must be refused cleanly.
 inline void fit_and_check(const ShapeDescriptor& shape, int budget) {
   FitOptions fo;

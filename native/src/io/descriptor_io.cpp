@@ -1,4 +1,4 @@
-// Descriptor files (SPEC "File formats"). The writers build the text by hand (not through a
+// Descriptor files (docs/formats.md). The writers build the text by hand (not through a
 // JSON library's number printer) so the bytes are fixed by compact_number.h alone; the readers
 // parse with json_reader.h and validate every field they use (nlohmann::json only words the
 // messages of rejected files, as it always did).

@@ -109,7 +109,7 @@ PolygonMesh read_off(const std::string& text, const MeshReadOptions& options) {
   PolygonMesh mesh;
   // Reserve no more than the text can hold (a vertex line takes about 6 characters, "0 0 0\n";
   // a face line at least 8): a 30-byte file whose header claims 40 M vertices must not reserve
-  // a gigabyte before failing as truncated (issue 4, tests/cpp/test_bad_inputs.cpp).
+  // a gigabyte before failing as truncated (tests/cpp/test_bad_inputs.cpp).
   mesh.vertices.reserve(std::min<std::size_t>(std::size_t(nv), text.size() / 6) * 3);
   for (long long v = 0; v < nv; ++v) {
     if (!reader.next_nonempty(line))

@@ -1,4 +1,4 @@
-// Pipeline A stages 1-6 (SPEC.md): mesh -> solid -> curve skeleton -> skeleton graph ->
+// Pipeline A stages 1-6 (dissertation ch. 4): mesh -> solid -> curve skeleton -> skeleton graph ->
 // refined skeleton -> radii -> parts -> a label per input triangle.
 #include "skelform/parts/pipeline.h"
 

@@ -103,7 +103,7 @@ void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std
     std::size_t stride[3] = {1, std::size_t(nx), std::size_t(nx) * ny};
     tbb::parallel_for(tbb::blocked_range<int>(0, n1 * n2), [&](const tbb::blocked_range<int>& r) {
       // The three passes are most of this stage at 512^3: poll the token per chunk so a cancel
-      // returns within 1 s (tests/cpp/test_cancel.cpp, issue 4).
+      // returns within 1 s (tests/cpp/test_cancel.cpp).
       progress.check_cancel();
       std::vector<int32_t> lf(len), lfeat(len), of(len), ofeat(len);
       std::vector<int> v(len + 1);

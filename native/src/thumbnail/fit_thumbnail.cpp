@@ -286,9 +286,9 @@ void use_limbs(const ShapeDescriptor& shape, const FitOptions& options, std::vec
 
 // Still more parts than d-cylinders: merge the smallest part whose parent is a limb (not a
 // body) into that parent's unit (measured anew from both parts' slices, merge_part_shapes),
-// repeatedly. A merged ear or finger keeps part of its volume covered where dropping it would cover none
-// ("every significant part survives at 7 primitives", SPEC); what has no parent is dropped
-// below. Ties: the lower id merges first.
+// repeatedly. A merged ear or finger keeps part of its volume covered where dropping it would
+// cover none (every significant part should survive at 7 primitives); what has no parent is
+// dropped below. Ties: the lower id merges first.
 // merged_store keeps the merged shapes (stable addresses for `measurable`); returns the merges
 // as (part id, id of the unit now covering it).
 std::vector<std::array<int, 2>> merge_into_parent_limbs(const ShapeDescriptor& shape, const FitOptions& options,

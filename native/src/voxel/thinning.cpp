@@ -2,7 +2,7 @@
 // (DGCI'99, LNCS 1568, pp. 325-336; the dissertation's [44]). Curve thinning that preserves
 // topology (26-connected object, 6-connected background) and end points.
 //
-// Templates (ALGORITHM_NOTES.md): 7 base templates on the 3x3x3 neighbourhood, index
+// Templates (docs/algorithms.md, "Thinning templates"): 7 base templates on the 3x3x3 neighbourhood, index
 // x + 3y + 9z with p = (1,1,1), that delete p from the (0,0,0) corner side. The 6 axis
 // permutations fixing the (0,0,0)-(2,2,2) diagonal turn them into 22 distinct templates; the 8
 // subiterations apply these mirrored into the 8 octants, in the order (0,1,0), (1,0,1), (0,1,1),
@@ -14,7 +14,7 @@
 // Speed: every template needs a white 6-neighbour on its octant's side, so only border voxels
 // (object voxels with a background 6-neighbour) can ever match. We keep an explicit border list
 // and add the object 6-neighbours of each deleted voxel to it, so a pass costs O(border), not
-// O(grid) (ALGORITHM_NOTES.md: 80^3 in ~2 ms instead of 40 ms). Templates are evaluated as
+// O(grid) (docs/algorithms.md: 80^3 in ~2 ms instead of 40 ms). Templates are evaluated as
 // (black mask, white mask, x mask) triples on the 27-bit neighbourhood mask.
 #include "skelform/voxel/thinning.h"
 
@@ -40,14 +40,14 @@ struct Template {
 constexpr int kBit(int x, int y, int z) { return x + 3 * y + 9 * z; }
 
 // The seven base templates of Palágyi & Kuba 1999 for the (0,0,0)-side direction, as listed in
-// ALGORITHM_NOTES.md: 'O' black, 'o' white, 'x' at-least-one-black, '.' don't care.
+// docs/algorithms.md: 'O' black, 'o' white, 'x' at-least-one-black, '.' don't care.
 const char* const kBaseTemplates[7] = {
     "oooooooooooooOxoxxooooxxoxO", "ooooooooooxxoOxoxxoxxoxOoxx", "oooooooooxxxxOxxxxxxxxOxxxx",
     "ooooooooooo.oO....oo.ooO.O.", "oooooo.......O..O.....O....", "oo.oo........OO.O.....O....",
     "ooooooooO....O...O....O....",
 };
 
-// Mirror order of the 8 subiterations (ALGORITHM_NOTES.md).
+// Mirror order of the 8 subiterations (docs/algorithms.md).
 const int kMirrors[8][3] = {{0, 1, 0}, {1, 0, 1}, {0, 1, 1}, {1, 0, 0}, {0, 0, 1}, {1, 1, 0}, {0, 0, 0}, {1, 1, 1}};
 
 // Remaps template bits: new position of (x,y,z) is mirror(perm(x,y,z)).
@@ -184,7 +184,7 @@ bool is_simple_mask(uint32_t object) {
 }  // namespace
 
 // Exposed for the unit tests through a forward declaration: the number of distinct templates
-// per subiteration (22 per ALGORITHM_NOTES.md).
+// per subiteration (22, docs/algorithms.md).
 int thinning_template_count() { return int(directions()[0].templates.size()); }
 
 ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions& options, const Progress& progress) {

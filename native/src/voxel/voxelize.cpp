@@ -1,6 +1,6 @@
 // Stage 1 (§4.2): triangle mesh -> solid occupancy grid.
 //
-// Method (chosen for robustness first, then speed; ALGORITHM_NOTES.md "Voxelization"):
+// Method (chosen for robustness first, then speed; docs/algorithms.md, "Voxelization"):
 //
 // 1. Vertices are welded by exact position, then the mesh is classified. It is *watertight*
 //    when every undirected edge of a non-degenerate triangle is used by exactly two triangles

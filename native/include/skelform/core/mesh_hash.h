@@ -1,4 +1,4 @@
-// Identity of a source mesh for the shape descriptor (SPEC: "source mesh hash"), so a cached
+// Identity of a source mesh for the shape descriptor (its "mesh_hash", docs/formats.md), so a cached
 // shape.json can be matched to the mesh it was measured from.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Compact decimal numbers for the descriptor files (SPEC "File formats": <= 5 significant
+// Compact decimal numbers for the descriptor files (docs/formats.md: <= 5 significant
 // digits, shortest form, deterministic bytes). One formatter is the single source of truth:
 // the in-memory descriptors are quantised through it (quantize_*), so writing and reading back
 // a descriptor is lossless — the parsed doubles equal the in-memory ones bit for bit.

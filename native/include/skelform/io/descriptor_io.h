@@ -1,4 +1,4 @@
-// Stage 9 files (SPEC "File formats"): the thumbnail descriptor thumb_<B>.json
+// Stage 9 files (docs/formats.md): the thumbnail descriptor thumb_<B>.json
 // (format "skelform.thumbnail") and the shape descriptor shape.json (format "skelform.shape"),
 // both version 1. Writers give deterministic bytes: fixed key order, no spaces, compact numbers
 // (compact_number.h, <= 5 significant digits). Readers reject a wrong "format", an unknown major

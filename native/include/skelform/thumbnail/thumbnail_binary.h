@@ -1,8 +1,8 @@
 // Compact binary thumbnail descriptor (thumb_<B>.skt): the content of thumb_<B>.json in a
 // fixed little-endian layout, for shipping thumbnails where bytes count (a web gallery, an
-// asset-library index). Why a second encoding: the SPEC JSON spends its bytes on key names —
+// asset-library index). Why a second encoding: the JSON format spends its bytes on key names —
 // even a single part with 7 d-cylinders needs ~590 B of JSON at 3 significant digits — so the
-// size targets of the thumbnails issue (<= 450 / 850 / 2048 B at 7 / 20 / 50 d-cylinders) are out
+// size targets of the thumbnails (<= 450 / 850 / 2048 B at 7 / 20 / 50 d-cylinders) are out
 // of reach for it; this layout stores 19 B per part and 10 B per ring.
 //
 // Layout (all integers little-endian):

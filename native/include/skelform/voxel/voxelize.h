@@ -10,7 +10,7 @@
 namespace skelform {
 
 struct VoxelizeOptions {
-  int resolution = 80;  // cells along the longest side of the mesh bounds (SPEC: 16..512; §4.5 uses 80)
+  int resolution = 80;  // cells along the longest side of the mesh bounds (16..512; §4.5 uses 80)
   int border = 2;       // empty cells added on every side, so thinning and flood fills never touch the edge
   std::size_t memory_limit_bytes = std::size_t(4) << 30;  // refuse grids whose working set would exceed this
 };
