@@ -42,7 +42,8 @@ add_compile_options(-Wall -Wextra)
 set(SKELFORM_SRC ${CMAKE_CURRENT_SOURCE_DIR}/native/src)
 set(SKELFORM_CORE_FAMILY_SOURCES
   ${SKELFORM_SRC}/core/mesh.cpp
-  ${SKELFORM_SRC}/core/mesh_hash.cpp)
+  ${SKELFORM_SRC}/core/mesh_hash.cpp
+  ${SKELFORM_SRC}/core/triangle_area.cpp)
 set(SKELFORM_IO_SOURCES
   ${SKELFORM_SRC}/io/compact_number.cpp
   ${SKELFORM_SRC}/io/descriptor_io.cpp

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "skelform/core/errors.h"
+#include "skelform/core/triangle_area.h"
 
 namespace skelform {
 
@@ -30,15 +31,7 @@ void validate_mesh(const MeshView& mesh) {
       if (tri[c] < 0 || tri[c] >= n)
         throw InvalidInputError("triangle " + std::to_string(t) + " uses vertex index " + std::to_string(tri[c]) +
                                 " but the mesh has " + std::to_string(n) + " vertices");
-    if (!any_area) {
-      const double* a = mesh.vertices + 3 * tri[0];
-      const double* b = mesh.vertices + 3 * tri[1];
-      const double* d = mesh.vertices + 3 * tri[2];
-      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-      const double v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-      const double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2], cz = u[0] * v[1] - u[1] * v[0];
-      if (cx * cx + cy * cy + cz * cz > 0.0) any_area = true;
-    }
+    if (!any_area && triangle_area(mesh, t) > 0.0) any_area = true;
   }
   if (!any_area) throw InvalidInputError("every triangle of the mesh is degenerate (zero area): there is no surface to voxelize");
 }

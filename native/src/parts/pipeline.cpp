@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "skelform/core/errors.h"
+#include "skelform/core/triangle_area.h"
 
 namespace skelform {
 
@@ -119,17 +120,6 @@ class VoxelLabelLookup {
   std::vector<int32_t> field_;
   std::vector<std::size_t> frontier_;
 };
-
-double triangle_area(const MeshView& mesh, std::size_t t) {
-  const int32_t* tri = mesh.triangles + 3 * t;
-  const double* a = mesh.vertices + 3 * tri[0];
-  const double* b = mesh.vertices + 3 * tri[1];
-  const double* c = mesh.vertices + 3 * tri[2];
-  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
-  return 0.5 * std::sqrt(x * x + y * y + z * z);
-}
 
 // Vote with ties to the lowest id. votes: (label, weight) accumulated in a small vector.
 int majority(const std::vector<std::pair<int, double>>& votes) {
