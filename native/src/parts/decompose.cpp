@@ -129,6 +129,8 @@ class Decomposer {
                     double* delta1, double* child_radius) const;
   std::vector<int> skeleton_svs_of(int part) const;
   void run_frontier();
+  int merge_candidate(int j, int parent, const std::vector<int>& cand, const std::vector<int>& parent_svs) const;
+  void trim_group(int g, int j, int parent, bool merge, const std::vector<int>& parent_svs);
   void assign_svs_outside_groups();
   void split_turning_points();
   void finish(PartDecomposition& out);
@@ -503,6 +505,122 @@ void Decomposer::process_component(int base_group) {
   run_frontier();
 }
 
+// Merge candidate at joint j (Step 2.B): the most nearly parallel group among `cand` at an end
+// of the parent's skeleton, or -1. Base: ends tracked in is_base_end_; protruding parent: j is
+// the end of its polyline.
+int Decomposer::merge_candidate(int j, int parent, const std::vector<int>& cand,
+                                const std::vector<int>& parent_svs) const {
+  const bool parent_is_base = parts_[parent].is_base;
+  std::array<double, 3> dir{0, 0, 0};
+  bool at_end = false;
+  if (parent_is_base) {
+    if (is_base_end_[j]) {
+      at_end = true;
+      dir = base_end_dir_[j];
+    }
+  } else if (opt_.merge_below_base) {
+    const auto& pl = parts_[parent].polyline;
+    if (!pl.empty() && pl.back() == j && pl.size() >= 2) {
+      at_end = true;
+      dir = vsub(sk_.positions[pl.front()], sk_.positions[j]);
+    }
+  }
+  int merge_g = -1;
+  if (at_end) {
+    double best_angle = opt_.merge_angle_deg;
+    for (int g : cand) {
+      const std::vector<int> k = oriented(g, j);
+      if (k.size() < 2 || k.front() != j || k.back() == j) continue;
+      // Direction of the protruding skeleton: joint -> its nearest turning point, or the other end.
+      int tgt = int(k.size()) - 1;
+      const auto& tps = sk_.groups[g].turning_points;
+      const bool reversed = sk_.groups[g].svs.front() != j;
+      for (int tp : tps) {
+        const int pos = reversed ? int(k.size()) - 1 - tp : tp;
+        if (pos > 0 && pos < tgt) tgt = pos;
+      }
+      const double ang = angle_deg(dir, vsub(sk_.positions[k[tgt]], sk_.positions[j]));
+      if (ang >= best_angle) {
+        double delta1 = 0, child_r = 0;
+        find_boundary(k, parent_svs, Mode::Invalidate, -1, &delta1, &child_r);
+        // Choice: the base direction must mean something: a base skeleton shorter than
+        // merge_min_base_length x delta1 (a plier's hinge) has none, and nothing merges.
+        const double dir_len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+        if (child_r >= opt_.merge_min_radius_ratio * delta1 && dir_len >= opt_.merge_min_base_length * delta1) {
+          best_angle = ang + 1e-9;
+          merge_g = g;
+        }
+      }
+    }
+  }
+  return merge_g;
+}
+
+// Step 2.B for group g reached from joint j of part `parent`: k[1..b] up to its boundary go to
+// the parent (invalidated, or merged when `merge`), the remainder becomes a protruding part
+// whose far joint joins the frontier.
+void Decomposer::trim_group(int g, int j, int parent, bool merge, const std::vector<int>& parent_svs) {
+  const bool parent_is_base = parts_[parent].is_base;
+  std::vector<int> k = oriented(g, j);
+  if (k.empty()) return;
+  const int m = int(k.size()) - 1;
+  const bool reversed = sk_.groups[g].svs.front() != j;
+  std::vector<int> tpos;
+  for (int tp : sk_.groups[g].turning_points) {
+    const int pos = reversed ? m - tp : tp;
+    if (pos > 0 && pos < m) tpos.push_back(pos);
+  }
+  std::sort(tpos.begin(), tpos.end());
+  int b;
+  if (merge && !parent_is_base) {
+    b = m;  // continuation through a spurious joint: the whole group joins the parent limb
+  } else {
+    b = find_boundary(k, parent_svs, merge ? Mode::Merge : Mode::Invalidate, tpos.empty() ? -1 : tpos.front(), nullptr,
+                      nullptr);
+  }
+  // A far end already owned (the group closes a cycle) is never re-assigned.
+  const bool far_owned = owner_[k[m]] >= 0;
+  const int last = far_owned ? m - 1 : m;
+  b = std::min(b, last);
+  for (int i = 1; i <= b; ++i) {
+    if (owner_[k[i]] >= 0) continue;
+    owner_[k[i]] = parent;
+    invalid_[k[i]] = merge ? 0 : 1;
+  }
+  if (merge && !parent_is_base) {
+    auto& pl = parts_[parent].polyline;
+    const int base_len = int(pl.size()) - 1;  // position of j
+    for (int i = 1; i <= b; ++i) pl.push_back(k[i]);
+    for (int p : tpos)
+      if (p <= b) parts_[parent].turning.push_back(base_len + p);
+  }
+  if (b >= last) {
+    // Whole group consumed: its far joint joins the parent's frontier.
+    if (!far_owned && b == m) {
+      if (merge && parent_is_base) {
+        is_base_end_[k[m]] = 1;
+        base_end_dir_[k[m]] = vsub(sk_.positions[j], sk_.positions[k[m]]);
+      }
+      if (merge && parent_is_base) is_base_end_[j] = 0;
+      frontier_.push_back({k[m], parent});
+    }
+    return;
+  }
+  if (merge && parent_is_base) is_base_end_[j] = 0;
+  // The remainder k[b+1..last] is a protruding part.
+  const int q = int(parts_.size());
+  parts_.push_back(Part{});
+  parts_[q].parent = parent;
+  for (int i = b + 1; i <= last; ++i) {
+    if (owner_[k[i]] >= 0) continue;
+    owner_[k[i]] = q;
+    parts_[q].polyline.push_back(k[i]);
+  }
+  for (int p : tpos)
+    if (p > b + 0 && p < last) parts_[q].turning.push_back(p - (b + 1));
+  if (!far_owned) frontier_.push_back({k[m], q});
+}
+
 void Decomposer::run_frontier() {
   while (!frontier_.empty()) {
     progress_.check_cancel();
@@ -512,117 +630,13 @@ void Decomposer::run_frontier() {
     for (int g : groups_of_sv_[j])
       if (!group_done_[g]) cand.push_back(g);
     if (cand.empty()) continue;
-    const bool parent_is_base = parts_[parent].is_base;
     // The parent's skeleton at the time the joint is reached.
     const std::vector<int> parent_svs = skeleton_svs_of(parent);
-
-    // Merge candidate: the most nearly parallel group at an end of the parent's skeleton.
-    // Base: ends tracked in is_base_end_; protruding parent: j is the end of its polyline.
-    std::array<double, 3> dir{0, 0, 0};
-    bool at_end = false;
-    if (parent_is_base) {
-      if (is_base_end_[j]) {
-        at_end = true;
-        dir = base_end_dir_[j];
-      }
-    } else if (opt_.merge_below_base) {
-      const auto& pl = parts_[parent].polyline;
-      if (!pl.empty() && pl.back() == j && pl.size() >= 2) {
-        at_end = true;
-        dir = vsub(sk_.positions[pl.front()], sk_.positions[j]);
-      }
-    }
-    int merge_g = -1;
-    if (at_end) {
-      double best_angle = opt_.merge_angle_deg;
-      for (int g : cand) {
-        const std::vector<int> k = oriented(g, j);
-        if (k.size() < 2 || k.front() != j || k.back() == j) continue;
-        // Direction of the protruding skeleton: joint -> its nearest turning point, or the other end.
-        int tgt = int(k.size()) - 1;
-        const auto& tps = sk_.groups[g].turning_points;
-        const bool reversed = sk_.groups[g].svs.front() != j;
-        for (int tp : tps) {
-          const int pos = reversed ? int(k.size()) - 1 - tp : tp;
-          if (pos > 0 && pos < tgt) tgt = pos;
-        }
-        const double ang = angle_deg(dir, vsub(sk_.positions[k[tgt]], sk_.positions[j]));
-        if (ang >= best_angle) {
-          double delta1 = 0, child_r = 0;
-          find_boundary(k, parent_svs, Mode::Invalidate, -1, &delta1, &child_r);
-          // Choice: the base direction must mean something: a base skeleton shorter than
-          // merge_min_base_length x delta1 (a plier's hinge) has none, and nothing merges.
-          const double dir_len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
-          if (child_r >= opt_.merge_min_radius_ratio * delta1 && dir_len >= opt_.merge_min_base_length * delta1) {
-            best_angle = ang + 1e-9;
-            merge_g = g;
-          }
-        }
-      }
-    }
-
+    const int merge_g = merge_candidate(j, parent, cand, parent_svs);
     for (int g : cand) {
       if (group_done_[g]) continue;
       group_done_[g] = 1;
-      std::vector<int> k = oriented(g, j);
-      if (k.empty()) continue;
-      const int m = int(k.size()) - 1;
-      const bool reversed = sk_.groups[g].svs.front() != j;
-      std::vector<int> tpos;
-      for (int tp : sk_.groups[g].turning_points) {
-        const int pos = reversed ? m - tp : tp;
-        if (pos > 0 && pos < m) tpos.push_back(pos);
-      }
-      std::sort(tpos.begin(), tpos.end());
-      const bool merge = g == merge_g;
-      int b;
-      if (merge && !parent_is_base) {
-        b = m;  // continuation through a spurious joint: the whole group joins the parent limb
-      } else {
-        b = find_boundary(k, parent_svs, merge ? Mode::Merge : Mode::Invalidate, tpos.empty() ? -1 : tpos.front(), nullptr,
-                          nullptr);
-      }
-      // A far end already owned (the group closes a cycle) is never re-assigned.
-      const bool far_owned = owner_[k[m]] >= 0;
-      const int last = far_owned ? m - 1 : m;
-      b = std::min(b, last);
-      for (int i = 1; i <= b; ++i) {
-        if (owner_[k[i]] >= 0) continue;
-        owner_[k[i]] = parent;
-        invalid_[k[i]] = merge ? 0 : 1;
-      }
-      if (merge && !parent_is_base) {
-        auto& pl = parts_[parent].polyline;
-        const int base_len = int(pl.size()) - 1;  // position of j
-        for (int i = 1; i <= b; ++i) pl.push_back(k[i]);
-        for (int p : tpos)
-          if (p <= b) parts_[parent].turning.push_back(base_len + p);
-      }
-      if (b >= last) {
-        // Whole group consumed: its far joint joins the parent's frontier.
-        if (!far_owned && b == m) {
-          if (merge && parent_is_base) {
-            is_base_end_[k[m]] = 1;
-            base_end_dir_[k[m]] = vsub(sk_.positions[j], sk_.positions[k[m]]);
-          }
-          if (merge && parent_is_base) is_base_end_[j] = 0;
-          frontier_.push_back({k[m], parent});
-        }
-        continue;
-      }
-      if (merge && parent_is_base) is_base_end_[j] = 0;
-      // The remainder k[b+1..last] is a protruding part.
-      const int q = int(parts_.size());
-      parts_.push_back(Part{});
-      parts_[q].parent = parent;
-      for (int i = b + 1; i <= last; ++i) {
-        if (owner_[k[i]] >= 0) continue;
-        owner_[k[i]] = q;
-        parts_[q].polyline.push_back(k[i]);
-      }
-      for (int p : tpos)
-        if (p > b + 0 && p < last) parts_[q].turning.push_back(p - (b + 1));
-      if (!far_owned) frontier_.push_back({k[m], q});
+      trim_group(g, j, parent, g == merge_g, parent_svs);
     }
   }
 }
