@@ -42,7 +42,8 @@ add_compile_options(-Wall -Wextra)
 set(SKELFORM_SRC ${CMAKE_CURRENT_SOURCE_DIR}/native/src)
 set(SKELFORM_CORE_FAMILY_SOURCES
   ${SKELFORM_SRC}/core/mesh.cpp
-  ${SKELFORM_SRC}/core/mesh_hash.cpp)
+  ${SKELFORM_SRC}/core/mesh_hash.cpp
+  ${SKELFORM_SRC}/core/triangle_area.cpp)
 set(SKELFORM_IO_SOURCES
   ${SKELFORM_SRC}/io/compact_number.cpp
   ${SKELFORM_SRC}/io/descriptor_io.cpp
@@ -63,11 +64,17 @@ set(SKELFORM_SKELETON_SOURCES
   ${SKELFORM_SRC}/skeleton/surface_radii.cpp)
 set(SKELFORM_PARTS_SOURCES
   ${SKELFORM_SRC}/parts/decompose.cpp
+  ${SKELFORM_SRC}/parts/detail/shortest_paths.cpp
   ${SKELFORM_SRC}/parts/pipeline.cpp)
 set(SKELFORM_THUMBNAIL_SOURCES
   ${SKELFORM_SRC}/thumbnail/dcylinder.cpp
+  ${SKELFORM_SRC}/thumbnail/detail/part_slices.cpp
+  ${SKELFORM_SRC}/thumbnail/detail/surface_sampler.cpp
+  ${SKELFORM_SRC}/thumbnail/ellipse_measurements.cpp
   ${SKELFORM_SRC}/thumbnail/fit_thumbnail.cpp
   ${SKELFORM_SRC}/thumbnail/measure_parts.cpp
+  ${SKELFORM_SRC}/thumbnail/merge_part_shapes.cpp
+  ${SKELFORM_SRC}/thumbnail/shape_descriptor.cpp
   ${SKELFORM_SRC}/thumbnail/thumbnail_binary.cpp)
 
 add_library(skelform_core STATIC
@@ -120,10 +127,19 @@ if(SKELFORM_BUILD_PYTHON)
   set(Python_EXECUTABLE /usr/bin/python3)
   find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module NumPy)
   find_package(pybind11 2.10 REQUIRED CONFIG)
+  # module.cpp declares the module; one bind_<family>.cpp per family; bindings.cpp holds the
+  # shared converters, progress bridge and exception translation.
+  set(SKELFORM_PY ${CMAKE_CURRENT_SOURCE_DIR}/native/python)
   pybind11_add_module(_native MODULE
-    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/module.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_thumbnail.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/native/python/bind_sketch.cpp)
+    ${SKELFORM_PY}/module.cpp
+    ${SKELFORM_PY}/bindings.cpp
+    ${SKELFORM_PY}/bind_core.cpp
+    ${SKELFORM_PY}/bind_io.cpp
+    ${SKELFORM_PY}/bind_voxel.cpp
+    ${SKELFORM_PY}/bind_skeleton.cpp
+    ${SKELFORM_PY}/bind_parts.cpp
+    ${SKELFORM_PY}/bind_thumbnail.cpp
+    ${SKELFORM_PY}/bind_sketch.cpp)
   target_link_libraries(_native PRIVATE skelform_core skelform_sketch)
 endif()
 

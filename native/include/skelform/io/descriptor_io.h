@@ -1,4 +1,4 @@
-// Stage 9 files (SPEC "File formats"): the thumbnail descriptor thumb_<B>.json
+// Stage 9 files (docs/formats.md): the thumbnail descriptor thumb_<B>.json
 // (format "skelform.thumbnail") and the shape descriptor shape.json (format "skelform.shape"),
 // both version 1. Writers give deterministic bytes: fixed key order, no spaces, compact numbers
 // (compact_number.h, <= 5 significant digits). Readers reject a wrong "format", an unknown major
@@ -31,7 +31,7 @@
 #include <string>
 
 #include "skelform/thumbnail/fit_thumbnail.h"
-#include "skelform/thumbnail/measure_parts.h"
+#include "skelform/thumbnail/shape_descriptor.h"
 
 namespace skelform {
 
