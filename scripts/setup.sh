@@ -26,6 +26,7 @@ PACKAGES=(
   clang libclang-rt-14-dev   # libFuzzer and sanitizer runtimes (hardening builds)
   ccache                     # rebuilds after a checkout change (CI on a machine that built before)
   patchelf                   # scripts/package_extension.py: the run path of the extension's module
+  python3-distributed        # batch --scheduler: Dask distributed (scheduler, worker, client)
 )
 
 missing=()

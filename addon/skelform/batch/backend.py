@@ -22,6 +22,11 @@ class Backend:
     render_proxy_png: Optional[Callable] = None
     # argv prefix that runs this batch command again (worker processes); None: no isolation
     worker_command: Optional[List[str]] = None
+    # argv prefix of a plain-Python worker, for cluster tasks that need no Blender (None: the
+    # cluster worker's own `python -m skelform.batch`); () -> None before each model of a
+    # long-lived worker (Blender: empty the file). batch.pool, batch.dask_runner.
+    plain_worker_command: Optional[List[str]] = None
+    reset: Optional[Callable] = None
     read_native: Callable = read_native_mesh
     decompose: Callable = decompose
     # () -> None or raises BatchError: checked once before any model (a missing native module

@@ -2,11 +2,12 @@
 
 import argparse
 import dataclasses
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
 
 from .. import thumbnail
 from ..core.pipeline import RESOLUTION_MAX, RESOLUTION_MIN
 from .inputs import ALL_EXTENSIONS
+from .shards import parse_shard, shard_report_name
 
 # Formats the batch command can write: seg (parts.seg), json (skeleton.json, shape.json,
 # thumb_<B>.json), skt (thumb_<B>.skt, the compact binary descriptor), glb, obj, png.
@@ -33,6 +34,14 @@ class BatchOptions:
     # Internal: run exactly one model (the parent's isolation), write its record here.
     worker_record: Optional[str] = None
     worker_name: Optional[str] = None
+    # Scale-out (README "Scale-out"): shard (i, N) of the inputs; a Dask scheduler address and
+    # the models per task; models a long-lived worker takes before it is replaced (0: no limit,
+    # 1: one process per model). worker_serve: internal, a long-lived worker (batch.pool).
+    shard: Optional[Tuple[int, int]] = None
+    scheduler: Optional[str] = None
+    chunk_size: int = 4
+    models_per_worker: int = 0
+    worker_serve: bool = False
 
     def pipeline_options(self):
         """Options that change the results; a model is up to date only if these match."""
@@ -42,7 +51,12 @@ class BatchOptions:
         return opts
 
     def isolated(self):
-        return self.worker_record is None and (self.jobs > 1 or self.timeout_per_model is not None)
+        return (self.worker_record is None and not self.worker_serve
+                and (self.jobs > 1 or self.timeout_per_model is not None))
+
+    def report_name(self):
+        """report.json, or report.shard-<i>-of-<N>.json for a shard (merged by merge-reports)."""
+        return "report.json" if self.shard is None else shard_report_name(self.shard)
 
 
 def _formats(text):
@@ -82,6 +96,18 @@ def _positive_int(text):
 def _positive_float(text):
     return _number(text, float, "expected a number of seconds, got {text!r}", lambda v: v > 0,
                    "expected a positive number of seconds, got {text!r}")
+
+
+def _shard(text):
+    try:
+        return parse_shard(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e))
+
+
+def _non_negative_int(text):
+    return _number(text, int, "expected an integer >= 0, got {text!r}", lambda v: v >= 0,
+                   "expected an integer >= 0, got {value}")
 
 
 def _budgets(text):
@@ -124,6 +150,18 @@ def build_parser(prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS):
     ap.add_argument("--timeout-per-model", type=_positive_float, default=None, metavar="SECONDS",
                     help="run each model in a worker process and give up on it after this long")
     ap.add_argument("--force", action="store_true", help="recompute models whose outputs are up to date")
+    ap.add_argument("--shard", type=_shard, default=None, metavar="i/N",
+                    help="process only shard i (0-based) of N: a slice fixed by a hash of each file's path "
+                         "relative to the inputs' common folder; writes DIR/report.shard-i-of-N.json "
+                         "(merge them: python3 -m skelform.batch merge-reports --output DIR)")
+    ap.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                    help="run the models on an existing Dask cluster (outputs in the shared DIR)")
+    ap.add_argument("--chunk-size", type=_positive_int, default=4, metavar="K",
+                    help="with --scheduler: models per cluster task (default 4)")
+    ap.add_argument("--models-per-worker", type=_non_negative_int, default=0, metavar="K",
+                    help="with --jobs/--timeout-per-model: models a worker process handles before it is "
+                         "replaced (default 0: no limit; 1: a new process per model)")
+    ap.add_argument("--worker-serve", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--worker-record", help=argparse.SUPPRESS)
     ap.add_argument("--worker-name", help=argparse.SUPPRESS)
     return ap
@@ -134,4 +172,6 @@ def parse_args(argv, prog="batch_thumbnails.py", default_formats=DEFAULT_FORMATS
     return BatchOptions(inputs=list(ns.input), output=ns.output, resolution=ns.resolution, formats=ns.formats,
                         render_size=ns.render_size, jobs=ns.jobs, timeout_per_model=ns.timeout_per_model,
                         force=ns.force, up_axis=ns.up_axis, budgets=ns.budgets, weights=ns.weights,
-                        worker_record=ns.worker_record, worker_name=ns.worker_name)
+                        worker_record=ns.worker_record, worker_name=ns.worker_name, shard=ns.shard,
+                        scheduler=ns.scheduler, chunk_size=ns.chunk_size, models_per_worker=ns.models_per_worker,
+                        worker_serve=ns.worker_serve)

@@ -111,8 +111,8 @@ def _describe(e):
 # Up-to-date check
 
 
-def load_previous_report(output):
-    path = os.path.join(output, "report.json")
+def load_previous_report(output, filename="report.json"):
+    path = os.path.join(output, filename)
     try:
         with open(path) as f:
             doc = json.load(f)

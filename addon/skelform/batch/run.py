@@ -10,14 +10,15 @@ from .backend import Backend, native_preflight
 from .cli import parse_args
 from .inputs import ModelInput, discover_inputs
 from .model import load_previous_report, new_record, process_model, up_to_date
+from .shards import shard_models
 from .workers import run_isolated
 
 REPORT_FORMAT = "skelform.batch_report"
 REPORT_VERSION = 1
 
 
-def write_report(output, records):
-    atomic_write_json(os.path.join(output, "report.json"),
+def write_report(output, records, filename="report.json"):
+    atomic_write_json(os.path.join(output, filename),
                       {"format": REPORT_FORMAT, "version": REPORT_VERSION, "models": records}, indent=1)
 
 
@@ -27,7 +28,14 @@ def run_batch(options, backend=None):
     if backend.preflight is not None:
         backend.preflight()
     os.makedirs(options.output, exist_ok=True)
+    if options.worker_serve:  # a long-lived worker: models come on stdin (batch.pool)
+        from .pool import serve
+
+        return serve(options, backend)
     models, missing = discover_inputs(options.inputs)
+    if options.shard is not None and options.worker_record is None:
+        models = shard_models(models, options.shard)
+        missing = missing if options.shard[0] == 0 else []  # listed once, by shard 0
 
     if options.worker_record is not None:  # one model inside a worker process
         if len(models) != 1:
@@ -48,6 +56,8 @@ def run_batch(options, backend=None):
     if not models and not missing:
         backend.log("skelform batch: no input files found")
     previous = {} if options.force else load_previous_report(options.output)
+    if options.shard is not None and not options.force:  # the merged report, then this shard's
+        previous.update(load_previous_report(options.output, options.report_name()))
 
     todo = []
     for m in models:
@@ -61,14 +71,22 @@ def run_batch(options, backend=None):
     def on_record(rec):
         records.append(rec)
         records.sort(key=lambda r: order.get(r["input"], -1))
-        write_report(options.output, records)
+        write_report(options.output, records, options.report_name())
         status = "ok" if rec["error"] is None else "FAILED: " + rec["error"]
         backend.log(f"[{len(records)}/{len(models) + len(missing)}] {rec['name']}: faces={rec['faces']} "
                     f"parts={rec['parts']} pipeline_ms={rec['pipeline_ms']} {status}")
 
-    write_report(options.output, records)
-    if options.isolated() and todo:
-        run_isolated(todo, options, backend, on_record)
+    write_report(options.output, records, options.report_name())
+    if options.scheduler and todo:  # an existing Dask cluster (batch.dask_runner)
+        from .dask_runner import run_on_cluster
+
+        run_on_cluster(todo, options, backend, on_record)
+    elif options.isolated() and todo and options.models_per_worker == 1:
+        run_isolated(todo, options, backend, on_record)  # a new process per model
+    elif options.isolated() and todo:
+        from .pool import run_pool
+
+        run_pool(todo, options, backend, on_record)  # long-lived workers
     else:
         for m in todo:
             # In-process, a native crash ends the whole run; the placeholder makes report.json
@@ -76,14 +94,15 @@ def run_batch(options, backend=None):
             placeholder = new_record(m)
             placeholder["error"] = ("interrupted: the batch process ended while processing this model "
                                     "(crash or kill); rerun with --timeout-per-model to isolate it")
-            write_report(options.output, sorted(records + [placeholder], key=lambda r: order.get(r["input"], -1)))
+            write_report(options.output, sorted(records + [placeholder], key=lambda r: order.get(r["input"], -1)),
+                         options.report_name())
             on_record(process_model(m, options, backend))
 
     records.sort(key=lambda r: order.get(r["input"], -1))
-    write_report(options.output, records)
+    write_report(options.output, records, options.report_name())
     failed = [r for r in records if r["error"] is not None]
     backend.log(f"skelform batch: {len(records) - len(failed)} ok, {len(failed)} failed; "
-                f"report: {os.path.join(os.path.abspath(options.output), 'report.json')}")
+                f"report: {os.path.join(os.path.abspath(options.output), options.report_name())}")
     return 1 if failed else 0
 
 

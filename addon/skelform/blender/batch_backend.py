@@ -23,7 +23,7 @@ def worker_command(script_path):
 
 def make_backend(script_path, **overrides):
     fields = dict(read_foreign=mesh_io.import_file, render_png=render_png, worker_command=worker_command(script_path),
-                  preflight=batch.native_preflight,
+                  preflight=batch.native_preflight, reset=mesh_io.clear_scene_data,
                   export_proxy_glb=proxy.backend_export_glb, render_proxy_png=proxy.backend_render_png)
     fields.update(overrides)
     return batch.Backend(**fields)
