@@ -33,6 +33,7 @@ from .inputs import BLENDER_EXTENSIONS, ModelInput
 from .model import new_record
 
 BLENDER_FORMATS = ("png", "glb")
+CONNECT_TIMEOUT_S = 30.0  # to reach the scheduler
 
 
 def needs_blender(models, options):
@@ -101,7 +102,7 @@ def run_on_cluster(models, options, backend, on_record, client=None):
     own = client is None
     if own:
         try:
-            client = Client(options.scheduler, timeout=30, set_as_default=False)
+            client = Client(options.scheduler, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
         except Exception as e:  # OSError, TimeoutError: no scheduler there
             raise BatchError(f"cannot reach the Dask scheduler at {options.scheduler}: {e}")
     argv = _task_argv(options)
