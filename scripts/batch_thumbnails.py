@@ -5,7 +5,8 @@ proxies thumb_<B>.json / .glb / .obj / .png per model (docs/formats.md) and repo
         --python scripts/batch_thumbnails.py -- --input PATH... --output DIR \
         [--budgets 7,20,50] [--weights w1,w2,w3] [--formats json,skt,glb,obj,png,seg] \
         [--resolution 80] [--render-size 512] \
-        [--jobs N] [--timeout-per-model SECONDS] [--force]
+        [--jobs N] [--timeout-per-model SECONDS] [--models-per-worker K] [--force] \
+        [--shard i/N] [--scheduler tcp://HOST:PORT] [--chunk-size K]
 
 Exit status 0 when every model succeeded, 1 when any failed (each failure is in report.json),
 2 for bad arguments. The logic lives in addon/skelform/batch/ (bpy-free) and

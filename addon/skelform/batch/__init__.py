@@ -6,7 +6,9 @@ everything here is testable with plain Python and a fake decomposition.
 
 Modules: cli (arguments -> BatchOptions), inputs (discovery, names), backend (what the host
 provides), outputs (file names, the one table of writers, OBJ/MTL text), model (one model,
-up-to-date check), workers (isolated subprocess runs), run (the whole run, report.json).
+up-to-date check), workers (one subprocess per model), pool (long-lived worker processes),
+shards (--shard i/N), report_merge (merge-reports), dask_runner (--scheduler: a Dask cluster),
+run (the whole run, report.json).
 
 Entry point: scripts/batch_thumbnails.py (inside Blender). Run flow:
 
