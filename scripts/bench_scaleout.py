@@ -77,6 +77,23 @@ def worker_startup(command, out, env=None):
     return time.monotonic() - t0
 
 
+def report_rewrite_seconds(records, work):
+    """Seconds to rewrite DIR/report.json holding `records` models like a real one: the client
+    rewrites it after every model, so at M models it caps the run at 1/t(M) models per second."""
+    from skelform.batch import write_report
+
+    rec = {"name": "m", "input": "/library/some/folder/model.off", "faces": 12736, "parts": 14,
+           "timings_ms": {k: 12.345 for k in ("voxelize", "thin", "segment", "measure", "fit_7", "fit_20", "fit_50")},
+           "pipeline_ms": 193.795, "error": None, "source_sha256": "0" * 64, "options": {"resolution": 64},
+           "io_ms": {"read": 3.2, "seg": 1.1, "json": 4.5}, "outputs": ["parts.seg", "skeleton.json"] * 4,
+           "total_ms": 250.0, "descriptor_bytes": {"7": 1000, "20": 2500, "50": 6000}}
+    recs = [dict(rec, name=f"m{k}", input=f"/library/{k}.off") for k in range(records)]
+    os.makedirs(work, exist_ok=True)
+    t0 = time.monotonic()
+    write_report(work, recs)
+    return time.monotonic() - t0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--models", type=int, default=12)
@@ -113,6 +130,7 @@ def main():
         serial, batched = task_overhead(cluster.address)
         py_start = worker_startup([sys.executable, "-m", "skelform.batch"], os.path.join(work, "w"), env=env)
         bl_start = worker_startup(BATCH, os.path.join(work, "w"), env=env)
+        rewrite = {m: report_rewrite_seconds(m, os.path.join(work, "r")) for m in (1000, 10000)}
     finally:
         if cluster is not None:
             cluster.close()
@@ -127,6 +145,8 @@ def main():
     print(f"  scheduler round trip of an empty task: {serial * 1000:.1f} ms one at a time, "
           f"{batched * 1000:.1f} ms per task when many are in flight")
     print(f"  worker process start-up per task: plain Python {py_start:.2f} s, Blender {bl_start:.2f} s")
+    print("  report.json rewrite (after every model, by the submitting command): "
+          + ", ".join(f"{t * 1000:.0f} ms at {m} models" for m, t in rewrite.items()))
     # Estimate: a machine does r models/s in long-lived workers; a task of k models costs
     # start-up s + k/r; the scheduler handles about 1/batched tasks/s; shared storage takes B bytes/s.
     rate = {st: max(r for (lab, st2, r, _) in rows if st2 == st and lab.startswith("long-lived")) / 60.0
@@ -142,6 +162,11 @@ def main():
               f"({sizes[st] / 1e3:.0f} kB/model: ~{storage_cap * 60:.0f} models/min at 100 MB/s) is reached, "
               f"i.e. N ~ {min(sched_cap, storage_cap) / (per_worker * 2):.0f} machines; larger chunks move the "
               f"scheduler bound up (k x) and spread start-up ({start:.1f} s) over more models")
+    t10k = rewrite[10000]
+    print(f"  report.json: one file rewritten whole ({t10k * 1000:.0f} ms at 10000 models, growing linearly); "
+          f"batch.run rewrites it only when the last rewrite took under a tenth of the time since, so it costs "
+          f"the submitting command at most ~10% and lags by up to ~{10 * t10k:.0f} s at 10000 models: at library "
+          f"scale (10^5 models) the one submitting process and the one report, not the scheduler, bound a run")
     return 0
 
 

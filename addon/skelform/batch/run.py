@@ -3,6 +3,7 @@ process or in workers), keep DIR/report.json current (bpy-free)."""
 
 import os
 import sys
+import time
 
 from ..core.errors import BatchError
 from ..core.files import atomic_write_json
@@ -68,10 +69,20 @@ def run_batch(options, backend=None):
         else:
             todo.append(m)
 
+    # report.json is rewritten whole, which takes seconds past ~10000 models (scripts/
+    # bench_scaleout.py): after a model it is rewritten only if the last rewrite took under a
+    # tenth of the time since, so at most ~10% of the run goes into it; small runs still get it
+    # after every model, and the rewrite at the end lists every model.
+    last_write = {"at": 0.0, "took": 0.0}
+
     def on_record(rec):
         records.append(rec)
-        records.sort(key=lambda r: order.get(r["input"], -1))
-        write_report(options.output, records, options.report_name())
+        t0 = time.monotonic()
+        if t0 - last_write["at"] >= 10.0 * last_write["took"]:
+            records.sort(key=lambda r: order.get(r["input"], -1))
+            write_report(options.output, records, options.report_name())
+            last_write["at"] = time.monotonic()
+            last_write["took"] = last_write["at"] - t0
         status = "ok" if rec["error"] is None else "FAILED: " + rec["error"]
         backend.log(f"[{len(records)}/{len(models) + len(missing)}] {rec['name']}: faces={rec['faces']} "
                     f"parts={rec['parts']} pipeline_ms={rec['pipeline_ms']} {status}")
