@@ -63,13 +63,19 @@ def serve(options, backend):
     return 0
 
 
-def _die_with_parent():
-    """preexec_fn: SIGKILL this child when the process that started it dies (Linux prctl
-    PR_SET_PDEATHSIG), so a cluster worker that is killed leaves no batch process behind."""
+def _die_with_parent_hook():
+    """A preexec_fn that SIGKILLs the child when the process that started it dies (Linux prctl
+    PR_SET_PDEATHSIG), so a cluster worker that is killed leaves no batch process behind. libc
+    is loaded here, in the parent, so the child only makes the one call after fork."""
     try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
     except (OSError, AttributeError):
-        pass
+        return None
+
+    def hook():
+        prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+    return hook
 
 
 class _Worker:
@@ -79,7 +85,7 @@ class _Worker:
         # Own process group, so a kill also ends anything the worker started.
         self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=self.log, stderr=subprocess.STDOUT,
                                      start_new_session=True, env=env,
-                                     preexec_fn=_die_with_parent if die_with_parent else None)
+                                     preexec_fn=_die_with_parent_hook() if die_with_parent else None)
         self.spawned = time.monotonic()
         self.done = 0
         self.job = None  # dict(model, rec, sent, began, log_offset)
