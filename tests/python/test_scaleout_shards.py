@@ -110,3 +110,32 @@ def test_merge_reports_missing_shard_and_duplicates(library, tmp_path):
     records, problems = report_merge.merge_reports(str(out), [a, a])
     assert problems and all("kept the first" in p for p in problems)
     assert len(records) == len(report_merge.read_report(a))
+
+
+def test_report_rewrite_throttled_when_it_is_slow(tmp_path, monkeypatch):
+    """batch.run rewrites report.json after a model only when the last rewrite took under a
+    tenth of the time since: a slow (large) report is rewritten far less often than once per
+    model, and the final report still lists every model."""
+    from skelform.batch import run as run_module
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    for k in range(16):
+        (lib / f"m{k:02d}.obj").write_text("ok")
+    real = run_module.write_report
+    after_model = []
+
+    def slow_write(output, records, filename="report.json"):
+        import time
+        time.sleep(0.1)  # as a report of ~1000 models takes
+        if not any(str(r.get("error") or "").startswith("interrupted") for r in records):
+            after_model.append(len(records))
+        real(output, records, filename)
+
+    monkeypatch.setattr(run_module, "write_report", slow_write)
+    out = tmp_path / "out"
+    assert batch.run_batch(parse("--input", lib, "--output", out, "--formats", "seg"), backend()) == 0
+    # the first write (empty), a few after models (not 16), the final one
+    assert after_model[0] == 0 and after_model[-1] == 16
+    assert 1 <= len(after_model) - 2 <= 6, after_model
+    assert len(json.load(open(out / "report.json"))["models"]) == 16
