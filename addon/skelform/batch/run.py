@@ -8,6 +8,7 @@ from ..core.errors import BatchError
 from ..core.files import atomic_write_json
 from .backend import Backend, native_preflight
 from .cli import parse_args
+from .gallery import write_gallery
 from .inputs import ModelInput, discover_inputs
 from .model import load_previous_report, new_record, process_model, up_to_date
 from .workers import run_isolated
@@ -81,6 +82,9 @@ def run_batch(options, backend=None):
 
     records.sort(key=lambda r: order.get(r["input"], -1))
     write_report(options.output, records)
+    gallery = write_gallery(options.output, records, options)  # DIR/index.html (docs/gallery.md)
+    if gallery:
+        backend.log(f"skelform batch: gallery: {os.path.abspath(gallery)}")
     failed = [r for r in records if r["error"] is not None]
     backend.log(f"skelform batch: {len(records) - len(failed)} ok, {len(failed)} failed; "
                 f"report: {os.path.join(os.path.abspath(options.output), 'report.json')}")

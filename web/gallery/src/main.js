@@ -1,0 +1,303 @@
+// Skelform web gallery (docs/gallery.md; dissertation §3.2.4, Fig. 3.12: the online process
+// downloads only the thumbnail descriptors and reconstructs the d-cylinders client-side).
+// Data: window.SKELFORM_GALLERY from gallery_data.js (written by addon/skelform/batch/gallery.py).
+// Every string from the data goes into the page through textContent / attributes, never HTML.
+import { base64Bytes, decodeSkt, decodeThumbnailJson } from "./skt.js";
+import { buildMesh } from "./mesh.js";
+import { CAMERA, Renderer } from "./view.js";
+import { distance, signature } from "./similar.js";
+
+const data = window.SKELFORM_GALLERY || { models: [], budgets: [] };
+const budgets = data.budgets || [];
+const defaultBudget = budgets.includes(20) ? 20 : budgets[Math.floor(budgets.length / 2)];
+const $ = (sel, el = document) => el.querySelector(sel);
+
+class Model {
+  constructor(info, card, index) {
+    this.info = info;
+    this.card = card;
+    this.index = index;
+    this.view = card.querySelector(".view");
+    this.budget = defaultBudget;
+    this.thumbs = {}; // budget -> decoded descriptor (or null when it failed)
+    this.meshes = {}; // budget -> {mesh, buf}
+    this.errors = [];
+    this.resetView();
+  }
+  resetView() { this.cam = { azimuth: CAMERA.azimuth, elevation: CAMERA.elevation, zoom: 1 }; }
+  available(b) { return !!(this.info.descriptors || {})[b]; }
+  thumb(b) {
+    if (!(b in this.thumbs)) {
+      const d = (this.info.descriptors || {})[b];
+      let t = null;
+      if (d && d.skt) {
+        try { t = decodeSkt(base64Bytes(d.skt)); } catch (e) { this.errors.push(`thumb_${b}.skt: ${e.message}`); }
+      }
+      if (!t && d && d.json) {
+        try { t = decodeThumbnailJson(d.json); } catch (e) { this.errors.push(`thumb_${b}.json: ${e.message}`); }
+      }
+      this.thumbs[b] = t;
+    }
+    return this.thumbs[b];
+  }
+  geometry(renderer, b) {
+    if (!(b in this.meshes)) {
+      const t = this.thumb(b);
+      let entry = null;
+      if (t && t.parts.length) {
+        const mesh = buildMesh(t, this.info.up || "z");
+        entry = { mesh, buf: renderer.upload(mesh) };
+      }
+      this.meshes[b] = entry;
+    }
+    return this.meshes[b];
+  }
+}
+
+const state = { models: [], renderer: null, full: true, dirty: new Set(), pending: false, frames: 0,
+  onFrame: null, firstFrameMs: null, similarTo: null };
+
+function requestDraw(model) {
+  if (model) state.dirty.add(model); else state.full = true;
+  if (!state.pending) { state.pending = true; requestAnimationFrame(frame); }
+}
+
+function visibleRect(m) {
+  if (m.card.hidden || !m.geo) return null;
+  const r = m.view.getBoundingClientRect();
+  if (r.bottom < 0 || r.top > window.innerHeight || r.right < 0 || r.left > window.innerWidth || r.width === 0) return null;
+  return r;
+}
+
+function drawModel(m, rect) {
+  const g = m.geometry(state.renderer, m.budget);
+  state.renderer.draw(rect, g && g.buf, g && g.mesh, m.cam);
+}
+
+function frame() {
+  state.pending = false;
+  const R = state.renderer;
+  if (state.full) {
+    R.resize();
+    R.clearAll();
+    for (const m of state.models) {
+      const rect = visibleRect(m);
+      if (rect) drawModel(m, rect);
+    }
+  } else {
+    for (const m of state.dirty) {
+      const rect = visibleRect(m);
+      if (rect) drawModel(m, rect);
+    }
+  }
+  state.full = false;
+  state.dirty.clear();
+  state.frames++;
+  if (state.firstFrameMs === null) {
+    const px = new Uint8Array(4);
+    R.gl.readPixels(0, 0, 1, 1, R.gl.RGBA, R.gl.UNSIGNED_BYTE, px); // wait for the GPU
+    state.firstFrameMs = performance.now();
+    document.documentElement.dataset.firstFrame = "1";
+  }
+  if (state.onFrame) state.onFrame();
+}
+
+// ---------------------------------------------------------------------------------------------
+// UI
+
+function setBudget(m, b) {
+  if (!m.available(b)) return;
+  m.budget = b;
+  for (const btn of m.card.querySelectorAll(".lod button")) btn.classList.toggle("on", +btn.dataset.b === b);
+  requestDraw(m);
+}
+
+function setAllBudgets(b) {
+  for (const m of state.models) setBudget(m, b);
+  for (const btn of document.querySelectorAll("#lod-all button")) btn.classList.toggle("on", +btn.dataset.b === b);
+  requestDraw();
+}
+
+function applyFilter() {
+  const q = $("#filter").value.trim().toLowerCase();
+  let shown = 0;
+  for (const m of state.models) {
+    const ok = !q || m.info.name.toLowerCase().includes(q);
+    m.card.hidden = !ok;
+    shown += ok;
+  }
+  $("#count").textContent = `${shown} of ${state.models.length} models`;
+  requestDraw();
+}
+
+function fmtBytes(n) { return n == null ? "–" : n < 1024 ? `${n} B` : `${(n / 1024).toFixed(1)} KB`; }
+function fmtLen(x) { return x >= 100 ? x.toFixed(0) : x >= 1 ? x.toPrecision(3) : x.toPrecision(2); }
+
+function showTip(m, ev) {
+  const tip = $("#tip");
+  const lines = [m.info.name];
+  const t = m.thumb(m.budget);
+  const g = m.geo ? m.geometry(state.renderer, m.budget) : null;
+  lines.push(`parts: ${m.info.parts ?? "?"}` + (t ? ` · in this thumbnail: ${t.parts.length}` : ""));
+  if (t) {
+    const dcyl = t.parts.reduce((s, p) => s + p.rings.length - 1, 0);
+    lines.push(`d-cylinders: ${dcyl} of budget ${m.budget}` + (t.dropped.length ? ` · ${t.dropped.length} parts dropped` : ""));
+  }
+  const size = g ? g.mesh.size : m.info.size;
+  if (size) lines.push(`size: ${size.map(fmtLen).join(" × ")} (input units)`);
+  const d = (m.info.descriptors || {})[m.budget] || {};
+  lines.push(`descriptor: .skt ${fmtBytes(d.skt_bytes)} · .json ${fmtBytes(d.json_bytes)}`);
+  if (m.info.faces != null) lines.push(`source: ${m.info.faces} faces`);
+  for (const e of m.errors) lines.push(`! ${e}`);
+  tip.textContent = lines.join("\n");
+  tip.hidden = false;
+  moveTip(ev);
+}
+function moveTip(ev) {
+  const tip = $("#tip");
+  const x = Math.min(ev.clientX + 14, window.innerWidth - tip.offsetWidth - 4);
+  const y = Math.min(ev.clientY + 14, window.innerHeight - tip.offsetHeight - 4);
+  tip.style.left = `${Math.max(0, x)}px`;
+  tip.style.top = `${Math.max(0, y)}px`;
+}
+
+function attachOrbit(m) {
+  const v = m.view;
+  let drag = null;
+  v.addEventListener("pointerdown", (ev) => {
+    if (!m.geo) return;
+    drag = { x: ev.clientX, y: ev.clientY, az: m.cam.azimuth, el: m.cam.elevation };
+    v.setPointerCapture(ev.pointerId);
+    ev.preventDefault();
+  });
+  v.addEventListener("pointermove", (ev) => {
+    if (!drag) { if (!$("#tip").hidden) moveTip(ev); return; }
+    m.cam.azimuth = drag.az - (ev.clientX - drag.x) * 0.01;
+    m.cam.elevation = Math.max(-1.5, Math.min(1.5, drag.el + (ev.clientY - drag.y) * 0.01));
+    requestDraw(m);
+  });
+  const end = () => { drag = null; };
+  v.addEventListener("pointerup", end);
+  v.addEventListener("pointercancel", end);
+  v.addEventListener("wheel", (ev) => {
+    if (!m.geo) return;
+    ev.preventDefault();
+    m.cam.zoom = Math.max(0.3, Math.min(8, m.cam.zoom * Math.exp(-ev.deltaY * 0.0015)));
+    requestDraw(m);
+  }, { passive: false });
+  v.addEventListener("dblclick", () => { m.resetView(); requestDraw(m); });
+  v.addEventListener("pointerenter", (ev) => showTip(m, ev));
+  v.addEventListener("pointerleave", () => { $("#tip").hidden = true; });
+}
+
+// "More like this": rank every other model by the descriptor distance of similar.js.
+function signatureOf(m) {
+  if (m.sig === undefined) {
+    const b = budgets.includes(defaultBudget) && m.available(defaultBudget) ? defaultBudget : budgets.find((x) => m.available(x));
+    const t = b != null ? m.thumb(b) : null;
+    m.sig = t && t.parts.length ? signature(t) : null;
+  }
+  return m.sig;
+}
+
+function showSimilar(m) {
+  const grid = $("#grid");
+  const panel = $("#similar");
+  const s0 = signatureOf(m);
+  for (const x of state.models) { x.card.classList.remove("query"); $(".dist", x.card).textContent = ""; }
+  if (!s0) return;
+  const ranked = state.models.filter((x) => x !== m && signatureOf(x))
+    .map((x) => ({ m: x, d: distance(s0, x.sig) })).sort((a, b) => a.d - b.d || a.m.index - b.m.index);
+  state.similarTo = m;
+  m.card.classList.add("query");
+  grid.prepend(m.card);
+  for (let i = ranked.length - 1; i >= 0; i--) {
+    const { m: x, d } = ranked[i];
+    $(".dist", x.card).textContent = `d = ${d.toFixed(3)}`;
+    m.card.after(x.card);
+  }
+  panel.hidden = false;
+  $("#similar-name").textContent = m.info.name;
+  const list = $("#similar-list");
+  list.textContent = "";
+  for (const { m: x, d } of ranked.slice(0, 5)) {
+    const li = document.createElement("li");
+    li.textContent = `${x.info.name} (d = ${d.toFixed(3)})`;
+    list.append(li);
+  }
+  window.scrollTo(0, 0);
+  requestDraw();
+}
+
+function clearSimilar() {
+  const grid = $("#grid");
+  for (const m of state.models) { grid.append(m.card); m.card.classList.remove("query"); $(".dist", m.card).textContent = ""; }
+  state.similarTo = null;
+  $("#similar").hidden = true;
+  requestDraw();
+}
+
+function init() {
+  const cards = Array.from(document.querySelectorAll("#grid .card"));
+  state.models = cards.map((card) => new Model(data.models[+card.dataset.i], card, +card.dataset.i)).filter((m) => m.info);
+  let renderer = null;
+  try { renderer = new Renderer($("#gl")); } catch (e) {
+    document.documentElement.classList.add("nogl");
+    $("#notice").textContent = "WebGL is not available here: showing the PNG stills.";
+  }
+  state.renderer = renderer;
+  for (const m of state.models) {
+    // A model with a decodable descriptor gets a live viewport; otherwise its still stays.
+    m.geo = !!renderer && budgets.some((b) => m.available(b)) && !!m.thumb(m.budget);
+    m.card.classList.toggle("live", m.geo);
+    for (const btn of m.card.querySelectorAll(".lod button")) btn.addEventListener("click", () => setBudget(m, +btn.dataset.b));
+    $(".like", m.card).addEventListener("click", () => showSimilar(m));
+    attachOrbit(m);
+  }
+  for (const btn of document.querySelectorAll("#lod-all button")) btn.addEventListener("click", () => setAllBudgets(+btn.dataset.b));
+  $("#filter").addEventListener("input", applyFilter);
+  $("#similar-clear").addEventListener("click", clearSimilar);
+  applyFilter();
+  if (renderer) {
+    window.addEventListener("scroll", () => requestDraw(), { passive: true });
+    window.addEventListener("resize", () => requestDraw());
+    requestDraw();
+  } else {
+    state.firstFrameMs = performance.now();
+    document.documentElement.dataset.firstFrame = "1";
+  }
+}
+
+// Hooks for tests and scripts/bench_gallery.py (tests/web/).
+window.__gallery = {
+  state,
+  get firstFrameMs() { return state.firstFrameMs; },
+  setAllBudgets, showSimilar: (i) => showSimilar(state.models[i]), clearSimilar,
+  setFilter(q) { $("#filter").value = q; applyFilter(); },
+  // Frames per second while `mode` changes every frame: "orbit" one model (an interaction),
+  // "all" orbits every visible model, "scroll" scrolls the page by `step` px a frame.
+  measure(mode = "orbit", frames = 60, step = 7) {
+    return new Promise((resolve) => {
+      const times = [];
+      const visible = state.models.filter((m) => visibleRect(m));
+      const target = visible[0];
+      let n = 0;
+      const tick = () => {
+        times.push(performance.now());
+        if (n++ >= frames) {
+          state.onFrame = null;
+          const dt = (times[times.length - 1] - times[0]) / (times.length - 1);
+          resolve({ mode, frames, msPerFrame: dt, fps: 1000 / dt, visible: visible.length });
+          return;
+        }
+        if (mode === "orbit" && target) { target.cam.azimuth += 0.05; requestDraw(target); }
+        else if (mode === "all") { for (const m of visible) m.cam.azimuth += 0.05; requestDraw(); }
+        else { window.scrollBy(0, step); requestDraw(); }
+      };
+      state.onFrame = tick;
+      requestDraw();
+    });
+  },
+};
+
+if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", init); else init();

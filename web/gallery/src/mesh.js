@@ -1,0 +1,95 @@
+// D-cylinder meshes rebuilt in the browser, as native/src/thumbnail/dcylinder.cpp builds the
+// proxy (dissertation §3.2.3.2, Fig. 3.5; §3.2.4 reverse PCA transform): ring k of a part has
+// N_SEG vertices at phi_j = 2 pi j / N_SEG, (x_k, cy_k + ry_k cos phi_j, cz_k + rz_k sin phi_j)
+// in the part frame, world = origin + rotation · local; consecutive rings are joined by N_SEG
+// quads (one tube per part, merge_part_rings as the proxy uses it) and the tube is closed by a
+// triangle fan around the first ring's centre (facing -X) and one around the last's (+X).
+// Here caps get their own vertices so they shade flat; the surface is the same.
+
+export const N_SEG = 36; // as the proxy (addon/skelform/core/pipeline.py N_SEG)
+
+// upAxis "y": the input's Y is shown up, (x, y, z) -> (x, -z, y) as the stills' display_matrix.
+function displayTransform(upAxis) {
+  if (upAxis === "y") return (p) => [p[0], -p[2], p[1]];
+  if (upAxis === "x") return (p) => [-p[2], p[1], p[0]];
+  return (p) => p;
+}
+
+export function buildMesh(thumb, upAxis, nSeg = N_SEG) {
+  const show = displayTransform(upAxis);
+  let nv = 0, nt = 0;
+  for (const p of thumb.parts) {
+    nv += p.rings.length * nSeg + 2 * (nSeg + 1);
+    nt += (p.rings.length - 1) * nSeg * 2 + 2 * nSeg;
+  }
+  const pos = new Float32Array(nv * 3), nrm = new Float32Array(nv * 3), col = new Uint8Array(nv * 4);
+  const idx = nv > 65535 ? new Uint32Array(nt * 3) : new Uint16Array(nt * 3);
+  let v = 0, t = 0;
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const cosT = new Float64Array(nSeg), sinT = new Float64Array(nSeg);
+  for (let j = 0; j < nSeg; j++) {
+    cosT[j] = Math.cos((2 * Math.PI * j) / nSeg);
+    sinT[j] = Math.sin((2 * Math.PI * j) / nSeg);
+  }
+  for (const p of thumb.parts) {
+    const R = p.rotation, O = p.origin;
+    const toWorld = (x, y, z) => show([
+      O[0] + R[0][0] * x + R[0][1] * y + R[0][2] * z,
+      O[1] + R[1][0] * x + R[1][1] * y + R[1][2] * z,
+      O[2] + R[2][0] * x + R[2][1] * y + R[2][2] * z]);
+    const dirWorld = (x, y, z) => show([
+      R[0][0] * x + R[0][1] * y + R[0][2] * z,
+      R[1][0] * x + R[1][1] * y + R[1][2] * z,
+      R[2][0] * x + R[2][1] * y + R[2][2] * z]);
+    const put = (w, n) => {
+      pos.set(w, 3 * v);
+      const l = Math.hypot(n[0], n[1], n[2]) || 1;
+      nrm[3 * v] = n[0] / l; nrm[3 * v + 1] = n[1] / l; nrm[3 * v + 2] = n[2] / l;
+      col[4 * v] = p.color[0]; col[4 * v + 1] = p.color[1]; col[4 * v + 2] = p.color[2]; col[4 * v + 3] = 255;
+      for (let c = 0; c < 3; c++) { lo[c] = Math.min(lo[c], w[c]); hi[c] = Math.max(hi[c], w[c]); }
+      return v++;
+    };
+    const rings = p.rings, K = rings.length;
+    const base = v;
+    for (let k = 0; k < K; k++) {
+      const r = rings[k];
+      const ry = Math.max(0, r.ry), rz = Math.max(0, r.rz);
+      // Body normal: the ellipse's normal tilted by the taper towards the neighbouring rings.
+      const a = rings[Math.max(0, k - 1)], b = rings[Math.min(K - 1, k + 1)];
+      const dx = b.x - a.x || 1e-12;
+      for (let j = 0; j < nSeg; j++) {
+        const ny = cosT[j] * rz, nz = sinT[j] * ry; // gradient of the ellipse (x ry rz scale)
+        const dr = ((b.ry - a.ry) * cosT[j] * cosT[j] + (b.rz - a.rz) * sinT[j] * sinT[j]) / dx;
+        const s = Math.hypot(ny, nz) || 1;
+        put(toWorld(r.x, r.cy + ry * cosT[j], r.cz + rz * sinT[j]), dirWorld(-dr, ny / s, nz / s));
+      }
+    }
+    for (let k = 0; k + 1 < K; k++) {
+      const a0 = base + k * nSeg, b0 = a0 + nSeg;
+      for (let j = 0; j < nSeg; j++) {
+        const jn = (j + 1) % nSeg;
+        idx[t++] = a0 + j; idx[t++] = a0 + jn; idx[t++] = b0 + jn;
+        idx[t++] = a0 + j; idx[t++] = b0 + jn; idx[t++] = b0 + j;
+      }
+    }
+    for (const [k, sign] of [[0, -1], [K - 1, 1]]) {
+      const r = rings[k];
+      const n = dirWorld(sign, 0, 0);
+      const c = put(toWorld(r.x, r.cy, r.cz), n);
+      const s = v;
+      for (let j = 0; j < nSeg; j++)
+        put(toWorld(r.x, r.cy + Math.max(0, r.ry) * cosT[j], r.cz + Math.max(0, r.rz) * sinT[j]), n);
+      for (let j = 0; j < nSeg; j++) {
+        const jn = (j + 1) % nSeg;
+        if (sign < 0) { idx[t++] = c; idx[t++] = s + jn; idx[t++] = s + j; }
+        else { idx[t++] = c; idx[t++] = s + j; idx[t++] = s + jn; }
+      }
+    }
+  }
+  const centre = [0, 1, 2].map((c) => (v ? (lo[c] + hi[c]) / 2 : 0));
+  let radius = 1e-9;
+  for (let i = 0; i < v; i++)
+    radius = Math.max(radius, Math.hypot(pos[3 * i] - centre[0], pos[3 * i + 1] - centre[1], pos[3 * i + 2] - centre[2]));
+  return { positions: pos, normals: nrm, colors: col, indices: idx.subarray(0, t), vertexCount: v, centre, radius,
+    size: [0, 1, 2].map((c) => (v ? hi[c] - lo[c] : 0)) };
+}
