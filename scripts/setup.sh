@@ -67,3 +67,6 @@ mv -f "$dest.tmp" "$dest"
 "$PYTHON" -c "import sys; sys.path.insert(0, '$ROOT/addon'); from skelform import native; native.get()" \
   || { echo "setup: the built module does not import with $PYTHON" >&2; exit 1; }
 echo "setup: done; module at ${dest#$ROOT/}"
+
+# The web gallery: chromium, Node.js/npm, npm ci, the esbuild bundle (docs/gallery.md).
+bash "$ROOT/scripts/setup_web.sh"

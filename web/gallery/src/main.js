@@ -55,7 +55,7 @@ class Model {
 }
 
 const state = { models: [], renderer: null, full: true, dirty: new Set(), pending: false, frames: 0,
-  onFrame: null, firstFrameMs: null, similarTo: null };
+  onFrame: null, firstFrameMs: null, similarTo: null, workMs: 0 };
 
 function requestDraw(model) {
   if (model) state.dirty.add(model); else state.full = true;
@@ -75,6 +75,7 @@ function drawModel(m, rect) {
 }
 
 function frame() {
+  const t0 = performance.now();
   state.pending = false;
   const R = state.renderer;
   if (state.full) {
@@ -93,6 +94,7 @@ function frame() {
   state.full = false;
   state.dirty.clear();
   state.frames++;
+  state.workMs += performance.now() - t0; // JS + GL command time of the frame (not the GPU's)
   if (state.firstFrameMs === null) {
     const px = new Uint8Array(4);
     R.gl.readPixels(0, 0, 1, 1, R.gl.RGBA, R.gl.UNSIGNED_BYTE, px); // wait for the GPU
@@ -281,13 +283,14 @@ window.__gallery = {
       const times = [];
       const visible = state.models.filter((m) => visibleRect(m));
       const target = visible[0];
-      let n = 0;
+      let n = 0, work0 = null;
       const tick = () => {
         times.push(performance.now());
+        if (work0 === null) work0 = state.workMs;
         if (n++ >= frames) {
           state.onFrame = null;
           const dt = (times[times.length - 1] - times[0]) / (times.length - 1);
-          resolve({ mode, frames, msPerFrame: dt, fps: 1000 / dt, visible: visible.length });
+          resolve({ mode, frames, msPerFrame: dt, fps: 1000 / dt, workMsPerFrame: (state.workMs - work0) / frames, visible: visible.length });
           return;
         }
         if (mode === "orbit" && target) { target.cam.azimuth += 0.05; requestDraw(target); }

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Web gallery setup (docs/gallery.md): Debian's chromium (headless tests) and Node.js + npm,
+# `npm ci` of web/gallery (esbuild, playwright-core from package-lock.json), then the esbuild
+# bundle web/gallery/dist/gallery.js, copied to addon/skelform/batch/gallery_bundle.js where the
+# batch command's gallery step finds it (like the native module, a build artefact, git-ignored).
+# Idempotent and fast when nothing changed: apt-get only for a missing package, npm ci only when
+# package-lock.json changed, the bundle only when a source is newer. Called by scripts/setup.sh.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+WEB="$ROOT/web/gallery"
+
+missing=()
+for pkg in chromium nodejs; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then missing+=("$pkg"); fi
+done
+# Debian's npm package; a nodejs that brings its own npm (e.g. NodeSource's) conflicts with it.
+if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
+if ((${#missing[@]})); then
+  echo "setup_web: installing missing Debian packages: ${missing[*]}"
+  SUDO=()
+  if [[ "$(id -u)" -ne 0 ]]; then SUDO=(sudo); fi
+  "${SUDO[@]}" apt-get update
+  DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y "${missing[@]}"
+fi
+
+cd "$WEB"
+stamp="node_modules/.package-lock.json"
+if [[ ! -f "$stamp" || package-lock.json -nt "$stamp" ]]; then
+  echo "setup_web: npm ci (web/gallery)"
+  npm ci --no-audit --no-fund
+  touch "$stamp"
+fi
+
+bundle="dist/gallery.js"
+if [[ ! -f "$bundle" ]] || [[ -n "$(find src package.json -newer "$bundle" -print -quit)" ]]; then
+  echo "setup_web: bundling $bundle (esbuild)"
+  npm run --silent build
+fi
+dest="$ROOT/addon/skelform/batch/gallery_bundle.js"
+if ! cmp -s "$bundle" "$dest"; then
+  cp "$bundle" "$dest.tmp"
+  mv -f "$dest.tmp" "$dest"
+fi
+echo "setup_web: done; bundle $(wc -c < "$bundle") bytes at ${dest#$ROOT/}"
