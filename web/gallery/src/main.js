@@ -58,6 +58,7 @@ const state = { models: [], renderer: null, full: true, dirty: new Set(), pendin
   onFrame: null, firstFrameMs: null, similarTo: null, workMs: 0 };
 
 function requestDraw(model) {
+  if (!state.renderer) return; // no WebGL: the stills are the page
   if (model) state.dirty.add(model); else state.full = true;
   if (!state.pending) { state.pending = true; requestAnimationFrame(frame); }
 }

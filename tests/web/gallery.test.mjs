@@ -1,0 +1,165 @@
+// Headless-Chromium tests of the web gallery (docs/gallery.md), on a gallery made by the batch
+// command over three sample models, one of them copied to a hostile file name:
+//   node --test tests/web/            (after scripts/setup.sh; ~1 min)
+// SKELFORM_TEST_GALLERY=DIR reuses a batch output folder made with --formats json,skt,png.
+import { test, before, after } from "node:test";
+import assert from "node:assert/strict";
+import { execFileSync } from "node:child_process";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { ROOT, launch, openGallery, viewportPixels } from "./lib.mjs";
+import { decodeSkt, decodeThumbnailJson } from "../../web/gallery/src/skt.js";
+import { buildMesh } from "../../web/gallery/src/mesh.js";
+import { distance, signature } from "../../web/gallery/src/similar.js";
+
+const HOSTILE = `<img src=x onerror=alert(1)>"&'`;
+let dir, browser, tmp;
+
+before(() => {
+  dir = process.env.SKELFORM_TEST_GALLERY;
+  if (!dir) {
+    tmp = fs.mkdtempSync(path.join(os.tmpdir(), "skelform-gallery-"));
+    const input = path.join(tmp, "in");
+    fs.mkdirSync(input);
+    for (const f of ["biped.obj", "table.obj"]) fs.copyFileSync(path.join(ROOT, "samples", f), path.join(input, f));
+    fs.copyFileSync(path.join(ROOT, "samples", "quadruped.obj"), path.join(input, HOSTILE + ".obj"));
+    dir = path.join(tmp, "out");
+    execFileSync("blender", ["--background", "--factory-startup", "--python-exit-code", "1", "--python",
+      path.join(ROOT, "scripts", "batch_thumbnails.py"), "--", "--input", input, "--output", dir,
+      "--formats", "json,skt,png", "--render-size", "128"], { stdio: "ignore" });
+  }
+  assert.ok(fs.existsSync(path.join(dir, "index.html")), "the batch command wrote DIR/index.html");
+});
+
+after(async () => {
+  if (browser) await browser.close();
+  if (tmp && !process.env.SKELFORM_KEEP) fs.rmSync(tmp, { recursive: true, force: true });
+});
+
+async function gallery() {
+  browser = browser || (await launch());
+  return openGallery(browser, path.join(dir, "index.html"));
+}
+
+test("the .skt decoder rebuilds the same d-cylinders as the JSON", () => {
+  for (const name of fs.readdirSync(dir)) {
+    const skt = path.join(dir, name, "thumb_20.skt");
+    if (!fs.existsSync(skt)) continue;
+    const a = decodeSkt(fs.readFileSync(skt));
+    const b = decodeThumbnailJson(JSON.parse(fs.readFileSync(path.join(dir, name, "thumb_20.json"), "utf8")));
+    assert.equal(a.parts.length, b.parts.length);
+    const ma = buildMesh(a, "z"), mb = buildMesh(b, "z");
+    assert.equal(ma.vertexCount, mb.vertexCount);
+    let maxd = 0;
+    for (let i = 0; i < ma.positions.length; i++) maxd = Math.max(maxd, Math.abs(ma.positions[i] - mb.positions[i]));
+    assert.ok(maxd < 2e-3 * ma.radius, `${name}: .skt and .json geometry differ by ${maxd}`);
+    // 36 quads between consecutive rings, 36-triangle fans at both ends (the proxy's tube).
+    const rings = a.parts.reduce((s, p) => s + p.rings.length, 0);
+    assert.equal(ma.indices.length / 3, 2 * 36 * (rings - a.parts.length) + 2 * 36 * a.parts.length);
+    assert.throws(() => decodeSkt(fs.readFileSync(skt).subarray(0, 40)), /truncated/);
+  }
+});
+
+test("the descriptor distance is 0 to itself, symmetric and in [0, 1]", () => {
+  const sigs = [];
+  for (const name of fs.readdirSync(dir))
+    if (fs.existsSync(path.join(dir, name, "thumb_20.skt"))) sigs.push(signature(decodeSkt(fs.readFileSync(path.join(dir, name, "thumb_20.skt")))));
+  for (const a of sigs)
+    for (const b of sigs) {
+      const d = distance(a, b);
+      assert.ok(d >= 0 && d <= 1);
+      assert.ok(Math.abs(d - distance(b, a)) < 1e-12);
+    }
+  assert.ok(distance(sigs[0], sigs[0]) < 1e-12);
+});
+
+test("every viewport draws the model, names are text, nothing is fetched from outside", async () => {
+  const { page, problems, loaded } = await gallery();
+  const px = await viewportPixels(page);
+  assert.equal(px.length, 3);
+  for (const p of px) {
+    assert.ok(p.visible, p.name);
+    assert.ok(p.foreground > 0.03 * p.pixels, `${p.name}: only ${p.foreground} of ${p.pixels} pixels drawn`);
+    assert.ok(p.background > 0.3 * p.pixels, `${p.name}: background missing`);
+  }
+  const names = await page.$$eval(".card .name", (els) => els.map((e) => e.textContent));
+  assert.ok(names.includes(HOSTILE), "the hostile name is shown as text");
+  assert.equal(await page.$$eval("img[src='x']", (els) => els.length), 0, "no injected element");
+  assert.deepEqual(problems, []);
+  for (const f of loaded) assert.ok(f.startsWith(dir), `loaded ${f} from outside the gallery`);
+  await page.screenshot({ path: path.join(dir, "gallery_test.png") });
+  await page.close();
+});
+
+test("LOD switch for all and per model changes the drawing", async () => {
+  const { page } = await gallery();
+  const before20 = await viewportPixels(page);
+  await page.click("#lod-all button[data-b='7']");
+  await page.waitForTimeout(300);
+  const after7 = await viewportPixels(page);
+  for (let i = 0; i < after7.length; i++) {
+    assert.equal(after7[i].budget, 7);
+    assert.notEqual(after7[i].hash, before20[i].hash, `${after7[i].name} unchanged by LOD 7`);
+    assert.ok(after7[i].foreground > 0.03 * after7[i].pixels);
+  }
+  await page.locator(".card").nth(1).locator(".lod button[data-b='50']").click();
+  await page.waitForTimeout(300);
+  const one = await viewportPixels(page);
+  assert.deepEqual(one.map((p) => p.budget), [7, 50, 7]);
+  assert.equal(one[0].hash, after7[0].hash);
+  assert.notEqual(one[1].hash, after7[1].hash);
+  await page.close();
+});
+
+test("name filter, hover info and more like this", async () => {
+  const { page } = await gallery();
+  await page.fill("#filter", "BIP");
+  await page.waitForTimeout(300);
+  const px = await viewportPixels(page);
+  assert.deepEqual(px.map((p) => p.name), ["biped"]);
+  assert.ok(px[0].foreground > 0.03 * px[0].pixels, "the filtered grid is redrawn");
+  assert.match(await page.textContent("#count"), /^1 of 3 models/);
+  await page.hover(".card:not([hidden]) .view");
+  const tip = await page.textContent("#tip");
+  assert.match(tip, /parts: \d+/);
+  assert.match(tip, /size: [\d.]+ × [\d.]+ × [\d.]+/);
+  assert.match(tip, /\.skt \d+ B/);
+  await page.fill("#filter", "");
+  await page.locator(".card").nth(2).locator(".like").click();
+  await page.waitForTimeout(300);
+  assert.equal(await page.isVisible("#similar"), true);
+  assert.equal(await page.locator("#similar-list li").count(), 2);
+  const order = await page.$$eval("#grid .card .name", (els) => els.map((e) => e.textContent));
+  assert.equal(order[0], "table");
+  await page.screenshot({ path: path.join(dir, "gallery_similar.png") });
+  // Orbit by dragging: only that viewport changes.
+  const box = await page.locator(".card").nth(0).locator(".view").boundingBox();
+  const b0 = await viewportPixels(page);
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 60, box.y + box.height / 2 + 20, { steps: 4 });
+  await page.mouse.up();
+  await page.waitForTimeout(300);
+  const b1 = await viewportPixels(page);
+  const hash = (ps, n) => ps.find((p) => p.name === n).hash;
+  assert.notEqual(hash(b1, "table"), hash(b0, "table"), "the dragged model turned");
+  assert.equal(hash(b1, "biped"), hash(b0, "biped"), "the others stay");
+  await page.close();
+});
+
+test("without WebGL the PNG stills are shown", async () => {
+  const nogl = await launch({ webgl: false });
+  try {
+    const { page, problems } = await openGallery(nogl, path.join(dir, "index.html"));
+    assert.equal(await page.evaluate(() => document.documentElement.classList.contains("nogl")), true);
+    await page.waitForFunction(() => Array.from(document.images).every((i) => i.complete));
+    const sizes = await page.$$eval(".view img", (els) => els.map((i) => [i.naturalWidth, i.offsetWidth]));
+    assert.equal(sizes.length, 3);
+    for (const [nat, shown] of sizes) assert.ok(nat > 0 && shown > 0, "still loaded and shown");
+    assert.deepEqual(problems, []);
+    await page.screenshot({ path: path.join(dir, "gallery_nogl.png") });
+  } finally {
+    await nogl.close();
+  }
+});
