@@ -43,8 +43,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("output", metavar="DIR")
     ap.add_argument("--counts", default="100,500")
+    ap.add_argument("--synthesise-only", action="store_true", help="write DIR/bench_<N>/ and print their paths")
     args = ap.parse_args(argv)
     pages = [synthesise(args.output, int(n)) for n in args.counts.split(",")]
+    if args.synthesise_only:
+        print("\n".join(pages))
+        return 0
     proc = subprocess.run(["node", os.path.join(ROOT, "tests", "web", "measure.mjs")] + pages,
                           capture_output=True, text=True)
     if proc.returncode != 0:

@@ -88,6 +88,7 @@ test("every viewport draws the model, names are text, nothing is fetched from ou
   assert.equal(await page.$$eval("img[src='x']", (els) => els.length), 0, "no injected element");
   assert.deepEqual(problems, []);
   for (const f of loaded) assert.ok(f.startsWith(dir), `loaded ${f} from outside the gallery`);
+  assert.deepEqual(loaded.filter((f) => f.endsWith(".png")), [], "with WebGL the stills are not loaded");
   await page.screenshot({ path: path.join(dir, "gallery_test.png") });
   await page.close();
 });
@@ -163,3 +164,37 @@ test("without WebGL the PNG stills are shown", async () => {
     await nogl.close();
   }
 });
+
+test("500 thumbnails: one context, first frame and frame time", async (t) => {
+  const index = execFileSync("/usr/bin/python3", [path.join(ROOT, "scripts", "bench_gallery.py"), dir, "--counts", "500",
+    "--synthesise-only"], { encoding: "utf8" }).trim();
+  const { page, problems } = await gallery500(index);
+  const r = await page.evaluate(async () => {
+    const g = window.__gallery;
+    return { models: g.state.models.length, firstFrameMs: g.firstFrameMs, orbit: await g.measure("orbit", 30),
+      scroll: await g.measure("scroll", 20, 9), canvases: document.querySelectorAll("canvas").length };
+  });
+  t.diagnostic(`500 thumbnails: first frame ${r.firstFrameMs.toFixed(0)} ms, orbit ${r.orbit.fps.toFixed(1)} fps, ` +
+    `scroll ${r.scroll.fps.toFixed(1)} fps, ${r.orbit.visible} visible (scripts/bench_gallery.py for the figures)`);
+  assert.equal(r.models, 500);
+  assert.equal(r.canvases, 1);
+  // Loose bounds: the CI machine is shared (the targets, < 2 s and >= 30 fps, are measured by
+  // scripts/bench_gallery.py and reported in docs/gallery.md).
+  assert.ok(r.firstFrameMs < 30000);
+  assert.ok(r.orbit.fps > 2);
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.waitForTimeout(500);
+  const px = await viewportPixels(page);
+  const full = Math.max(...px.filter((p) => p.visible).map((p) => p.pixels));
+  const shown = px.filter((p) => p.visible && p.pixels === full); // whole cards, not cut by the window
+  assert.ok(shown.length >= 10);
+  for (const p of shown) assert.ok(p.foreground > 0.02 * p.pixels, `${p.name} not drawn`);
+  assert.deepEqual(problems, []);
+  await page.screenshot({ path: path.join(dir, "gallery_500.png") });
+  await page.close();
+});
+
+async function gallery500(index) {
+  browser = browser || (await launch());
+  return openGallery(browser, index);
+}

@@ -122,7 +122,8 @@ button.on{background:#335;color:#fff;border-color:#335}
 .view{aspect-ratio:1/1;position:relative;touch-action:none;background:#eceef1}
 .live .view{background:transparent;cursor:grab}
 .view img{width:100%;height:100%;object-fit:contain;display:block}
-.js .live .view img{display:none}
+.js .view img{display:none}
+.js .still .view img{display:block}
 figcaption{background:#fff;padding:4px 6px;display:flex;flex-wrap:wrap;gap:4px;align-items:center}
 .name{flex:1 1 100%;font-weight:600;overflow:hidden;text-overflow:ellipsis;white-space:nowrap}
 .dist{font-size:12px;color:#933}
@@ -144,7 +145,7 @@ def index_html(budgets, models, title="Skelform gallery"):
         still = m["stills"].get(str(default)) or m["stills"].get("parts") or next(iter(m["stills"].values()), None)
         img = ('<img loading="lazy" alt="" src="%s">' % esc(m["dir"] + "/" + still)) if still else ""
         lods = "".join('<button data-b="%d"%s%s>%d</button>' % (
-            b, ' class="on"' if b == default else "", "" if str(b) in m["descriptors"] else " disabled", b)
+            b, ' class="on"' if b == default else "", "" if str(b) in m["descriptors"] or str(b) in m["stills"] else " disabled", b)
             for b in budgets)
         cards.append('<figure class="card" data-i="%d"><div class="view">%s</div><figcaption>'
                      '<span class="name" title="%s">%s</span><span class="lod">%s</span>'

@@ -109,8 +109,10 @@ function frame() {
 // UI
 
 function setBudget(m, b) {
-  if (!m.available(b)) return;
+  if (!m.available(b) && !(m.info.stills || {})[b]) return;
   m.budget = b;
+  const still = (m.info.stills || {})[b], img = m.view.querySelector("img");
+  if (still && img) img.src = `${m.info.dir}/${still}`; // the still of this budget (no-WebGL view)
   for (const btn of m.card.querySelectorAll(".lod button")) btn.classList.toggle("on", +btn.dataset.b === b);
   requestDraw(m);
 }
@@ -253,6 +255,7 @@ function init() {
     // A model with a decodable descriptor gets a live viewport; otherwise its still stays.
     m.geo = !!renderer && budgets.some((b) => m.available(b)) && !!m.thumb(m.budget);
     m.card.classList.toggle("live", m.geo);
+    m.card.classList.toggle("still", !m.geo); // no WebGL or no decodable descriptor: the PNG
     for (const btn of m.card.querySelectorAll(".lod button")) btn.addEventListener("click", () => setBudget(m, +btn.dataset.b));
     $(".like", m.card).addEventListener("click", () => showSimilar(m));
     attachOrbit(m);
