@@ -41,7 +41,7 @@ record "blender pytest" "$rc" "$(last_match "$LOGS/blender.log" '(passed|failed|
 echo; echo "=== web gallery (headless Chromium, node --test tests/web)"
 node --test "$ROOT/tests/web/" 2>&1 | tee "$LOGS/web.log"
 rc=${PIPESTATUS[0]}
-record "web gallery" "$rc" "$(last_match "$LOGS/web.log" '^# (pass|fail) ' | tr '\n' ' ')"
+record "web gallery" "$rc" "$(last_match "$LOGS/web.log" '^# pass ')"
 
 echo; echo "=== hardening (ASan+UBSan ctest, libFuzzer ${FUZZ_SECONDS:-60} s per harness)"
 bash "$ROOT/scripts/hardening.sh" 2>&1 | tee "$LOGS/hardening.log"
