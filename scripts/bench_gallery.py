@@ -54,14 +54,14 @@ def main(argv=None):
     if proc.returncode != 0:
         sys.stderr.write(proc.stderr)
         return proc.returncode
-    print("%6s %14s %10s %10s %10s %8s %12s" % ("models", "first frame", "orbit fps", "all fps", "scroll fps",
-                                                "visible", "page bytes"))
+    print("%6s %14s %10s %10s %10s %10s %8s %12s" % ("models", "first frame", "(context)", "orbit fps", "all fps",
+                                                     "scroll fps", "visible", "page bytes"))
     for line in proc.stdout.splitlines():
         if not line.startswith("{"):
             continue
         r = json.loads(line)
-        print("%6d %11.0f ms %10.1f %10.1f %10.1f %8d %12d" % (
-            r["models"], r["firstFrameMs"], r["orbit"]["fps"], r["all"]["fps"], r["scroll"]["fps"],
+        print("%6d %11.0f ms %7.0f ms %10.1f %10.1f %10.1f %8d %12d" % (
+            r["models"], r["firstFrameMs"], r["contextMs"], r["orbit"]["fps"], r["all"]["fps"], r["scroll"]["fps"],
             r["orbit"]["visible"], r["pageBytes"]))
         if r["problems"]:
             print("   problems:", "; ".join(r["problems"]))

@@ -9,7 +9,8 @@ try {
     const { page, problems, loaded } = await openGallery(browser, index);
     const out = await page.evaluate(async () => {
       const g = window.__gallery;
-      const r = { models: g.state.models.length, firstFrameMs: g.firstFrameMs };
+      const r = { models: g.state.models.length, firstFrameMs: g.firstFrameMs, initMs: g.state.initMs,
+        contextMs: g.state.contextMs };
       r.orbit = await g.measure("orbit", 60);
       r.all = await g.measure("all", 30);
       r.scroll = await g.measure("scroll", 60, 9);

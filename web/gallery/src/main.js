@@ -243,6 +243,7 @@ function clearSimilar() {
 }
 
 function init() {
+  state.initMs = performance.now();
   const cards = Array.from(document.querySelectorAll("#grid .card"));
   state.models = cards.map((card) => new Model(data.models[+card.dataset.i], card, +card.dataset.i)).filter((m) => m.info);
   let renderer = null;
@@ -251,6 +252,7 @@ function init() {
     $("#notice").textContent = "WebGL is not available here: showing the PNG stills.";
   }
   state.renderer = renderer;
+  state.contextMs = performance.now() - state.initMs; // creating the WebGL context
   for (const m of state.models) {
     // A model with a decodable descriptor gets a live viewport; otherwise its still stays.
     m.geo = !!renderer && budgets.some((b) => m.available(b)) && !!m.thumb(m.budget);
