@@ -62,3 +62,10 @@ def test_missing_bundle_leaves_a_notice(tmp_path, monkeypatch):
     gallery.write_gallery_files(str(tmp_path), [7], [{"name": "m", "dir": "m", "stills": {"7": "thumb_7.png"},
                                                       "descriptors": {}}])
     assert "setup_web.sh" in open(tmp_path / "gallery.js").read()
+
+
+def test_broken_json_leaves_that_budget_out(tmp_path, api):
+    rec = _model_dir(tmp_path, api, "m", formats=("json",))
+    (tmp_path / "m" / "thumb_7.json").write_text("{not json")
+    budgets, models = gallery.collect_models(str(tmp_path), [rec], types.SimpleNamespace(budgets=(7, 20), up_axis="z"))
+    assert set(models[0]["descriptors"]) == {"20"} and models[0]["up"] == "z"

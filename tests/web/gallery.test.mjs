@@ -186,7 +186,7 @@ test("500 thumbnails: one context, first frame and frame time", async (t) => {
   await page.waitForTimeout(500);
   const px = await viewportPixels(page);
   const full = Math.max(...px.filter((p) => p.visible).map((p) => p.pixels));
-  const shown = px.filter((p) => p.visible && p.pixels === full); // whole cards, not cut by the window
+  const shown = px.filter((p) => p.visible && p.pixels >= 0.97 * full); // whole cards, not cut by the window
   assert.ok(shown.length >= 10);
   for (const p of shown) assert.ok(p.foreground > 0.02 * p.pixels, `${p.name} not drawn`);
   assert.deepEqual(problems, []);

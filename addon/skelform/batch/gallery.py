@@ -80,8 +80,11 @@ def collect_models(output, records, options=None):
                 with open(skt, "rb") as f:
                     d["skt"] = base64.b64encode(f.read()).decode("ascii")
             elif os.path.isfile(js):
-                with open(js, "r", encoding="utf-8") as f:
-                    d["json"] = json.load(f)
+                try:
+                    with open(js, "r", encoding="utf-8") as f:
+                        d["json"] = json.load(f)
+                except ValueError:
+                    pass  # unreadable: that budget is left out (the viewer validates the rest)
             if d:
                 d["skt_bytes"] = (rec.get("descriptor_binary_bytes") or {}).get(str(b))
                 d["json_bytes"] = (rec.get("descriptor_bytes") or {}).get(str(b))

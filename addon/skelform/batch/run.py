@@ -82,9 +82,12 @@ def run_batch(options, backend=None):
 
     records.sort(key=lambda r: order.get(r["input"], -1))
     write_report(options.output, records)
-    gallery = write_gallery(options.output, records, options)  # DIR/index.html (docs/gallery.md)
-    if gallery:
-        backend.log(f"skelform batch: gallery: {os.path.abspath(gallery)}")
+    try:  # DIR/index.html (docs/gallery.md); a broken descriptor file must not fail the run
+        gallery = write_gallery(options.output, records, options)
+        if gallery:
+            backend.log(f"skelform batch: gallery: {os.path.abspath(gallery)}")
+    except (OSError, ValueError) as e:
+        backend.log(f"skelform batch: gallery not written: {e}")
     failed = [r for r in records if r["error"] is not None]
     backend.log(f"skelform batch: {len(records) - len(failed)} ok, {len(failed)} failed; "
                 f"report: {os.path.join(os.path.abspath(options.output), 'report.json')}")
