@@ -198,3 +198,20 @@ async function gallery500(index) {
   browser = browser || (await launch());
   return openGallery(browser, index);
 }
+
+test("the wheel zooms the model last clicked and scrolls the page elsewhere", async () => {
+  const { page } = await gallery();
+  const views = page.locator(".card .view");
+  const b0 = await views.nth(0).boundingBox(), b1 = await views.nth(1).boundingBox();
+  await page.mouse.click(b0.x + 20, b0.y + 20);
+  await page.mouse.move(b0.x + b0.width / 2, b0.y + b0.height / 2);
+  await page.mouse.wheel(0, -300);
+  await page.waitForTimeout(300);
+  await page.mouse.move(b1.x + b1.width / 2, b1.y + b1.height / 2);
+  await page.mouse.wheel(0, -300);
+  await page.waitForTimeout(300);
+  const zooms = await page.evaluate(() => window.__gallery.state.models.map((m) => m.cam.zoom));
+  assert.ok(zooms[0] > 1.2, `clicked model zoomed (${zooms[0]})`);
+  assert.equal(zooms[1], 1, "the other model did not zoom");
+  await page.close();
+});

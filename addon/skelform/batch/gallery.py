@@ -122,7 +122,8 @@ button.on{background:#335;color:#fff;border-color:#335}
 #grid{position:relative;z-index:1;display:grid;grid-template-columns:repeat(auto-fill,minmax(180px,1fr));gap:10px;padding:10px}
 .card{margin:0;border:1px solid #ddd;border-radius:4px;overflow:hidden;background:transparent}
 .card.query{outline:3px solid #c33}
-.view{aspect-ratio:1/1;position:relative;touch-action:none;background:#eceef1}
+.view{aspect-ratio:1/1;position:relative;touch-action:pan-y;background:#eceef1}
+.card.active{outline:2px solid #335}
 .live .view{background:transparent;cursor:grab}
 .view img{width:100%;height:100%;object-fit:contain;display:block}
 .js .view img{display:none}

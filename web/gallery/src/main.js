@@ -171,6 +171,9 @@ function attachOrbit(m) {
   let drag = null;
   v.addEventListener("pointerdown", (ev) => {
     if (!m.geo) return;
+    if (state.active && state.active !== m) state.active.card.classList.remove("active");
+    state.active = m; // the wheel zooms this model; over the others it scrolls the page
+    m.card.classList.add("active");
     drag = { x: ev.clientX, y: ev.clientY, az: m.cam.azimuth, el: m.cam.elevation };
     v.setPointerCapture(ev.pointerId);
     ev.preventDefault();
@@ -185,7 +188,8 @@ function attachOrbit(m) {
   v.addEventListener("pointerup", end);
   v.addEventListener("pointercancel", end);
   v.addEventListener("wheel", (ev) => {
-    if (!m.geo) return;
+    if (!m.geo || (state.active !== m && !ev.ctrlKey)) return; // ctrl+wheel: trackpad pinch
+
     ev.preventDefault();
     m.cam.zoom = Math.max(0.3, Math.min(8, m.cam.zoom * Math.exp(-ev.deltaY * 0.0015)));
     requestDraw(m);
