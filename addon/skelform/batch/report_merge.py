@@ -98,6 +98,13 @@ def main(argv):
         return 1
     for p in problems:
         print(f"skelform merge-reports: {p}", file=sys.stderr, flush=True)
+    try:  # the merged run's gallery (a shard writes none: it sees only its slice)
+        from .gallery import write_gallery  # noqa: PLC0415 - only this subcommand needs it
+        gallery = write_gallery(ns.output, records)
+        if gallery:
+            print(f"skelform merge-reports: gallery: {os.path.abspath(gallery)}", flush=True)
+    except (OSError, ValueError) as e:
+        print(f"skelform merge-reports: gallery not written: {e}", file=sys.stderr, flush=True)
     failed = sum(1 for r in records if r.get("error") is not None)
     print(f"skelform merge-reports: {len(records)} models ({len(records) - failed} ok, {failed} failed) -> "
           f"{os.path.join(os.path.abspath(ns.output), 'report.json')}", flush=True)

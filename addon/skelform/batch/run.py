@@ -9,6 +9,7 @@ from ..core.errors import BatchError
 from ..core.files import atomic_write_json
 from .backend import Backend, native_preflight
 from .cli import parse_args
+from .gallery import write_gallery
 from .inputs import ModelInput, discover_inputs
 from .model import load_previous_report, new_record, process_model, up_to_date
 from .shards import shard_models
@@ -111,6 +112,16 @@ def run_batch(options, backend=None):
 
     records.sort(key=lambda r: order.get(r["input"], -1))
     write_report(options.output, records, options.report_name())
+    # DIR/index.html (docs/gallery.md) for whole runs; a shard sees only its slice, so the
+    # gallery of a sharded run is written by merge-reports. A broken descriptor file must not
+    # fail the run.
+    if options.shard is None:
+        try:
+            gallery = write_gallery(options.output, records, options)
+            if gallery:
+                backend.log(f"skelform batch: gallery: {os.path.abspath(gallery)}")
+        except (OSError, ValueError) as e:
+            backend.log(f"skelform batch: gallery not written: {e}")
     failed = [r for r in records if r["error"] is not None]
     backend.log(f"skelform batch: {len(records) - len(failed)} ok, {len(failed)} failed; "
                 f"report: {os.path.join(os.path.abspath(options.output), options.report_name())}")
