@@ -63,7 +63,7 @@ constexpr double kMaxCancelWallSeconds = 20.0;  // a hang, whatever the machine 
 const TriangleMesh& quadruped() {
   static const TriangleMesh mesh = [] {
     const std::filesystem::path p =
-        std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "samples" / "quadruped.obj";
+        std::filesystem::path(__FILE__).parent_path().parent_path().parent_path().parent_path() / "samples" / "quadruped.obj";
     return triangulate(read_mesh_file(p.string()));
   }();
   return mesh;
