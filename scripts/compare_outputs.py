@@ -209,6 +209,8 @@ class Workspace:
     def build(self, h, run, timings):
         self.ensure_checkout(h)
         lp = self.log_path(h, run, "setup")
+        if self.args.skip_cpp_tests:
+            self.disable_cpp_tests(h, lp)
         log(f"  build: scripts/setup.sh (log {lp})")
         code, secs = run_logged(["bash", os.path.join(self.checkout, "scripts", "setup.sh")], lp,
                                 cwd=self.checkout, env=self.env(h))
@@ -216,6 +218,22 @@ class Workspace:
         if code != 0:
             raise SetupError(f"scripts/setup.sh of {h[:12]} failed (exit {code}); end of {lp}:\n{tail(lp)}")
         log(f"  build: done in {secs:.0f} s")
+
+    def disable_cpp_tests(self, h, lp):
+        """--skip-cpp-tests: SKELFORM_BUILD_TESTS=OFF in the build folder's CMake cache, so
+        setup.sh builds the core and the module only (same flags; the GoogleTest programs are
+        most of a cold build). An existing build folder is re-configured with the option; a new
+        one gets a seed CMakeCache.txt, which setup.sh's own configure step then completes."""
+        build = self.build_dir(h)
+        if os.path.isfile(os.path.join(build, "build.ninja")):
+            code, _ = run_logged(["cmake", "-DSKELFORM_BUILD_TESTS=OFF", build], lp, cwd=build)
+            if code != 0:
+                raise SetupError(f"cmake -DSKELFORM_BUILD_TESTS=OFF {build} failed; end of {lp}:\n{tail(lp)}")
+        else:
+            os.makedirs(build, exist_ok=True)
+            with open(os.path.join(build, "CMakeCache.txt"), "w") as f:
+                f.write("SKELFORM_BUILD_TESTS:BOOL=OFF\n")
+        log("  build: C++ test programs not built (--skip-cpp-tests)")
 
     # -- producing one run -------------------------------------------------------------------
 
@@ -369,6 +387,8 @@ def parse_args(argv):
     ap.add_argument("--keep", action="store_true", help="keep each commit's worktree (WORK/kept/<hash>) and build folder")
     ap.add_argument("--fresh", action="store_true", help="recompute even if outputs for the commit are cached")
     ap.add_argument("--jobs", type=int, default=1, help="batch --jobs (default 1)")
+    ap.add_argument("--skip-cpp-tests", action="store_true",
+                    help="build without the GoogleTest programs (SKELFORM_BUILD_TESTS=OFF); the module is built the same")
     ap.add_argument("--build-jobs", type=int, default=2, help="SKELFORM_JOBS for scripts/setup.sh (default 2)")
     ap.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH)")
     ap.add_argument("--repo", default=None, help="git repository the revisions are in (default: the one holding this script)")
