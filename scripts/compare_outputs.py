@@ -114,7 +114,7 @@ class Workspace:
         """(part name, kind, data set, resolution) of every output tree part."""
         out = [("run", "run", None, None)]
         for r in self.args.resolutions:
-            for d in DATA_SETS:
+            for d in self.args.sets:
                 out.append((f"{d}-r{r}", "batch", d, r))
         return out
 
@@ -382,6 +382,8 @@ def parse_args(argv):
     ap.add_argument("--work", default=None, help="work folder: checkout, builds, cached outputs, logs "
                                                  "(default $XDG_CACHE_HOME/skelform-compare or ~/.cache/skelform-compare)")
     ap.add_argument("--resolutions", default="80,128", help="comma-separated batch resolutions (default 80,128)")
+    ap.add_argument("--sets", default=",".join(DATA_SETS),
+                    help="comma-separated data sets (folders of --data) the batch runs over (default psb,classic)")
     ap.add_argument("--formats", default=None,
                     help="comma-separated batch formats (default: every format the commit's batch CLI offers)")
     ap.add_argument("--keep", action="store_true", help="keep each commit's worktree (WORK/kept/<hash>) and build folder")
@@ -403,6 +405,9 @@ def parse_args(argv):
         ap.error(f"--resolutions must be comma-separated integers, got {args.resolutions!r}")
     if not args.resolutions:
         ap.error("--resolutions is empty")
+    args.sets = [x.strip() for x in args.sets.split(",") if x.strip()]
+    if not args.sets or any(x in (".", "..") or "/" in x or x.startswith("-") for x in args.sets):
+        ap.error(f"--sets must name folders inside --data, got {args.sets!r}")
     if args.formats is not None:
         args.formats = tuple(x.strip() for x in args.formats.split(",") if x.strip())
         if not args.formats:
@@ -419,7 +424,7 @@ def main(argv=None):
         if args.data is None:
             args.data = os.path.join(os.path.dirname(repo), "shared", "data")
         args.data = os.path.realpath(args.data)  # the batch records input paths: one spelling
-        for d in DATA_SETS:
+        for d in args.sets:
             if not os.path.isdir(os.path.join(args.data, d)):
                 raise SetupError(f"no {d}/ folder in the data folder {args.data} (pass --data)")
         if shutil.which(args.blender) is None:
