@@ -355,6 +355,8 @@ def compare(ws, a, b, mode, label_a, label_b):
         total.compared += r.compared
         total.identical_bytes += r.identical_bytes
         total.identical_decoded += r.identical_decoded
+        for ext, n in r.decoded_by_ext.items():
+            total.decoded_by_ext[ext] = total.decoded_by_ext.get(ext, 0) + n
         total.differ += [(f"{part}/{rel}", why) for rel, why in r.differ]
         total.only_first += [f"{part}/{x}" for x in r.only_first]
         total.only_second += [f"{part}/{x}" for x in r.only_second]

@@ -26,7 +26,7 @@ import hashlib
 import json
 import os
 import struct
-from typing import List, Tuple
+from typing import Dict, List, Tuple
 
 import numpy as np
 
@@ -530,6 +530,7 @@ class TreeComparison:
     differ: List[Tuple[str, List[str]]] = dataclasses.field(default_factory=list)
     only_first: List[str] = dataclasses.field(default_factory=list)
     only_second: List[str] = dataclasses.field(default_factory=list)
+    decoded_by_ext: Dict[str, int] = dataclasses.field(default_factory=dict)  # equal after decoding, per extension
 
     @property
     def identical(self):
@@ -553,7 +554,9 @@ class TreeComparison:
         s = (f"{self.compared} files compared, {self.identical} identical, {len(self.differ)} differ")
         extra = []
         if self.identical_decoded:
-            extra.append(f"{self.identical_bytes} byte-identical, {self.identical_decoded} equal after decoding")
+            kinds = ", ".join(f"{n} {e}" for e, n in sorted(self.decoded_by_ext.items()))
+            extra.append(f"{self.identical_bytes} byte-identical, {self.identical_decoded} equal after decoding"
+                         + (f": {kinds}" if kinds else ""))
         if self.only_first or self.only_second:
             extra.append(f"{len(self.only_first)} only in the first tree, {len(self.only_second)} only in the second")
         return s + (f" ({'; '.join(extra)})" if extra else "")
@@ -580,6 +583,8 @@ def compare_trees(a_root, b_root, mode="content", ignore=IGNORED_NAMES, progress
             result.identical_bytes += 1
         elif kind == "decoded":
             result.identical_decoded += 1
+            ext = os.path.splitext(rel)[1].lower()
+            result.decoded_by_ext[ext] = result.decoded_by_ext.get(ext, 0) + 1
         else:
             result.differ.append((rel, reasons))
     return result

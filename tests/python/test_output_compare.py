@@ -258,6 +258,8 @@ def test_tree_compare_modes(tmp_path):
     write_glb(os.path.join(b, "m", "thumb_7.glb"), *scene(), reverse_views=True)
     content = oc.compare_trees(a, b, "content")
     assert content.ok and content.compared == 2 and content.identical_decoded == 2
+    assert content.decoded_by_ext == {".glb": 1, ".png": 1}
+    assert content.summary() == "2 files compared, 2 identical, 0 differ (0 byte-identical, 2 equal after decoding: 1 .glb, 1 .png)"
     exact = oc.compare_trees(a, b, "bytes")
     assert not exact.ok and len(exact.differ) == 2
     assert oc.compare_trees(a, a, "bytes").ok
