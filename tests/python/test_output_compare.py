@@ -46,7 +46,6 @@ def write_glb(path, prims, mats, *, reverse_views=False, permute=False, interlea
     remap = {old: new for new, old in enumerate(mat_order)}
     if reverse_prims:
         prims = prims[::-1]
-    chunks = []  # (attribute arrays, kind) per view, in write order
     doc = {"asset": {"version": "2.0", "generator": "test"}, "scene": 0, "scenes": [{"nodes": [0]}],
            "nodes": [{"name": "thumb", "mesh": 0}], "materials": mats_out, "accessors": [],
            "bufferViews": [], "buffers": []}
