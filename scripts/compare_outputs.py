@@ -348,7 +348,7 @@ def compare(ws, a, b, mode, label_a, label_b):
     total = output_compare.TreeComparison()
     for part, ta in selected_trees(ws, *a):
         tb = os.path.join(ws.tree(*b), part)
-        r = output_compare.compare_trees(ta, tb, mode=mode)
+        r = output_compare.compare_trees(ta, tb, mode=mode, glb_atol=ws.args.glb_atol)
         for line in r.lines(label_a, label_b):
             kind, _, rest = line.partition(": ")
             print(f"{kind}: {part}/{rest}")
@@ -388,6 +388,8 @@ def parse_args(argv):
                     help="comma-separated data sets (folders of --data) the batch runs over (default psb,classic)")
     ap.add_argument("--formats", default=None,
                     help="comma-separated batch formats (default: every format the commit's batch CLI offers)")
+    ap.add_argument("--glb-atol", type=float, default=0.0,
+                    help="largest absolute difference accepted in GLB attribute values (default 0: exact)")
     ap.add_argument("--keep", action="store_true", help="keep each commit's worktree (WORK/kept/<hash>) and build folder")
     ap.add_argument("--fresh", action="store_true", help="recompute even if outputs for the commit are cached")
     ap.add_argument("--jobs", type=int, default=1, help="batch --jobs (default 1)")

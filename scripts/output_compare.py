@@ -362,7 +362,9 @@ def glb_content(path):
         prims = []
         for p in mesh.get("primitives", []):
             mode = int(p.get("mode", 4))
-            names = tuple(sorted(p.get("attributes", {})))
+            # POSITION first: elements then sort by where they are, so a tiny difference in
+            # another attribute (a normal of -1e-12 against 1e-12) does not reorder them
+            names = tuple(sorted(p.get("attributes", {}), key=lambda n: (n != "POSITION", n)))
             arrays = [decode_accessor(doc, binary, int(p["attributes"][n]), base_dir) for n in names]
             counts = {len(a) for a in arrays}
             if len(counts) > 1:
@@ -405,8 +407,9 @@ def glb_content(path):
     }
 
 
-def compare_glb(a_path, b_path):
-    """[] when the two .glb files hold the same meshes and materials (layout ignored)."""
+def compare_glb(a_path, b_path, atol=0.0):
+    """[] when the two .glb files hold the same meshes and materials (layout ignored).
+    atol: largest absolute difference accepted in attribute values (default 0: exact)."""
     try:
         a = glb_content(a_path)
     except (GlbError, OSError, KeyError, TypeError, ValueError) as e:
@@ -434,11 +437,11 @@ def compare_glb(a_path, b_path):
             reasons.append(f"mesh {name!r}: {len(pa)} vs {len(pb)} primitives")
             continue
         for i, (x, y) in enumerate(zip(pa, pb)):
-            reasons.extend(f"mesh {name!r} primitive {i}: {r}" for r in _primitive_differences(x, y))
+            reasons.extend(f"mesh {name!r} primitive {i}: {r}" for r in _primitive_differences(x, y, atol))
     return reasons
 
 
-def _primitive_differences(x, y):
+def _primitive_differences(x, y, atol=0.0):
     out = []
     if x.material != y.material:
         out.append(f"material {x.material} vs {y.material}")
@@ -452,17 +455,23 @@ def _primitive_differences(x, y):
     if x.corners.shape != y.corners.shape:
         out.append(f"{x.corners.shape[0]} vs {y.corners.shape[0]} elements")
         return out
-    if not np.array_equal(x.corners, y.corners, equal_nan=True):
+    if not _close(x.corners, y.corners, atol):
         col = 0
         for name, w in zip(x.attributes, x.widths):
             cx, cy = x.corners[..., col:col + w], y.corners[..., col:col + w]
-            if not np.array_equal(cx, cy, equal_nan=True):
+            if not _close(cx, cy, atol):
                 d = np.abs(cx - cy)
                 n = int(np.count_nonzero(np.any(d.reshape(d.shape[0], -1) != 0, axis=1)))
                 out.append(f"{name} differs in {n} of {x.corners.shape[0]} elements (largest difference "
                            f"{float(np.nanmax(d)):.6g})")
             col += w
     return out
+
+
+def _close(a, b, atol):
+    if atol <= 0:
+        return np.array_equal(a, b, equal_nan=True)
+    return bool(np.allclose(a, b, rtol=0.0, atol=atol, equal_nan=True))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -483,7 +492,7 @@ def list_files(root, ignore=IGNORED_NAMES):
     return sorted(out)
 
 
-def compare_file(a_path, b_path, mode="content"):
+def compare_file(a_path, b_path, mode="content", glb_atol=0.0):
     """(kind, reasons). kind: 'bytes' (byte-identical), 'decoded' (equal after decoding:
     PNG pixels / GLB content), 'differ'. mode 'bytes': only byte equality counts."""
     if same_bytes(a_path, b_path):
@@ -500,7 +509,7 @@ def compare_file(a_path, b_path, mode="content"):
         else:
             reasons.append("pixels identical" + _png_metadata_note(a_path, b_path))
     elif ext == ".glb":
-        decoded = compare_glb(a_path, b_path)
+        decoded = compare_glb(a_path, b_path, glb_atol if mode == "content" else 0.0)
         if mode == "content" and not decoded:
             return "decoded", []
         reasons = [describe_byte_difference(a_path, b_path)]
@@ -562,7 +571,7 @@ class TreeComparison:
         return s + (f" ({'; '.join(extra)})" if extra else "")
 
 
-def compare_trees(a_root, b_root, mode="content", ignore=IGNORED_NAMES, progress=None):
+def compare_trees(a_root, b_root, mode="content", ignore=IGNORED_NAMES, progress=None, glb_atol=0.0):
     """Compare every file of two trees (mode 'content' or 'bytes'); see the module doc."""
     if mode not in ("content", "bytes"):
         raise ValueError(f"mode must be 'content' or 'bytes', got {mode!r}")
@@ -576,7 +585,7 @@ def compare_trees(a_root, b_root, mode="content", ignore=IGNORED_NAMES, progress
         pa, pb = os.path.join(a_root, rel), os.path.join(b_root, rel)
         result.compared += 1
         try:
-            kind, reasons = compare_file(pa, pb, mode)
+            kind, reasons = compare_file(pa, pb, mode, glb_atol)
         except OSError as e:
             kind, reasons = "differ", [f"cannot read: {e}"]
         if kind == "bytes":

@@ -284,3 +284,15 @@ def test_compare_outputs_arguments():
     for bad in (["one"], ["--twice", "rev", "other"], ["a", "b", "--resolutions", "x"], ["a", "b", "--jobs", "0"]):
         with pytest.raises(SystemExit):
             co.parse_args(bad)
+
+
+def test_glb_tiny_normal_difference_is_named_and_tolerable(tmp_path, base_glb):
+    prims, mats = scene()
+    normals = prims[0]["NORMAL"].copy()
+    normals[2, 0] = 1e-9
+    prims[0] = dict(prims[0], NORMAL=normals)
+    other = write_glb(str(tmp_path / "b.glb"), prims, mats, permute=True)
+    reasons = oc.compare_glb(base_glb, other)
+    assert reasons and all("NORMAL" in r for r in reasons), reasons  # not a shifted POSITION
+    assert oc.compare_glb(base_glb, other, atol=1e-6) == []
+    assert oc.compare_file(base_glb, other, "content", glb_atol=1e-6) == ("decoded", [])
