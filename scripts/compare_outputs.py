@@ -114,7 +114,7 @@ class Workspace:
         """(part name, kind, data set, resolution) of every output tree part."""
         out = [("run", "run", None, None)]
         for r in self.args.resolutions:
-            for d in DATA_SETS:
+            for d in self.args.sets:
                 out.append((f"{d}-r{r}", "batch", d, r))
         return out
 
@@ -209,6 +209,8 @@ class Workspace:
     def build(self, h, run, timings):
         self.ensure_checkout(h)
         lp = self.log_path(h, run, "setup")
+        if self.args.skip_cpp_tests:
+            self.disable_cpp_tests(h, lp)
         log(f"  build: scripts/setup.sh (log {lp})")
         code, secs = run_logged(["bash", os.path.join(self.checkout, "scripts", "setup.sh")], lp,
                                 cwd=self.checkout, env=self.env(h))
@@ -216,6 +218,22 @@ class Workspace:
         if code != 0:
             raise SetupError(f"scripts/setup.sh of {h[:12]} failed (exit {code}); end of {lp}:\n{tail(lp)}")
         log(f"  build: done in {secs:.0f} s")
+
+    def disable_cpp_tests(self, h, lp):
+        """--skip-cpp-tests: SKELFORM_BUILD_TESTS=OFF in the build folder's CMake cache, so
+        setup.sh builds the core and the module only (same flags; the GoogleTest programs are
+        most of a cold build). An existing build folder is re-configured with the option; a new
+        one gets a seed CMakeCache.txt, which setup.sh's own configure step then completes."""
+        build = self.build_dir(h)
+        if os.path.isfile(os.path.join(build, "build.ninja")):
+            code, _ = run_logged(["cmake", "-DSKELFORM_BUILD_TESTS=OFF", build], lp, cwd=build)
+            if code != 0:
+                raise SetupError(f"cmake -DSKELFORM_BUILD_TESTS=OFF {build} failed; end of {lp}:\n{tail(lp)}")
+        else:
+            os.makedirs(build, exist_ok=True)
+            with open(os.path.join(build, "CMakeCache.txt"), "w") as f:
+                f.write("SKELFORM_BUILD_TESTS:BOOL=OFF\n")
+        log("  build: C++ test programs not built (--skip-cpp-tests)")
 
     # -- producing one run -------------------------------------------------------------------
 
@@ -330,13 +348,15 @@ def compare(ws, a, b, mode, label_a, label_b):
     total = output_compare.TreeComparison()
     for part, ta in selected_trees(ws, *a):
         tb = os.path.join(ws.tree(*b), part)
-        r = output_compare.compare_trees(ta, tb, mode=mode)
+        r = output_compare.compare_trees(ta, tb, mode=mode, glb_atol=ws.args.glb_atol)
         for line in r.lines(label_a, label_b):
             kind, _, rest = line.partition(": ")
             print(f"{kind}: {part}/{rest}")
         total.compared += r.compared
         total.identical_bytes += r.identical_bytes
         total.identical_decoded += r.identical_decoded
+        for ext, n in r.decoded_by_ext.items():
+            total.decoded_by_ext[ext] = total.decoded_by_ext.get(ext, 0) + n
         total.differ += [(f"{part}/{rel}", why) for rel, why in r.differ]
         total.only_first += [f"{part}/{x}" for x in r.only_first]
         total.only_second += [f"{part}/{x}" for x in r.only_second]
@@ -364,11 +384,17 @@ def parse_args(argv):
     ap.add_argument("--work", default=None, help="work folder: checkout, builds, cached outputs, logs "
                                                  "(default $XDG_CACHE_HOME/skelform-compare or ~/.cache/skelform-compare)")
     ap.add_argument("--resolutions", default="80,128", help="comma-separated batch resolutions (default 80,128)")
+    ap.add_argument("--sets", default=",".join(DATA_SETS),
+                    help="comma-separated data sets (folders of --data) the batch runs over (default psb,classic)")
     ap.add_argument("--formats", default=None,
                     help="comma-separated batch formats (default: every format the commit's batch CLI offers)")
+    ap.add_argument("--glb-atol", type=float, default=0.0,
+                    help="largest absolute difference accepted in GLB attribute values (default 0: exact)")
     ap.add_argument("--keep", action="store_true", help="keep each commit's worktree (WORK/kept/<hash>) and build folder")
     ap.add_argument("--fresh", action="store_true", help="recompute even if outputs for the commit are cached")
     ap.add_argument("--jobs", type=int, default=1, help="batch --jobs (default 1)")
+    ap.add_argument("--skip-cpp-tests", action="store_true",
+                    help="build without the GoogleTest programs (SKELFORM_BUILD_TESTS=OFF); the module is built the same")
     ap.add_argument("--build-jobs", type=int, default=2, help="SKELFORM_JOBS for scripts/setup.sh (default 2)")
     ap.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH)")
     ap.add_argument("--repo", default=None, help="git repository the revisions are in (default: the one holding this script)")
@@ -383,6 +409,9 @@ def parse_args(argv):
         ap.error(f"--resolutions must be comma-separated integers, got {args.resolutions!r}")
     if not args.resolutions:
         ap.error("--resolutions is empty")
+    args.sets = [x.strip() for x in args.sets.split(",") if x.strip()]
+    if not args.sets or any(x in (".", "..") or "/" in x or x.startswith("-") for x in args.sets):
+        ap.error(f"--sets must name folders inside --data, got {args.sets!r}")
     if args.formats is not None:
         args.formats = tuple(x.strip() for x in args.formats.split(",") if x.strip())
         if not args.formats:
@@ -399,7 +428,7 @@ def main(argv=None):
         if args.data is None:
             args.data = os.path.join(os.path.dirname(repo), "shared", "data")
         args.data = os.path.realpath(args.data)  # the batch records input paths: one spelling
-        for d in DATA_SETS:
+        for d in args.sets:
             if not os.path.isdir(os.path.join(args.data, d)):
                 raise SetupError(f"no {d}/ folder in the data folder {args.data} (pass --data)")
         if shutil.which(args.blender) is None:

@@ -46,7 +46,6 @@ def write_glb(path, prims, mats, *, reverse_views=False, permute=False, interlea
     remap = {old: new for new, old in enumerate(mat_order)}
     if reverse_prims:
         prims = prims[::-1]
-    chunks = []  # (attribute arrays, kind) per view, in write order
     doc = {"asset": {"version": "2.0", "generator": "test"}, "scene": 0, "scenes": [{"nodes": [0]}],
            "nodes": [{"name": "thumb", "mesh": 0}], "materials": mats_out, "accessors": [],
            "bufferViews": [], "buffers": []}
@@ -258,6 +257,8 @@ def test_tree_compare_modes(tmp_path):
     write_glb(os.path.join(b, "m", "thumb_7.glb"), *scene(), reverse_views=True)
     content = oc.compare_trees(a, b, "content")
     assert content.ok and content.compared == 2 and content.identical_decoded == 2
+    assert content.decoded_by_ext == {".glb": 1, ".png": 1}
+    assert content.summary() == "2 files compared, 2 identical, 0 differ (0 byte-identical, 2 equal after decoding: 1 .glb, 1 .png)"
     exact = oc.compare_trees(a, b, "bytes")
     assert not exact.ok and len(exact.differ) == 2
     assert oc.compare_trees(a, a, "bytes").ok
@@ -283,3 +284,15 @@ def test_compare_outputs_arguments():
     for bad in (["one"], ["--twice", "rev", "other"], ["a", "b", "--resolutions", "x"], ["a", "b", "--jobs", "0"]):
         with pytest.raises(SystemExit):
             co.parse_args(bad)
+
+
+def test_glb_tiny_normal_difference_is_named_and_tolerable(tmp_path, base_glb):
+    prims, mats = scene()
+    normals = prims[0]["NORMAL"].copy()
+    normals[2, 0] = 1e-9
+    prims[0] = dict(prims[0], NORMAL=normals)
+    other = write_glb(str(tmp_path / "b.glb"), prims, mats, permute=True)
+    reasons = oc.compare_glb(base_glb, other)
+    assert reasons and all("NORMAL" in r for r in reasons), reasons  # not a shifted POSITION
+    assert oc.compare_glb(base_glb, other, atol=1e-6) == []
+    assert oc.compare_file(base_glb, other, "content", glb_atol=1e-6) == ("decoded", [])
