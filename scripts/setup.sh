@@ -29,21 +29,9 @@ PACKAGES=(
   python3-distributed        # batch --scheduler: Dask distributed (scheduler, worker, client)
 )
 
-missing=()
-for pkg in "${PACKAGES[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$pkg")
-  fi
-done
-if ((${#missing[@]})); then
-  echo "setup: installing missing Debian packages: ${missing[*]}"
-  SUDO=()
-  if [[ "$(id -u)" -ne 0 ]]; then SUDO=(sudo); fi
-  "${SUDO[@]}" apt-get update
-  DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y "${PACKAGES[@]}"
-else
-  echo "setup: all ${#PACKAGES[@]} Debian packages present"
-fi
+# shellcheck source=lib/apt_packages.sh
+source "$ROOT/scripts/lib/apt_packages.sh"
+apt_install_missing setup "${PACKAGES[@]}"
 
 if [[ ! -f "$BUILD/build.ninja" ]]; then
   echo "setup: configuring $BUILD"

@@ -10,19 +10,12 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 WEB="$ROOT/web/gallery"
 
-missing=()
-for pkg in chromium nodejs; do
-  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then missing+=("$pkg"); fi
-done
+# shellcheck source=lib/apt_packages.sh
+source "$ROOT/scripts/lib/apt_packages.sh"
+web_packages=(chromium nodejs)
 # Debian's npm package; a nodejs that brings its own npm (e.g. NodeSource's) conflicts with it.
-if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
-if ((${#missing[@]})); then
-  echo "setup_web: installing missing Debian packages: ${missing[*]}"
-  SUDO=()
-  if [[ "$(id -u)" -ne 0 ]]; then SUDO=(sudo); fi
-  "${SUDO[@]}" apt-get update
-  DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y "${missing[@]}"
-fi
+if ! command -v npm >/dev/null 2>&1; then web_packages+=(npm); fi
+apt_install_missing setup_web "${web_packages[@]}"
 
 cd "$WEB"
 stamp="node_modules/.package-lock.json"
