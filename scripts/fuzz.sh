@@ -33,8 +33,12 @@ fi
 
 GENERATOR=()
 command -v ninja >/dev/null 2>&1 && GENERATOR=(-G Ninja)
+# Through ccache (paths relative to the checkout) like scripts/setup.sh, so a fresh clone on a
+# machine that built before reuses its objects.
+LAUNCHER=()
+if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); export CCACHE_BASEDIR="$ROOT"; fi
 cmake -S "$ROOT" -B "$BUILD_DIR" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER="$CXX_COMPILER" -DSKELFORM_FUZZ=ON -DSKELFORM_BUILD_PYTHON=OFF -DSKELFORM_BUILD_TESTS=OFF \
+  -DCMAKE_CXX_COMPILER="$CXX_COMPILER" -DSKELFORM_FUZZ=ON -DSKELFORM_BUILD_PYTHON=OFF -DSKELFORM_BUILD_TESTS=OFF "${LAUNCHER[@]}" \
   || { echo "fuzz.sh: configure failed"; exit 1; }
 cmake --build "$BUILD_DIR" -j "$JOBS" --target "${harnesses[@]}" || { echo "fuzz.sh: build failed"; exit 1; }
 

@@ -9,13 +9,17 @@ BUILD_DIR="${BUILD_DIR:-$ROOT/build-asan}"
 JOBS="${JOBS:-$(nproc)}"
 GENERATOR=()
 command -v ninja >/dev/null 2>&1 && GENERATOR=(-G Ninja)
+# Through ccache (paths relative to the checkout) like scripts/setup.sh, so a fresh clone on a
+# machine that built before reuses its objects.
+LAUNCHER=()
+if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); export CCACHE_BASEDIR="$ROOT"; fi
 
 start=$(date +%s)
 # RelWithDebInfo: sanitizers work at -O2 and keep the suite fast enough for CI; -g gives
 # readable stacks. Python bindings off: the module is tested by pytest in the normal build.
 cmake -S "$ROOT" -B "$BUILD_DIR" "${GENERATOR[@]}" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DSKELFORM_SANITIZE=ON -DSKELFORM_BUILD_PYTHON=OFF -DSKELFORM_BUILD_TESTS=ON
+  -DSKELFORM_SANITIZE=ON -DSKELFORM_BUILD_PYTHON=OFF -DSKELFORM_BUILD_TESTS=ON "${LAUNCHER[@]}"
 cmake --build "$BUILD_DIR" -j "$JOBS"
 
 # halt_on_error/abort_on_error: any finding fails the test. detect_leaks stays on.
