@@ -91,3 +91,29 @@ def test_proxy_glb_export_repeats_byte_identical(tmp_path, quad_mesh):
         if k == 0:
             proxy.render_png(str(tmp_path / "p.png"), "legbox.thumb_50", proxy_mesh, mesh, 32)
     assert len(blobs) == 1
+
+
+def test_exported_normals_are_auto_smooths(tmp_path, quad_mesh, monkeypatch):
+    """The fixed-order normals give the same geometry as Blender's own auto smooth at the
+    proxies' sharp angle: cap rims stay split (same vertex count), every normal equal. Zero
+    custom normals ("automatic") had smoothed the rims over."""
+    import sys
+    from skelform import api, thumbnail
+    from skelform.blender import proxy
+    from skelform.core import pipeline
+
+    sys.path.insert(0, os.path.join(os.path.dirname(BATCH_SCRIPT)))
+    import output_compare  # noqa: PLC0415 - scripts/ is not a package
+
+    verts, faces = quad_mesh
+    result = api.decompose(np.asarray(verts, dtype=np.float64),
+                           (np.arange(0, faces.size + 1, faces.shape[1], dtype=np.int32),
+                            np.asarray(faces, dtype=np.int32).ravel()), resolution=32)
+    thumb = thumbnail.fit(thumbnail.shape_from_decomposition(result), 20, tolerance=0)
+    proxy_mesh = thumbnail.thumbnail_mesh(thumb, n_seg=pipeline.N_SEG)
+    ours = str(tmp_path / "ours.glb")
+    proxy.export_glb(ours, "legbox.thumb_20", proxy_mesh)
+    monkeypatch.setattr(proxy, "_deterministic_normals", lambda me: None)
+    blender = str(tmp_path / "blender.glb")
+    proxy.export_glb(blender, "legbox.thumb_20", proxy_mesh)
+    assert output_compare.compare_glb(ours, blender, atol=1e-4) == []

@@ -88,7 +88,7 @@ def build_proxy_mesh(name, mesh):
     if len(part):
         me.polygons.foreach_set("material_index", np.array([slot[p] for p in part.tolist()], dtype=np.int32))
     # Smooth bodies, sharp cap rims (d-cylinder caps meet the body at ~90 degrees).
-    mesh_io.shade_smooth(me, angle_deg=50.0)
+    mesh_io.shade_smooth(me, angle_deg=SHARP_ANGLE_DEG)
     return me
 
 
@@ -103,15 +103,82 @@ def replace_mesh_data(ob, mesh):
     return me
 
 
+# Proxies are shaded smooth with edges sharper than this kept sharp (cap rims): build_proxy_mesh.
+SHARP_ANGLE_DEG = 50.0
+
+
+def corner_normals(vertices, loop_vertex, loop_start, loop_total, sharp_angle_deg=SHARP_ANGLE_DEG):
+    """Split normal of every polygon corner, computed in a fixed order (numpy, bpy-free inputs):
+    the corner-angle-weighted mean of the normals of the polygons around the corner's vertex
+    in its smooth fan: polygons linked to its own through shared edges at that vertex whose
+    faces meet within `sharp_angle_deg` -- the fans auto smooth builds."""
+    v = np.asarray(vertices, dtype=np.float64)
+    lv = np.asarray(loop_vertex, dtype=np.int64)
+    start = np.asarray(loop_start, dtype=np.int64)
+    total = np.asarray(loop_total, dtype=np.int64)
+    face_of_loop = np.repeat(np.arange(len(start)), total)
+    pos_in_face = np.arange(len(lv)) - start[face_of_loop]
+    nxt = lv[start[face_of_loop] + (pos_in_face + 1) % total[face_of_loop]]
+    prv = lv[start[face_of_loop] + (pos_in_face - 1) % total[face_of_loop]]
+    # Newell face normals (polygons of any size), then unit length.
+    a, b = v[lv], v[nxt]
+    newell = np.cross(a, b)
+    face_n = np.add.reduceat(newell, start, axis=0) if len(start) else np.zeros((0, 3))
+    length = np.linalg.norm(face_n, axis=1)
+    face_n = face_n / np.where(length > 0, length, 1.0)[:, None]
+    # Corner angles as weights.
+    e1, e2 = v[nxt] - v[lv], v[prv] - v[lv]
+    n1, n2 = np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1)
+    cosang = np.einsum("ij,ij->i", e1, e2) / np.where(n1 * n2 > 0, n1 * n2, 1.0)
+    weight = np.arccos(np.clip(cosang, -1.0, 1.0))
+    loop_n = face_n[face_of_loop]
+    out = loop_n.copy()
+    cos_sharp = np.cos(np.radians(sharp_angle_deg))
+    order = np.argsort(lv, kind="stable")
+    bounds = np.flatnonzero(np.diff(lv[order])) + 1
+    for group in np.split(order, bounds):
+        if len(group) < 2:
+            continue
+        normals = loop_n[group]
+        # Two corners are in one fan when their polygons share an edge at this vertex (one's
+        # next vertex is the other's previous) and meet at no more than the sharp angle; fans
+        # are the connected components of that relation, as auto smooth builds them.
+        shares_edge = (nxt[group][:, None] == prv[group][None, :]) | (prv[group][:, None] == nxt[group][None, :])
+        together = (shares_edge & (normals @ normals.T >= cos_sharp)) | np.eye(len(group), dtype=bool)
+        while True:
+            grown = (together.astype(np.int32) @ together.astype(np.int32)) > 0
+            if np.array_equal(grown, together):
+                break
+            together = grown
+        summed = (together * weight[group][None, :]) @ normals
+        norm = np.linalg.norm(summed, axis=1)
+        ok = norm > 0
+        out[group[ok]] = summed[ok] / norm[ok][:, None]
+    return out
+
+
 def _deterministic_normals(me):
     """Make the exported normals the same on every run. Blender 3.4 sums the normals of smooth
     vertices on several threads with atomic float adds, so a mesh of more than ~1000 faces gets
     normals that differ in the last bit from one run to the next, and the glTF exporter, which
-    sorts vertices by their normals, then writes the same geometry in another order. Zero custom
-    split normals mean "the automatic normal", but computed per smooth fan of each corner, in
-    a fixed order. (Only for the export: the proxy objects users edit keep plain normals.)"""
-    if hasattr(me, "normals_split_custom_set") and len(me.loops):
-        me.normals_split_custom_set(np.zeros((len(me.loops), 3), dtype=np.float32).tolist())
+    sorts vertices by their normals, then writes the same geometry in another order. The split
+    normals are computed here in a fixed order (corner_normals, the same smooth fans as auto
+    smooth at SHARP_ANGLE_DEG) and set as custom normals. (Zero custom normals, "automatic",
+    lost the sharp cap rims in 3.4.) Only for the export: the proxy objects users edit keep
+    plain normals."""
+    if not hasattr(me, "normals_split_custom_set") or not len(me.loops):
+        return
+    nv, nl, nf = len(me.vertices), len(me.loops), len(me.polygons)
+    co = np.empty(nv * 3, np.float64)
+    me.vertices.foreach_get("co", co)
+    lv = np.empty(nl, np.int32)
+    me.loops.foreach_get("vertex_index", lv)
+    start = np.empty(nf, np.int32)
+    me.polygons.foreach_get("loop_start", start)
+    total = np.empty(nf, np.int32)
+    me.polygons.foreach_get("loop_total", total)
+    normals = corner_normals(co.reshape(-1, 3), lv, start, total)
+    me.normals_split_custom_set(normals.astype(np.float32).tolist())
 
 
 def export_glb(path, name, mesh):
