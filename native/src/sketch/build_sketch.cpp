@@ -130,7 +130,7 @@ SketchResult build_sketch(const std::vector<SketchStroke>& strokes, const PlaneF
   // The sketch unit s = L / 300 (refine_stroke.h).
   Polyline2 all;
   for (const SketchStroke& s : strokes) all.insert(all.end(), s.points.begin(), s.points.end());
-  const double diagonal = front_detail::bounding_box(all).diagonal();
+  const double diagonal = detail::bounding_box(all).diagonal();
   double unit = options.refine.unit > 0 ? options.refine.unit : diagonal / 300.0;
   if (!(unit > 0) || !std::isfinite(unit))
     throw InvalidInputError("all points of the sketch coincide: draw strokes with some extent");

@@ -98,23 +98,19 @@ ElementGeometry build_complex_prism(const Polyline2& outer_in, const Polyline2& 
     const int d = nearest_valid_inner(outer, inner, b, c, &outer[std::size_t(a)], &inner[std::size_t(c)]);
     if (d < 0) continue;
     // Half A: outer a..b (ccw), inner d..c (cw); half B: outer b..a, inner c..d.
+    // Ring indices from..to inclusive, walking forward (+1) or backward (-1) around a ring of n
+    // points whose region indices start at `offset`.
+    auto walk = [](std::vector<int>& out, int from, int to, int n, bool forward, int offset) {
+      for (int i = from;; i = forward ? (i + 1) % n : (i + n - 1) % n) {
+        out.push_back(offset + i);
+        if (i == to) break;
+      }
+    };
     std::vector<int> half_a, half_b;
-    for (int i = a;; i = (i + 1) % no) {
-      half_a.push_back(i);
-      if (i == b) break;
-    }
-    for (int i = d;; i = (i + ni - 1) % ni) {
-      half_a.push_back(no + i);
-      if (i == c) break;
-    }
-    for (int i = b;; i = (i + 1) % no) {
-      half_b.push_back(i);
-      if (i == a) break;
-    }
-    for (int i = c;; i = (i + ni - 1) % ni) {
-      half_b.push_back(no + i);
-      if (i == d) break;
-    }
+    walk(half_a, a, b, no, true, 0);
+    walk(half_a, d, c, ni, false, no);
+    walk(half_b, b, a, no, true, 0);
+    walk(half_b, c, d, ni, false, no);
     std::vector<std::array<int, 3>> top;
     bool ok = true;
     for (const std::vector<int>* half : {&half_a, &half_b}) {

@@ -27,7 +27,7 @@ namespace skelform::sketch {
 
 namespace {
 
-using front_detail::Box2;
+using detail::Box2;
 
 std::string number(double v) {
   std::ostringstream s;
@@ -47,7 +47,7 @@ bool holds(const Polyline2& polygon, const Box2& box, const Polyline2& points, d
   std::size_t inside = 0, tested = 0;
   for (const Vec2& p : points) {
     ++tested;
-    if (box.contains(p) && front_detail::point_in_polygon(p, polygon)) ++inside;
+    if (box.contains(p) && detail::point_in_polygon(polygon, p)) ++inside;
     if (inside >= need) return true;
     if (inside + (points.size() - tested) < need) return false;
   }
@@ -78,7 +78,7 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
   std::vector<Box2> box(static_cast<std::size_t>(n));
   std::vector<double> area(static_cast<std::size_t>(n), 0.0);
   for (int i = 0; i < n; ++i) {
-    box[std::size_t(i)] = front_detail::bounding_box(strokes[std::size_t(i)].points);
+    box[std::size_t(i)] = detail::bounding_box(strokes[std::size_t(i)].points);
     if (strokes[std::size_t(i)].kind == StrokeKind::Contour)
       area[std::size_t(i)] = std::abs(front_detail::signed_area(strokes[std::size_t(i)].points));
   }
@@ -196,7 +196,7 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
       e.kind = ElementKind::ComplexPrism;
     } else {
       const Polyline2& loop = strokes[std::size_t(skel)].points;
-      if (holds(loop, front_detail::bounding_box(loop), strokes[std::size_t(hole)].points, options.containment)) {
+      if (holds(loop, detail::bounding_box(loop), strokes[std::size_t(hole)].points, options.containment)) {
         e.kind = ElementKind::ClosedTube;
       } else {
         report(skel, "skeleton does not go around the hole contour " + std::to_string(hole) +

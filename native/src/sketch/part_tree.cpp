@@ -28,10 +28,10 @@ std::vector<int> build_part_tree(const std::vector<PartTreeNode>& nodes) {
       const std::size_t c = order[q];
       const Polyline2& outline = nodes[c].outline;
       if (outline.size() < 3) continue;
-      if (front_detail::point_in_polygon(root, outline)) {
+      if (detail::point_in_polygon(outline, root)) {
         if (holder < 0 || area[c] < area[std::size_t(holder)]) holder = int(c);
       }
-      const double d = front_detail::distance_to_polygon(root, outline);
+      const double d = detail::distance_to_boundary(outline, root);
       if (d < best) {
         best = d;
         nearest = int(c);

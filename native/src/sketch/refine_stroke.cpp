@@ -234,7 +234,7 @@ RefinedCurve refine_stroke(const Polyline2& points, bool closed, const StrokeRef
 
   RefinedCurve out;
   out.closed = closed;
-  const double diag = front_detail::bounding_box(points).diagonal();
+  const double diag = detail::bounding_box(points).diagonal();
   const double s = options.unit > 0 ? options.unit : diag / 300.0;
   out.unit = s;
   if (s <= 0 || diag == 0) {  // every point coincides: nothing to refine
@@ -259,7 +259,7 @@ RefinedCurve refine_stroke(const Polyline2& points, bool closed, const StrokeRef
 
   const double tau =
       options.tolerance > 0 ? options.tolerance
-                            : std::max(2.0 * s, options.relative_tolerance * front_detail::bounding_box(p).diagonal());
+                            : std::max(2.0 * s, options.relative_tolerance * detail::bounding_box(p).diagonal());
   out.tolerance = tau;
   std::vector<int> t = turning_points(p, closed, tau);
 

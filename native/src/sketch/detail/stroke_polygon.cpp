@@ -1,4 +1,5 @@
-// Private 2D polygon helpers of the sketch family (stroke_polygon.h).
+// The sketch front half's own 2D polygon helpers (stroke_polygon.h); the shared ones are in
+// polygon2d.cpp.
 #include "stroke_polygon.h"
 
 #include <algorithm>
@@ -12,17 +13,6 @@ namespace {
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 }  // namespace
 
-Box2 bounding_box(const Polyline2& points) {
-  Box2 b;
-  if (points.empty()) return b;
-  b.lo = b.hi = points.front();
-  for (const Vec2& p : points) {
-    b.lo = b.lo.cwiseMin(p);
-    b.hi = b.hi.cwiseMax(p);
-  }
-  return b;
-}
-
 double signed_area(const Polyline2& polygon) {
   const std::size_t n = polygon.size();
   if (n < 3) return 0.0;
@@ -33,33 +23,12 @@ double signed_area(const Polyline2& polygon) {
   return 0.5 * twice;
 }
 
-bool point_in_polygon(const Vec2& p, const Polyline2& polygon) {
-  bool inside = false;
-  const std::size_t n = polygon.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vec2& a = polygon[i];
-    const Vec2& b = polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (p.x() < x) inside = !inside;
-    }
-  }
-  return inside;
-}
-
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
   const Vec2 ab = b - a;
   const double len2 = ab.squaredNorm();
   double t = len2 > 0 ? (p - a).dot(ab) / len2 : 0.0;
   t = std::clamp(t, 0.0, 1.0);
   return (p - (a + t * ab)).norm();
-}
-
-double distance_to_polygon(const Vec2& p, const Polyline2& polygon) {
-  double best = std::numeric_limits<double>::infinity();
-  const std::size_t n = polygon.size();
-  for (std::size_t i = 0; i < n; ++i) best = std::min(best, distance_to_segment(p, polygon[i], polygon[(i + 1) % n]));
-  return best;
 }
 
 std::optional<SegmentHit> segment_intersection(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {

@@ -1,33 +1,23 @@
-// Private 2D polygon helpers of the sketch front half (refinement, mapping, part tree): area,
-// bounding box, point-in-polygon, segment crossings and the self-intersection test. Polygons are
-// closed point lists without the repeated first point. Own namespace (front_detail) so these
-// never clash with the element builders' private helpers.
+// The few 2D polygon helpers of the sketch front half (refinement, mapping, part tree) that differ
+// from the shared ones in detail/polygon2d.h (bounding box, point-in-polygon, distance to a
+// contour live there only). What stays here genuinely differs: a shoelace area taken relative to
+// the first point, a segment crossing that returns both parameters, a self-intersection test
+// without is_simple's zero-edge / fold-back rules, and the length of an open or closed polyline.
+// Polygons are closed point lists without the repeated first point.
 #pragma once
 
 #include <optional>
 #include <vector>
 
+#include "polygon2d.h"
 #include "skelform/sketch/sketch_types.h"
 
 namespace skelform::sketch::front_detail {
 
-struct Box2 {
-  Vec2 lo{0, 0};
-  Vec2 hi{0, 0};
-  double diagonal() const { return (hi - lo).norm(); }
-  bool contains(const Vec2& p) const { return p.x() >= lo.x() && p.x() <= hi.x() && p.y() >= lo.y() && p.y() <= hi.y(); }
-};
-
-Box2 bounding_box(const Polyline2& points);
-
-// Signed area (shoelace), positive for counter-clockwise polygons.
+// Signed area (shoelace, relative to the first point so large coordinates do not cancel),
+// positive for counter-clockwise polygons; 0 below 3 points. Not detail::signed_area, which sums
+// absolute cross products (results may differ in the last bits).
 double signed_area(const Polyline2& polygon);
-
-// Even-odd rule; points on the boundary may go either way.
-bool point_in_polygon(const Vec2& p, const Polyline2& polygon);
-
-// Distance from p to the closed polygon's boundary.
-double distance_to_polygon(const Vec2& p, const Polyline2& polygon);
 
 // Distance from p to the segment ab.
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b);
