@@ -169,30 +169,12 @@ PyDecomposeResult py_decompose(py::object vertices, py::object triangles, py::ob
 }  // namespace
 
 void bind_parts(py::module_& m) {
-  OptionClass<DecompositionOptions>(m, "DecompositionOptions", doc::decomposition_options::kClass)
-      .field("radius_jump_ratio", &DecompositionOptions::radius_jump_ratio, doc::decomposition_options::radius_jump_ratio)
-      .field("search_offset", &DecompositionOptions::search_offset, doc::decomposition_options::search_offset)
-      .field("merge_angle_deg", &DecompositionOptions::merge_angle_deg, doc::decomposition_options::merge_angle_deg)
-      .field("split_at_turning_points", &DecompositionOptions::split_at_turning_points, doc::decomposition_options::split_at_turning_points)
-      .field("min_radius_jump", &DecompositionOptions::min_radius_jump, doc::decomposition_options::min_radius_jump)
-      .field("search_lower_ratio", &DecompositionOptions::search_lower_ratio, doc::decomposition_options::search_lower_ratio)
-      .field("jump_search_factor", &DecompositionOptions::jump_search_factor, doc::decomposition_options::jump_search_factor)
-      .field("merge_min_radius_ratio", &DecompositionOptions::merge_min_radius_ratio, doc::decomposition_options::merge_min_radius_ratio)
-      .field("merge_min_base_length", &DecompositionOptions::merge_min_base_length, doc::decomposition_options::merge_min_base_length)
-      .field("merge_below_base", &DecompositionOptions::merge_below_base, doc::decomposition_options::merge_below_base)
-      .field("split_max_radius_ratio", &DecompositionOptions::split_max_radius_ratio, doc::decomposition_options::split_max_radius_ratio)
-      .field("min_split_svs", &DecompositionOptions::min_split_svs, doc::decomposition_options::min_split_svs)
-      .field("min_part_fraction", &DecompositionOptions::min_part_fraction, doc::decomposition_options::min_part_fraction)
-      .finish();
-  OptionClass<DecomposeOptions>(m, "DecomposeOptions", doc::decompose_options::kClass)
-      .field("voxelize", &DecomposeOptions::voxelize, doc::decompose_options::voxelize)
-      .field("thinning", &DecomposeOptions::thinning, doc::decompose_options::thinning)
-      .field("graph", &DecomposeOptions::graph, doc::decompose_options::graph)
-      .field("refine", &DecomposeOptions::refine, doc::decompose_options::refine)
-      .field("radii", &DecomposeOptions::radii, doc::decompose_options::radii)
-      .field("decomposition", &DecomposeOptions::decomposition, doc::decompose_options::decomposition)
-      .field("scale_thresholds_with_resolution", &DecomposeOptions::scale_thresholds_with_resolution, doc::decompose_options::scale_thresholds_with_resolution)
-      .finish();
+  SKELFORM_BIND_OPTIONS(m, DecompositionOptions, decomposition_options,
+      radius_jump_ratio, search_offset, merge_angle_deg, split_at_turning_points, min_radius_jump,
+      search_lower_ratio, jump_search_factor, merge_min_radius_ratio, merge_min_base_length, merge_below_base,
+      split_max_radius_ratio, min_split_svs, min_part_fraction);
+  SKELFORM_BIND_OPTIONS(m, DecomposeOptions, decompose_options,
+      voxelize, thinning, graph, refine, radii, decomposition, scale_thresholds_with_resolution);
 
   auto result = py::class_<PyDecomposeResult>(m, "DecomposeResult", doc::parts::kDecomposeResult);
   py::list names;

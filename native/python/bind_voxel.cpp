@@ -55,14 +55,10 @@ py::array py_thin(py::object occupancy, int max_passes, py::object progress, py:
 }  // namespace
 
 void bind_voxel(py::module_& m) {
-  OptionClass<VoxelizeOptions>(m, "VoxelizeOptions", doc::voxelize_options::kClass)
-      .field("resolution", &VoxelizeOptions::resolution, doc::voxelize_options::resolution)
-      .field("border", &VoxelizeOptions::border, doc::voxelize_options::border)
-      .field("memory_limit_bytes", &VoxelizeOptions::memory_limit_bytes, doc::voxelize_options::memory_limit_bytes)
-      .finish();
-  OptionClass<ThinningOptions>(m, "ThinningOptions", doc::thinning_options::kClass)
-      .field("max_passes", &ThinningOptions::max_passes, doc::thinning_options::max_passes)
-      .finish();
+  SKELFORM_BIND_OPTIONS(m, VoxelizeOptions, voxelize_options,
+      resolution, border, memory_limit_bytes);
+  SKELFORM_BIND_OPTIONS(m, ThinningOptions, thinning_options,
+      max_passes);
 
   m.def("voxelize", &py_voxelize, py::arg("vertices"), py::arg("triangles"), py::arg("resolution") = 80,
         py::arg("border") = 2, py::kw_only(), py::arg("progress") = py::none(), py::arg("cancel") = py::none(),

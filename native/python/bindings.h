@@ -215,6 +215,35 @@ class OptionClass {
   std::vector<std::string> names_;
 };
 
+// The whole option table of one struct in one call: the Python class is named like the struct,
+// each field is bound under its member's name with the docstring doc::<ns>::<member>, in the
+// order given (that order is `_fields`), then finish(). Up to 14 fields.
+//   SKELFORM_BIND_OPTIONS(m, ThinningOptions, thinning_options, max_passes);
+#define SKELFORM_BIND_OPTIONS(m, T, ns, ...) \
+  OptionClass<T>(m, #T, doc::ns::kClass) SKELFORM_OPTION_FIELDS(T, ns, __VA_ARGS__).finish()
+#define SKELFORM_OPTION_FIELD(T, ns, f) .field(#f, &T::f, doc::ns::f)
+#define SKELFORM_OPTION_FIELDS(T, ns, ...) \
+  SKELFORM_OPTION_FIELDS_PICK(__VA_ARGS__, SKELFORM_OPTION_FIELDS_14, SKELFORM_OPTION_FIELDS_13,     \
+      SKELFORM_OPTION_FIELDS_12, SKELFORM_OPTION_FIELDS_11, SKELFORM_OPTION_FIELDS_10, SKELFORM_OPTION_FIELDS_9,  \
+      SKELFORM_OPTION_FIELDS_8, SKELFORM_OPTION_FIELDS_7, SKELFORM_OPTION_FIELDS_6, SKELFORM_OPTION_FIELDS_5,     \
+      SKELFORM_OPTION_FIELDS_4, SKELFORM_OPTION_FIELDS_3, SKELFORM_OPTION_FIELDS_2, SKELFORM_OPTION_FIELDS_1,     \
+      too_many_option_fields)(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_PICK(_1, _2, _3, _4, _5, _6, _7, _8, _9, _10, _11, _12, _13, _14, NAME, ...) NAME
+#define SKELFORM_OPTION_FIELDS_1(T, ns, f) SKELFORM_OPTION_FIELD(T, ns, f)
+#define SKELFORM_OPTION_FIELDS_2(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_1(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_3(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_2(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_4(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_3(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_5(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_4(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_6(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_5(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_7(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_6(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_8(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_7(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_9(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_8(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_10(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_9(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_11(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_10(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_12(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_11(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_13(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_12(T, ns, __VA_ARGS__)
+#define SKELFORM_OPTION_FIELDS_14(T, ns, f, ...) SKELFORM_OPTION_FIELD(T, ns, f) SKELFORM_OPTION_FIELDS_13(T, ns, __VA_ARGS__)
+
 // ---------------------------------------------------------------------------------------------
 // Exceptions: creates SkelformError and its subclasses in `m` and registers the translation of
 // the core's error hierarchy (core/errors.h) onto them, one to one.
