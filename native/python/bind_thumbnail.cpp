@@ -139,14 +139,31 @@ py::dict mesh_dict(DCylinderMesh&& m) {
   return d;
 }
 
+// [to_dict(item) for item in items], as a Python list.
+template <class Items, class ToDict>
+py::list dict_list(const Items& items, ToDict to_dict) {
+  py::list l;
+  for (const auto& item : items) l.append(to_dict(item));
+  return l;
+}
+
+// to_json / from_json / __eq__ (equal when the JSON texts are) of a class with a JSON writer and
+// reader; returns the class for further chaining.
+template <class T>
+py::class_<T>& def_json(py::class_<T>& cls, std::string (*write)(const T&), T (*read)(const std::string&),
+                        const char* to_json_doc, const char* from_json_doc) {
+  return cls.def("to_json", [write](const T& v) { return write(v); }, to_json_doc)
+      .def_static("from_json", [read](const std::string& text) { return read(text); }, py::arg("text"), from_json_doc)
+      .def("__eq__", [write](const T& a, const T& b) { return write(a) == write(b); });
+}
+
 }  // namespace
 
 void bind_thumbnail(py::module_& m) {
   const MeasureOptions md;
 
-  py::class_<ShapeDescriptor>(m, "ShapeDescriptor",
-                              doc::thumbnail::kShapeDescriptor)
-      .def_readonly("voxel_size", &ShapeDescriptor::voxel_size)
+  py::class_<ShapeDescriptor> shape_class(m, "ShapeDescriptor", doc::thumbnail::kShapeDescriptor);
+  shape_class.def_readonly("voxel_size", &ShapeDescriptor::voxel_size)
       .def_readonly("quantum", &ShapeDescriptor::quantum)
       .def_readonly("mesh_hash", &ShapeDescriptor::mesh_hash)
       .def_property_readonly("options", [](const ShapeDescriptor& s) { return options_dict(s.options); })
@@ -158,43 +175,27 @@ void bind_thumbnail(py::module_& m) {
                                return ids;
                              })
       .def_property_readonly("limbs",
-                             [](const ShapeDescriptor& s) {
-                               py::list l;
-                               for (const auto& p : s.limbs) l.append(shape_part_dict(p));
-                               return l;
-                             },
+                             [](const ShapeDescriptor& s) { return dict_list(s.limbs, shape_part_dict); },
                              doc::thumbnail::kShapeDescriptorLimbs)
       .def_property_readonly("parts",
-                             [](const ShapeDescriptor& s) {
-                               py::list l;
-                               for (const auto& p : s.parts) l.append(shape_part_dict(p));
-                               return l;
-                             },
-                             doc::thumbnail::kShapeDescriptorParts)
-      .def("to_json", [](const ShapeDescriptor& s) { return write_shape_json(s); }, doc::thumbnail::kShapeDescriptorToJson)
-      .def_static("from_json", [](const std::string& text) { return read_shape_json(text); }, py::arg("text"),
-                  doc::thumbnail::kShapeDescriptorFromJson)
-      .def("__eq__", [](const ShapeDescriptor& a, const ShapeDescriptor& b) { return write_shape_json(a) == write_shape_json(b); })
+                             [](const ShapeDescriptor& s) { return dict_list(s.parts, shape_part_dict); },
+                             doc::thumbnail::kShapeDescriptorParts);
+  def_json(shape_class, &write_shape_json, &read_shape_json, doc::thumbnail::kShapeDescriptorToJson,
+           doc::thumbnail::kShapeDescriptorFromJson)
       .def("__repr__", [](const ShapeDescriptor& s) {
         return "ShapeDescriptor(parts=" + std::to_string(s.parts.size()) + ", voxel_size=" + std::to_string(s.voxel_size) +
                ", mesh_hash='" + s.mesh_hash + "')";
       });
 
-  py::class_<Thumbnail>(m, "Thumbnail", doc::thumbnail::kThumbnail)
-      .def_readonly("budget", &Thumbnail::budget)
+  py::class_<Thumbnail> thumbnail_class(m, "Thumbnail", doc::thumbnail::kThumbnail);
+  thumbnail_class.def_readonly("budget", &Thumbnail::budget)
       .def_readonly("dropped_parts", &Thumbnail::dropped_parts)
       .def_property_readonly("num_dcylinders", &Thumbnail::num_dcylinders)
       .def_property_readonly("parts",
-                             [](const Thumbnail& t) {
-                               py::list l;
-                               for (const auto& p : t.parts) l.append(thumb_part_dict(p));
-                               return l;
-                             },
-                             doc::thumbnail::kThumbnailParts)
-      .def("to_json", [](const Thumbnail& t) { return write_thumbnail_json(t); }, doc::thumbnail::kThumbnailToJson)
-      .def_static("from_json", [](const std::string& text) { return read_thumbnail_json(text); }, py::arg("text"),
-                  doc::thumbnail::kThumbnailFromJson)
-      .def("__eq__", [](const Thumbnail& a, const Thumbnail& b) { return write_thumbnail_json(a) == write_thumbnail_json(b); })
+                             [](const Thumbnail& t) { return dict_list(t.parts, thumb_part_dict); },
+                             doc::thumbnail::kThumbnailParts);
+  def_json(thumbnail_class, &write_thumbnail_json, &read_thumbnail_json, doc::thumbnail::kThumbnailToJson,
+           doc::thumbnail::kThumbnailFromJson)
       .def("__repr__", [](const Thumbnail& t) {
         return "Thumbnail(budget=" + std::to_string(t.budget) + ", parts=" + std::to_string(t.parts.size()) +
                ", dcylinders=" + std::to_string(t.num_dcylinders()) + ", dropped=" + std::to_string(t.dropped_parts.size()) + ")";
