@@ -10,6 +10,7 @@ import sys
 
 import bpy
 import numpy as np
+import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 FIXTURES = os.path.join(ROOT, "blend_fixtures")
@@ -116,3 +117,16 @@ def part_at(rig, kind, where):
     sign, axis = (1 if where[0] == "+" else -1), "xyz".index(where[1])
     cands = parts_by_kind(rig)[kind]
     return max(cands, key=lambda p: sign * np.mean([v.co[axis] for v in p.data.vertices]))
+
+
+@pytest.fixture(scope="module", autouse=True)
+def sketch_addon():
+    """The add-on registered, with the recording engine, for one test module (imported by each
+    test_sketch_*.py)."""
+    import skelform  # noqa: PLC0415
+
+    skelform.register()
+    install_engine()
+    yield
+    sketch_rig.ENGINE_OVERRIDE = None
+    skelform.unregister()

@@ -14,13 +14,7 @@ from skelform.blender import gpencil_adapter as gpa
 from skelform.blender import sketch_rig
 
 
-@pytest.fixture(scope="module", autouse=True)
-def addon():
-    skelform.register()
-    sup.install_engine()
-    yield
-    sketch_rig.ENGINE_OVERRIDE = None
-    skelform.unregister()
+from sketch_support import sketch_addon  # noqa: E402,F401 - the module's autouse fixture
 
 
 # --- a structural stand-in for Grease Pencil v3 data ---------------------------------------

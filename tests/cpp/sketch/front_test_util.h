@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sketch_test_util.h"  // polygon_area and the element checks
 #include "skelform/sketch/sketch_types.h"
 
 namespace skelform::sketch::test {
@@ -66,16 +67,6 @@ inline Polyline2 line_points(Vec2 a, Vec2 b, int n, double noise = 0, uint64_t s
   Polyline2 out;
   for (int i = 0; i <= n; ++i) out.push_back(a + (b - a) * (double(i) / n) + noise * Vec2(rng.next(), rng.next()));
   return out;
-}
-
-inline double polygon_area(const Polyline2& p) {
-  double a = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec2& u = p[i];
-    const Vec2& v = p[(i + 1) % p.size()];
-    a += u.x() * v.y() - u.y() * v.x();
-  }
-  return 0.5 * a;
 }
 
 }  // namespace skelform::sketch::test
