@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "stroke_polygon.h"
+
 namespace skelform::sketch::detail {
 namespace {
 
@@ -14,12 +16,6 @@ std::string where(const Vec2& p) {
   s.precision(4);
   s << "(" << p.x() << ", " << p.y() << ")";
   return s.str();
-}
-
-double polyline_length(const Polyline2& pts) {
-  double len = 0;
-  for (std::size_t i = 1; i < pts.size(); ++i) len += (pts[i] - pts[i - 1]).norm();
-  return len;
 }
 
 // Point at arc length s along an open polyline.
@@ -87,7 +83,7 @@ TubeSkeleton resample_skeleton(const TubeSkeleton& sk, double spacing) {
   for (int i = 0; i < sk.spans(); ++i) {
     Polyline2 pts;
     for (int k : sk.span_indices(i)) pts.push_back(sk.points[std::size_t(k)]);
-    total += polyline_length(pts);
+    total += front_detail::polyline_length(pts, false);
   }
   spacing = std::max(spacing, total / 4000.0);  // bounded work on any input
   for (int i = 0; i < sk.spans(); ++i) {
