@@ -63,9 +63,10 @@ void append_with_gap(Polyline2& out, const Vec2& b, double min_spacing, double m
 // Choice (doubled-back ends): see the ledger. Drops end points that retrace the stroke.
 void trim_doubled_back_end(Polyline2& p, double s) {
   if (p.size() < 4) return;
-  const double half = 0.5 * front_detail::polyline_length(p, false);
+  // Popping the last point leaves the prefix sums of the others unchanged: compute them once.
+  std::vector<double> a = arc_lengths(p);
+  const double half = 0.5 * a.back();
   while (p.size() >= 4) {
-    const std::vector<double> a = arc_lengths(p);
     const std::size_t e = p.size() - 1;
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t k = e; k-- > 0;) {
@@ -75,6 +76,7 @@ void trim_doubled_back_end(Polyline2& p, double s) {
     }
     if (best < 1.5 * s) {
       p.pop_back();
+      a.pop_back();
     } else {
       break;
     }
