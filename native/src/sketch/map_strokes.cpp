@@ -124,19 +124,21 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
   }
 
   std::vector<std::vector<int>> holes(static_cast<std::size_t>(n)), skeletons(static_cast<std::size_t>(n));
+  std::vector<double> length(static_cast<std::size_t>(n), 0.0);  // of the skeletons
   for (int i = 0; i < n; ++i) {
     const SketchStroke& st = strokes[std::size_t(i)];
     const int c = container[std::size_t(i)];
     if (st.kind == StrokeKind::Contour) {
       if (c >= 0 && depth_of(c) % 2 == 0) holes[std::size_t(c)].push_back(i);
     } else if (st.kind == StrokeKind::Skeleton) {
+      length[std::size_t(i)] = front_detail::polyline_length(st.points, false);
       if (c < 0) {
         report(i, "skeleton lies outside every contour: draw it inside the contour of its tube (at least " +
                       number(100 * options.containment) + " % of its points inside; ellipses need no skeleton)");
       } else if (depth_of(c) % 2 == 1) {
         report(i, "skeleton lies inside the hole contour " + std::to_string(c) +
                       ": draw a closed tube's skeleton between its outer and inner contour");
-      } else if (front_detail::polyline_length(st.points, false) < 2 * s || st.points.size() < 2) {
+      } else if (length[std::size_t(i)] < 2 * s || st.points.size() < 2) {
         report(i, "skeleton is too short to build (under 2 sketch units): draw it along the tube");
       } else {
         skeletons[std::size_t(c)].push_back(i);
@@ -164,8 +166,6 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
       return area[std::size_t(a)] != area[std::size_t(b)] ? area[std::size_t(a)] > area[std::size_t(b)] : a < b;
     });
     std::vector<int>& k = skeletons[std::size_t(i)];
-    std::vector<double> length(static_cast<std::size_t>(n), 0.0);
-    for (int j : k) length[std::size_t(j)] = front_detail::polyline_length(strokes[std::size_t(j)].points, false);
     std::sort(k.begin(), k.end(), [&](int a, int b) {
       return length[std::size_t(a)] != length[std::size_t(b)] ? length[std::size_t(a)] > length[std::size_t(b)] : a < b;
     });
@@ -195,8 +195,8 @@ MappingResult map_strokes(const std::vector<SketchStroke>& strokes, const Mappin
     } else if (skel < 0) {
       e.kind = ElementKind::ComplexPrism;
     } else {
-      const Polyline2& loop = strokes[std::size_t(skel)].points;
-      if (holds(loop, detail::bounding_box(loop), strokes[std::size_t(hole)].points, options.containment)) {
+      if (holds(strokes[std::size_t(skel)].points, box[std::size_t(skel)], strokes[std::size_t(hole)].points,
+                options.containment)) {
         e.kind = ElementKind::ClosedTube;
       } else {
         report(skel, "skeleton does not go around the hole contour " + std::to_string(hole) +
