@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "detail/stroke_polygon.h"
@@ -143,60 +144,55 @@ Polyline2 fit_feature_preserving(const RefinedCurve& curve, const Polyline2& k, 
   const bool closed = curve.closed;
   const int m = int(k.size());
   const long n = long(curve.points.size());
-  std::vector<char> is_key(std::size_t(m), 0);
-  for (int i : feature_key_points(k, closed, angle)) is_key[std::size_t(i)] = 1;
+  const bool guarded = max_deviation > 0;
+  std::vector<int> keys = feature_key_points(k, closed, angle);
   auto raw_index = [&](int control) { return long(curve.turning[std::size_t(control % m)]) + (control >= m ? n : 0); };
-  for (;;) {
-    std::vector<int> keys;
-    for (int i = 0; i < m; ++i)
-      if (is_key[std::size_t(i)]) keys.push_back(i);
-    if (keys.empty()) {  // closed curve, no key point: one closed cubic if it follows the drawing
-      const Polyline2 out = fit_natural_cubic(k, true, spacing);
-      Polyline2 loop = out;
-      loop.push_back(out.front());
-      if (!(max_deviation > 0) || span_deviation(curve.points, 0, n, loop) <= max_deviation) return out;
-      int sharpest = 0;
-      for (int i = 1; i < m; ++i)
-        if (control_angle(k, i) < control_angle(k, sharpest)) sharpest = i;
-      is_key[std::size_t(sharpest)] = 1;
-      continue;
-    }
-    Polyline2 out;
-    bool refit = false;
-    const std::size_t spans = closed ? keys.size() : keys.size() - 1;
-    for (std::size_t i = 0; i < spans && !refit; ++i) {
-      const int a = keys[i];
-      const int b = i + 1 < keys.size() ? keys[i + 1] : keys[0] + m;
-      if (b - a >= 2) {  // regular points between: natural cubic through K_a..K_b
-        Polyline2 control;
-        for (int j = a; j <= b; ++j) control.push_back(k[std::size_t(j % m)]);
-        Polyline2 piece;
-        append_cubic(control, spacing, piece);
-        piece.push_back(control.back());
-        if (max_deviation > 0 && span_deviation(curve.points, raw_index(a), raw_index(b), piece) > max_deviation) {
-          int sharpest = a + 1;
-          for (int j = a + 2; j < b; ++j)
-            if (control_angle(k, j) < control_angle(k, sharpest)) sharpest = j;
-          is_key[std::size_t(sharpest % m)] = 1;
-          refit = true;
-          break;
-        }
-        piece.pop_back();
-        out.insert(out.end(), piece.begin(), piece.end());
-      } else {
-        out.push_back(k[std::size_t(a % m)]);
-      }
-    }
-    if (refit) continue;
-    if (!closed) out.push_back(k.back());
-    // A closed curve whose span started after index 0 begins at a key point, not at K_1; rotate
-    // so the output starts at K_1 like every other fit.
-    if (closed && keys.front() != 0) {
-      auto it = std::find_if(out.begin(), out.end(), [&](const Vec2& q) { return q == k.front(); });
-      if (it != out.end()) std::rotate(out.begin(), it, out.end());
-    }
-    return out;
+  auto sharpest_between = [&](int a, int b) {  // regular control point with the smallest angle in (a, b)
+    int sharpest = a + 1;
+    for (int j = a + 2; j < b; ++j)
+      if (control_angle(k, j) < control_angle(k, sharpest)) sharpest = j;
+    return sharpest;
+  };
+  if (keys.empty()) {  // closed curve, no key point: one closed cubic if it follows the drawing
+    const Polyline2 out = fit_natural_cubic(k, true, spacing);
+    Polyline2 loop = out;
+    loop.push_back(out.front());
+    if (!guarded || span_deviation(curve.points, 0, n, loop) <= max_deviation) return out;
+    keys = {sharpest_between(-1, m)};
   }
+  // Each span between consecutive key points is fitted once; one that leaves the drawing is
+  // split at its sharpest regular point and its two halves fitted in turn (a span's fit
+  // depends only on its own control points).
+  Polyline2 out;
+  std::function<void(int, int)> fit_span = [&](int a, int b) {
+    if (b - a < 2) {  // no regular point between: a line
+      out.push_back(k[std::size_t(a % m)]);
+      return;
+    }
+    Polyline2 control;
+    for (int j = a; j <= b; ++j) control.push_back(k[std::size_t(j % m)]);
+    Polyline2 piece;
+    append_cubic(control, spacing, piece);
+    piece.push_back(control.back());
+    if (guarded && span_deviation(curve.points, raw_index(a), raw_index(b), piece) > max_deviation) {
+      const int j = sharpest_between(a, b);
+      fit_span(a, j);
+      fit_span(j, b);
+      return;
+    }
+    piece.pop_back();
+    out.insert(out.end(), piece.begin(), piece.end());
+  };
+  const std::size_t spans = closed ? keys.size() : keys.size() - 1;
+  for (std::size_t i = 0; i < spans; ++i) fit_span(keys[i], i + 1 < keys.size() ? keys[i + 1] : keys[0] + m);
+  if (!closed) out.push_back(k.back());
+  // A closed curve may begin at a key point other than K_1; rotate so the output starts at K_1
+  // like every other fit.
+  if (closed) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const Vec2& q) { return q == k.front(); });
+    if (it != out.end()) std::rotate(out.begin(), it, out.end());
+  }
+  return out;
 }
 
 }  // namespace
