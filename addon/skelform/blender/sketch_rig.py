@@ -49,11 +49,8 @@ class SketchError(RuntimeError):
 def engine():
     if ENGINE_OVERRIDE is not None:
         return ENGINE_OVERRIDE
-    try:
-        from .. import sketch  # noqa: PLC0415 - the engine's Python API (native sketch family)
-    except ImportError as exc:
-        raise SketchError("the sketch engine (skelform.sketch) is not in this build; rebuild with "
-                          f"scripts/setup.sh ({exc})") from exc
+    from .. import sketch  # noqa: PLC0415 - the engine's Python API (native sketch family)
+
     return sketch
 
 
