@@ -25,7 +25,7 @@ import bpy
 import numpy as np
 
 from ..core import palette, sketch_tree
-from . import gpencil_adapter, mesh_io
+from . import compat, gpencil_adapter, mesh_io
 
 CONTROLLABLE = ("open_tube", "closed_tube", "ellipsoid")
 KINDS = CONTROLLABLE + ("prism", "complex_prism")
@@ -181,7 +181,7 @@ def part_material(part, rgb):
 def set_material_color(mat, rgb):
     lin = (*mesh_io._srgb_to_linear(tuple(rgb)[:3]), 1.0)
     mat.diffuse_color = lin
-    mat.use_nodes = True
+    compat.use_material_nodes(mat)
     bsdf = mat.node_tree.nodes.get("Principled BSDF")
     if bsdf is not None:
         bsdf.inputs["Base Color"].default_value = lin
