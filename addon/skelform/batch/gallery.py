@@ -20,10 +20,9 @@ import base64
 import html
 import json
 import os
-import shutil
 import urllib.parse
 
-from ..core.files import atomic_write_text
+from ..core.files import atomic_write_bytes, atomic_write_text
 
 GALLERY_FORMAT = "skelform.gallery"
 GALLERY_VERSION = 1
@@ -176,9 +175,8 @@ def write_gallery_files(output, budgets, models, bundle=None):
     bundle = bundle or find_bundle()
     atomic_write_text(os.path.join(output, DATA_NAME), data_script(budgets, models))
     if bundle:
-        tmp = os.path.join(output, BUNDLE_NAME + ".tmp")
-        shutil.copyfile(bundle, tmp)
-        os.replace(tmp, os.path.join(output, BUNDLE_NAME))
+        with open(bundle, "rb") as f:
+            atomic_write_bytes(os.path.join(output, BUNDLE_NAME), f.read())
     else:
         atomic_write_text(os.path.join(output, BUNDLE_NAME),
                           "document.getElementById('notice').textContent='The 3D viewer was not built: run "
