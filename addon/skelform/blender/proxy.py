@@ -127,7 +127,7 @@ def corner_normals(vertices, loop_vertex, loop_start, loop_total, sharp_angle_de
     length = np.linalg.norm(face_n, axis=1)
     face_n = face_n / np.where(length > 0, length, 1.0)[:, None]
     # Corner angles as weights.
-    e1, e2 = v[nxt] - v[lv], v[prv] - v[lv]
+    e1, e2 = b - a, v[prv] - a
     n1, n2 = np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1)
     cosang = np.einsum("ij,ij->i", e1, e2) / np.where(n1 * n2 > 0, n1 * n2, 1.0)
     weight = np.arccos(np.clip(cosang, -1.0, 1.0))
