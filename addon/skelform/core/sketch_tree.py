@@ -79,18 +79,14 @@ def attach(tree, child, parent):
     if would_cycle(tree, child, parent):
         raise CycleError(f"{child!r} cannot be attached to {parent!r}: {parent!r} is "
                          f"{'the same part' if child == parent else 'one of its descendants'}")
-    out = dict(tree)
-    out[child] = parent
-    return out
+    return {**tree, child: parent}
 
 
 def detach(tree, part):
     """`part` loses its parent (its own children stay attached to it)."""
     if part not in tree:
         raise KeyError(part)
-    out = dict(tree)
-    out[part] = None
-    return out
+    return {**tree, part: None}
 
 
 def delete(tree, part):
@@ -104,8 +100,7 @@ def add(tree, part, parent=None):
     """A new part (e.g. a duplicate, which has no parent and no children unless given)."""
     if part in tree:
         raise KeyError(f"{part!r} already exists")
-    out = dict(tree)
-    out[part] = None
+    out = {**tree, part: None}
     return attach(out, part, parent) if parent is not None else out
 
 
