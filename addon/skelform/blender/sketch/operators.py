@@ -126,6 +126,14 @@ class _OnSelectedParts:
             return False
         return True
 
+    def each_part(self, context, action, done):
+        """`action(context, part)` on every selected part, then one INFO report 'N part(s) <done>'."""
+        parts = _selected_parts(context)
+        for part in parts:
+            action(context, part)
+        self.report({"INFO"}, f"{len(parts)} part(s) {done}")
+        return {"FINISHED"}
+
 
 class SKELFORM_OT_detach_part(_OnSelectedParts, bpy.types.Operator):
     """Detach the selected sketch parts from their parents (their own children stay attached)"""
@@ -134,11 +142,7 @@ class SKELFORM_OT_detach_part(_OnSelectedParts, bpy.types.Operator):
     bl_label = "Detach Part"
 
     def execute(self, context):
-        parts = _selected_parts(context)
-        for part in parts:
-            sketch_rig.detach(context, part)
-        self.report({"INFO"}, f"{len(parts)} part(s) detached")
-        return {"FINISHED"}
+        return self.each_part(context, sketch_rig.detach, "detached")
 
 
 class SKELFORM_OT_switch_root(_OnSelectedParts, bpy.types.Operator):
@@ -190,12 +194,7 @@ class SKELFORM_OT_delete_part(_OnSelectedParts, bpy.types.Operator):
     bl_label = "Delete Part"
 
     def execute(self, context):
-        parts = _selected_parts(context)
-        n = len(parts)
-        for part in parts:
-            sketch_rig.delete(context, part)
-        self.report({"INFO"}, f"{n} part(s) deleted")
-        return {"FINISHED"}
+        return self.each_part(context, sketch_rig.delete, "deleted")
 
 
 class SKELFORM_OT_part_color(_OnSelectedParts, bpy.types.Operator):
