@@ -446,20 +446,6 @@ def detach(context, part):
     sync_rig(context, rig)
 
 
-def _current_weights(ob):
-    """(V, S) weights back from the part's vertex groups, in bone order."""
-    names = bone_names(ob)
-    col = {n: j for j, n in enumerate(names)}
-    w = np.zeros((len(ob.data.vertices), len(names)))
-    index_to_col = {vg.index: col[vg.name] for vg in ob.vertex_groups if vg.name in col}
-    for v in ob.data.vertices:
-        for g in v.groups:
-            j = index_to_col.get(g.group)
-            if j is not None:
-                w[v.index, j] = g.weight
-    return w
-
-
 def switch_root(context, part):
     """Root to the other end of the skeleton; the shape stays (controllable parts only)."""
     if part.get("skelform_element") not in CONTROLLABLE:
