@@ -373,8 +373,8 @@ def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True
     if not strokes:
         raise SketchError(f"'{gp_ob.name}' has no strokes on the chosen layers/materials "
                           f"({skipped} strokes elsewhere)")
-    frame = gpencil_adapter.fit_plane(np.vstack([s.points for s in strokes]),
-                                      viewer if viewer is not None else gpencil_adapter.FRONT_VIEWER)
+    all_pts = np.vstack([s.points for s in strokes])
+    frame = gpencil_adapter.fit_plane(all_pts, viewer if viewer is not None else gpencil_adapter.FRONT_VIEWER)
     plane_strokes = [(s.kind, np.ascontiguousarray(frame.to_plane(s.points))) for s in strokes]
     opts = dict(options or {})
     opts.setdefault("part_tree", bool(auto_tree))
@@ -394,17 +394,16 @@ def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True
     rig.show_in_front = True
     rig["skelform_sketch"] = sketch_key(gp_ob)
     rig["skelform_frame"] = [float(c) for a in frame.as_tuple() for c in a]
-    all_pts = np.vstack([s.points for s in strokes])
     rig["skelform_centre"] = ((all_pts.min(0) + all_pts.max(0)) / 2).tolist()
     size = float(np.linalg.norm(np.ptp(all_pts, axis=0))) or 1.0
-    rig["skelform_min_bone"] = 1e-4 * size
+    min_bone = rig["skelform_min_bone"] = 1e-4 * size
 
     parts = []
     for i, el in enumerate(elements):
         if el["kind"] not in KINDS or len(el["faces"]) == 0:
             diagnostics.append((el["strokes"][0] if el["strokes"] else -1, f"element {i} ({el['kind']}) has no mesh"))
             continue
-        joints, weights = bone_joints(el, 1e-4 * size)
+        joints, weights = bone_joints(el, min_bone)
         pid = f"P{i:02d}"
         ob = make_part(rig, coll, f"{gp_ob.name}.{el['kind']}.{i:02d}", pid, el["kind"], el["vertices"],
                        el["faces"], joints, weights, element_color(i))
