@@ -336,21 +336,26 @@ def _sketch_collection(gp_ob, scene):
     return coll
 
 
+def _remove_object(ob):
+    """Removes `ob`, then its mesh/armature and materials once nothing else uses them."""
+    data = ob.data
+    mats = list(data.materials) if ob.type == "MESH" else []
+    bpy.data.objects.remove(ob)
+    if data is not None and data.users == 0:
+        (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.armatures).remove(data)
+    for m in mats:
+        if m is not None and m.users == 0:
+            bpy.data.materials.remove(m)
+
+
 def clear_previous(gp_ob):
     """Removes the previous result of Build Elements on this sketch (objects and their data)."""
     removed = 0
     key = sketch_key(gp_ob)
     for coll in [c for c in bpy.data.collections if c.get("skelform_sketch") == key]:
         for ob in list(coll.objects):
-            data = ob.data
-            mats = list(data.materials) if ob.type == "MESH" else []
-            bpy.data.objects.remove(ob)
+            _remove_object(ob)
             removed += 1
-            if data is not None and data.users == 0:
-                (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.armatures).remove(data)
-            for m in mats:
-                if m is not None and m.users == 0:
-                    bpy.data.materials.remove(m)
     return removed
 
 
@@ -492,14 +497,7 @@ def delete(context, part):
     """Removes the part and its bones; its children are detached, not deleted."""
     rig = rig_of(part)
     tree = sketch_tree.delete(tree_of(rig), part["skelform_part"])
-    me = part.data
-    mats = list(me.materials)
-    bpy.data.objects.remove(part)
-    if me.users == 0:
-        bpy.data.meshes.remove(me)
-    for m in mats:
-        if m is not None and m.users == 0:
-            bpy.data.materials.remove(m)
+    _remove_object(part)
     write_tree(rig, tree)
     sync_rig(context, rig)
 
