@@ -25,7 +25,7 @@ import bpy
 import numpy as np
 
 from ..core import palette, sketch_tree
-from . import gpencil_adapter, mesh_io
+from . import compat, gpencil_adapter, mesh_io
 
 CONTROLLABLE = ("open_tube", "closed_tube", "ellipsoid")
 KINDS = CONTROLLABLE + ("prism", "complex_prism")
@@ -49,11 +49,8 @@ class SketchError(RuntimeError):
 def engine():
     if ENGINE_OVERRIDE is not None:
         return ENGINE_OVERRIDE
-    try:
-        from .. import sketch  # noqa: PLC0415 - the engine's Python API (native sketch family)
-    except ImportError as exc:
-        raise SketchError("the sketch engine (skelform.sketch) is not in this build; rebuild with "
-                          f"scripts/setup.sh ({exc})") from exc
+    from .. import sketch  # noqa: PLC0415 - the engine's Python API (native sketch family)
+
     return sketch
 
 
@@ -184,7 +181,7 @@ def part_material(part, rgb):
 def set_material_color(mat, rgb):
     lin = (*mesh_io._srgb_to_linear(tuple(rgb)[:3]), 1.0)
     mat.diffuse_color = lin
-    mat.use_nodes = True
+    compat.use_material_nodes(mat)
     bsdf = mat.node_tree.nodes.get("Principled BSDF")
     if bsdf is not None:
         bsdf.inputs["Base Color"].default_value = lin
@@ -339,21 +336,26 @@ def _sketch_collection(gp_ob, scene):
     return coll
 
 
+def _remove_object(ob):
+    """Removes `ob`, then its mesh/armature and materials once nothing else uses them."""
+    data = ob.data
+    mats = list(data.materials) if ob.type == "MESH" else []
+    bpy.data.objects.remove(ob)
+    if data is not None and data.users == 0:
+        (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.armatures).remove(data)
+    for m in mats:
+        if m is not None and m.users == 0:
+            bpy.data.materials.remove(m)
+
+
 def clear_previous(gp_ob):
     """Removes the previous result of Build Elements on this sketch (objects and their data)."""
     removed = 0
     key = sketch_key(gp_ob)
     for coll in [c for c in bpy.data.collections if c.get("skelform_sketch") == key]:
         for ob in list(coll.objects):
-            data = ob.data
-            mats = list(data.materials) if ob.type == "MESH" else []
-            bpy.data.objects.remove(ob)
+            _remove_object(ob)
             removed += 1
-            if data is not None and data.users == 0:
-                (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.armatures).remove(data)
-            for m in mats:
-                if m is not None and m.users == 0:
-                    bpy.data.materials.remove(m)
     return removed
 
 
@@ -376,8 +378,8 @@ def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True
     if not strokes:
         raise SketchError(f"'{gp_ob.name}' has no strokes on the chosen layers/materials "
                           f"({skipped} strokes elsewhere)")
-    frame = gpencil_adapter.fit_plane(np.vstack([s.points for s in strokes]),
-                                      viewer if viewer is not None else gpencil_adapter.FRONT_VIEWER)
+    all_pts = np.vstack([s.points for s in strokes])
+    frame = gpencil_adapter.fit_plane(all_pts, viewer if viewer is not None else gpencil_adapter.FRONT_VIEWER)
     plane_strokes = [(s.kind, np.ascontiguousarray(frame.to_plane(s.points))) for s in strokes]
     opts = dict(options or {})
     opts.setdefault("part_tree", bool(auto_tree))
@@ -397,17 +399,16 @@ def build_elements(context, gp_ob, classifier=None, options=None, auto_tree=True
     rig.show_in_front = True
     rig["skelform_sketch"] = sketch_key(gp_ob)
     rig["skelform_frame"] = [float(c) for a in frame.as_tuple() for c in a]
-    all_pts = np.vstack([s.points for s in strokes])
     rig["skelform_centre"] = ((all_pts.min(0) + all_pts.max(0)) / 2).tolist()
     size = float(np.linalg.norm(np.ptp(all_pts, axis=0))) or 1.0
-    rig["skelform_min_bone"] = 1e-4 * size
+    min_bone = rig["skelform_min_bone"] = 1e-4 * size
 
     parts = []
     for i, el in enumerate(elements):
         if el["kind"] not in KINDS or len(el["faces"]) == 0:
             diagnostics.append((el["strokes"][0] if el["strokes"] else -1, f"element {i} ({el['kind']}) has no mesh"))
             continue
-        joints, weights = bone_joints(el, 1e-4 * size)
+        joints, weights = bone_joints(el, min_bone)
         pid = f"P{i:02d}"
         ob = make_part(rig, coll, f"{gp_ob.name}.{el['kind']}.{i:02d}", pid, el["kind"], el["vertices"],
                        el["faces"], joints, weights, element_color(i))
@@ -447,20 +448,6 @@ def detach(context, part):
     rig = rig_of(part)
     write_tree(rig, sketch_tree.detach(tree_of(rig), part["skelform_part"]))
     sync_rig(context, rig)
-
-
-def _current_weights(ob):
-    """(V, S) weights back from the part's vertex groups, in bone order."""
-    names = bone_names(ob)
-    col = {n: j for j, n in enumerate(names)}
-    w = np.zeros((len(ob.data.vertices), len(names)))
-    index_to_col = {vg.index: col[vg.name] for vg in ob.vertex_groups if vg.name in col}
-    for v in ob.data.vertices:
-        for g in v.groups:
-            j = index_to_col.get(g.group)
-            if j is not None:
-                w[v.index, j] = g.weight
-    return w
 
 
 def switch_root(context, part):
@@ -510,14 +497,7 @@ def delete(context, part):
     """Removes the part and its bones; its children are detached, not deleted."""
     rig = rig_of(part)
     tree = sketch_tree.delete(tree_of(rig), part["skelform_part"])
-    me = part.data
-    mats = list(me.materials)
-    bpy.data.objects.remove(part)
-    if me.users == 0:
-        bpy.data.meshes.remove(me)
-    for m in mats:
-        if m is not None and m.users == 0:
-            bpy.data.materials.remove(m)
+    _remove_object(part)
     write_tree(rig, tree)
     sync_rig(context, rig)
 
