@@ -311,10 +311,11 @@ def test_compute_proxy_reports_progress_and_cancels(registered):
     """The worker-thread half of Generate Thumbnail Proxy (interactive path): bpy-free, reports
     progress through decompose and measure, and a cancelled token stops it."""
     from skelform import native
+    from skelform.core.mesh import MeshData
 
     verts, offsets, indices = api.read_mesh(SAMPLE)
-    mesh = skelform.batch.MeshData(vertices=np.asarray(verts), face_offsets=np.asarray(offsets),
-                                   face_indices=np.asarray(indices))
+    mesh = MeshData(vertices=np.asarray(verts), face_offsets=np.asarray(offsets),
+                    face_indices=np.asarray(indices))
     seen = []
     result, shape, fr = proxy_operators.compute_proxy(mesh, 48, 9, thumbnail.DEFAULT_WEIGHTS,
                                                       progress=lambda stage, f: seen.append((stage, f)),
