@@ -63,6 +63,7 @@ set(SKELFORM_SKELETON_SOURCES
   ${SKELFORM_SRC}/skeleton/smooth_skeleton.cpp
   ${SKELFORM_SRC}/skeleton/surface_radii.cpp)
 set(SKELFORM_PARTS_SOURCES
+  ${SKELFORM_SRC}/parts/cut_justification.cpp
   ${SKELFORM_SRC}/parts/decompose.cpp
   ${SKELFORM_SRC}/parts/detail/shortest_paths.cpp
   ${SKELFORM_SRC}/parts/pipeline.cpp)

@@ -98,6 +98,22 @@ constexpr const char* min_split_svs =
     "Step 2.C never cuts off a piece shorter than this many SVs";
 constexpr const char* min_part_fraction =
     "parts below this fraction of the surface voxels merge into their largest skeleton neighbour";
+constexpr const char* split_at_radius_steps =
+    "cut a part's skeleton where its radius steps (a leg under a table top, a handle off a loop)";
+constexpr const char* radius_step_ratio =
+    "a radius step: the runs of SVs on either side differ by at least this factor";
+constexpr const char* merge_unjustified_cuts =
+    "merge neighbouring parts whose cut has neither a radius change, a concave crease nor a loop behind it";
+constexpr const char* cut_radius_ratio =
+    "a cut is justified when the thinner side's radius is below this x the thicker side's";
+constexpr const char* crease_concavity =
+    "a surface voxel lies in a concave crease when this share of a ball around it is inside (about 0.59 on a plane)";
+constexpr const char* crease_share =
+    "a cut is justified when at least this share of its surface voxels lie in a concave crease";
+constexpr const char* crease_ball_radius =
+    "radius in voxels of the ball of the integral-volume concavity";
+constexpr const char* plate_thickness_ratio =
+    "a part is a plate when its thinnest spread is at most this x its middle one";
 constexpr const char* kClass =
     "Stage 6 (part decomposition, §4.4).";
 }  // namespace decomposition_options

@@ -140,6 +140,7 @@ class Decomposer {
   int merge_target(int victim, PartMerges& merges, const std::vector<int64_t>& count) const;
   void merge_tiny_parts(PartMerges& merges, std::vector<int64_t>& count, std::vector<int64_t>& surface_count,
                         int64_t surface_total, int main_base) const;
+  void merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
   std::vector<int> final_part_ids(PartMerges& merges, int main_base, int& num_parts) const;
   void link_limbs_and_parents(PartDecomposition& out, PartMerges& merges, const std::vector<int>& final_id) const;
   std::vector<int> longest_path_in_part(const std::vector<int32_t>& sv_part, int part) const;
@@ -802,6 +803,34 @@ void Decomposer::merge_tiny_parts(PartMerges& merges, std::vector<int64_t>& coun
   }
 }
 
+// Cuts the shape does not justify (parts/cut_justification.h) are removed by merging their two
+// sides, after the tiny parts are gone (their cuts are noise, not evidence).
+void Decomposer::merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const {
+  if (!opt_.merge_unjustified_cuts) return;
+  const int np = int(parts_.size());
+  std::vector<int32_t> labels(part_of_cell.size(), -1);
+  for (std::size_t c = 0; c < labels.size(); ++c)
+    if (part_of_cell[c] >= 0) labels[c] = merges.find(part_of_cell[c]);
+  CutJustificationInput in;
+  in.solid = &solid_;
+  in.part_of_cell = &labels;
+  in.num_parts = np;
+  in.part_svs.assign(np, {});
+  for (int s = 0; s < n_; ++s)
+    if (owner_[s] >= 0 && !invalid_[s]) in.part_svs[merges.find(owner_[s])].push_back(s);
+  in.sv_positions = &sk_.positions;
+  in.sv_radius = &radius_;
+  in.sv_adjacency = &adj_;
+  in.keep_part = main_base >= 0 ? merges.find(main_base) : -1;
+  CutJustificationOptions co;
+  co.cut_radius_ratio = opt_.cut_radius_ratio;
+  co.crease_concavity = opt_.crease_concavity;
+  co.crease_share = opt_.crease_share;
+  co.crease_ball_radius = opt_.crease_ball_radius;
+  co.plate_thickness_ratio = opt_.plate_thickness_ratio;
+  for (const PartMerge& m : plan_unjustified_cut_merges(in, co)) merges.merge_into(m.victim, m.target);
+}
+
 // Contiguous ids for the surviving parts: the main base first, then by lowest SV index.
 // Returns the final id of every internal part (merged parts take their root's) and sets
 // num_parts.
@@ -897,6 +926,7 @@ void Decomposer::finish(PartDecomposition& out) {
   PartMerges merges(int(parts_.size()));
   const int main_base = largest_base_part(count);
   merge_tiny_parts(merges, count, surface_count, surface_total, main_base);
+  merge_unjustified_cuts(part_of_cell, merges, main_base);
   const std::vector<int> final_id = final_part_ids(merges, main_base, out.num_parts);
 
   out.base_part = main_base >= 0 ? 0 : -1;

@@ -29,6 +29,7 @@ DecomposeOptions scaled_options(const DecomposeOptions& in) {
   o.refine.sub_branch_angle_svs = scale_int(in.refine.sub_branch_angle_svs);
   o.radii.max_search_distance *= f;
   o.decomposition.search_offset *= f;
+  o.decomposition.crease_ball_radius *= f;
   o.decomposition.min_radius_jump *= f;  // a shape-level radius difference: radii grow with the resolution
   o.decomposition.min_split_svs = scale_int(in.decomposition.min_split_svs);
   // Not scaled: angles, ratios, fractions, curvature_step and tiny_loop_max_svs (voxel-level staircase/cluster

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "skelform/core/progress.h"
+#include "skelform/parts/cut_justification.h"
 #include "skelform/skeleton/skeleton_graph.h"
 #include "skelform/skeleton/surface_radii.h"
 #include "skelform/voxel/voxel_grid.h"
@@ -28,6 +29,15 @@ struct DecompositionOptions {
   double split_max_radius_ratio = 0.8;   // Step 2.C only splits parts at most this x as thick as their parent (0 = always)
   int min_split_svs = 3;                 // Step 2.C never cuts off a piece shorter than this many SVs
   double min_part_fraction = 0.005;      // parts below this fraction of the surface voxels merge into their largest skeleton neighbour
+  // Shapes other than limbs (parts/cut_justification.h, docs/algorithms.md "Cut justification"):
+  bool split_at_radius_steps = true;     // cut a part's skeleton where its radius steps (a leg under a table top, a handle off a loop)
+  double radius_step_ratio = 2.0;        // ... by at least this factor between the runs on either side
+  bool merge_unjustified_cuts = true;    // merge neighbours whose cut has neither a radius change, a crease nor a loop behind it
+  double cut_radius_ratio = 0.7;         // a cut is justified when the thinner side is below this x the thicker side's radius
+  double crease_concavity = 0.65;        // a surface voxel is in a concave crease at this integral-volume fraction (flat: ~0.59)
+  double crease_share = 0.22;            // a cut is justified when this share of its surface voxels is in a crease
+  double crease_ball_radius = 3.0;       // voxels: the ball of that fraction
+  double plate_thickness_ratio = 0.35;   // a plate: its thinnest spread at most this x its middle one
 };
 
 struct PartDecomposition {

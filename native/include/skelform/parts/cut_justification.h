@@ -1,0 +1,68 @@
+// Stage 6, last step (Skelform addition to §4.4): a cut between two neighbouring parts stays
+// only where the shape justifies it; otherwise the two parts are merged. The dissertation's
+// walk cuts wherever the skeleton branches or turns, which is right for limbs and wrong for
+// plates (a table top whose curve skeleton branches at every leg), smooth bodies (a vessel
+// cut into rings) and loops. docs/algorithms.md "Cut justification" has the measurements
+// behind every threshold.
+//
+// A cut between parts A and B is justified, and kept, when any of these holds:
+//  - radius: the thinner side's radius Radius(K) (Eq. 4.4, median over the half of its
+//    skeleton nearest the cut) is below cut_radius_ratio x the thicker side's;
+//  - crease: the surface along the cut is concave (the minima rule): at least crease_share of
+//    the surface voxels on the cut are concave, their integral-volume fraction (the share of a
+//    ball of crease_ball_radius voxels that lies inside the solid: about 0.59 on a plane at
+//    this digitisation, 3/4 in a right-angled concave crease, less on convex edges) at least
+//    crease_concavity;
+//  - plate: one side is a plate and the other is not (a wing on a body, a leg under a top);
+//  - loops: A and B lie on different skeleton cycles, or one on a cycle and the other not (a
+//    handle, the rim of a lens frame is one part; what hangs off it is another);
+// and, for two plates (parts thin in one direction: the smallest standard deviation of their
+// voxels at most plate_thickness_ratio x the middle one), only the crease and the loop rule
+// count, and only when the two lie in one plane (their union is a plate as thin as the
+// thicker one): Radius(K) on a plate measures the width of the strip of plate an SV sees,
+// not a thickness.
+// Unjustified cuts are removed one at a time, the most clearly unjustified first (highest
+// radius ratio), the statistics of the merged part updated after each merge.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "skelform/voxel/voxel_grid.h"
+
+namespace skelform {
+
+struct CutJustificationOptions {
+  double cut_radius_ratio = 0.7;
+  double crease_concavity = 0.65;
+  double crease_share = 0.22;
+  double crease_ball_radius = 3.0;     // voxels
+  double plate_thickness_ratio = 0.35;
+  double plate_union_thickness = 1.3;  // union's thickness at most this x the thicker plate's
+  int min_cycle_svs = 8;               // a skeleton cycle shorter than this is noise, not a loop
+};
+
+struct CutJustificationInput {
+  const VoxelGrid* solid = nullptr;
+  const std::vector<int32_t>* part_of_cell = nullptr;  // per cell: part id in [0, num_parts), -1 background
+  int num_parts = 0;
+  std::vector<std::vector<int>> part_svs;              // per part: its skeleton SVs
+  const std::vector<Voxel>* sv_positions = nullptr;    // voxel coordinates
+  const std::vector<double>* sv_radius = nullptr;      // Radius(K), voxels
+  const std::vector<std::vector<std::pair<int, double>>>* sv_adjacency = nullptr;  // SV graph
+  int keep_part = -1;                                  // never merged into another (the main base)
+};
+
+// One merge: `victim` joins `target` (both ids of the input; later merges may name a target
+// that has itself absorbed others, never a victim of an earlier merge).
+struct PartMerge {
+  int victim = -1;
+  int target = -1;
+};
+
+// The merges that remove every unjustified cut, in the order they were made. Deterministic.
+std::vector<PartMerge> plan_unjustified_cut_merges(const CutJustificationInput& input,
+                                                   const CutJustificationOptions& options);
+
+}  // namespace skelform

@@ -1,0 +1,338 @@
+// Cut justification (parts/cut_justification.h): which cuts of the §4.4 walk the surface
+// supports, and the merges that remove the others.
+#include "skelform/parts/cut_justification.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <map>
+
+#include "skelform/core/errors.h"
+
+namespace skelform {
+
+namespace {
+
+// Voxel statistics of a part: count and first/second moments (additive, so a merged part's
+// are the sums of its pieces').
+struct Moments {
+  double n = 0;
+  std::array<double, 3> s{0, 0, 0};
+  std::array<double, 6> ss{0, 0, 0, 0, 0, 0};  // xx yy zz xy xz yz
+
+  void add(const Voxel& v) {
+    n += 1;
+    for (int a = 0; a < 3; ++a) s[a] += v[a];
+    ss[0] += double(v[0]) * v[0];
+    ss[1] += double(v[1]) * v[1];
+    ss[2] += double(v[2]) * v[2];
+    ss[3] += double(v[0]) * v[1];
+    ss[4] += double(v[0]) * v[2];
+    ss[5] += double(v[1]) * v[2];
+  }
+  void add(const Moments& o) {
+    n += o.n;
+    for (int a = 0; a < 3; ++a) s[a] += o.s[a];
+    for (int a = 0; a < 6; ++a) ss[a] += o.ss[a];
+  }
+  // Standard deviations along the principal axes, largest first.
+  std::array<double, 3> principal_sd() const {
+    if (n < 2) return {0, 0, 0};
+    const double mx = s[0] / n, my = s[1] / n, mz = s[2] / n;
+    Eigen::Matrix3d c;
+    c(0, 0) = ss[0] / n - mx * mx;
+    c(1, 1) = ss[1] / n - my * my;
+    c(2, 2) = ss[2] / n - mz * mz;
+    c(0, 1) = c(1, 0) = ss[3] / n - mx * my;
+    c(0, 2) = c(2, 0) = ss[4] / n - mx * mz;
+    c(1, 2) = c(2, 1) = ss[5] / n - my * mz;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c, Eigen::EigenvaluesOnly);
+    const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+    return {std::sqrt(std::max(0.0, ev[2])), std::sqrt(std::max(0.0, ev[1])), std::sqrt(std::max(0.0, ev[0]))};
+  }
+};
+
+// What is known about the cut between two parts: the voxels on either side of it (each once
+// per side), their centroid, and the concavity of the surface voxels among them.
+struct Cut {
+  double count = 0;
+  std::array<double, 3> sum{0, 0, 0};
+  double rim_concavity_sum = 0;
+  double rim_count = 0;
+  double rim_creased = 0;  // rim voxels at least as concave as the crease threshold
+
+  void add(const Cut& o) {
+    rim_creased += o.rim_creased;
+    count += o.count;
+    for (int a = 0; a < 3; ++a) sum[a] += o.sum[a];
+    rim_concavity_sum += o.rim_concavity_sum;
+    rim_count += o.rim_count;
+  }
+  std::array<double, 3> centroid() const { return {sum[0] / count, sum[1] / count, sum[2] / count}; }
+  // Share of the surface voxels on the cut that lie in a concave crease; no surface voxel on
+  // the cut (a cut through the interior only): no evidence of a crease.
+  double creased_share() const { return rim_count > 0 ? rim_creased / rim_count : 0.0; }
+};
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Per SV: the id of its 2-edge-connected component of the SV graph when that has at least
+// min_svs SVs (it lies on a skeleton cycle), else -1. Bridges by an iterative depth-first
+// search (Tarjan's low-link), vertices and neighbours in index order: deterministic.
+std::vector<int> cycle_ids(const std::vector<std::vector<std::pair<int, double>>>& adj, int min_svs) {
+  const int n = int(adj.size());
+  std::vector<int> disc(n, -1), low(n, 0), parent_edge_to(n, -1);
+  std::vector<std::pair<int, int>> bridges;
+  int time = 0;
+  for (int root = 0; root < n; ++root) {
+    if (disc[root] >= 0) continue;
+    std::vector<std::pair<int, std::size_t>> stack{{root, 0}};
+    disc[root] = low[root] = time++;
+    while (!stack.empty()) {
+      auto& [u, next] = stack.back();
+      if (next < adj[u].size()) {
+        const int v = adj[u][next++].first;
+        if (v == u) continue;
+        if (disc[v] < 0) {
+          parent_edge_to[v] = u;
+          disc[v] = low[v] = time++;
+          stack.push_back({v, 0});
+        } else if (v != parent_edge_to[u]) {
+          low[u] = std::min(low[u], disc[v]);
+        }
+      } else {
+        const int done = u;
+        stack.pop_back();
+        if (!stack.empty()) {
+          const int p = stack.back().first;
+          low[p] = std::min(low[p], low[done]);
+          if (low[done] > disc[p]) bridges.push_back({std::min(p, done), std::max(p, done)});
+        }
+      }
+    }
+  }
+  std::sort(bridges.begin(), bridges.end());
+  auto is_bridge = [&](int a, int b) {
+    return std::binary_search(bridges.begin(), bridges.end(), std::make_pair(std::min(a, b), std::max(a, b)));
+  };
+  std::vector<int> comp(n, -1);
+  int next_id = 0;
+  for (int s = 0; s < n; ++s) {
+    if (comp[s] >= 0) continue;
+    std::vector<int> members{s}, stack{s};
+    comp[s] = next_id;
+    while (!stack.empty()) {
+      const int u = stack.back();
+      stack.pop_back();
+      for (const auto& e : adj[u])
+        if (e.first != u && comp[e.first] < 0 && !is_bridge(u, e.first)) {
+          comp[e.first] = next_id;
+          members.push_back(e.first);
+          stack.push_back(e.first);
+        }
+    }
+    if (int(members.size()) < min_svs)
+      for (int m : members) comp[m] = -2;  // too short to be a loop
+    ++next_id;
+  }
+  for (int& c : comp)
+    if (c < 0) c = -1;
+  return comp;
+}
+
+class CutJustifier {
+ public:
+  CutJustifier(const CutJustificationInput& in, const CutJustificationOptions& opt) : in_(in), opt_(opt) {}
+
+  std::vector<PartMerge> run() {
+    const int np = in_.num_parts;
+    if (np < 2) return {};
+    measure();
+    std::vector<PartMerge> merges;
+    std::vector<char> alive(np, 1);
+    for (;;) {
+      // The most clearly unjustified cut: highest radius ratio, then the lowest pair.
+      double best_score = -1;
+      std::pair<int, int> best{-1, -1};
+      for (const auto& [key, cut] : cuts_) {
+        const double score = unjustified_score(key.first, key.second, cut);
+        if (score > best_score) {
+          best_score = score;
+          best = key;
+        }
+      }
+      if (best.first < 0) break;
+      auto [a, b] = best;
+      int target = a, victim = b;
+      if (b == in_.keep_part || (a != in_.keep_part && moments_[b].n > moments_[a].n)) std::swap(target, victim);
+      if (std::getenv("SKELFORM_DEBUG_CUTS"))
+        std::fprintf(stderr, "merge %d into %d (score %.3f)\n", victim, target, best_score);
+      merge(victim, target);
+      alive[victim] = 0;
+      merges.push_back({victim, target});
+    }
+    return merges;
+  }
+
+ private:
+  void measure();
+  double concavity_at(const Voxel& v) const;
+  double radius_near(int part, const Cut& cut) const;
+  bool is_plate(const std::array<double, 3>& sd) const {
+    return sd[1] > 0 && sd[2] <= opt_.plate_thickness_ratio * sd[1];
+  }
+  // < 0 when the cut between a and b is justified, else how clearly it is not (higher first).
+  double unjustified_score(int a, int b, const Cut& cut) const;
+  void merge(int victim, int target);
+
+  const CutJustificationInput& in_;
+  const CutJustificationOptions& opt_;
+  std::vector<Moments> moments_;
+  std::vector<std::vector<int>> svs_;
+  std::vector<int> cycle_of_part_;
+  std::map<std::pair<int, int>, Cut> cuts_;
+  std::vector<Voxel> ball_;
+};
+
+double CutJustifier::concavity_at(const Voxel& v) const {
+  int inside = 0;
+  for (const Voxel& o : ball_) inside += in_.solid->at(v[0] + o[0], v[1] + o[1], v[2] + o[2]) ? 1 : 0;
+  return double(inside) / double(ball_.size());
+}
+
+void CutJustifier::measure() {
+  const VoxelGrid& solid = *in_.solid;
+  const GridGeometry& g = solid.geometry;
+  const std::vector<int32_t>& lab = *in_.part_of_cell;
+  const int np = in_.num_parts;
+  const int r = std::max(1, int(std::ceil(opt_.crease_ball_radius)));
+  const double r2 = opt_.crease_ball_radius * opt_.crease_ball_radius;
+  for (int z = -r; z <= r; ++z)
+    for (int y = -r; y <= r; ++y)
+      for (int x = -r; x <= r; ++x)
+        if (double(x * x + y * y + z * z) <= r2) ball_.push_back({x, y, z});
+  moments_.assign(np, Moments{});
+  static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    const int a = lab[c];
+    if (a < 0) continue;
+    const Voxel v = g.voxel(c);
+    moments_[a].add(v);
+    int others[6];
+    int no = 0;
+    for (const Voxel& d : six) {
+      const int x = v[0] + d[0], y = v[1] + d[1], z = v[2] + d[2];
+      if (!g.contains(x, y, z)) continue;
+      const int b = lab[g.index(x, y, z)];
+      if (b < 0 || b == a || std::find(others, others + no, b) != others + no) continue;
+      others[no++] = b;
+    }
+    if (no == 0) continue;
+    const bool rim = is_surface_voxel(solid, v);
+    const double conc = rim ? concavity_at(v) : 0.0;
+    for (int i = 0; i < no; ++i) {
+      Cut& cut = cuts_[{std::min(a, others[i]), std::max(a, others[i])}];
+      cut.count += 1;
+      for (int k = 0; k < 3; ++k) cut.sum[k] += v[k];
+      if (rim) {
+        cut.rim_concavity_sum += conc;
+        cut.rim_count += 1;
+        if (conc >= opt_.crease_concavity) cut.rim_creased += 1;
+      }
+    }
+  }
+  svs_ = in_.part_svs;
+  svs_.resize(np);
+  const std::vector<int> cyc = cycle_ids(*in_.sv_adjacency, opt_.min_cycle_svs);
+  cycle_of_part_.assign(np, -1);
+  for (int p = 0; p < np; ++p) {
+    std::map<int, int> votes;
+    for (int s : svs_[p]) ++votes[cyc[s]];
+    for (const auto& [id, n] : votes)
+      if (id >= 0 && 2 * n >= int(svs_[p].size())) cycle_of_part_[p] = id;
+  }
+}
+
+// Radius(K) of `part` at the cut: the median over the half of its SVs nearest the cut's
+// centroid (at least 3); -1 without SVs.
+double CutJustifier::radius_near(int part, const Cut& cut) const {
+  const auto& svs = svs_[part];
+  if (svs.empty()) return -1;
+  const auto c = cut.centroid();
+  std::vector<std::pair<double, int>> by_distance;
+  for (int s : svs) {
+    const Voxel& p = (*in_.sv_positions)[s];
+    const double dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
+    by_distance.push_back({dx * dx + dy * dy + dz * dz, s});
+  }
+  std::sort(by_distance.begin(), by_distance.end());
+  const std::size_t take = std::min(by_distance.size(), std::max<std::size_t>(3, (by_distance.size() + 1) / 2));
+  std::vector<double> radii;
+  for (std::size_t i = 0; i < take; ++i) radii.push_back((*in_.sv_radius)[by_distance[i].second]);
+  return median_of(radii);
+}
+
+double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
+  if (cycle_of_part_[a] != cycle_of_part_[b]) return -1;  // loop rule
+  const double conc = cut.creased_share();
+  if (conc >= opt_.crease_share) return -1;  // crease rule
+  const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
+  const bool debug = std::getenv("SKELFORM_DEBUG_CUTS") != nullptr;
+  // A plate meeting a part that is not one (a wing on a body, a leg under a top): the
+  // thickness changes sharply whatever Radius(K) says.
+  if (is_plate(sa) != is_plate(sb)) return -1;
+  if (is_plate(sa) && is_plate(sb)) {
+    Moments u = moments_[a];
+    u.add(moments_[b]);
+    const auto su = u.principal_sd();
+    const bool flat = is_plate(su) && su[2] <= opt_.plate_union_thickness * std::max(sa[2], sb[2]);
+    if (debug)
+      std::fprintf(stderr, "  cut %d|%d plates thick %.2f %.2f union %.2f/%.2f conc %.3f -> %s\n", a, b, sa[2], sb[2],
+                   su[2], su[1], conc, flat ? "merge" : "keep");
+    return flat ? 2.0 : -1;  // two pieces of one plate: merged before anything else
+  }
+  const double ra = radius_near(a, cut), rb = radius_near(b, cut);
+  if (ra <= 0 || rb <= 0) return -1;
+  const double ratio = std::min(ra, rb) / std::max(ra, rb);
+  if (debug)
+    std::fprintf(stderr, "  cut %d|%d radii %.2f %.2f ratio %.2f conc %.3f (rim %.0f, creased %.0f)\n", a, b, ra, rb, ratio, conc,
+                 cut.rim_count, cut.rim_creased);
+  return ratio >= opt_.cut_radius_ratio ? ratio : -1;
+}
+
+void CutJustifier::merge(int victim, int target) {
+  moments_[target].add(moments_[victim]);
+  svs_[target].insert(svs_[target].end(), svs_[victim].begin(), svs_[victim].end());
+  std::sort(svs_[target].begin(), svs_[target].end());
+  svs_[victim].clear();
+  std::map<std::pair<int, int>, Cut> next;
+  for (const auto& [key, cut] : cuts_) {
+    int a = key.first == victim ? target : key.first;
+    int b = key.second == victim ? target : key.second;
+    if (a == b) continue;
+    next[{std::min(a, b), std::max(a, b)}].add(cut);
+  }
+  cuts_ = std::move(next);
+}
+
+}  // namespace
+
+std::vector<PartMerge> plan_unjustified_cut_merges(const CutJustificationInput& input,
+                                                   const CutJustificationOptions& options) {
+  if (!input.solid || !input.part_of_cell || !input.sv_positions || !input.sv_radius || !input.sv_adjacency)
+    throw InvalidInputError("plan_unjustified_cut_merges: missing input");
+  if (input.part_of_cell->size() != input.solid->geometry.size())
+    throw InvalidInputError("plan_unjustified_cut_merges: part labels do not match the grid");
+  CutJustifier j(input, options);
+  return j.run();
+}
+
+}  // namespace skelform
