@@ -286,18 +286,22 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
   if (conc >= opt_.crease_share) return -1;  // crease rule
   const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
   const bool debug = std::getenv("SKELFORM_DEBUG_CUTS") != nullptr;
-  // A plate meeting a part that is not one (a wing on a body, a leg under a top): the
-  // thickness changes sharply whatever Radius(K) says.
-  if (is_plate(sa) != is_plate(sb)) return -1;
-  if (is_plate(sa) && is_plate(sb)) {
+  const bool plate_a = is_plate(sa), plate_b = is_plate(sb);
+  if (plate_a || plate_b) {
+    // Two pieces of one plate, or a piece lying in a plate's slab (a corner of a table top the
+    // skeleton gave to a leg): their union is a plate no thicker than the plate(s). Otherwise a
+    // plate meets a part that is not one (a wing on a body, a leg under a top) or another
+    // plate at an angle (a seat and its back): the thickness or the plane changes sharply,
+    // whatever Radius(K) says (on a plate it measures the width of the strip an SV sees).
     Moments u = moments_[a];
     u.add(moments_[b]);
     const auto su = u.principal_sd();
-    const bool flat = is_plate(su) && su[2] <= opt_.plate_union_thickness * std::max(sa[2], sb[2]);
+    const double thickest = std::max(plate_a ? sa[2] : 0.0, plate_b ? sb[2] : 0.0);
+    const bool flat = is_plate(su) && su[2] <= opt_.plate_union_thickness * thickest;
     if (debug)
-      std::fprintf(stderr, "  cut %d|%d plates thick %.2f %.2f union %.2f/%.2f conc %.3f -> %s\n", a, b, sa[2], sb[2],
-                   su[2], su[1], conc, flat ? "merge" : "keep");
-    return flat ? 2.0 : -1;  // two pieces of one plate: merged before anything else
+      std::fprintf(stderr, "  cut %d|%d plates %d%d thick %.2f %.2f union %.2f/%.2f crease %.3f -> %s\n", a, b, plate_a,
+                   plate_b, sa[2], sb[2], su[2], su[1], conc, flat ? "merge" : "keep");
+    return flat ? 2.0 : -1;  // pieces of one plate: merged before anything else
   }
   const double ra = radius_near(a, cut), rb = radius_near(b, cut);
   if (ra <= 0 || rb <= 0) return -1;

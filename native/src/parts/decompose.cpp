@@ -133,6 +133,9 @@ class Decomposer {
   void trim_group(int g, int j, int parent, bool merge, const std::vector<int>& parent_svs);
   void assign_svs_outside_groups();
   void split_turning_points();
+  void split_radius_steps();
+  int split_open_polyline(int p);
+  void split_closed_polyline(int p);
   void finish(PartDecomposition& out);
   std::vector<int64_t> label_voxels_by_owner(std::vector<int32_t>& part_of_cell) const;
   int64_t count_surface_voxels(const std::vector<int32_t>& part_of_cell, std::vector<int64_t>& per_part) const;
@@ -701,6 +704,119 @@ void Decomposer::split_turning_points() {
   }
 }
 
+// Skelform addition (docs/algorithms.md "Cut justification"): a part's skeleton is also cut
+// where its radius steps, Radius(K) of the run of SVs on one side at least radius_step_ratio x
+// the other's (and min_radius_jump voxels apart). Step 2.B finds a radius jump only near the
+// parent skeleton; a table leg whose skeleton runs on into the top's, or a handle on the
+// skeleton loop of a mug, steps far from any joint. Pieces are never shorter than
+// min_split_svs (at least 3) SVs; each piece cut off is searched again.
+void Decomposer::split_radius_steps() {
+  if (!opt_.split_at_radius_steps) return;
+  for (int p = 0; p < int(parts_.size()); ++p) {
+    progress_.check_cancel();
+    const auto& pl = parts_[p].polyline;
+    if (pl.size() >= 4 && pl.front() == pl.back() && parts_[p].is_base)
+      split_closed_polyline(p);
+    else
+      for (int guard = 0; guard < 8 && split_open_polyline(p) >= 0; ++guard) {
+      }
+  }
+}
+
+// One cut of an open polyline at its strongest radius step; returns the new part or -1.
+// Protruding parts keep the piece nearest their parent; a base keeps its thicker piece.
+int Decomposer::split_open_polyline(int p) {
+  const std::vector<int> pl = parts_[p].polyline;
+  const int len = int(pl.size());
+  const int w = std::max(3, opt_.min_split_svs);
+  if (len < 2 * w) return -1;
+  auto run_median = [&](int from, int to) {
+    std::vector<double> r;
+    for (int i = from; i < to; ++i) r.push_back(radius_[pl[i]]);
+    return median_of(r);
+  };
+  int best = -1;
+  double best_ratio = opt_.radius_step_ratio;
+  for (int i = w; i <= len - w; ++i) {
+    const double in = run_median(i - w, i), out = run_median(i, i + w);
+    const double lo = std::min(in, out), hi = std::max(in, out);
+    if (lo <= 0 || hi - lo < opt_.min_radius_jump) continue;
+    if (hi / lo >= best_ratio) {
+      best_ratio = hi / lo + 1e-12;  // strict: the first of equal steps wins
+      best = i;
+    }
+  }
+  if (best < 0) return -1;
+  bool keep_front = true;
+  if (parts_[p].is_base) keep_front = run_median(0, best) >= run_median(best, len);
+  const int q = int(parts_.size());
+  parts_.push_back(Part{});
+  Part& piece = parts_[q];
+  piece.parent = p;
+  std::vector<int> kept_turning, piece_turning;
+  if (keep_front) {
+    piece.polyline.assign(pl.begin() + best, pl.end());
+    for (int t : parts_[p].turning) (t < best ? kept_turning : piece_turning).push_back(t < best ? t : t - best);
+    parts_[p].polyline.assign(pl.begin(), pl.begin() + best);
+  } else {
+    piece.polyline.assign(pl.rbegin() + (len - best), pl.rend());  // outward from the cut
+    for (int t : parts_[p].turning) (t >= best ? kept_turning : piece_turning).push_back(t >= best ? t - best : best - 1 - t);
+    parts_[p].polyline.assign(pl.begin() + best, pl.end());
+  }
+  for (int s : piece.polyline) owner_[s] = q;
+  parts_[p].turning = kept_turning;
+  parts_[q].turning = piece_turning;
+  return q;
+}
+
+// A base whose skeleton is one closed loop (a mug: the body's axis and the handle close a
+// cycle): the runs of the loop thinner than the geometric mean of its thickest and thinnest
+// (median-smoothed) radius become parts of their own.
+void Decomposer::split_closed_polyline(int p) {
+  std::vector<int> loop = parts_[p].polyline;
+  loop.pop_back();  // front == back
+  const int len = int(loop.size());
+  const int w = std::max(3, opt_.min_split_svs);
+  if (len < 3 * w) return;
+  std::vector<double> smooth(len);
+  for (int i = 0; i < len; ++i) {
+    std::vector<double> r;
+    for (int k = -w / 2; k <= w / 2; ++k) r.push_back(radius_[loop[((i + k) % len + len) % len]]);
+    smooth[i] = median_of(r);
+  }
+  const double hi = *std::max_element(smooth.begin(), smooth.end());
+  const double lo = *std::min_element(smooth.begin(), smooth.end());
+  if (lo <= 0 || hi / lo < opt_.radius_step_ratio || hi - lo < opt_.min_radius_jump) return;
+  const double threshold = std::sqrt(hi * lo);
+  // Start the walk at the thickest SV so that no thin run wraps around the start.
+  const int start = int(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
+  std::vector<int> kept;
+  std::vector<int> run;
+  auto close_run = [&] {
+    if (int(run.size()) >= w) {
+      const int q = int(parts_.size());
+      parts_.push_back(Part{});
+      parts_[q].parent = p;
+      parts_[q].polyline = run;
+      for (int s : run) owner_[s] = q;
+    } else {
+      kept.insert(kept.end(), run.begin(), run.end());
+    }
+    run.clear();
+  };
+  for (int k = 0; k < len; ++k) {
+    const int i = (start + k) % len;
+    if (smooth[i] < threshold) {
+      run.push_back(loop[i]);
+    } else {
+      close_run();
+      kept.push_back(loop[i]);
+    }
+  }
+  close_run();
+  parts_[p].polyline = kept;
+}
+
 // Voxel -> SV -> part (invalidated SVs hand their voxels to the part that owns them): the
 // internal part of every object voxel into part_of_cell (-1 elsewhere). Returns the voxels per part.
 std::vector<int64_t> Decomposer::label_voxels_by_owner(std::vector<int32_t>& part_of_cell) const {
@@ -1089,6 +1205,7 @@ PartDecomposition Decomposer::run() {
   progress_.update("decompose", 0.7);
   assign_svs_outside_groups();
   split_turning_points();  // Step 2.C
+  split_radius_steps();
   finish(out);
   progress_.update("decompose", 1.0);
   return out;

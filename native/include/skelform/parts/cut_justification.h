@@ -13,14 +13,15 @@
 //    ball of crease_ball_radius voxels that lies inside the solid: about 0.59 on a plane at
 //    this digitisation, 3/4 in a right-angled concave crease, less on convex edges) at least
 //    crease_concavity;
-//  - plate: one side is a plate and the other is not (a wing on a body, a leg under a top);
 //  - loops: A and B lie on different skeleton cycles, or one on a cycle and the other not (a
 //    handle, the rim of a lens frame is one part; what hangs off it is another);
-// and, for two plates (parts thin in one direction: the smallest standard deviation of their
-// voxels at most plate_thickness_ratio x the middle one), only the crease and the loop rule
-// count, and only when the two lie in one plane (their union is a plate as thin as the
-// thicker one): Radius(K) on a plate measures the width of the strip of plate an SV sees,
-// not a thickness.
+// and, when either side is a plate (a part thin in one direction: the smallest standard
+// deviation of its voxels at most plate_thickness_ratio x the middle one), instead of the
+// radius rule: the cut is justified unless the union of the two is a plate no thicker than
+// plate_union_thickness x the plate side(s) (two pieces of one table top, or a corner of it
+// the skeleton gave to a leg). A plate meeting a non-plate (a wing on a body) or a plate at an
+// angle (a seat and its back) keeps its cut: Radius(K) on a plate measures the width of the
+// strip of plate an SV sees, not a thickness.
 // Unjustified cuts are removed one at a time, the most clearly unjustified first (highest
 // radius ratio), the statistics of the merged part updated after each merge.
 #pragma once
