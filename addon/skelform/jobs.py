@@ -37,6 +37,11 @@ class BackgroundJob:
             self._stage = str(stage)
             self._fraction = min(1.0, max(0.0, float(fraction)))
 
+    def report(self, stage, fraction):
+        """Set what poll() returns (from any thread), e.g. the words shown before the work's
+        first report."""
+        self._progress(stage, fraction)
+
     def _run(self):
         try:
             self.result = self._fn(self._progress, self.cancel_token)

@@ -78,7 +78,10 @@ def test_panel_draws_without_errors(monkeypatch):
         calls.clear()
         monkeypatch.setattr(native, "_native", None)
         panel_cls.draw(fake, bpy.context)
-        assert any(c[0] == "label" and c[2].get("icon") == "ERROR" and "setup.sh" in c[2]["text"] for c in calls), calls
+        labels = [c[2] for c in calls if c[0] == "label"]
+        assert labels[0].get("icon") == "ERROR" and "setup.sh" in " ".join(lb["text"] for lb in labels), calls
+        # wrapped for the default sidebar (about 220 px): no line longer than fits there
+        assert len(labels) > 1 and max(len(lb["text"]) for lb in labels) <= 30, labels
         assert not any(c[0] == "operator" for c in calls)
     finally:
         skelform.unregister()

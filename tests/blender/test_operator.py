@@ -91,7 +91,8 @@ def test_operator_rerun_replaces_its_result(registered, quad_mesh):
     ob = _new_object("LegBox2", verts, faces)
     _select_only([ob])
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
-    _select_only([ob])
+    # The source is hidden and its parts copy selected: running again acts on the source.
+    assert bpy.context.selected_objects == [bpy.data.objects["LegBox2.parts"]]
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
     names = [o.name for o in bpy.data.objects if o.name.startswith("LegBox2.")]
     assert sorted(names) == ["LegBox2.parts", "LegBox2.skeleton"], names
@@ -117,7 +118,7 @@ def _fake_modal_operator(job, prepared, resolution):
     reports = []
     # The operator's methods (its own and common.ModalJobMixin's) on a plain object.
     methods = {n: getattr(op_cls, n) for n in ("modal", "job_items_done", "job_discard", "build_each",
-                                               "select_results", "_finish", "job_label")}
+                                               "show_results", "_finish", "job_label")}
     fake = type("FakeDecomposeParts", (), methods)()
     fake.__dict__.update(_job=job, _job_items=prepared, _failed=[], resolution=resolution, show_skeleton=True,
                          report=lambda kind, msg: reports.append((set(kind), msg)), end_job=lambda ctx: None)
@@ -227,13 +228,13 @@ def _mixin_operator(op_cls, **props):
     import types
 
     names = ("prepare_items", "start_job", "modal", "end_job", "job_items_done", "job_discard", "build_each",
-             "select_results", "_finish", "job_label")
+             "show_results", "_finish", "job_label", "job_stages")
     fake = type("FakeOperator", (), {n: getattr(op_cls, n) for n in names})()
     reports, calls = [], []
     fake.__dict__.update(report=lambda kind, msg: reports.append((set(kind), msg)), **props)
     workspace = types.SimpleNamespace(status_text_set=lambda text: calls.append(("status", text)))
     ctx = types.SimpleNamespace(window_manager=_FakeWindowManager(calls), window=None, workspace=workspace,
-                                view_layer=bpy.context.view_layer)
+                                view_layer=bpy.context.view_layer, selected_objects=list(bpy.context.selected_objects))
     return fake, ctx, reports, calls
 
 

@@ -235,7 +235,7 @@ def test_generate_proxy_and_refit(registered):
     _select_only(src)
     assert not bpy.ops.skelform.refit_proxy.poll()
     _select_only(px)
-    assert not bpy.ops.skelform.generate_proxy.poll()  # a proxy is not a source
+    assert bpy.ops.skelform.generate_proxy.poll()  # a selected proxy stands for its source
     src.data.vertices[0].co.x += 100.0  # a re-fit that read the mesh again would see this
     assert bpy.ops.skelform.refit_proxy(budget=20) == {"FINISHED"}
     assert px["skelform_dcylinders"] == 20 and len(px.data.polygons) > faces7
@@ -251,8 +251,8 @@ def test_generate_proxy_and_refit(registered):
     assert px[proxy_operators.SHAPE_PROPERTY] == cached
 
     # generating again replaces the proxy instead of adding Quad.proxy.001 (INVOKE_DEFAULT runs
-    # execute in background mode: docs/blender.md)
-    _select_only(src)
+    # execute in background mode: docs/blender.md); the proxy selected stands for its hidden source
+    _select_only(px)
     assert bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT", budget=7) == {"FINISHED"}
     assert [o.name for o in bpy.data.objects if o.name.startswith("Quad.proxy")] == ["Quad.proxy"]
     assert bpy.data.objects["Quad.proxy"]["skelform_dcylinders"] == 7

@@ -9,12 +9,14 @@ the panel shows the one actionable error (common.native_problem).
 import bpy
 from bpy.props import PointerProperty
 
+from . import handlers
 from .operators import decompose_parts, thumbnail_proxy
-from .ui import panel
+from .ui import menu, panel
 from . import sketch as sketch_ui  # Pipeline B: Sketch panel, part operators
 
 # Registered in order, unregistered in reverse (property groups before what uses them; the
-# main panel before its sub-panel). Each step: classes, then the scene property, then the menu.
+# main panel before its sub-panel). Each step: classes, then the scene property; then the one
+# Object-menu group and the handlers.
 MAIN_CLASSES = (
     panel.SkelformSettings,
     decompose_parts.SKELFORM_OT_decompose_parts,
@@ -33,21 +35,21 @@ def register():
     for cls in MAIN_CLASSES:
         bpy.utils.register_class(cls)
     bpy.types.Scene.skelform = PointerProperty(type=panel.SkelformSettings)
-    bpy.types.VIEW3D_MT_object.append(decompose_parts.menu_entry)
     for cls in PROXY_CLASSES:
         bpy.utils.register_class(cls)
     bpy.types.Scene.skelform_proxy = PointerProperty(type=panel.SkelformProxySettings)
-    bpy.types.VIEW3D_MT_object.append(thumbnail_proxy.menu_entry)
+    menu.register()
+    handlers.register()
     sketch_ui.register()
 
 
 def unregister():
     sketch_ui.unregister()
-    bpy.types.VIEW3D_MT_object.remove(thumbnail_proxy.menu_entry)
+    handlers.unregister()
+    menu.unregister()
     del bpy.types.Scene.skelform_proxy
     for cls in reversed(PROXY_CLASSES):
         bpy.utils.unregister_class(cls)
-    bpy.types.VIEW3D_MT_object.remove(decompose_parts.menu_entry)
     del bpy.types.Scene.skelform
     for cls in reversed(MAIN_CLASSES):
         bpy.utils.unregister_class(cls)

@@ -26,10 +26,48 @@ def native_problem():
     return native.error_message() or "Skelform: the compiled module is unavailable; run scripts/setup.sh"
 
 
+def result_source(ob):
+    """The source mesh object a Skelform result (`.parts` copy, `.skeleton`, `.proxy`) was made
+    from, or None (not a result, or its source is gone or no longer a mesh)."""
+    if ob is None or not ob.get("skelform_result"):
+        return None
+    name = ob.get("skelform_source")
+    source = bpy.data.objects.get(name) if isinstance(name, str) else None
+    if source is None or source.type != "MESH" or source.get("skelform_result"):
+        return None
+    return source
+
+
 def source_meshes(context):
-    """Selected mesh objects that are not Skelform results (parts copies, skeletons, proxies), by name."""
-    return sorted((ob for ob in context.selected_objects if ob.type == "MESH" and not ob.get("skelform_result")),
-                  key=lambda o: o.name)
+    """The mesh objects to work on, by name: the selected meshes that are not Skelform results,
+    and the source of every selected result, so that with a `.parts` copy or a proxy selected
+    (what an operator leaves selected, its source hidden) the user can still act on its source
+    (docs/blender.md, "Results and their sources")."""
+    found = {}
+    for ob in context.selected_objects:
+        source = result_source(ob) if ob.get("skelform_result") else (ob if ob.type == "MESH" else None)
+        if source is not None:
+            found[source.name] = source
+    return [found[name] for name in sorted(found)]
+
+
+def no_source_message(context):
+    """Why source_meshes(context) is empty, in words."""
+    for ob in context.selected_objects:
+        if ob.get("skelform_result"):
+            return f"'{ob.name}' is a Skelform result whose source '{ob.get('skelform_source', '?')}' is gone"
+    return "Select one or more mesh objects"
+
+
+def results_of(context, source):
+    """Skelform results in the view layer that were made from `source`."""
+    return [ob for ob in context.view_layer.objects
+            if ob.get("skelform_result") and ob.get("skelform_source") == source.name]
+
+
+# Sources that a running background job works on (name -> job label): a second run on the same
+# object while one is running (a double click on the button) is refused (ModalJobMixin.busy).
+_RUNNING = {}
 
 
 def link_like(new_ob, source):
@@ -50,7 +88,7 @@ def poll_objects(cls, context, targets, missing_message):
         cls.poll_message_set("Switch to Object Mode")
         return False
     if not targets(context):
-        cls.poll_message_set(missing_message)
+        cls.poll_message_set(missing_message(context) if callable(missing_message) else missing_message)
         return False
     return True
 
@@ -66,9 +104,54 @@ def budget_property(description="Number of d-cylinders", **extra):
     return IntProperty(name="Budget", description=description, default=20, min=1, max=BUDGET_MAX, **extra)
 
 
-def weights_property():
-    return FloatVectorProperty(name="Weights", description="Distortion weights w1 (surface), w2 (location), "
-                               "w3 (volume) of Eq. 3.5", size=3, default=(1 / 3, 1 / 3, 1 / 3), min=0.0, max=1.0)
+def weights_property(**extra):
+    return FloatVectorProperty(name="Weights", description="How much the fit cares about the proxy's surface, "
+                               "the location of its centre line and its volume (only their ratios count)",
+                               size=3, default=(1 / 3, 1 / 3, 1 / 3), min=0.0, max=1.0, **extra)
+
+
+# The three weights of the distortion E = w1*psi1 + w2*psi2 + w3*psi3 (dissertation Eq. 3.5,
+# docs/thumbnails.md "Fit"): surface distance, centre-line location, volume.
+WEIGHT_LABELS = ("Surface", "Location", "Volume")
+
+
+def normalised_weights(values):
+    """The weights as the fit uses them (sum 1), or None when they are all zero."""
+    values = [max(0.0, float(v)) for v in values]
+    total = sum(values)
+    return None if total <= 0 else [v / total for v in values]
+
+
+def draw_weights(layout, data, prop="weights"):
+    """The three weights, labelled, and the normalised shares the fit uses."""
+    col = layout.column(align=True)
+    col.label(text="Fit Weights")
+    for i, label in enumerate(WEIGHT_LABELS):
+        col.prop(data, prop, index=i, text=label)
+    shares = normalised_weights(getattr(data, prop))
+    if shares is None:
+        layout.label(text="All weights are 0: raise one", icon="ERROR")
+    else:
+        layout.label(text="Used as " + " / ".join(f"{round(100 * w)} %" for w in shares))
+
+
+def wrapped_labels(layout, context, text, icon="NONE", first_icon_only=True):
+    """`text` as labels wrapped to the width of the region (the sidebar is ~200 px wide by
+    default and cuts off long labels)."""
+    import textwrap
+
+    region = getattr(context, "region", None)
+    width = getattr(region, "width", 0) or 220
+    scale = getattr(getattr(context, "preferences", None), "system", None)
+    ui = getattr(scale, "ui_scale", 1.0) or 1.0
+    chars = max(16, int((width - 40) / (6.5 * ui)))
+    col = layout.column(align=True)
+    first = True
+    for paragraph in str(text).splitlines() or [""]:
+        for line in textwrap.wrap(paragraph, chars) or [""]:
+            col.label(text=line, icon=icon if (first or not first_icon_only) else "BLANK1")
+            first = False
+    return col
 
 
 class ModalJobMixin:
@@ -84,6 +167,19 @@ class ModalJobMixin:
     """
 
     job_label = "Skelform"
+    # The pipeline stages this job runs (core.progress_words), for one growing percent.
+    job_stages = None
+
+    def busy(self, sources):
+        """Report and return True when a background job already works on one of `sources`
+        (the button pressed twice): a second job would build the same result twice."""
+        running = [s.name for s in sources if s.name in _RUNNING]
+        if not running:
+            return False
+        names = ", ".join(f"'{n}'" for n in running)
+        self.report({"WARNING"}, f"{names} {'is' if len(running) == 1 else 'are'} already being processed "
+                                 f"({_RUNNING[running[0]]}, see the status bar): wait for it, or press Esc to stop it")
+        return True
 
     def prepare_items(self, sources, prepare):
         """Main thread: prepare(source) -> item for every source; a failure is reported and
@@ -102,12 +198,13 @@ class ModalJobMixin:
         not touch bpy (nor self): pass it plain values. An item that fails gets its exception as
         its result and the others go on; cancelling stops them all."""
         from .. import jobs
+        from ..core import progress_words
 
-        def work(progress, cancel):
+        def work(_progress, cancel):
             results = []
             for i, item in enumerate(items):
                 try:
-                    results.append(work_one(item, jobs.sequence_progress(progress, i, len(items)), cancel))
+                    results.append(work_one(item, run.item(i), cancel))
                 except Exception as e:
                     if cancel.is_cancelled:
                         raise
@@ -115,7 +212,14 @@ class ModalJobMixin:
             return results
 
         self._job_items = items
-        self._job = jobs.BackgroundJob(work).start()
+        self._job = jobs.BackgroundJob(work)
+        run = progress_words.RunProgress([item[1] for item in items],
+                                         self.job_stages or progress_words.DECOMPOSE_STAGES, self._job.report)
+        self._job.report(run.first_words(), 0.0)  # the first stage's words from the start, not "starting"
+        self._running = [item[1] for item in items]
+        for name in self._running:
+            _RUNNING[name] = self.job_label
+        self._job.start()
         wm = context.window_manager
         self._timer = wm.event_timer_add(TIMER_INTERVAL_S, window=context.window)
         wm.progress_begin(0, 100)
@@ -128,11 +232,12 @@ class ModalJobMixin:
             return {"RUNNING_MODAL"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
-        done, stage, fraction = self._job.poll()
+        from ..core.progress_words import status_text
+
+        done, words, fraction = self._job.poll()
         context.window_manager.progress_update(int(100 * fraction))
         if context.workspace is not None:
-            context.workspace.status_text_set(
-                f"{self.job_label}: {stage or 'starting'} {fraction:.0%}  (Esc to cancel)")
+            context.workspace.status_text_set(status_text(self.job_label, words, fraction))
         if not done:
             return {"RUNNING_MODAL"}
         self.end_job(context)
@@ -145,7 +250,18 @@ class ModalJobMixin:
             return {"CANCELLED"}
         return self.job_items_done(context, self._job_items, self._job.result)
 
+    def cancel(self, context):
+        """Blender ends the modal run itself (a file loaded, the window closed): stop the job
+        and free what it prepared."""
+        self._job.cancel()
+        self._job.wait(30)
+        self.end_job(context)
+        self.job_discard(self._job_items)
+
     def end_job(self, context):
+        for name in getattr(self, "_running", ()):
+            _RUNNING.pop(name, None)
+        self._running = []
         wm = context.window_manager
         wm.event_timer_remove(self._timer)
         wm.progress_end()
@@ -173,17 +289,47 @@ class ModalJobMixin:
                 self.report({"ERROR"}, f"{name}: {e}")
         return finished
 
-    def select_results(self, context, done, failed, summary):
-        """Select the new objects (done: tuples (source, new object, ...)) instead of their
-        sources, make the last one active and report `summary`."""
+    def show_results(self, context, done, failed, summary):
+        """Show the new objects (done: tuples (source, new object, ...)), select them, make the
+        last one active, and hide each source and its other Skelform results, so what the user
+        sees is the result and not the unchanged model it lies on (hide_set: the view layer's
+        eye, undoable; nothing is deleted). Reports `summary` and says what was hidden and how
+        to show it (docs/blender.md, "Results and their sources")."""
         if not done:
             return {"CANCELLED"}
+        for ob in context.selected_objects:
+            ob.select_set(False)
+        hidden = []
         for entry in done:
-            entry[0].select_set(False)
+            source = entry[0]
+            new = {ob.name for ob in entry[1:] if isinstance(ob, bpy.types.Object)}
+            for ob in [source] + results_of(context, source):
+                if ob.name in new or ob.hide_get():
+                    continue
+                ob.hide_set(True)
+                if ob.parent is None or ob.parent.name not in hidden:
+                    hidden.append(ob.name)  # a child hidden with its parent is not named
+        for entry in done:
+            for ob in entry[1:]:
+                if isinstance(ob, bpy.types.Object):
+                    ob.hide_set(False)
             entry[1].select_set(True)
         context.view_layer.objects.active = done[-1][1]
+        if hidden:
+            names = ", ".join(f"'{n}'" for n in hidden[:3]) + (f" and {len(hidden) - 3} more" if len(hidden) > 3 else "")
+            summary += f"; {names} hidden (Alt+H or the eye in the Outliner shows {'it' if len(hidden) == 1 else 'them'})"
         self.report({"WARNING"} if failed else {"INFO"}, summary)
         return {"FINISHED"}
+
+
+def warn_open_surface(op, name, mesh):
+    """Report (WARNING) a source that is not a closed surface; the run goes on (core.wording)."""
+    from ..core import wording
+
+    message = wording.open_surface_warning(name, wording.open_edge_count(mesh.vertices, mesh.face_offsets,
+                                                                          mesh.face_indices))
+    if message is not None:
+        op.report({"WARNING"}, message)
 
 
 def take_panel_settings(op, context, names):

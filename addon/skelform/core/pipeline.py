@@ -115,4 +115,9 @@ def compute_proxy(mesh, resolution, budget, weights, progress=None, cancel=None)
     result = decompose(mesh, resolution, progress, cancel)
     extra = {} if progress is None and cancel is None else {"progress": progress, "cancel": cancel}
     shape = thumbnail.shape_from_decomposition(result, **extra)
-    return result, shape, thumbnail.fit_result(shape, int(budget), weights)
+    if progress is not None:
+        progress("fit", 0.0)
+    fr = thumbnail.fit_result(shape, int(budget), weights)
+    if progress is not None:
+        progress("fit", 1.0)
+    return result, shape, fr

@@ -7,13 +7,14 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty
 
-from ...core import palette
+from ...core import palette, progress_words, wording
 from ...core.errors import BatchError
 from ...core.mesh import MeshData, face_labels_of
 from ...core.pipeline import decompose
 from ...core.skeleton_document import skeleton_document
 from .. import mesh_io
-from ..common import ModalJobMixin, link_like, poll_objects, resolution_property, source_meshes
+from ..common import (ModalJobMixin, link_like, no_source_message, poll_objects, resolution_property, source_meshes,
+                      warn_open_surface)
 
 PARTS_SUFFIX = ".parts"
 SKELETON_SUFFIX = ".skeleton"
@@ -81,9 +82,12 @@ def build_result_objects(source, copy, mesh, result, resolution, with_skeleton=T
     return parts, skeleton
 
 
-def decompose_object(context, source, resolution, with_skeleton=True):
-    """Synchronous: prepare, decompose, build. Returns (parts, skeleton, result)."""
+def decompose_object(context, source, resolution, with_skeleton=True, warn=None):
+    """Synchronous: prepare, decompose, build. Returns (parts, skeleton, result). `warn`: an
+    operator to report an open surface to."""
     copy, mesh = prepare_source(context, source)
+    if warn is not None:
+        warn_open_surface(warn, source.name, mesh)
     try:
         result = decompose(mesh, resolution)
         parts, skeleton = build_result_objects(source, copy, mesh, result, resolution, with_skeleton)
@@ -96,11 +100,14 @@ def decompose_object(context, source, resolution, with_skeleton=True):
 
 class SKELFORM_OT_decompose_parts(ModalJobMixin, bpy.types.Operator):
     """Decompose the selected meshes into parts along their voxel skeleton; adds a coloured copy
-    '<name>.parts' and a '<name>.skeleton' object, leaving the originals untouched"""
+    '<name>.parts' and a '<name>.skeleton' object and hides the original (never modified)"""
 
     bl_idname = "skelform.decompose_parts"
     bl_label = "Decompose into Parts"
+    # REGISTER + UNDO: the redo panel and F9 re-run execute() with new values; the undo step
+    # taken first removes the previous result, so a redo replaces it (docs/blender.md).
     bl_options = {"REGISTER", "UNDO"}
+    job_stages = progress_words.DECOMPOSE_STAGES
 
     resolution: resolution_property()
     show_skeleton: BoolProperty(name="Skeleton Object", description="Also add the refined curve skeleton",
@@ -108,14 +115,18 @@ class SKELFORM_OT_decompose_parts(ModalJobMixin, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return poll_objects(cls, context, source_meshes, "Select one or more mesh objects")
+        return poll_objects(cls, context, source_meshes, no_source_message)
 
     def execute(self, context):
-        """Synchronous path (background mode, scripts, redo panel)."""
+        """Synchronous path (background mode, scripts, redo panel / F9): the whole job, to the end."""
+        sources = source_meshes(context)
+        if self.busy(sources):
+            return {"CANCELLED"}
         done, failed = [], []
-        for source in source_meshes(context):
+        for source in sources:
             try:
-                parts, skeleton, result = decompose_object(context, source, self.resolution, self.show_skeleton)
+                parts, skeleton, result = decompose_object(context, source, self.resolution, self.show_skeleton,
+                                                           warn=self)
             except Exception as e:  # core errors carry actionable messages
                 failed.append(source.name)
                 self.report({"ERROR"}, f"{source.name}: {e}")
@@ -124,8 +135,8 @@ class SKELFORM_OT_decompose_parts(ModalJobMixin, bpy.types.Operator):
         return self._finish(context, done, failed)
 
     def _finish(self, context, done, failed):
-        summary = ", ".join(f"{p.name}: {int(r.num_parts)} parts" for _, p, _, r in done)
-        return self.select_results(context, done, failed, summary)
+        summary = ", ".join(f"{p.name}: {wording.count(r.num_parts, 'part')}" for _, p, _, r in done)
+        return self.show_results(context, done, failed, summary)
 
     # Interactive path: the native work runs on a worker thread, a timer polls its progress into
     # the status bar, Esc cancels (common.ModalJobMixin).
@@ -136,9 +147,13 @@ class SKELFORM_OT_decompose_parts(ModalJobMixin, bpy.types.Operator):
 
         def prepare(source):
             copy, mesh = prepare_source(context, source)
+            warn_open_surface(self, source.name, mesh)
             return (source, source.name, copy, mesh)
 
-        items = self.prepare_items(source_meshes(context), prepare)
+        sources = source_meshes(context)
+        if self.busy(sources):
+            return {"CANCELLED"}
+        items = self.prepare_items(sources, prepare)
         if not items:
             return {"CANCELLED"}
         resolution = self.resolution
@@ -162,10 +177,6 @@ class SKELFORM_OT_decompose_parts(ModalJobMixin, bpy.types.Operator):
 def _discard_copy(copy):
     if copy.users == 0:
         bpy.data.meshes.remove(copy)
-
-
-def menu_entry(self, context):
-    self.layout.operator(SKELFORM_OT_decompose_parts.bl_idname)
 
 
 classes = (SKELFORM_OT_decompose_parts,)

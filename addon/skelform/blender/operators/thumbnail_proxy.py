@@ -8,20 +8,23 @@
 * Re-fit Thumbnail (skelform.refit_proxy): the active proxy (or selected proxies) re-fitted from
   its cached descriptor at another budget / weights; only its mesh data is replaced.
 
-Settings live in `Scene.skelform_proxy` (budget, weights; ui/panel.py); changing the budget in
-the panel re-fits the active proxy (:func:`budget_changed`). All operators are undoable (REGISTER, UNDO), have a
+Settings live in `Scene.skelform_proxy` (budget, weights; ui/panel.py); changing the budget or
+a weight in the panel re-fits the active proxy (:func:`settings_changed`). All operators are
+undoable (REGISTER, UNDO: the redo panel and F9 re-run execute() with the new values), have a
 poll with a message, and report() their errors.
 """
 
 import bpy
 
 from ... import thumbnail
+from ...core import progress_words, wording
 from ...core.errors import BatchError
 from ...core.mesh import MeshData
 from ...core.pipeline import N_SEG, compute_proxy  # noqa: F401 - compute_proxy: the worker-thread half
 from .. import mesh_io, proxy
-from ..common import (ModalJobMixin, budget_property, link_like, poll_objects, resolution_property, source_meshes,
-                      take_panel_settings, weights_property)
+from ..common import (ModalJobMixin, budget_property, draw_weights, link_like, no_source_message, normalised_weights,
+                      poll_objects, resolution_property, source_meshes, take_panel_settings, warn_open_surface,
+                      weights_property)
 
 PROXY_SUFFIX = ".proxy"
 SHAPE_PROPERTY = "skelform_shape"
@@ -88,9 +91,12 @@ def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
     return ob
 
 
-def generate_proxy(context, source, resolution, budget, weights):
-    """Synchronous: source object -> `<source>.proxy`. Returns (proxy object, thumbnail)."""
+def generate_proxy(context, source, resolution, budget, weights, warn=None):
+    """Synchronous: source object -> `<source>.proxy`. Returns (proxy object, thumbnail). `warn`:
+    an operator to report an open surface to."""
     mesh = prepare_source(context, source)
+    if warn is not None:
+        warn_open_surface(warn, source.name, mesh)
     result, shape, fr = compute_proxy(mesh, resolution, budget, weights)
     return build_proxy_object(source, result, shape, fr, resolution, budget, weights), fr.thumbnail
 
@@ -109,6 +115,22 @@ def refit_proxy(ob, budget, weights):
     return thumb
 
 
+def dropped_sentence(ob):
+    """The proxy's left-out parts in words (core.wording), or None."""
+    return wording.dropped_parts_sentence(ob.get("skelform_num_parts", 0), ob.get("skelform_dropped_parts", []),
+                                          ob.get("skelform_budget", 0))
+
+
+def fit_summary(fits):
+    """Report line of fitted proxies [(object, thumbnail)]: counts, and the parts a budget left out."""
+    lines = []
+    for ob, thumb in fits:
+        line = f"{ob.name}: {wording.count(thumb.num_dcylinders, 'd-cylinder')}"
+        dropped = dropped_sentence(ob)
+        lines.append(line + (f" ({dropped})" if dropped else ""))
+    return ", ".join(lines)
+
+
 def _parsed_weights(op):
     """The operator's weights normalised, or None after reporting why they are unusable."""
     try:
@@ -120,13 +142,14 @@ def _parsed_weights(op):
 
 class SKELFORM_OT_generate_proxy(ModalJobMixin, bpy.types.Operator):
     """Build a thumbnail proxy of d-cylinders for each selected mesh: a new '<name>.proxy' object
-    coloured by part; the original is not modified"""
+    coloured by part; the original is hidden, never modified"""
 
     bl_idname = "skelform.generate_proxy"
     bl_label = "Generate Thumbnail Proxy"
     bl_options = {"REGISTER", "UNDO"}
 
     job_label = "Skelform proxy"
+    job_stages = progress_words.PROXY_STAGES
 
     resolution: resolution_property()
     budget: budget_property("Number of d-cylinders of the proxy (at least one per kept part)")
@@ -134,7 +157,15 @@ class SKELFORM_OT_generate_proxy(ModalJobMixin, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return poll_objects(cls, context, source_meshes, "Select one or more mesh objects")
+        return poll_objects(cls, context, source_meshes, no_source_message)
+
+    def draw(self, context):
+        """Redo panel / F9: the weights labelled (not three bare numbers)."""
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "resolution")
+        layout.prop(self, "budget")
+        draw_weights(layout, self)
 
     def invoke(self, context, event):
         take_panel_settings(self, context, ("budget", "weights"))
@@ -146,14 +177,17 @@ class SKELFORM_OT_generate_proxy(ModalJobMixin, bpy.types.Operator):
         return self._start_modal(context)
 
     def execute(self, context):
-        """Synchronous path (background mode, scripts, redo panel)."""
+        """Synchronous path (background mode, scripts, redo panel / F9): the whole job, to the end."""
         weights = _parsed_weights(self)
         if weights is None:
             return {"CANCELLED"}
+        sources = source_meshes(context)
+        if self.busy(sources):
+            return {"CANCELLED"}
         done, failed = [], []
-        for source in source_meshes(context):
+        for source in sources:
             try:
-                ob, thumb = generate_proxy(context, source, self.resolution, self.budget, weights)
+                ob, thumb = generate_proxy(context, source, self.resolution, self.budget, weights, warn=self)
             except Exception as e:  # core errors carry actionable messages
                 failed.append(source.name)
                 self.report({"ERROR"}, f"{source.name}: {e}")
@@ -168,8 +202,16 @@ class SKELFORM_OT_generate_proxy(ModalJobMixin, bpy.types.Operator):
         weights = _parsed_weights(self)
         if weights is None:
             return {"CANCELLED"}
-        items = self.prepare_items(source_meshes(context),
-                                   lambda source: (source, source.name, prepare_source(context, source)))
+        sources = source_meshes(context)
+        if self.busy(sources):
+            return {"CANCELLED"}
+
+        def prepare(source):
+            mesh = prepare_source(context, source)
+            warn_open_surface(self, source.name, mesh)
+            return (source, source.name, mesh)
+
+        items = self.prepare_items(sources, prepare)
         if not items:
             return {"CANCELLED"}
         self._weights = weights
@@ -187,8 +229,7 @@ class SKELFORM_OT_generate_proxy(ModalJobMixin, bpy.types.Operator):
         return self._finish(context, self.build_each(items, results, build), self._failed)
 
     def _finish(self, context, done, failed):
-        summary = ", ".join(f"{ob.name}: {int(t.num_dcylinders)} d-cylinders" for _, ob, t in done)
-        return self.select_results(context, done, failed, summary)
+        return self.show_results(context, done, failed, fit_summary([(ob, t) for _, ob, t in done]))
 
 
 class SKELFORM_OT_refit_proxy(bpy.types.Operator):
@@ -205,6 +246,12 @@ class SKELFORM_OT_refit_proxy(bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         return poll_objects(cls, context, selected_proxies, "Select a thumbnail proxy ('<name>.proxy')")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "budget")
+        draw_weights(layout, self)
 
     def invoke(self, context, event):
         take_panel_settings(self, context, ("budget", "weights"))
@@ -224,14 +271,31 @@ class SKELFORM_OT_refit_proxy(bpy.types.Operator):
             done.append((ob, thumb))
         if not done:
             return {"CANCELLED"}
-        self.report({"INFO"}, ", ".join(f"{ob.name}: {int(t.num_dcylinders)} d-cylinders" for ob, t in done))
+        self.report({"INFO"}, fit_summary(done))
         return {"FINISHED"}
 
 
-def budget_changed(settings, context):
-    """Panel budget changed: re-fit the active proxy right away (cheap: descriptor only)."""
+def fitted_with(ob, budget, weights):
+    """True when proxy `ob` was last fitted at this budget and these (normalised) weights."""
+    own = normalised_weights(ob.get("skelform_weights", ()) or ())
+    new = normalised_weights(weights)
+    if ob.get("skelform_budget") != int(budget) or own is None or new is None or len(own) != len(new):
+        return False
+    return all(abs(a - b) < 1e-6 for a, b in zip(own, new))
+
+
+# Set while the panel's fields are being matched to the active proxy (ui/panel.py): that is
+# not a change to re-fit on.
+_syncing = False
+
+
+def settings_changed(settings, context):
+    """Panel budget or a weight changed: with Re-fit on Change, re-fit the active proxy right
+    away (cheap: descriptor only)."""
+    if _syncing:
+        return
     ob = context.view_layer.objects.active if context.view_layer is not None else None
-    if not settings.auto_refit or not is_proxy(ob) or ob.get("skelform_budget") == settings.budget:
+    if not settings.auto_refit or not is_proxy(ob) or fitted_with(ob, settings.budget, settings.weights):
         return
     try:
         refit_proxy(ob, settings.budget, _weights(settings.weights))
@@ -239,9 +303,23 @@ def budget_changed(settings, context):
         print(f"Skelform: re-fit of {ob.name} failed: {e}")
 
 
-def menu_entry(self, context):
-    self.layout.operator(SKELFORM_OT_generate_proxy.bl_idname)
-    self.layout.operator(SKELFORM_OT_refit_proxy.bl_idname)
+
+def match_settings_to(settings, ob):
+    """Show the proxy's own budget and weights in the panel (the active object became `ob`),
+    without re-fitting it."""
+    global _syncing
+    if not is_proxy(ob):
+        return
+    _syncing = True
+    try:
+        budget = int(ob.get("skelform_budget", settings.budget))
+        if settings.budget != budget:
+            settings.budget = budget
+        weights = list(ob.get("skelform_weights", ()) or ())
+        if len(weights) == 3 and normalised_weights(weights) != normalised_weights(settings.weights):
+            settings.weights = weights
+    finally:
+        _syncing = False
 
 
 classes = (SKELFORM_OT_generate_proxy, SKELFORM_OT_refit_proxy)

@@ -1,12 +1,17 @@
 """3D View sidebar tab "Skelform": the main panel, its "Thumbnail Proxy" sub-panel and the
-scene settings they show (Scene.skelform, Scene.skelform_proxy)."""
+scene settings they show (Scene.skelform, Scene.skelform_proxy). When the active object is a
+Skelform result, the panels say what it was made with (its own resolution, budget, weights),
+not only the scene's values for the next run."""
 
 import bpy
 from bpy.props import BoolProperty
 
-from ..common import budget_property, native_problem, resolution_property, weights_property
+from ...core import wording
+from ..common import (budget_property, draw_weights, native_problem, normalised_weights, resolution_property,
+                      result_source, weights_property, wrapped_labels)
 from ..operators.decompose_parts import SKELFORM_OT_decompose_parts
-from ..operators.thumbnail_proxy import SKELFORM_OT_generate_proxy, SKELFORM_OT_refit_proxy, budget_changed, is_proxy
+from ..operators.thumbnail_proxy import (SKELFORM_OT_generate_proxy, SKELFORM_OT_refit_proxy, dropped_sentence,
+                                         fitted_with, is_proxy, settings_changed)
 
 
 class SkelformSettings(bpy.types.PropertyGroup):
@@ -22,6 +27,10 @@ class _SidebarTab:
     bl_category = "Skelform"
 
 
+def _active(context):
+    return context.view_layer.objects.active if context.view_layer is not None else None
+
+
 class SKELFORM_PT_main(_SidebarTab, bpy.types.Panel):
     bl_label = "Skelform"
     bl_idname = "SKELFORM_PT_main"
@@ -30,11 +39,9 @@ class SKELFORM_PT_main(_SidebarTab, bpy.types.Panel):
         layout = self.layout
         problem = native_problem()
         if problem is not None:
-            box = layout.box()
-            lines = problem.splitlines()
-            box.label(text=lines[0], icon="ERROR")
-            for line in lines[1:]:
-                box.label(text=line)
+            # Wrapped: the default sidebar is narrower than the loader's message (README, "When
+            # the module cannot load").
+            wrapped_labels(layout.box(), context, problem, icon="ERROR")
             return
         settings = context.scene.skelform
         col = layout.column()
@@ -43,13 +50,22 @@ class SKELFORM_PT_main(_SidebarTab, bpy.types.Panel):
         op = layout.operator(SKELFORM_OT_decompose_parts.bl_idname, icon="MOD_EXPLODE")
         op.resolution = settings.resolution
         op.show_skeleton = settings.show_skeleton
+        ob = _active(context)
+        if ob is not None and ob.get("skelform_result") == "parts":
+            box = layout.box()
+            box.label(text=ob.name, icon="MOD_EXPLODE")
+            box.label(text=f"{wording.count(ob.get('skelform_num_parts', 0), 'part')}, "
+                           f"resolution {ob.get('skelform_resolution', '?')}")
+            if result_source(ob) is None:
+                wrapped_labels(box, context, f"Its source '{ob.get('skelform_source', '?')}' is gone", icon="ERROR")
 
 
 class SkelformProxySettings(bpy.types.PropertyGroup):
-    budget: budget_property("Number of d-cylinders of a thumbnail proxy; changing it re-fits the active proxy",
-                            update=budget_changed)
-    weights: weights_property()
-    auto_refit: BoolProperty(name="Re-fit on Change", description="Changing the budget re-fits the active proxy",
+    budget: budget_property("Number of d-cylinders of a thumbnail proxy; changing it re-fits the active proxy "
+                            "(Re-fit on Change)", update=settings_changed)
+    weights: weights_property(update=settings_changed)
+    auto_refit: BoolProperty(name="Re-fit on Change",
+                             description="Changing the budget or a weight re-fits the active proxy at once",
                              default=True)
 
 
@@ -67,7 +83,7 @@ class SKELFORM_PT_proxy(_SidebarTab, bpy.types.Panel):
         settings = context.scene.skelform_proxy
         col = layout.column()
         col.prop(settings, "budget")
-        col.prop(settings, "weights")
+        draw_weights(col, settings)
         col.prop(settings, "auto_refit")
         op = layout.operator(SKELFORM_OT_generate_proxy.bl_idname, icon="MESH_CYLINDER")
         op.budget = settings.budget
@@ -78,9 +94,25 @@ class SKELFORM_PT_proxy(_SidebarTab, bpy.types.Panel):
         op = layout.operator(SKELFORM_OT_refit_proxy.bl_idname, icon="FILE_REFRESH")
         op.budget = settings.budget
         op.weights = settings.weights
-        ob = context.view_layer.objects.active
+        ob = _active(context)
         if is_proxy(ob):
-            layout.label(text=f"{ob.name}: {ob.get('skelform_dcylinders', '?')} d-cylinders")
-            dropped = list(ob.get("skelform_dropped_parts", []))
-            if dropped:
-                layout.label(text=f"dropped parts: {', '.join(str(p) for p in dropped)}", icon="INFO")
+            self.draw_proxy(context, layout.box(), ob, settings)
+
+    @staticmethod
+    def draw_proxy(context, box, ob, settings):
+        """What the active proxy was made with: its own resolution, budget and weights."""
+        box.label(text=ob.name, icon="MESH_CYLINDER")
+        col = box.column(align=True)
+        col.label(text=f"{wording.count(ob.get('skelform_dcylinders', 0), 'd-cylinder')} for "
+                       f"{wording.count(ob.get('skelform_num_parts', 0), 'part')}")
+        col.label(text=f"Made at resolution {ob.get('skelform_resolution', '?')}")
+        shares = normalised_weights(ob.get("skelform_weights", ()) or ()) or []
+        col.label(text=f"Fitted at budget {ob.get('skelform_budget', '?')}")
+        if len(shares) == 3:
+            col.label(text="Weights " + " / ".join(f"{round(100 * w)} %" for w in shares))
+        dropped = dropped_sentence(ob)
+        if dropped:
+            wrapped_labels(box, context, dropped, icon="INFO")
+        if not fitted_with(ob, settings.budget, settings.weights):
+            wrapped_labels(box, context, "The panel's budget or weights differ from this proxy's: press Re-fit "
+                                         "Thumbnail to apply them", icon="ERROR")
