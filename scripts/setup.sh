@@ -27,6 +27,8 @@ PACKAGES=(
   ccache                     # rebuilds after a checkout change (CI on a machine that built before)
   patchelf                   # scripts/package_extension.py: the run path of the extension's module
   python3-distributed        # batch --scheduler: Dask distributed (scheduler, worker, client)
+  zip                        # README: list or repack the add-on zip (zip -sf dist/skelform-*.zip)
+  xvfb                       # tests/blender/test_window_redo.py: F9 / redo in a real Blender window
 )
 
 # shellcheck source=lib/apt_packages.sh

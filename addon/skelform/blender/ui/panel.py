@@ -96,23 +96,24 @@ class SKELFORM_PT_proxy(_SidebarTab, bpy.types.Panel):
         op.weights = settings.weights
         ob = _active(context)
         if is_proxy(ob):
-            self.draw_proxy(context, layout.box(), ob, settings)
+            _draw_proxy(context, layout.box(), ob, settings)
 
-    @staticmethod
-    def draw_proxy(context, box, ob, settings):
-        """What the active proxy was made with: its own resolution, budget and weights."""
-        box.label(text=ob.name, icon="MESH_CYLINDER")
-        col = box.column(align=True)
-        col.label(text=f"{wording.count(ob.get('skelform_dcylinders', 0), 'd-cylinder')} for "
-                       f"{wording.count(ob.get('skelform_num_parts', 0), 'part')}")
-        col.label(text=f"Made at resolution {ob.get('skelform_resolution', '?')}")
-        shares = normalised_weights(ob.get("skelform_weights", ()) or ()) or []
-        col.label(text=f"Fitted at budget {ob.get('skelform_budget', '?')}")
-        if len(shares) == 3:
-            col.label(text="Weights " + " / ".join(f"{round(100 * w)} %" for w in shares))
-        dropped = dropped_sentence(ob)
-        if dropped:
-            wrapped_labels(box, context, dropped, icon="INFO")
-        if not fitted_with(ob, settings.budget, settings.weights):
-            wrapped_labels(box, context, "The panel's budget or weights differ from this proxy's: press Re-fit "
-                                         "Thumbnail to apply them", icon="ERROR")
+
+
+def _draw_proxy(context, box, ob, settings):
+    """What the active proxy was made with: its own resolution, budget and weights."""
+    box.label(text=ob.name, icon="MESH_CYLINDER")
+    col = box.column(align=True)
+    col.label(text=f"{wording.count(ob.get('skelform_dcylinders', 0), 'd-cylinder')} for "
+                   f"{wording.count(ob.get('skelform_num_parts', 0), 'part')}")
+    col.label(text=f"Made at resolution {ob.get('skelform_resolution', '?')}")
+    shares = normalised_weights(ob.get("skelform_weights", ()) or ()) or []
+    col.label(text=f"Fitted at budget {ob.get('skelform_budget', '?')}")
+    if len(shares) == 3:
+        col.label(text="Weights " + " / ".join(f"{round(100 * w)} %" for w in shares))
+    dropped = dropped_sentence(ob)
+    if dropped:
+        wrapped_labels(box, context, dropped, icon="INFO")
+    if not fitted_with(ob, settings.budget, settings.weights):
+        wrapped_labels(box, context, "The panel's budget or weights differ from this proxy's: press Re-fit "
+                                     "Thumbnail to apply them", icon="ERROR")
