@@ -65,10 +65,3 @@ class BackgroundJob:
     def wait(self, timeout=None):
         return self._done.wait(timeout)
 
-
-def sequence_progress(progress, index, count):
-    """progress callback for item `index` of `count` mapping its fractions into the whole run."""
-    def item_progress(stage, fraction):
-        label = f"{stage} ({index + 1}/{count})" if count > 1 else stage
-        progress(label, (index + float(fraction)) / count)
-    return item_progress

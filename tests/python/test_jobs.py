@@ -49,9 +49,3 @@ def test_job_cancel_raises_cancelled_quickly(biped):
     assert job.cancelled
     assert isinstance(job.error, api.CancelledError), repr(job.error)
 
-
-def test_sequence_progress_maps_items_into_the_run():
-    got = []
-    p = jobs.sequence_progress(lambda s, f: got.append((s, f)), 1, 4)
-    p("thin", 0.5)
-    assert got == [("thin (2/4)", 0.375)]
