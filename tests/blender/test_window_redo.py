@@ -31,6 +31,7 @@ def seen(tmp_path_factory):
 
 def test_generate_redo_reruns_with_new_values(seen):
     assert seen["invoke_generate"] == ["RUNNING_MODAL"]  # the modal background job
+    assert seen["invoke_again"] == ["CANCELLED"]  # the same object is busy: one job only
     first = seen["after_modal"]
     assert first["last_op"] == "SKELFORM_OT_generate_proxy" and first["dcylinders"] == [5]
     assert first["source_hidden"] and first["selected"] == ["Legs.proxy"]

@@ -69,7 +69,9 @@ def steps():
     with bpy.context.temp_override(**view3d_override()):
         bpy.ops.ed.undo_push(message="Skelform test: the source")
         status = bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT", budget=5, resolution=32)
-    report["steps"].append({"invoke_generate": sorted(status)})
+        # A second click while the job runs (a double click on the button) is refused.
+        again = bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT", budget=5, resolution=32)
+    report["steps"].append({"invoke_generate": sorted(status), "invoke_again": sorted(again)})
     while "Legs" in common._RUNNING:
         yield 0.2
     yield 0.5

@@ -144,7 +144,9 @@ def wrapped_labels(layout, context, text, icon="NONE", first_icon_only=True):
     width = getattr(region, "width", 0) or 220
     scale = getattr(getattr(context, "preferences", None), "system", None)
     ui = getattr(scale, "ui_scale", 1.0) or 1.0
-    chars = max(16, int((width - 40) / (6.5 * ui)))
+    # ~6 px a character of the UI font at scale 1, less the box margins and the icon (measured
+    # on screenshots of the default sidebar).
+    chars = max(16, int((width - 50) / (6.2 * ui)))
     col = layout.column(align=True)
     first = True
     for paragraph in str(text).splitlines() or [""]:
@@ -315,11 +317,23 @@ class ModalJobMixin:
                     ob.hide_set(False)
             entry[1].select_set(True)
         context.view_layer.objects.active = done[-1][1]
+        redraw_areas(context)
         if hidden:
-            names = ", ".join(f"'{n}'" for n in hidden[:3]) + (f" and {len(hidden) - 3} more" if len(hidden) > 3 else "")
-            summary += f"; {names} hidden (Alt+H or the eye in the Outliner shows {'it' if len(hidden) == 1 else 'them'})"
+            names = ", ".join(f"'{n}'" for n in hidden[:3])
+            if len(hidden) > 3:
+                names += f" and {len(hidden) - 3} more"
+            them = "it" if len(hidden) == 1 else "them"
+            summary += f"; {names} hidden (Alt+H or the eye in the Outliner shows {them})"
         self.report({"WARNING"} if failed else {"INFO"}, summary)
         return {"FINISHED"}
+
+
+def redraw_areas(context):
+    """Redraw every area of the window, so the sidebar shows a result made from a timer or a
+    property update at once, not at the next mouse move."""
+    screen = getattr(context, "screen", None)
+    for area in getattr(screen, "areas", ()):
+        area.tag_redraw()
 
 
 def warn_open_surface(op, name, mesh):

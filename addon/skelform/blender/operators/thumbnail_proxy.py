@@ -23,8 +23,8 @@ from ...core.mesh import MeshData
 from ...core.pipeline import N_SEG, compute_proxy  # noqa: F401 - compute_proxy: the worker-thread half
 from .. import mesh_io, proxy
 from ..common import (ModalJobMixin, budget_property, draw_weights, link_like, no_source_message, normalised_weights,
-                      poll_objects, resolution_property, source_meshes, take_panel_settings, warn_open_surface,
-                      weights_property)
+                      poll_objects, redraw_areas, resolution_property, source_meshes, take_panel_settings,
+                      warn_open_surface, weights_property)
 
 PROXY_SUFFIX = ".proxy"
 SHAPE_PROPERTY = "skelform_shape"
@@ -301,6 +301,7 @@ def settings_changed(settings, context):
         refit_proxy(ob, settings.budget, _weights(settings.weights))
     except Exception as e:  # no operator to report() from: print, keep the old mesh
         print(f"Skelform: re-fit of {ob.name} failed: {e}")
+    redraw_areas(context)
 
 
 
