@@ -118,7 +118,8 @@ def _fake_modal_operator(job, prepared, resolution):
     reports = []
     # The operator's methods (its own and common.ModalJobMixin's) on a plain object.
     methods = {n: getattr(op_cls, n) for n in ("modal", "job_items_done", "job_discard", "build_each",
-                                               "show_results", "_finish", "job_label")}
+                                               "show_results", "_finish", "job_label", "take_notes",
+                                               "say_notes")}
     fake = type("FakeDecomposeParts", (), methods)()
     fake.__dict__.update(_job=job, _job_items=prepared, _failed=[], resolution=resolution, show_skeleton=True,
                          report=lambda kind, msg: reports.append((set(kind), msg)), end_job=lambda ctx: None)
@@ -228,7 +229,7 @@ def _mixin_operator(op_cls, **props):
     import types
 
     names = ("prepare_items", "start_job", "modal", "end_job", "job_items_done", "job_discard", "build_each",
-             "show_results", "_finish", "job_label", "job_stages")
+             "show_results", "_finish", "job_label", "job_stages", "take_notes", "say_notes")
     fake = type("FakeOperator", (), {n: getattr(op_cls, n) for n in names})()
     reports, calls = [], []
     fake.__dict__.update(report=lambda kind, msg: reports.append((set(kind), msg)), **props)

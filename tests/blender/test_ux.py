@@ -34,8 +34,10 @@ def _new_object(name, verts, faces):
 
 
 def _select_only(obs):
+    bpy.context.view_layer.update()  # bases of objects removed by an earlier test are gone
     for o in bpy.context.view_layer.objects:
-        o.select_set(False)
+        if o is not None:
+            o.select_set(False)
     for o in obs:
         o.hide_set(False)
         o.select_set(True)
@@ -45,6 +47,7 @@ def _select_only(obs):
 def _remove(prefix):
     for o in [o for o in bpy.data.objects if o.name == prefix or o.name.startswith(prefix + ".")]:
         bpy.data.objects.remove(o)
+    bpy.context.view_layer.update()
 
 
 class _Layout:
@@ -165,7 +168,8 @@ class _FakeWM:
 
 def _fake_operator(op_cls, **props):
     names = ("prepare_items", "start_job", "modal", "end_job", "job_items_done", "job_discard", "build_each",
-             "show_results", "_finish", "job_label", "job_stages", "busy", "cancel")
+             "show_results", "_finish", "job_label", "job_stages", "busy", "cancel", "take_notes",
+             "say_notes")
     fake = type("FakeOp", (), {n: getattr(op_cls, n) for n in names})()
     reports, status = [], []
     fake.__dict__.update(report=lambda kind, msg: reports.append((set(kind), msg)), **props)
@@ -318,6 +322,8 @@ def test_open_plane_is_reported(registered, capsys):
         pass  # the core may also refuse a sheet; the warning has been said first
     out = capsys.readouterr().out
     assert "'UxPlane' is not a closed surface (16 open edges)" in out, out
+    # said in the result's own line: the status bar shows the last report only
+    assert re.search(r"UxPlane\.proxy: [^\n]*\. 'UxPlane' is not a closed surface", out), out
     # A closed mesh gets no such warning.
     from conftest import BOX_WITH_LEGS, _load_make_samples
     v2, f2 = _load_make_samples().box_union_mesh(BOX_WITH_LEGS)

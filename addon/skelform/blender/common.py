@@ -244,6 +244,7 @@ class ModalJobMixin:
             return {"RUNNING_MODAL"}
         self.end_job(context)
         if self._job.error is not None:
+            self.say_notes()
             self.job_discard(self._job_items)
             if self._job.cancelled:
                 self.report({"WARNING"}, "Skelform: cancelled")
@@ -273,6 +274,16 @@ class ModalJobMixin:
     def job_discard(self, items):
         """The job failed or was cancelled as a whole; nothing to free by default."""
 
+    def take_notes(self):
+        """The warnings noted while preparing (warn_open_surface), once."""
+        notes = list(getattr(self, "_notes", ()))
+        self._notes = []
+        return notes
+
+    def say_notes(self):
+        for note in self.take_notes():
+            self.report({"WARNING"}, note)
+
     def build_each(self, items, results, build, on_error=None):
         """Main thread: build(item, result) for every item whose work succeeded and whose source
         still exists; failures are reported (on_error(item) frees what the item holds)."""
@@ -298,6 +309,7 @@ class ModalJobMixin:
         eye, undoable; nothing is deleted). Reports `summary` and says what was hidden and how
         to show it (docs/blender.md, "Results and their sources")."""
         if not done:
+            self.say_notes()
             return {"CANCELLED"}
         for ob in context.selected_objects:
             ob.select_set(False)
@@ -324,7 +336,10 @@ class ModalJobMixin:
                 names += f" and {len(hidden) - 3} more"
             them = "it" if len(hidden) == 1 else "them"
             summary += f"; {names} hidden (Alt+H or the eye in the Outliner shows {them})"
-        self.report({"WARNING"} if failed else {"INFO"}, summary)
+        notes = self.take_notes()
+        # One line: the status bar shows the last report only.
+        summary = ". ".join([summary] + notes)
+        self.report({"WARNING"} if failed or notes else {"INFO"}, summary)
         return {"FINISHED"}
 
 
@@ -337,13 +352,17 @@ def redraw_areas(context):
 
 
 def warn_open_surface(op, name, mesh):
-    """Report (WARNING) a source that is not a closed surface; the run goes on (core.wording)."""
+    """Note a source that is not a closed surface (core.wording); the run goes on. The note is
+    said with the run's last report (ModalJobMixin.say_notes): a report made while the job runs
+    is hidden by the status bar's progress and then replaced by the result line."""
     from ..core import wording
 
     message = wording.open_surface_warning(name, wording.open_edge_count(mesh.vertices, mesh.face_offsets,
                                                                           mesh.face_indices))
     if message is not None:
-        op.report({"WARNING"}, message)
+        if not hasattr(op, "_notes"):
+            op._notes = []
+        op._notes.append(message)
 
 
 def take_panel_settings(op, context, names):
