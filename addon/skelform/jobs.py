@@ -33,7 +33,7 @@ class BackgroundJob:
         return self
 
     def _progress(self, stage, fraction):
-        with self._lock:  # the latest report wins; the UI shows "<stage> <percent>"
+        with self._lock:  # the latest report wins; the UI shows "<words> <percent>"
             self._stage = str(stage)
             self._fraction = min(1.0, max(0.0, float(fraction)))
 

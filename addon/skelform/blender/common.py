@@ -144,9 +144,10 @@ def wrapped_labels(layout, context, text, icon="NONE", first_icon_only=True):
     width = getattr(region, "width", 0) or 220
     scale = getattr(getattr(context, "preferences", None), "system", None)
     ui = getattr(scale, "ui_scale", 1.0) or 1.0
-    # ~6 px a character of the UI font at scale 1, less the box margins and the icon (measured
-    # on screenshots of the default sidebar).
-    chars = max(16, int((width - 50) / (6.2 * ui)))
+    # ~6.9 px a character of the UI font at scale 1; the region's width includes the tab
+    # column, the panel and box margins and the icon (~70 px; measured on screenshots of the
+    # default sidebar).
+    chars = max(16, int((width - 70) / (6.9 * ui)))
     col = layout.column(align=True)
     first = True
     for paragraph in str(text).splitlines() or [""]:
@@ -159,7 +160,8 @@ def wrapped_labels(layout, context, text, icon="NONE", first_icon_only=True):
 class ModalJobMixin:
     """One long operator run over several source objects, interactive: prepare each source on
     the main thread, run the native work for all of them on a worker thread, poll it every
-    TIMER_INTERVAL_S, show "<job_label>: <stage> <percent>  (Esc to cancel)" in the status bar,
+    TIMER_INTERVAL_S, show "<job_label>: <words> <percent> %  (Esc to cancel)" in the status bar
+    (one percent over the whole run that only grows, stages in user words: core.progress_words),
     and build the results on the main thread when it is done.
 
     Items are tuples whose first two entries are the source object and its name. The operator
