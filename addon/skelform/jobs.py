@@ -33,9 +33,14 @@ class BackgroundJob:
         return self
 
     def _progress(self, stage, fraction):
-        with self._lock:  # the latest report wins; the UI shows "<stage> <percent>"
+        with self._lock:  # the latest report wins; the UI shows "<words> <percent>"
             self._stage = str(stage)
             self._fraction = min(1.0, max(0.0, float(fraction)))
+
+    def report(self, stage, fraction):
+        """Set what poll() returns (from any thread), e.g. the words shown before the work's
+        first report."""
+        self._progress(stage, fraction)
 
     def _run(self):
         try:
@@ -60,10 +65,3 @@ class BackgroundJob:
     def wait(self, timeout=None):
         return self._done.wait(timeout)
 
-
-def sequence_progress(progress, index, count):
-    """progress callback for item `index` of `count` mapping its fractions into the whole run."""
-    def item_progress(stage, fraction):
-        label = f"{stage} ({index + 1}/{count})" if count > 1 else stage
-        progress(label, (index + float(fraction)) / count)
-    return item_progress
