@@ -1,0 +1,155 @@
+"""Operators on proxies as scene objects (blender/proxy_link.py, blender/collision.py):
+
+* skelform.toggle_visibility  "Show/Hide Sources|Proxies|Collision Hulls" in one click
+  (Object.hide_set, the outliner's eye: nothing is deleted).
+* skelform.proxy_colors       colour the selected proxies by part or with the source's materials.
+* skelform.export_collision   "Export Collision Hulls": one convex UCX_<source>_<nn> mesh per
+  d-cylinder of the active proxy, parented to the source, optionally written with the source
+  to an .fbx file.
+
+All are undoable (REGISTER, UNDO), have a poll with a message and report() their errors.
+"""
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
+
+from .. import collision, proxy_link
+from ..common import native_problem
+from .thumbnail_proxy import is_proxy, selected_proxies
+
+VISIBILITY_TARGETS = (
+    ("SOURCES", "Sources", "The source objects of the proxies in this view layer"),
+    ("PROXIES", "Proxies", "The thumbnail proxies ('<name>.proxy')"),
+    ("HULLS", "Collision Hulls", "The collision hulls (UCX_<source>_<nn>)"),
+)
+_TARGET_WORDS = {"SOURCES": ("source", "sources"), "PROXIES": ("proxy", "proxies"),
+                 "HULLS": ("collision hull", "collision hulls")}
+
+
+class SKELFORM_OT_toggle_visibility(bpy.types.Operator):
+    """Hide the sources, proxies or collision hulls when any is shown, else show them all
+    (the outliner's eye icon: nothing is deleted)"""
+
+    bl_idname = "skelform.toggle_visibility"
+    bl_label = "Show/Hide"
+    bl_options = {"REGISTER", "UNDO"}
+
+    what: EnumProperty(name="Objects", items=VISIBILITY_TARGETS, default="SOURCES")
+
+    @classmethod
+    def description(cls, context, properties):
+        label = dict((k, n) for k, n, _ in VISIBILITY_TARGETS)[properties.what]
+        return f"Show or hide every Skelform {label.lower()} object of this view layer in one click"
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode != "OBJECT":
+            cls.poll_message_set("Switch to Object Mode")
+            return False
+        if context.view_layer is None or not proxy_link.result_objects(context.view_layer, proxy_link.RESULT_PROXY):
+            cls.poll_message_set("No thumbnail proxies in this view layer yet")
+            return False
+        return True
+
+    def execute(self, context):
+        obs, hidden = proxy_link.toggle_visibility(context.view_layer, self.what)
+        if not obs:
+            self.report({"WARNING"}, f"Skelform: no {_TARGET_WORDS[self.what][1]} in this view layer")
+            return {"CANCELLED"}
+        word = _TARGET_WORDS[self.what][0 if len(obs) == 1 else 1]
+        self.report({"INFO"}, f"{'Hid' if hidden else 'Showed'} {len(obs)} {word}")
+        return {"FINISHED"}
+
+
+class SKELFORM_OT_proxy_colors(bpy.types.Operator):
+    """Colour the selected thumbnail proxies by part, or with the materials of their source
+    (the material covering most of each part's faces)"""
+
+    bl_idname = "skelform.proxy_colors"
+    bl_label = "Proxy Colours"
+    bl_options = {"REGISTER", "UNDO"}
+
+    mode: EnumProperty(name="Colours", items=proxy_link.COLOR_MODES, default="PARTS")
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode != "OBJECT":
+            cls.poll_message_set("Switch to Object Mode")
+            return False
+        if not selected_proxies(context):
+            cls.poll_message_set("Select a thumbnail proxy ('<name>.proxy')")
+            return False
+        return True
+
+    def execute(self, context):
+        words = []
+        for ob in selected_proxies(context):
+            shown = proxy_link.apply_colors(ob, self.mode)
+            if self.mode == "MATERIALS":
+                words.append(f"{ob.name}: {shown} of {len(ob.data.materials)} parts with source materials")
+        if self.mode == "MATERIALS" and words:
+            self.report({"INFO"}, "; ".join(words))
+        return {"FINISHED"}
+
+
+class SKELFORM_OT_export_collision(bpy.types.Operator):
+    """Make each d-cylinder of the active thumbnail proxy a closed convex collision mesh
+    UCX_<source>_<nn>, parented to the source; optionally export the source and its hulls to .fbx"""
+
+    bl_idname = "skelform.export_collision"
+    bl_label = "Export Collision Hulls"
+    bl_options = {"REGISTER", "UNDO"}
+
+    segments: IntProperty(name="Ring Vertices", description="Vertices on each ring of a hull (fewer: lighter hulls)",
+                          default=collision.DEFAULT_SEGMENTS, min=4, max=64)
+    export_fbx: BoolProperty(name="Write FBX", description="Also write the source and its hulls to an .fbx file",
+                             default=False)
+    filepath: StringProperty(name="FBX File", description="Where the .fbx goes ('//' = next to the .blend file)",
+                             subtype="FILE_PATH", default="")
+
+    @classmethod
+    def poll(cls, context):
+        problem = native_problem()
+        if problem is not None:
+            cls.poll_message_set(problem.splitlines()[0])
+            return False
+        if context.mode != "OBJECT":
+            cls.poll_message_set("Switch to Object Mode")
+            return False
+        if not is_proxy(context.view_layer.objects.active):
+            cls.poll_message_set("Make a thumbnail proxy ('<name>.proxy') the active object")
+            return False
+        return True
+
+    def invoke(self, context, event):
+        settings = getattr(context.scene, "skelform_proxy_objects", None)
+        if settings is not None:
+            for name in ("segments", "export_fbx", "filepath"):
+                if not self.properties.is_property_set(name):
+                    setattr(self, name, getattr(settings, name))
+        return self.execute(context)
+
+    def execute(self, context):
+        ob = context.view_layer.objects.active
+        try:
+            source, made = collision.build_hulls(context, ob, self.segments)
+        except Exception as e:  # hulls and core errors carry actionable messages
+            self.report({"ERROR"}, f"{ob.name}: {e}")
+            return {"CANCELLED"}
+        message = f"{len(made)} collision hulls for {source.name} ({made[0].name} .. {made[-1].name})"
+        if self.export_fbx:
+            try:
+                path = collision.export_fbx(context, self.filepath, [source] + made)
+            except Exception as e:
+                self.report({"ERROR"}, f"{message}, but the FBX was not written: {e}")
+                return {"FINISHED"}  # the hulls exist; undo removes them
+            message += f", written with the source to {path}"
+        self.report({"INFO"}, message)
+        return {"FINISHED"}
+
+
+def menu_entry(self, context):
+    self.layout.operator(SKELFORM_OT_export_collision.bl_idname)
+
+
+classes = (SKELFORM_OT_toggle_visibility, SKELFORM_OT_proxy_colors, SKELFORM_OT_export_collision)

@@ -1,0 +1,73 @@
+"""Sub-panel "Proxy Objects" of the sidebar tab Skelform: one-click show/hide of sources,
+proxies and collision hulls, the proxies' colours, and Export Collision Hulls with its
+settings (Scene.skelform_proxy_objects). Operators: blender/operators/proxy_objects.py."""
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
+
+from .. import collision, proxy_link
+from ..common import native_problem
+from ..operators.proxy_objects import SKELFORM_OT_export_collision, SKELFORM_OT_toggle_visibility
+from ..operators.thumbnail_proxy import is_proxy, selected_proxies
+
+
+def _colors_changed(settings, context):
+    """Changing the colour mode re-colours the selected proxies at once (new proxies take it too)."""
+    if context.view_layer is None:
+        return
+    for ob in selected_proxies(context):
+        proxy_link.apply_colors(ob, settings.colors)
+
+
+class SkelformProxyObjectSettings(bpy.types.PropertyGroup):
+    colors: EnumProperty(name="Colours", items=proxy_link.COLOR_MODES, default="PARTS", update=_colors_changed,
+                         description="Colours of new proxies and of the selected ones")
+    segments: IntProperty(name="Ring Vertices", description="Vertices on each ring of a collision hull",
+                          default=collision.DEFAULT_SEGMENTS, min=4, max=64)
+    export_fbx: BoolProperty(name="Write FBX", description="Also write the source and its hulls to an .fbx file",
+                             default=False)
+    filepath: StringProperty(name="FBX File", description="Where the .fbx goes ('//' = next to the .blend file)",
+                             subtype="FILE_PATH", default="//collision.fbx")
+
+
+class SKELFORM_PT_proxy_objects(bpy.types.Panel):
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Skelform"
+    bl_label = "Proxy Objects"
+    bl_idname = "SKELFORM_PT_proxy_objects"
+    bl_parent_id = "SKELFORM_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    @classmethod
+    def poll(cls, context):
+        return native_problem() is None and getattr(context.scene, "skelform_proxy_objects", None) is not None
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.skelform_proxy_objects
+        view_layer = context.view_layer
+        row = layout.row(align=True)
+        for what, label, _ in (("SOURCES", "Sources", None), ("PROXIES", "Proxies", None), ("HULLS", "Hulls", None)):
+            obs = proxy_link.visibility_targets(view_layer, what)
+            shown = any(not o.hide_get(view_layer=view_layer) for o in obs)
+            op = row.operator(SKELFORM_OT_toggle_visibility.bl_idname, text=label,
+                              icon="HIDE_OFF" if shown or not obs else "HIDE_ON", depress=shown)
+            op.what = what
+        layout.prop(settings, "colors", expand=True)
+        col = layout.column()
+        col.prop(settings, "segments")
+        col.prop(settings, "export_fbx")
+        sub = col.column()
+        sub.active = settings.export_fbx
+        sub.prop(settings, "filepath", text="")
+        op = layout.operator(SKELFORM_OT_export_collision.bl_idname, icon="MESH_ICOSPHERE")
+        op.segments = settings.segments
+        op.export_fbx = settings.export_fbx
+        op.filepath = settings.filepath
+        ob = view_layer.objects.active
+        if is_proxy(ob):
+            hulls = [o for o in proxy_link.result_objects(view_layer, proxy_link.RESULT_COLLISION)
+                     if o.get("skelform_source") == ob.get("skelform_source")]
+            if hulls:
+                layout.label(text=f"{len(hulls)} hulls: {hulls[0].name} .. {hulls[-1].name}", icon="INFO")
