@@ -1,0 +1,352 @@
+"""Proxies as scene objects: tied to their source (parent, collection), show/hide in one click,
+colours from the source's materials, convex UCX_ collision hulls with FBX export, many
+selected objects (evaluated, world space, one failure reported), and descriptors that survive
+a save and reload of the .blend."""
+
+import os
+
+import bmesh
+import bpy
+import numpy as np
+import pytest
+from mathutils import Euler, Matrix, Vector
+
+import skelform
+from conftest import ROOT
+from skelform import api
+from skelform.blender import mesh_io, proxy_link
+
+SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
+RES = 40  # voxels: enough for the quadruped's legs, quick
+
+
+@pytest.fixture(scope="module")
+def registered():
+    skelform.register()
+    yield
+    skelform.unregister()
+
+
+def _remove(obs):
+    for o in list(obs):
+        try:
+            data = o.data
+        except ReferenceError:
+            continue
+        bpy.data.objects.remove(o)
+        if isinstance(data, bpy.types.Mesh) and data.users == 0:
+            bpy.data.meshes.remove(data)
+
+
+@pytest.fixture
+def clean(registered):
+    """Every object a test made is removed afterwards."""
+    before = set(bpy.data.objects)
+    yield
+    _remove([o for o in bpy.data.objects if o not in before])
+
+
+def _sample_object(name):
+    verts, offsets, indices = api.read_mesh(SAMPLE)
+    me = mesh_io.new_mesh(name, np.asarray(verts), offsets, indices)
+    ob = bpy.data.objects.new(name, me)
+    bpy.context.scene.collection.objects.link(ob)
+    return ob
+
+
+def _select_only(*obs):
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    for o in obs:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = obs[-1]
+
+
+def _world_vertices(ob):
+    me = ob.data
+    co = np.empty(len(me.vertices) * 3)
+    me.vertices.foreach_get("co", co)
+    m = np.array(ob.matrix_world)
+    return co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+
+
+def _generate(src, budget=9, **kw):
+    _select_only(src)
+    assert bpy.ops.skelform.generate_proxy(resolution=RES, budget=budget, **kw) == {"FINISHED"}
+    return bpy.data.objects[src.name + ".proxy"]
+
+
+def _placed(name):
+    src = _sample_object(name)
+    src.location = (0.5, -1.0, 0.25)
+    src.rotation_euler = (0.3, -0.2, 0.9)
+    src.scale = (1.5, 0.8, 1.2)
+    bpy.context.view_layer.update()
+    return src
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. tied to the source
+
+
+def test_proxy_sits_on_source_and_follows_it(clean):
+    src = _placed("Follow")
+    px = _generate(src)
+    assert px.parent is src
+    assert [c.name for c in px.users_collection] == [proxy_link.COLLECTION_NAME]
+    assert bpy.data.collections[proxy_link.COLLECTION_NAME] in bpy.context.scene.collection.children_recursive
+    # It sits where it was made: in world space, on the (placed) source.
+    assert np.allclose(np.array(px.matrix_world), np.eye(4), atol=1e-6)
+    made = _world_vertices(px)
+    src_w = _world_vertices(src)
+    assert np.all(made.mean(axis=0) > src_w.min(axis=0)) and np.all(made.mean(axis=0) < src_w.max(axis=0))
+    # Move, rotate and scale the source: the proxy moves with it, exactly.
+    old = np.array(src.matrix_world)
+    src.location = (-2.0, 3.0, 1.0)
+    src.rotation_euler = (1.1, 0.4, -0.7)
+    src.scale = (0.5, 2.0, 1.0)
+    bpy.context.view_layer.update()
+    rel = np.array(src.matrix_world) @ np.linalg.inv(old)
+    want = made @ rel[:3, :3].T + rel[:3, 3]
+    assert np.allclose(_world_vertices(px), want, atol=1e-4)
+    # Re-fitting keeps the proxy on the moved source (the mesh stays in its creation frame).
+    bpy.context.view_layer.objects.active = px
+    _select_only(px)
+    assert bpy.ops.skelform.refit_proxy(budget=20) == {"FINISHED"}
+    assert px.parent is src
+    v = _world_vertices(px)
+    s = _world_vertices(src)
+    assert np.all(v.mean(axis=0) > s.min(axis=0)) and np.all(v.mean(axis=0) < s.max(axis=0))
+
+
+def test_toggle_visibility_of_sources_proxies_hulls(clean):
+    a, b = _sample_object("VisA"), _sample_object("VisB")
+    pa, pb = _generate(a, 7), _generate(b, 7)
+    _select_only(pa)
+    assert bpy.ops.skelform.export_collision(segments=8) == {"FINISHED"}
+    hulls = [o for o in bpy.data.objects if o.get("skelform_result") == "collision" and o.parent is a]
+    assert len(hulls) == 7
+    vl = bpy.context.view_layer
+    assert bpy.ops.skelform.toggle_visibility(what="SOURCES") == {"FINISHED"}
+    assert a.hide_get() and b.hide_get() and not pa.hide_get() and not pb.hide_get()
+    assert a.name in bpy.data.objects  # hidden, not deleted
+    assert bpy.ops.skelform.toggle_visibility(what="SOURCES") == {"FINISHED"}
+    assert not a.hide_get() and not b.hide_get()
+    # one of two hidden: one click hides the other too; the next shows both
+    pb.hide_set(True)
+    assert bpy.ops.skelform.toggle_visibility(what="PROXIES") == {"FINISHED"}
+    assert pa.hide_get() and pb.hide_get() and not a.hide_get()
+    assert bpy.ops.skelform.toggle_visibility(what="PROXIES") == {"FINISHED"}
+    assert not pa.hide_get() and not pb.hide_get()
+    assert bpy.ops.skelform.toggle_visibility(what="HULLS") == {"FINISHED"}
+    assert all(h.hide_get() for h in hulls) and not pa.hide_get()
+    assert vl.objects.active is not None
+
+
+def _two_material_object(name):
+    """The quadruped with material 'Legs' on faces below the body and 'Body' on the rest."""
+    src = _sample_object(name)
+    body, legs = bpy.data.materials.new(name + "Body"), bpy.data.materials.new(name + "Legs")
+    body.diffuse_color, legs.diffuse_color = (0.1, 0.2, 0.9, 1.0), (0.9, 0.8, 0.1, 1.0)
+    src.data.materials.append(body)
+    src.data.materials.append(legs)
+    me = src.data
+    centres = np.array([p.center for p in me.polygons])
+    y = centres[:, 1]  # OBJ: Y up
+    low = y < y.min() + 0.3 * (y.max() - y.min())
+    me.polygons.foreach_set("material_index", low.astype(np.int32))
+    return src, body, legs
+
+
+def test_colours_from_source_materials(clean):
+    src, body, legs = _two_material_object("Mats")
+    body_rgba = tuple(body.diffuse_color)
+    px = _generate(src, 9)
+    palette = [m.name for m in px.data.materials]
+    assert all(n.startswith("skelform.proxy.") for n in palette)
+    _select_only(px)
+    assert bpy.ops.skelform.proxy_colors(mode="MATERIALS") == {"FINISHED"}
+    got = [m.name for m in px.data.materials]
+    assert set(got) == {body.name, legs.name}, got
+    # the proxy's lowest slots (legs) show 'Legs', the highest 'Body'
+    me = px.data
+    slot = np.empty(len(me.polygons), np.int32)
+    me.polygons.foreach_get("material_index", slot)
+    cy = np.array([p.center[1] for p in me.polygons])
+    lowest, highest = slot[np.argmin(cy)], slot[np.argmax(cy)]
+    assert me.materials[int(lowest)] is legs and me.materials[int(highest)] is body
+    assert tuple(body.diffuse_color) == body_rgba  # the source's materials are shared, never edited
+    assert list(src.data.materials) == [body, legs]
+    # a re-fit keeps the mode; 'By Part' brings the palette back
+    assert bpy.ops.skelform.refit_proxy(budget=12) == {"FINISHED"}
+    assert {m.name for m in px.data.materials} == {body.name, legs.name}
+    assert bpy.ops.skelform.proxy_colors(mode="PARTS") == {"FINISHED"}
+    assert all(m.name.startswith("skelform.proxy.") for m in px.data.materials)
+    # the panel setting colours new proxies
+    bpy.context.scene.skelform_proxy_objects.colors = "MATERIALS"
+    try:
+        px2 = _generate(src, 7)
+        assert {m.name for m in px2.data.materials} == {body.name, legs.name}
+    finally:
+        bpy.context.scene.skelform_proxy_objects.colors = "PARTS"
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. collision hulls
+
+
+def _edge_face_counts(me):
+    counts = {}
+    for p in me.polygons:
+        for e in p.edge_keys:
+            counts[e] = counts.get(e, 0) + 1
+    return counts
+
+
+def _check_convex_closed(ob, tol):
+    me = ob.data
+    assert len(me.polygons) >= 4
+    counts = _edge_face_counts(me)
+    assert set(counts.values()) == {2}, ob.name  # closed, manifold
+    co = np.array([v.co for v in me.vertices])
+    centre = co.mean(axis=0)
+    for p in me.polygons:
+        n = np.array(p.normal)
+        a = co[p.vertices[0]]
+        d = (co - a) @ n
+        assert d.max() <= tol, (ob.name, d.max())  # every vertex on the inner side
+        assert (centre - a) @ n < 0  # normals point out
+    # Euler: V - E + F = 2 for a closed convex surface
+    assert len(me.vertices) - len(me.edges) + len(me.polygons) == 2
+
+
+def test_export_collision_hulls(clean, tmp_path):
+    src = _placed("Crate")
+    px = _generate(src, 9)
+    _select_only(px)
+    path = tmp_path / "crate"
+    assert bpy.ops.skelform.export_collision(segments=10, export_fbx=True, filepath=str(path)) == {"FINISHED"}
+    hulls = sorted((o for o in bpy.data.objects if o.get("skelform_result") == "collision"
+                    and o.get("skelform_source") == "Crate"), key=lambda o: o.name)
+    names = [o.name for o in hulls]
+    assert names == ["UCX_Crate_%02d" % k for k in range(1, px["skelform_dcylinders"] + 1)]
+    diag = float(np.linalg.norm(_world_vertices(src).ptp(axis=0)))
+    proxy_w = _world_vertices(px)
+    lo, hi = proxy_w.min(axis=0), proxy_w.max(axis=0)
+    for h in hulls:
+        assert h.parent is src and h.type == "MESH"
+        assert h.users_collection[0].name == proxy_link.COLLECTION_NAME
+        _check_convex_closed(h, tol=1e-5 * diag)
+        w = _world_vertices(h)
+        assert np.all(w.min(axis=0) >= lo - 1e-3 * diag) and np.all(w.max(axis=0) <= hi + 1e-3 * diag)
+        assert len(h.data.vertices) <= 2 * 10 + 2
+    # the hulls follow the source
+    w0 = _world_vertices(hulls[0])
+    src.location.x += 3.0
+    bpy.context.view_layer.update()
+    assert np.allclose(_world_vertices(hulls[0]), w0 + np.array([3.0, 0.0, 0.0]), atol=1e-4)
+    # exporting again replaces the hulls
+    _select_only(px)
+    assert bpy.ops.skelform.export_collision(segments=6) == {"FINISHED"}
+    again = sorted(o.name for o in bpy.data.objects if o.get("skelform_result") == "collision"
+                   and o.get("skelform_source") == "Crate")
+    assert again == names
+    # the FBX holds the source and the hulls by name
+    fbx = tmp_path / "crate.fbx"
+    assert fbx.is_file() and fbx.stat().st_size > 1000
+    assert not [n for n in os.listdir(tmp_path) if n.startswith(".")]
+    _remove([o for o in bpy.data.objects if o.get("skelform_source") == "Crate"] + [src])
+    before = set(bpy.data.objects)
+    bpy.ops.import_scene.fbx(filepath=str(fbx))
+    new = [o for o in bpy.data.objects if o not in before]
+    try:
+        got = sorted(o.name for o in new if o.type == "MESH")
+        assert got == sorted(names + ["Crate"])
+        imported = {o.name: o for o in new}
+        for n in names:
+            assert imported[n].parent is imported["Crate"]
+            assert set(_edge_face_counts(imported[n].data).values()) == {2}
+    finally:
+        _remove(new)
+
+
+def test_hulls_deterministic_and_reported_without_source(clean):
+    src = _sample_object("Det")
+    px = _generate(src, 7)
+    _select_only(px)
+    bpy.ops.skelform.export_collision(segments=8)
+    first = [np.array([v.co for v in o.data.vertices]) for o in sorted(
+        (o for o in bpy.data.objects if o.get("skelform_source") == "Det" and o.get("skelform_result") == "collision"),
+        key=lambda o: o.name)]
+    _select_only(px)
+    bpy.ops.skelform.export_collision(segments=8)
+    second = [np.array([v.co for v in o.data.vertices]) for o in sorted(
+        (o for o in bpy.data.objects if o.get("skelform_source") == "Det" and o.get("skelform_result") == "collision"),
+        key=lambda o: o.name)]
+    assert len(first) == 7 and all(np.array_equal(a, b) for a, b in zip(first, second))
+    # a name taken by another object is reported, nothing is overwritten
+    _remove([bpy.data.objects["UCX_Det_03"]])
+    other = bpy.data.objects.new("UCX_Det_03", None)
+    bpy.context.scene.collection.objects.link(other)
+    _select_only(px)
+    with pytest.raises(RuntimeError, match="UCX_Det_03"):
+        bpy.ops.skelform.export_collision(segments=8)
+    assert other.name == "UCX_Det_03" and other.get("skelform_result") is None
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. many objects, evaluated, world space
+
+
+def test_many_objects_one_failure_evaluated_world(clean):
+    good = _placed("ManyA")
+    arrayed = _sample_object("ManyB")
+    mod = arrayed.modifiers.new("Array", "ARRAY")
+    mod.count = 3
+    mod.relative_offset_displace = (1.2, 0.0, 0.0)
+    points = bpy.data.meshes.new("ManyC")
+    points.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1), (1, 2)], [])
+    flat = bpy.data.objects.new("ManyC", points)
+    bpy.context.scene.collection.objects.link(flat)
+    _select_only(good, arrayed, flat)
+    with pytest.raises(RuntimeError) as info:
+        bpy.ops.skelform.generate_proxy(resolution=RES, budget=7)
+    message = str(info.value)
+    assert "ManyC" in message and "no faces" in message
+    assert "ManyA" not in message and "ManyB" not in message
+    pa, pb = bpy.data.objects.get("ManyA.proxy"), bpy.data.objects.get("ManyB.proxy")
+    assert pa is not None and pb is not None and bpy.data.objects.get("ManyC.proxy") is None
+    # world space: the proxy lies on the placed source
+    s, v = _world_vertices(good), _world_vertices(pa)
+    assert np.all(v.min(axis=0) >= s.min(axis=0) - 0.05) and np.all(v.max(axis=0) <= s.max(axis=0) + 0.05)
+    # evaluated: the array modifier's three copies are in the proxy (about 3.4x as wide)
+    base = np.asarray(api.read_mesh(SAMPLE)[0])
+    width = base[:, 0].ptp()
+    assert _world_vertices(pb)[:, 0].ptp() > 3.0 * width
+    assert len(arrayed.data.vertices) == len(base)  # the source mesh is untouched
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. descriptors persist in the .blend (last: it loads another file)
+
+
+def test_descriptors_survive_save_and_reload(registered, tmp_path):
+    src = _placed("Saved")
+    px = _generate(src, 9)
+    shape = px["skelform_shape"]
+    path = str(tmp_path / "saved.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path, copy=True)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    px = bpy.data.objects["Saved.proxy"]
+    src = bpy.data.objects["Saved"]
+    assert px["skelform_shape"] == shape and px.parent is src and px["skelform_dcylinders"] == 9
+    assert px.users_collection[0].name == proxy_link.COLLECTION_NAME
+    _select_only(px)
+    reach = _world_vertices(src).max(axis=0)
+    src.data.vertices[0].co.x += 50.0  # a re-fit must not read the mesh
+    assert bpy.ops.skelform.refit_proxy(budget=15) == {"FINISHED"}
+    assert px["skelform_dcylinders"] == 15
+    assert np.all(_world_vertices(px).max(axis=0) < reach + 0.05)
+    assert bpy.ops.skelform.export_collision(segments=8) == {"FINISHED"}
+    assert bpy.data.objects.get("UCX_Saved_15") is not None
+    bpy.ops.wm.read_homefile(use_empty=True)
