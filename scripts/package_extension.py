@@ -79,7 +79,7 @@ def read_manifest(path=os.path.join(ADDON, "blender_manifest.toml")):
 def check_manifest(manifest, version):
     problems = []
     for key in ("schema_version", "id", "version", "name", "tagline", "maintainer", "type",
-                "blender_version_min", "license"):
+                "blender_version_min", "license", "python_abi"):
         if key not in manifest:
             problems.append("missing %s" % key)
     if manifest.get("version") != version:
@@ -96,6 +96,26 @@ def check_manifest(manifest, version):
             problems.append("permission %s: reason at most 64 characters, no closing period" % name)
     if problems:
         raise PackageError("blender_manifest.toml: " + "; ".join(problems))
+
+
+def module_abi(module_path):
+    """The ABI tag of a compiled module's file name: _native.cpython-311-x86_64-linux-gnu.so ->
+    'cpython-311-x86_64-linux-gnu'."""
+    m = re.fullmatch(r"_native\.([A-Za-z0-9_.-]+)\.so", os.path.basename(module_path))
+    if m is None:
+        raise PackageError("%s is not named _native.<python ABI>.so" % module_path)
+    return m.group(1)
+
+
+def check_module_abi(manifest, module_path):
+    """The manifest's python_abi must be the module's: a zip that names one ABI and carries
+    another would install and then fail to load."""
+    abi = module_abi(module_path)
+    if manifest.get("python_abi") != abi:
+        raise PackageError("the module %s is built for %s but blender_manifest.toml says python_abi = %r; "
+                           "update the manifest (and blender_version_min/max for that Python)"
+                           % (os.path.basename(module_path), abi, manifest.get("python_abi")))
+    return abi
 
 
 def ensure_patchelf():
@@ -289,6 +309,7 @@ def build(output_dir=os.path.join(ROOT, "dist"), module_path=None, quiet=False, 
     check_manifest(manifest, version)
     ensure_patchelf()
     module_path = module_path or find_module()
+    abi = check_module_abi(manifest, module_path)
     os.makedirs(output_dir, exist_ok=True)
     zip_path = os.path.join(output_dir, "skelform-%s-%s.zip" % (version, PLATFORM))
     staging = keep_stage or tempfile.mkdtemp(prefix="skelform-ext-")
@@ -302,6 +323,7 @@ def build(output_dir=os.path.join(ROOT, "dist"), module_path=None, quiet=False, 
     info["zip"] = zip_path
     info["zip_size"] = os.path.getsize(zip_path)
     info["version"] = version
+    info["python_abi"] = abi
     if not quiet:
         print_summary(info)
     return zip_path, info
@@ -310,6 +332,7 @@ def build(output_dir=os.path.join(ROOT, "dist"), module_path=None, quiet=False, 
 def print_summary(info):
     print("package_extension: %s (%.1f MB)" % (os.path.relpath(info["zip"], ROOT) if info["zip"].startswith(ROOT)
                                                else info["zip"], info["zip_size"] / 1e6))
+    print("  module Python ABI: %s (blender_manifest.toml python_abi)" % info["python_abi"])
     print("  module needs: %s" % ", ".join(info["module_needed"]))
     print("  bundled in skelform/%s/ (%d):" % (LIB_DIR, len(info["bundled"])))
     for b in info["bundled"]:

@@ -97,6 +97,28 @@ def test_manifest_version_mismatch_is_refused():
         pkgr.check_manifest(manifest, pkgr.addon_version())
 
 
+def test_manifest_names_the_module_python_abi(built):
+    """python_abi in blender_manifest.toml is the ABI tag of the module in the zip, which is the
+    EXT_SUFFIX of the Python it was built for (Debian's /usr/bin/python3 = Blender 3.4's)."""
+    import sysconfig
+
+    _, info, pkg_dir = built
+    manifest = pkgr.read_manifest(os.path.join(pkg_dir, "blender_manifest.toml"))
+    assert manifest["python_abi"] == pkgr.module_abi(_module(pkg_dir)) == info["python_abi"]
+    assert "." + manifest["python_abi"] + ".so" == sysconfig.get_config_var("EXT_SUFFIX")
+    assert manifest["python_abi"].startswith("cpython-311-")  # Blender 4.2 to 5.0 bundle 3.11
+
+
+def test_module_of_another_abi_is_refused(tmp_path):
+    other = tmp_path / "_native.cpython-313-x86_64-linux-gnu.so"
+    other.write_bytes(b"")
+    with pytest.raises(pkgr.PackageError, match="cpython-313"):
+        pkgr.check_module_abi(pkgr.read_manifest(), str(other))
+    with pytest.raises(pkgr.PackageError, match="python_abi"):
+        pkgr.check_manifest({k: v for k, v in pkgr.read_manifest().items() if k != "python_abi"},
+                            pkgr.addon_version())
+
+
 def test_zip_layout(built):
     zip_path, info, _ = built
     assert os.path.basename(zip_path) == "skelform-%s-linux-x64.zip" % pkgr.addon_version()

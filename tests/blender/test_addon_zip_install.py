@@ -1,0 +1,72 @@
+"""The README's install path, end to end: build the zip with scripts/package_extension.py,
+install it into a clean Blender user folder (BLENDER_USER_SCRIPTS and BLENDER_USER_CONFIG in a
+temporary folder) with bpy.ops.preferences.addon_install in a child Blender, enable it, and run
+Generate Thumbnail Proxy and Export Collision Hulls on a cube. The installed copy, not this
+checkout, must be the one that runs."""
+
+import importlib.util
+import json
+import os
+import subprocess
+
+import bpy
+
+from conftest import ROOT
+
+CHILD = r'''
+import bpy, json, sys
+zip_path = sys.argv[sys.argv.index("--") + 1]
+out = {"install": sorted(bpy.ops.preferences.addon_install(filepath=zip_path)),
+       "enable": sorted(bpy.ops.preferences.addon_enable(module="skelform"))}
+import skelform
+from skelform import native
+out["file"] = skelform.__file__
+out["available"] = native.available()
+out["tab"] = hasattr(bpy.types, "SKELFORM_PT_main") and hasattr(bpy.types, "SKELFORM_PT_proxy_objects")
+for ob in list(bpy.data.objects):  # the factory scene's cube, camera and light
+    bpy.data.objects.remove(ob)
+bpy.ops.mesh.primitive_cube_add(size=2.0, location=(1.0, 2.0, 3.0))
+cube = bpy.context.active_object
+out["generate"] = sorted(bpy.ops.skelform.generate_proxy(resolution=32, budget=3))
+proxy = bpy.data.objects.get(cube.name + ".proxy")
+out["proxy"] = None if proxy is None else {"dcylinders": proxy["skelform_dcylinders"],
+                                           "parent": proxy.parent.name if proxy.parent else None,
+                                           "faces": len(proxy.data.polygons)}
+bpy.context.view_layer.objects.active = proxy
+out["hulls_op"] = sorted(bpy.ops.skelform.export_collision(segments=8))
+out["hulls"] = sorted(o.name for o in bpy.data.objects if o.name.startswith("UCX_"))
+print("RESULT " + json.dumps(out))
+'''
+
+
+def _packager():
+    spec = importlib.util.spec_from_file_location("package_extension",
+                                                  os.path.join(ROOT, "scripts", "package_extension.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_zip_installs_into_clean_user_folder_and_runs(tmp_path):
+    zip_path, info = _packager().build(str(tmp_path / "dist"), quiet=True)
+    script = tmp_path / "child.py"
+    script.write_text(CHILD)
+    user = tmp_path / "user"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("LD_", "PYTHON", "BLENDER_USER"))}
+    env.update(BLENDER_USER_SCRIPTS=str(user / "scripts"), BLENDER_USER_CONFIG=str(user / "config"))
+    p = subprocess.run([bpy.app.binary_path, "--background", "--factory-startup", "--python-exit-code", "1",
+                        "--python", str(script), "--", zip_path], capture_output=True, text=True, timeout=600,
+                       env=env, cwd=str(tmp_path))
+    assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]
+    result = json.loads([ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")][-1][len("RESULT "):])
+    assert result["install"] == ["FINISHED"] and result["enable"] == ["FINISHED"]
+    assert result["file"] == str(user / "scripts" / "addons" / "skelform" / "__init__.py")
+    assert result["available"] and result["tab"]
+    assert result["generate"] == ["FINISHED"]
+    assert result["proxy"]["parent"] == "Cube" and 1 <= result["proxy"]["dcylinders"] <= 3
+    assert result["proxy"]["faces"] > 0
+    assert result["hulls_op"] == ["FINISHED"]
+    assert result["hulls"] == ["UCX_Cube_%02d" % k for k in range(1, result["proxy"]["dcylinders"] + 1)]
+    print("\nzip %s (%.1f MB, %s) installed into a clean user folder; cube -> %d d-cylinders, hulls %s"
+          % (os.path.basename(zip_path), info["zip_size"] / 1e6, info["python_abi"],
+             result["proxy"]["dcylinders"], result["hulls"]))
