@@ -327,7 +327,7 @@ def test_many_objects_one_failure_evaluated_world(clean):
 
 
 # ---------------------------------------------------------------------------------------------
-# 4. descriptors persist in the .blend (last: it loads another file)
+# 4. descriptors persist in the .blend (it loads another file, then an empty one)
 
 
 def test_descriptors_survive_save_and_reload(registered, tmp_path):
@@ -350,3 +350,32 @@ def test_descriptors_survive_save_and_reload(registered, tmp_path):
     assert bpy.ops.skelform.export_collision(segments=8) == {"FINISHED"}
     assert bpy.data.objects.get("UCX_Saved_15") is not None
     bpy.ops.wm.read_homefile(use_empty=True)
+
+
+def test_proxy_objects_panel_draws(registered, monkeypatch):
+    """The 'Proxy Objects' sub-panel of the Skelform tab: the three show/hide buttons, the colour
+    mode, the hull settings and Export Collision Hulls; hidden without the compiled module."""
+    import types
+
+    from skelform import native
+
+    calls = []
+
+    class Layout:
+        def __getattr__(self, name):
+            def record(*args, **kwargs):
+                calls.append((name, args, kwargs))
+                return types.SimpleNamespace() if name == "operator" else Layout()
+            return record
+
+    panel_cls = bpy.types.SKELFORM_PT_proxy_objects
+    assert panel_cls.bl_parent_id == "SKELFORM_PT_main" and panel_cls.bl_category == "Skelform"
+    panel_cls.draw(types.SimpleNamespace(layout=Layout()), bpy.context)
+    ops = [c[1][0] for c in calls if c[0] == "operator"]
+    props = [c[1][1] for c in calls if c[0] == "prop"]
+    assert ops == ["skelform.toggle_visibility"] * 3 + ["skelform.export_collision"]
+    assert {"colors", "segments", "export_fbx", "filepath"} <= set(props)
+    assert panel_cls.poll(bpy.context)
+    monkeypatch.setattr(native, "_native", None)
+    assert not panel_cls.poll(bpy.context)
+    assert not bpy.ops.skelform.export_collision.poll()

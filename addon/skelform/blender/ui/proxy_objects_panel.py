@@ -47,14 +47,17 @@ class SKELFORM_PT_proxy_objects(bpy.types.Panel):
         layout = self.layout
         settings = context.scene.skelform_proxy_objects
         view_layer = context.view_layer
-        row = layout.row(align=True)
-        for what, label, _ in (("SOURCES", "Sources", None), ("PROXIES", "Proxies", None), ("HULLS", "Hulls", None)):
+        # One full-width button per kind: the sidebar is narrow, and three in a row cut their
+        # labels off at its default width.
+        col = layout.column(align=True)
+        for what, label in (("SOURCES", "Sources"), ("PROXIES", "Proxies"), ("HULLS", "Collision Hulls")):
             obs = proxy_link.visibility_targets(view_layer, what)
             shown = any(not o.hide_get(view_layer=view_layer) for o in obs)
-            op = row.operator(SKELFORM_OT_toggle_visibility.bl_idname, text=label,
+            text = f"{label} ({len(obs)} {'shown' if shown else 'hidden'})" if obs else f"{label} (none)"
+            op = col.operator(SKELFORM_OT_toggle_visibility.bl_idname, text=text,
                               icon="HIDE_OFF" if shown or not obs else "HIDE_ON", depress=shown)
             op.what = what
-        layout.prop(settings, "colors", expand=True)
+        layout.prop(settings, "colors")
         col = layout.column()
         col.prop(settings, "segments")
         col.prop(settings, "export_fbx")
@@ -70,4 +73,4 @@ class SKELFORM_PT_proxy_objects(bpy.types.Panel):
             hulls = [o for o in proxy_link.result_objects(view_layer, proxy_link.RESULT_COLLISION)
                      if o.get("skelform_source") == ob.get("skelform_source")]
             if hulls:
-                layout.label(text=f"{len(hulls)} hulls: {hulls[0].name} .. {hulls[-1].name}", icon="INFO")
+                layout.label(text=f"{len(hulls)} hulls, {hulls[0].name} ..", icon="INFO")
