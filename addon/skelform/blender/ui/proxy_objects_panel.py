@@ -57,7 +57,9 @@ class SKELFORM_PT_proxy_objects(bpy.types.Panel):
             op = col.operator(SKELFORM_OT_toggle_visibility.bl_idname, text=text,
                               icon="HIDE_OFF" if shown or not obs else "HIDE_ON", depress=shown)
             op.what = what
-        layout.prop(settings, "colors")
+        row = layout.row()
+        row.label(text="Colours")
+        row.prop(settings, "colors", text="")
         col = layout.column()
         col.prop(settings, "segments")
         col.prop(settings, "export_fbx")
