@@ -294,6 +294,22 @@ def test_hulls_deterministic_and_reported_without_source(clean):
     assert other.name == "UCX_Det_03" and other.get("skelform_result") is None
 
 
+def test_renamed_source_keeps_its_proxy(clean):
+    src = _sample_object("OldName")
+    px = _generate(src, 7)
+    _select_only(px)
+    assert bpy.ops.skelform.export_collision(segments=6) == {"FINISHED"}
+    src.name = "NewName"
+    assert proxy_link.source_of(px) is src
+    assert bpy.ops.skelform.toggle_visibility(what="SOURCES") == {"FINISHED"}
+    assert src.hide_get()
+    src.hide_set(False)
+    _select_only(px)
+    assert bpy.ops.skelform.export_collision(segments=6) == {"FINISHED"}
+    hulls = sorted(o.name for o in bpy.data.objects if o.get("skelform_result") == "collision")
+    assert hulls == ["UCX_NewName_%02d" % k for k in range(1, 8)]
+
+
 # ---------------------------------------------------------------------------------------------
 # 3. many objects, evaluated, world space
 

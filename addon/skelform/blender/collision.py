@@ -72,6 +72,8 @@ def build_hulls(context, proxy_ob, segments=DEFAULT_SEGMENTS):
             raise BatchError(f"an object named {name!r} already exists and is not a Skelform hull of "
                              f"{source.name}; rename or delete it")
     remove_hulls(source.name)
+    if isinstance(proxy_ob.get("skelform_source"), str):
+        remove_hulls(proxy_ob["skelform_source"])  # made before the source was renamed
     # Proxy mesh coordinates -> the source's local coordinates.
     to_local = np.array(source.matrix_world.inverted() @ proxy_ob.matrix_world, dtype=np.float64)
     coll = proxy_link.proxies_collection(context.scene)

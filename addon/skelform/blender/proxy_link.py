@@ -75,6 +75,11 @@ def follow_source(ob, source):
 
 
 def source_of(ob):
+    """The source object of a proxy: its parent (still right after the user renamed the
+    source), else the object named by skelform_source."""
+    parent = ob.parent
+    if parent is not None and parent.type == "MESH" and not parent.get("skelform_result"):
+        return parent
     name = ob.get("skelform_source")
     return bpy.data.objects.get(name) if isinstance(name, str) else None
 
@@ -86,8 +91,7 @@ def result_objects(view_layer, kind):
 
 def proxy_sources(view_layer):
     """Source objects of the view layer's proxies (each once), by name."""
-    names = {o.get("skelform_source") for o in result_objects(view_layer, RESULT_PROXY)}
-    obs = [bpy.data.objects.get(n) for n in names if isinstance(n, str)]
+    obs = {source_of(o) for o in result_objects(view_layer, RESULT_PROXY)}
     in_layer = set(view_layer.objects)
     return sorted((o for o in obs if o is not None and o in in_layer), key=lambda o: o.name)
 
