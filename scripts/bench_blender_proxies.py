@@ -5,7 +5,7 @@ Collision Hulls on the results.
         --python scripts/bench_blender_proxies.py -- [--objects 10] [--resolution 80] [--budget 20]
 
 The objects are the bundled samples (samples/*.obj) repeated in turn, each placed, rotated and
-scaled differently (so the world-space path is timed) and given a Subdivision Surface modifier
+scaled differently (so the world-space path is timed) and given an Array modifier (two copies)
 on every second one (so the evaluated-mesh path is timed too). All are selected and the
 operator runs once through its synchronous path, as in a script or headless run (the
 interactive path runs the same work on a worker thread). Prints the wall times.
@@ -49,9 +49,10 @@ def main():
         ob.location = (3.0 * k, 0.0, 0.0)
         ob.rotation_euler = (0.1 * k, 0.0, 0.2 * k)
         ob.scale = (1.0 + 0.1 * k,) * 3
-        if k % 2:
-            mod = ob.modifiers.new("Subdivision", "SUBSURF")
-            mod.levels = 1
+        if k % 2:  # (a Subdivision Surface modifier took Blender 4 s per object to evaluate here)
+            mod = ob.modifiers.new("Array", "ARRAY")
+            mod.count = 2
+            mod.relative_offset_displace = (1.1, 0.0, 0.0)
         obs.append(ob)
     bpy.context.view_layer.update()
     depsgraph = bpy.context.evaluated_depsgraph_get()
