@@ -67,7 +67,7 @@ def follow_source(ob, source):
     source's world matrix now, nothing moves until the source does."""
     world = ob.matrix_world.copy()
     ob.parent = source
-    ob.matrix_parent_inverse = source.matrix_world.inverted() @ world @ ob.matrix_basis.inverted()
+    ob.matrix_parent_inverse = source.matrix_world.inverted_safe() @ world @ ob.matrix_basis.inverted_safe()
 
 
 # ---------------------------------------------------------------------------------------------
