@@ -9,9 +9,10 @@ the panel shows the one actionable error (common.native_problem).
 import bpy
 from bpy.props import PointerProperty
 
-from .operators import decompose_parts, proxy_objects, thumbnail_proxy
-from .ui import panel, proxy_objects_panel
+from .operators import decompose_parts, thumbnail_proxy
+from .ui import panel
 from . import sketch as sketch_ui  # Pipeline B: Sketch panel, part operators
+from .ui import proxy_objects_panel  # proxies as scene objects: show/hide, colours, collision hulls
 
 # Registered in order, unregistered in reverse (property groups before what uses them; the
 # main panel before its sub-panel). Each step: classes, then the scene property, then the menu.
@@ -26,12 +27,7 @@ PROXY_CLASSES = (
     thumbnail_proxy.SKELFORM_OT_refit_proxy,
     panel.SKELFORM_PT_proxy,
 )
-PROXY_OBJECT_CLASSES = (
-    proxy_objects_panel.SkelformProxyObjectSettings,
-    *proxy_objects.classes,
-    proxy_objects_panel.SKELFORM_PT_proxy_objects,
-)
-classes = MAIN_CLASSES + PROXY_CLASSES + PROXY_OBJECT_CLASSES
+classes = MAIN_CLASSES + PROXY_CLASSES
 
 
 def register():
@@ -43,19 +39,13 @@ def register():
         bpy.utils.register_class(cls)
     bpy.types.Scene.skelform_proxy = PointerProperty(type=panel.SkelformProxySettings)
     bpy.types.VIEW3D_MT_object.append(thumbnail_proxy.menu_entry)
-    for cls in PROXY_OBJECT_CLASSES:
-        bpy.utils.register_class(cls)
-    bpy.types.Scene.skelform_proxy_objects = PointerProperty(type=proxy_objects_panel.SkelformProxyObjectSettings)
-    bpy.types.VIEW3D_MT_object.append(proxy_objects.menu_entry)
     sketch_ui.register()
+    proxy_objects_panel.register()
 
 
 def unregister():
+    proxy_objects_panel.unregister()
     sketch_ui.unregister()
-    bpy.types.VIEW3D_MT_object.remove(proxy_objects.menu_entry)
-    del bpy.types.Scene.skelform_proxy_objects
-    for cls in reversed(PROXY_OBJECT_CLASSES):
-        bpy.utils.unregister_class(cls)
     bpy.types.VIEW3D_MT_object.remove(thumbnail_proxy.menu_entry)
     del bpy.types.Scene.skelform_proxy
     for cls in reversed(PROXY_CLASSES):

@@ -19,8 +19,8 @@ from ... import thumbnail
 from ...core.errors import BatchError
 from ...core.mesh import MeshData
 from ...core.pipeline import N_SEG, compute_proxy  # noqa: F401 - compute_proxy: the worker-thread half
-from .. import mesh_io, proxy, proxy_link
-from ..common import (ModalJobMixin, budget_property, poll_objects, resolution_property, source_meshes,
+from .. import mesh_io, proxy
+from ..common import (ModalJobMixin, budget_property, link_like, poll_objects, resolution_property, source_meshes,
                       take_panel_settings, weights_property)
 
 PROXY_SUFFIX = ".proxy"
@@ -84,6 +84,8 @@ def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
     ob["skelform_num_parts"] = int(result.num_parts)
     ob[SHAPE_PROPERTY] = thumbnail.shape_to_json(shape)
     _set_fit_properties(ob, thumb, fr, budget, weights)
+    from .. import proxy_link  # proxies as scene objects (blender/proxy_link.py)
+
     proxy_link.attach_new_proxy(ob, source, result, bpy.context)  # collection, parent, colours
     return ob
 
@@ -105,6 +107,8 @@ def refit_proxy(ob, budget, weights):
     fr = thumbnail.fit_result(shape, int(budget), weights)
     thumb = fr.thumbnail
     proxy.replace_mesh_data(ob, thumbnail.thumbnail_mesh(thumb, n_seg=N_SEG, quads=True))
+    from .. import proxy_link
+
     proxy_link.apply_colors(ob)  # keep its colour mode (new mesh, new slots)
     _set_fit_properties(ob, thumb, fr, budget, weights)
     return thumb

@@ -3,10 +3,11 @@ proxies and collision hulls, the proxies' colours, and Export Collision Hulls wi
 settings (Scene.skelform_proxy_objects). Operators: blender/operators/proxy_objects.py."""
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, IntProperty, PointerProperty, StringProperty
 
 from .. import collision, proxy_link
 from ..common import native_problem
+from ..operators import proxy_objects
 from ..operators.proxy_objects import SKELFORM_OT_export_collision, SKELFORM_OT_toggle_visibility
 from ..operators.thumbnail_proxy import is_proxy, selected_proxies
 
@@ -76,3 +77,21 @@ class SKELFORM_PT_proxy_objects(bpy.types.Panel):
                      if o.get("skelform_source") == ob.get("skelform_source")]
             if hulls:
                 layout.label(text=f"{len(hulls)} hulls, {hulls[0].name} ..", icon="INFO")
+
+
+# Registered by skelform.blender after the other panels (SKELFORM_PT_main must exist first).
+classes = (SkelformProxyObjectSettings, *proxy_objects.classes, SKELFORM_PT_proxy_objects)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.skelform_proxy_objects = PointerProperty(type=SkelformProxyObjectSettings)
+    bpy.types.VIEW3D_MT_object.append(proxy_objects.menu_entry)
+
+
+def unregister():
+    bpy.types.VIEW3D_MT_object.remove(proxy_objects.menu_entry)
+    del bpy.types.Scene.skelform_proxy_objects
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)
