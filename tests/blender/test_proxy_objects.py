@@ -71,6 +71,7 @@ def _world_vertices(ob):
 
 
 def _generate(src, budget=9, **kw):
+    src.hide_set(False)  # an earlier proxy may have hidden it (a hidden object cannot be selected)
     _select_only(src)
     assert bpy.ops.skelform.generate_proxy(resolution=RES, budget=budget, **kw) == {"FINISHED"}
     return bpy.data.objects[src.name + ".proxy"]
@@ -127,6 +128,8 @@ def test_toggle_visibility_of_sources_proxies_hulls(clean):
     hulls = [o for o in bpy.data.objects if o.get("skelform_result") == "collision" and o.parent is a]
     assert len(hulls) == 7
     vl = bpy.context.view_layer
+    for o in (a, b, pa, pb):  # whatever Generate left shown or hidden: start with all shown
+        o.hide_set(False)
     assert bpy.ops.skelform.toggle_visibility(what="SOURCES") == {"FINISHED"}
     assert a.hide_get() and b.hide_get() and not pa.hide_get() and not pb.hide_get()
     assert a.name in bpy.data.objects  # hidden, not deleted
@@ -301,6 +304,7 @@ def test_renamed_source_keeps_its_proxy(clean):
     assert bpy.ops.skelform.export_collision(segments=6) == {"FINISHED"}
     src.name = "NewName"
     assert proxy_link.source_of(px) is src
+    src.hide_set(False)
     assert bpy.ops.skelform.toggle_visibility(what="SOURCES") == {"FINISHED"}
     assert src.hide_get()
     src.hide_set(False)
