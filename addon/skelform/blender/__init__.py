@@ -13,6 +13,7 @@ from . import handlers
 from .operators import decompose_parts, thumbnail_proxy
 from .ui import menu, panel
 from . import sketch as sketch_ui  # Pipeline B: Sketch panel, part operators
+from .ui import proxy_objects_panel  # proxies as scene objects: show/hide, colours, collision hulls
 
 # Registered in order, unregistered in reverse (property groups before what uses them; the
 # main panel before its sub-panel). Each step: classes, then the scene property; then the one
@@ -41,9 +42,11 @@ def register():
     menu.register()
     handlers.register()
     sketch_ui.register()
+    proxy_objects_panel.register()
 
 
 def unregister():
+    proxy_objects_panel.unregister()
     sketch_ui.unregister()
     handlers.unregister()
     menu.unregister()

@@ -87,7 +87,9 @@ def build_proxy_object(source, result, shape, fr, resolution, budget, weights):
     ob["skelform_num_parts"] = int(result.num_parts)
     ob[SHAPE_PROPERTY] = thumbnail.shape_to_json(shape)
     _set_fit_properties(ob, thumb, fr, budget, weights)
-    link_like(ob, source)
+    from .. import proxy_link  # proxies as scene objects (blender/proxy_link.py)
+
+    proxy_link.attach_new_proxy(ob, source, result, bpy.context)  # collection, parent, colours
     return ob
 
 
@@ -111,6 +113,9 @@ def refit_proxy(ob, budget, weights):
     fr = thumbnail.fit_result(shape, int(budget), weights)
     thumb = fr.thumbnail
     proxy.replace_mesh_data(ob, thumbnail.thumbnail_mesh(thumb, n_seg=N_SEG, quads=True))
+    from .. import proxy_link
+
+    proxy_link.apply_colors(ob)  # keep its colour mode (new mesh, new slots)
     _set_fit_properties(ob, thumb, fr, budget, weights)
     return thumb
 
