@@ -16,8 +16,9 @@ the labels are compared with each human file <id>_seg/*.seg, and the scores aver
   Hamming distance: dh12 = A - sum_j max_i n_ij, dh21 = A - sum_i max_j n_ij,
       HD = (dh12 + dh21) / (2A)  (Rm = dh12 / A, Rf = dh21 / A).
 
-Prints a table per model, per category and the overall mean (the target is a mean Rand-index
-error <= 0.15 over the articulated categories). The native module is imported the way the
+Prints a table per model, per category and the overall mean and, per category, the error of the one-part answer (every face in one segment) it
+must beat (the targets: a mean Rand-index error <= 0.15 over all categories, <= 0.13 over the
+articulated ones). The native module is imported the way the
 add-on does (skelform.api from addon/, or --addon DIR holding a skelform package with _native).
 """
 
@@ -180,10 +181,11 @@ def main(argv=None):
                 err = "%s: %s" % (type(exc).__name__, exc)
                 ours, parts = np.zeros(len(faces), dtype=np.int64), 0
             ms = (time.perf_counter() - t0) * 1000.0
-            ri, hd, rm, rf, hparts = [], [], [], [], []
+            ri, hd, rm, rf, hparts, one = [], [], [], [], [], []
             for h in humans:
                 lab = read_seg(h, len(faces))
                 ri.append(rand_index_error(ours, lab, w))
+                one.append(rand_index_error(np.zeros(len(faces), dtype=np.int64), lab, w))
                 d, m_, f_ = hamming(ours, lab, w)
                 hd.append(d)
                 rm.append(m_)
@@ -191,6 +193,7 @@ def main(argv=None):
                 hparts.append(len(np.unique(lab)))
             rows.append({"category": cat, "model": stem, "parts": parts, "human_parts": float(np.mean(hparts)),
                          "rand_index_error": float(np.mean(ri)), "hamming": float(np.mean(hd)),
+                         "one_part_rand_index_error": float(np.mean(one)),
                          "hamming_rm": float(np.mean(rm)), "hamming_rf": float(np.mean(rf)),
                          "humans": len(humans), "ms": ms, "error": err})
 
@@ -203,22 +206,28 @@ def main(argv=None):
                                                           r["rand_index_error"], r["hamming"], r["ms"],
                                                           "  ERROR " + r["error"] if r["error"] else ""))
         print()
-    print("%-10s %6s %8s %8s" % ("category", "models", "RI_err", "HD"))
+    # "one part": the Rand-index error of labelling every face alike, the score to beat.
+    print("%-10s %6s %8s %8s %9s %8s" % ("category", "models", "RI_err", "HD", "one part", "ms/model"))
     percat = {}
     for cat in cats:
         rs = [r for r in rows if r["category"] == cat]
         if not rs:
             continue
         percat[cat] = {"rand_index_error": float(np.mean([r["rand_index_error"] for r in rs])),
-                       "hamming": float(np.mean([r["hamming"] for r in rs])), "models": len(rs)}
-        print("%-10s %6d %8.3f %8.3f" % (cat, len(rs), percat[cat]["rand_index_error"], percat[cat]["hamming"]))
+                       "hamming": float(np.mean([r["hamming"] for r in rs])), "models": len(rs),
+                       "one_part_rand_index_error": float(np.mean([r["one_part_rand_index_error"] for r in rs]))}
+        c = percat[cat]
+        print("%-10s %6d %8.3f %8.3f %9.3f %8.0f%s" % (cat, len(rs), c["rand_index_error"], c["hamming"],
+                                                    c["one_part_rand_index_error"], np.mean([r["ms"] for r in rs]),
+                                                    "" if c["rand_index_error"] < c["one_part_rand_index_error"]
+                                                    else "  not better than one part"))
     target = [r for r in rows if r["category"] in TARGET_CATEGORIES]
     mean_all = float(np.mean([r["rand_index_error"] for r in rows]))
-    print("%-10s %6d %8.3f %8.3f" % ("ALL", len(rows), mean_all, float(np.mean([r["hamming"] for r in rows]))))
+    print("%-10s %6d %8.3f %8.3f   (goal RI_err <= 0.15)" % ("ALL", len(rows), mean_all, float(np.mean([r["hamming"] for r in rows]))))
     mean_target = None
     if target:
         mean_target = float(np.mean([r["rand_index_error"] for r in target]))
-        print("%-10s %6d %8.3f %8.3f   (the ten target categories; goal RI_err <= 0.15)" %
+        print("%-10s %6d %8.3f %8.3f   (the ten articulated categories; goal RI_err <= 0.13)" %
               ("TARGET", len(target), mean_target, float(np.mean([r["hamming"] for r in target]))))
     if args.json:
         with open(args.json, "w") as f:

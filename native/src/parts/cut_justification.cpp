@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <map>
 
 #include "skelform/core/errors.h"
@@ -60,7 +58,6 @@ struct Moments {
 struct Cut {
   double count = 0;
   std::array<double, 3> sum{0, 0, 0};
-  double rim_concavity_sum = 0;
   double rim_count = 0;
   double rim_creased = 0;  // rim voxels at least as concave as the crease threshold
 
@@ -68,7 +65,6 @@ struct Cut {
     rim_creased += o.rim_creased;
     count += o.count;
     for (int a = 0; a < 3; ++a) sum[a] += o.sum[a];
-    rim_concavity_sum += o.rim_concavity_sum;
     rim_count += o.rim_count;
   }
   std::array<double, 3> centroid() const { return {sum[0] / count, sum[1] / count, sum[2] / count}; }
@@ -173,8 +169,6 @@ class CutJustifier {
       auto [a, b] = best;
       int target = a, victim = b;
       if (b == in_.keep_part || (a != in_.keep_part && moments_[b].n > moments_[a].n)) std::swap(target, victim);
-      if (std::getenv("SKELFORM_DEBUG_CUTS"))
-        std::fprintf(stderr, "merge %d into %d (score %.3f)\n", victim, target, best_score);
       merge(victim, target);
       alive[victim] = 0;
       merges.push_back({victim, target});
@@ -243,7 +237,6 @@ void CutJustifier::measure() {
       cut.count += 1;
       for (int k = 0; k < 3; ++k) cut.sum[k] += v[k];
       if (rim) {
-        cut.rim_concavity_sum += conc;
         cut.rim_count += 1;
         if (conc >= opt_.crease_concavity) cut.rim_creased += 1;
       }
@@ -282,10 +275,8 @@ double CutJustifier::radius_near(int part, const Cut& cut) const {
 
 double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
   if (cycle_of_part_[a] != cycle_of_part_[b]) return -1;  // loop rule
-  const double conc = cut.creased_share();
-  if (conc >= opt_.crease_share) return -1;  // crease rule
+  if (cut.creased_share() >= opt_.crease_share) return -1;  // crease rule
   const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
-  const bool debug = std::getenv("SKELFORM_DEBUG_CUTS") != nullptr;
   const bool plate_a = is_plate(sa), plate_b = is_plate(sb);
   if (plate_a || plate_b) {
     // Two pieces of one plate, or a piece lying in a plate's slab (a corner of a table top the
@@ -298,17 +289,11 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
     const auto su = u.principal_sd();
     const double thickest = std::max(plate_a ? sa[2] : 0.0, plate_b ? sb[2] : 0.0);
     const bool flat = is_plate(su) && su[2] <= opt_.plate_union_thickness * thickest;
-    if (debug)
-      std::fprintf(stderr, "  cut %d|%d plates %d%d thick %.2f %.2f union %.2f/%.2f crease %.3f -> %s\n", a, b, plate_a,
-                   plate_b, sa[2], sb[2], su[2], su[1], conc, flat ? "merge" : "keep");
     return flat ? 2.0 : -1;  // pieces of one plate: merged before anything else
   }
   const double ra = radius_near(a, cut), rb = radius_near(b, cut);
   if (ra <= 0 || rb <= 0) return -1;
   const double ratio = std::min(ra, rb) / std::max(ra, rb);
-  if (debug)
-    std::fprintf(stderr, "  cut %d|%d radii %.2f %.2f ratio %.2f conc %.3f (rim %.0f, creased %.0f)\n", a, b, ra, rb, ratio, conc,
-                 cut.rim_count, cut.rim_creased);
   return ratio >= opt_.cut_radius_ratio ? ratio : -1;
 }
 

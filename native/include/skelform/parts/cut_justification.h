@@ -37,7 +37,7 @@ namespace skelform {
 struct CutJustificationOptions {
   double cut_radius_ratio = 0.7;
   double crease_concavity = 0.65;
-  double crease_share = 0.22;
+  double crease_share = 0.3; 
   double crease_ball_radius = 3.0;     // voxels
   double plate_thickness_ratio = 0.35;
   double plate_union_thickness = 1.3;  // union's thickness at most this x the thicker plate's
