@@ -107,7 +107,7 @@ constexpr const char* merge_unjustified_cuts =
 constexpr const char* cut_radius_ratio =
     "a cut is justified when the thinner side's radius is below this x the thicker side's";
 constexpr const char* crease_concavity =
-    "a surface voxel lies in a concave crease when this share of a ball around it is inside (about 0.59 on a plane)";
+    "a surface voxel lies in a concave crease when its integral-volume fraction exceeds the model's median by this";
 constexpr const char* crease_share =
     "a cut is justified when at least this share of its surface voxels lie in a concave crease";
 constexpr const char* crease_ball_radius =

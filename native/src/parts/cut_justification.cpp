@@ -194,6 +194,7 @@ class CutJustifier {
   std::vector<int> cycle_of_part_;
   std::map<std::pair<int, int>, Cut> cuts_;
   std::vector<Voxel> ball_;
+  double crease_threshold_ = 1.0;
 };
 
 double CutJustifier::concavity_at(const Voxel& v) const {
@@ -213,6 +214,19 @@ void CutJustifier::measure() {
     for (int y = -r; y <= r; ++y)
       for (int x = -r; x <= r; ++x)
         if (double(x * x + y * y + z * z) <= r2) ball_.push_back({x, y, z});
+  // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
+  // radius, where voxel centres sit): it is taken as the median over the model's surface
+  // voxels (most of a surface is locally flat), sampled to at most 20000 voxels, and a crease
+  // is crease_concavity above it.
+  {
+    std::vector<std::size_t> surface;
+    for (std::size_t c = 0; c < g.size(); ++c)
+      if (lab[c] >= 0 && is_surface_voxel(solid, g.voxel(c))) surface.push_back(c);
+    const std::size_t stride = std::max<std::size_t>(1, surface.size() / 20000);
+    std::vector<double> fractions;
+    for (std::size_t i = 0; i < surface.size(); i += stride) fractions.push_back(concavity_at(g.voxel(surface[i])));
+    crease_threshold_ = median_of(fractions) + opt_.crease_concavity;
+  }
   moments_.assign(np, Moments{});
   static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   for (std::size_t c = 0; c < g.size(); ++c) {
@@ -238,7 +252,7 @@ void CutJustifier::measure() {
       for (int k = 0; k < 3; ++k) cut.sum[k] += v[k];
       if (rim) {
         cut.rim_count += 1;
-        if (conc >= opt_.crease_concavity) cut.rim_creased += 1;
+        if (conc >= crease_threshold_) cut.rim_creased += 1;
       }
     }
   }

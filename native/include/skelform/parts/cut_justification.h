@@ -10,9 +10,9 @@
 //    skeleton nearest the cut) is below cut_radius_ratio x the thicker side's;
 //  - crease: the surface along the cut is concave (the minima rule): at least crease_share of
 //    the surface voxels on the cut are concave, their integral-volume fraction (the share of a
-//    ball of crease_ball_radius voxels that lies inside the solid: about 0.59 on a plane at
-//    this digitisation, 3/4 in a right-angled concave crease, less on convex edges) at least
-//    crease_concavity;
+//    ball of crease_ball_radius voxels that lies inside the solid: about 1/2 on a plane, 3/4
+//    in a right-angled concave crease, less on convex edges) at least crease_concavity above
+//    the model's median over its surface voxels (its flat surface at this digitisation);
 //  - loops: A and B lie on different skeleton cycles, or one on a cycle and the other not (a
 //    handle, the rim of a lens frame is one part; what hangs off it is another);
 // and, when either side is a plate (a part thin in one direction: the smallest standard
@@ -36,7 +36,7 @@ namespace skelform {
 
 struct CutJustificationOptions {
   double cut_radius_ratio = 0.7;
-  double crease_concavity = 0.65;
+  double crease_concavity = 0.08;
   double crease_share = 0.3; 
   double crease_ball_radius = 3.0;     // voxels
   double plate_thickness_ratio = 0.35;

@@ -34,7 +34,7 @@ struct DecompositionOptions {
   double radius_step_ratio = 2.0;        // ... by at least this factor between the runs on either side
   bool merge_unjustified_cuts = true;    // merge neighbours whose cut has neither a radius change, a crease nor a loop behind it
   double cut_radius_ratio = 0.7;         // a cut is justified when the thinner side is below this x the thicker side's radius
-  double crease_concavity = 0.65;        // a surface voxel is in a concave crease at this integral-volume fraction (flat: ~0.59)
+  double crease_concavity = 0.08;        // a surface voxel is in a concave crease this far above the median integral-volume fraction
   double crease_share = 0.3;             // a cut is justified when this share of its surface voxels is in a crease
   double crease_ball_radius = 3.0;       // voxels: the ball of that fraction
   double plate_thickness_ratio = 0.35;   // a plate: its thinnest spread at most this x its middle one
