@@ -66,16 +66,21 @@ class SKELFORM_PT_sketch(bpy.types.Panel):
         col = layout.column(align=True)
         col.prop(s, "classify_by", expand=True)
         gp_data = ob.data if ob is not None and gpencil_adapter.is_grease_pencil(ob) else None
+        # Labels on their own line: beside the field they are cut to "Cont..." at the default
+        # sidebar width.
         for kind in ("contour", "skeleton", "ellipse"):
+            col = layout.column(align=True)
+            col.label(text="%s strokes" % kind.title())
             if s.classify_by == "LAYER":
                 if gp_data is not None:  # legacy and v3 data both have a named `layers` collection
-                    col.prop_search(s, kind + "_layer", gp_data, "layers", icon="OUTLINER_DATA_GP_LAYER")
+                    col.prop_search(s, kind + "_layer", gp_data, "layers", text="", icon="OUTLINER_DATA_GP_LAYER")
                 else:
-                    col.prop(s, kind + "_layer", icon="OUTLINER_DATA_GP_LAYER")
+                    col.prop(s, kind + "_layer", text="", icon="OUTLINER_DATA_GP_LAYER")
             else:
-                col.prop_search(s, kind + "_material", bpy.data, "materials", icon="MATERIAL")
+                col.prop_search(s, kind + "_material", bpy.data, "materials", text="", icon="MATERIAL")
         col = layout.column()
-        col.prop(s, "curve_fit")
+        col.label(text="Curve Fit")
+        col.prop(s, "curve_fit", text="")
         col.prop(s, "prism_thickness")
         col.prop(s, "auto_tree")
         layout.operator("skelform.build_elements", icon="OUTLINER_OB_ARMATURE")
