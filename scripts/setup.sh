@@ -27,6 +27,7 @@ PACKAGES=(
   ccache                     # rebuilds after a checkout change (CI on a machine that built before)
   patchelf                   # scripts/package_extension.py: the run path of the extension's module
   python3-distributed        # batch --scheduler: Dask distributed (scheduler, worker, client)
+  draco                      # scripts/eval_thumbnails.py: draco_encoder, Decimate + Draco baseline
 )
 
 # shellcheck source=lib/apt_packages.sh

@@ -145,9 +145,26 @@ struct FittedEllipse {
   double a, b;    // semi-axes along y and z
 };
 
-// Solves A dy^2 + B dz^2 + D dy + E dz = 1 (weighted algebraic least squares) and clamps the
-// semi-axes to the samples' extent from the fitted centre. False when the fit is no ellipse or
-// its centre lies outside the samples' box.
+// The interval [c - a, c + a] shrunk to its overlap with the samples' extent [lo, hi] (both
+// relative to the centroid); no overlap: the extent itself. Why both sides: an ellipse centred
+// off the middle of its samples (a slice of a partial ring, two pieces of a part in one slice)
+// and clamped only to its farther side still reached beyond the nearer one by up to the offset:
+// the sample table's top quarters reached 0.29 of the model's diagonal outside the table, the
+// biped's torso showed a slab beside its hip (docs/thumbnails.md, "Proxies inside their source").
+void clamp_to_extent(double lo, double hi, double& c, double& a) {
+  const double l = std::max(c - a, lo), h = std::min(c + a, hi);
+  if (h > l) {
+    c = 0.5 * (l + h);
+    a = 0.5 * (h - l);
+  } else {
+    c = 0.5 * (lo + hi);
+    a = 0.5 * (hi - lo);
+  }
+}
+
+// Solves A dy^2 + B dz^2 + D dy + E dz = 1 (weighted algebraic least squares). False when the
+// fit is no ellipse or its centre lies outside the samples' box. The semi-axes are not clamped
+// here (measure_slice_ellipses clamps every slice's ellipse, fitted or not, to the box).
 bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
   const Eigen::Vector4d c = sums.normal.ldlt().solve(sums.rhs);
   const double A = c[0], B = c[1];
@@ -156,9 +173,8 @@ bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
   const double M = 1 + A * y0 * y0 + B * z0 * z0;
   const auto& e = sums.extent;
   if (!(M > 0) || y0 < e[0] || y0 > e[1] || z0 < e[2] || z0 > e[3]) return false;
-  const double a = std::min(std::sqrt(M / A), std::max(e[1] - y0, y0 - e[0]));
-  const double b = std::min(std::sqrt(M / B), std::max(e[3] - z0, z0 - e[2]));
-  if (!(a > 0 && b > 0)) return false;
+  const double a = std::sqrt(M / A), b = std::sqrt(M / B);
+  if (!(a > 0 && b > 0) || !std::isfinite(a) || !std::isfinite(b)) return false;
   out = {y0, z0, a, b};
   return true;
 }
@@ -173,13 +189,15 @@ bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
 // mean |dz|, a circle instead of a flat ellipse; the sample hand's palm slices had 2-D IoU
 // ~0.57), a limb's slices at its junction keep only part of their ring. Points of any arc of
 // an ellipse lie exactly on the conic, so the fit recovers the ellipse from open and closed
-// rings alike; its semi-axes are clamped to the samples' extent from the fitted centre, which
-// bounds the degenerate cases (two parallel lines fit A -> 0, an unbounded semi-axis). The
+// rings alike. Every slice's ellipse, fitted or not, is then shrunk to the overlap of its box
+// with the box of the slice's own samples on both sides (clamp_to_extent), which bounds the
+// degenerate cases (two parallel lines fit A -> 0, an unbounded semi-axis). The
 // ellipse is stored as the RW/RH it would measure (ellipse_measurements_from_radii), so the
 // descriptor format and the fit's inversion are unchanged. Measured (IoU vs the solid, 128^3,
 // 7 models: biped, hand, PSB Human 1, Teddy 165, FourLeg 381, Hand 185, Armadillo 281), mean
 // at 7 / 20 / 50 / 400 d-cylinders: 0.642 / 0.710 / 0.749 / 0.763 -> 0.711 / 0.791 / 0.853 /
-// 0.878. A failed fit (not an ellipse, centre outside the samples' box) keeps RW/RH.
+// 0.878. A failed fit (not an ellipse, centre outside the samples' box) keeps the ellipse
+// of the plain means about the centroid.
 void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
                             const std::vector<SliceWeight>& acc, std::vector<BodySlice>& slices) {
   const int n = tent.count();
@@ -202,10 +220,15 @@ void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, cons
     if (!valid[std::size_t(i)]) continue;
     BodySlice& sl = slices[std::size_t(i)];
     const double w = acc[std::size_t(i)].w;
-    sl.rw = sums[std::size_t(i)].abs_dy / w;
-    sl.rh = sums[std::size_t(i)].abs_dz / w;
+    const ConicSums& cs = sums[std::size_t(i)];
     FittedEllipse e;
-    if (!fit_axis_aligned_ellipse(sums[std::size_t(i)], e)) continue;
+    if (!fit_axis_aligned_ellipse(cs, e)) {
+      // The plain means about the centroid (§3.2.2 as written), as an ellipse.
+      const auto r = ellipse_radii_from_measurements(cs.abs_dy / w, cs.abs_dz / w);
+      e = {0.0, 0.0, r[0], r[1]};
+    }
+    clamp_to_extent(cs.extent[0], cs.extent[1], e.y0, e.a);
+    clamp_to_extent(cs.extent[2], cs.extent[3], e.z0, e.b);
     sl.cy += e.y0;
     sl.cz += e.z0;
     const auto m = ellipse_measurements_from_radii(e.a, e.b);
