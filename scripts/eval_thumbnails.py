@@ -11,6 +11,9 @@ Per model and budget B:
 * Decimate (collapse) of the original down to the same bytes, counting a plain indexed mesh:
   float32 positions (12 B a vertex) + 16-bit indices (6 B a triangle) — once at the JSON's
   bytes, once at the .skt's bytes;
+* Decimate again, compressed by Draco (`draco_encoder -qp 11 -cl 10`, Debian package draco),
+  at the .skt's bytes: the Draco file's size is what counts, and the decoded mesh (11-bit
+  positions) is what is measured — the best general mesh codec a user could pick;
 * volumetric IoU against the original on one grid: the original voxelized by Skelform at
   `--grid` cells along its longest side; the proxy's occupancy exactly from its d-cylinders
   (point in the elliptic frustum between consecutive rings); Decimate's by ray parity along x,
@@ -230,8 +233,43 @@ def indexed_mesh_bytes(num_vertices, num_triangles):
     return 12 * num_vertices + 6 * num_triangles
 
 
-def decimate_to_bytes(vertices, triangles, target_bytes):
-    """Blender Decimate (collapse) with the ratio that meets target_bytes; returns (verts, tris, bytes)."""
+DRACO_ARGS = ("-qp", "11", "-cl", "10")  # 11-bit positions (Draco's default), strongest compression
+
+
+def draco_round_trip(co, tri):
+    """(bytes, decoded vertices, decoded triangles) of a mesh through draco_encoder -qp 11 -cl 10.
+
+    The decoded mesh (positions quantised to 11 bits) is what a viewer would show, so it is the
+    one measured. Needs the Debian package draco (scripts/setup.sh installs it)."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    if not shutil.which("draco_encoder") or not shutil.which("draco_decoder"):
+        raise RuntimeError("draco_encoder / draco_decoder not found: run scripts/setup.sh (Debian package draco)")
+    with tempfile.TemporaryDirectory(prefix="skelform_draco_") as tmp:
+        src, drc, dec = (os.path.join(tmp, n) for n in ("in.obj", "out.drc", "out.obj"))
+        with open(src, "w") as f:
+            f.write("".join("v %.9g %.9g %.9g\n" % tuple(v) for v in co))
+            f.write("".join("f %d %d %d\n" % tuple(t + 1) for t in tri))
+        subprocess.run(["draco_encoder", "-i", src, "-o", drc, *DRACO_ARGS], check=True, capture_output=True)
+        subprocess.run(["draco_decoder", "-i", drc, "-o", dec], check=True, capture_output=True)
+        nbytes = os.path.getsize(drc)
+        dv, df = [], []
+        with open(dec) as f:
+            for line in f:
+                if line.startswith("v "):
+                    dv.append([float(x) for x in line.split()[1:4]])
+                elif line.startswith("f "):
+                    df.append([int(x.split("/")[0]) - 1 for x in line.split()[1:4]])
+    return nbytes, np.asarray(dv, np.float64).reshape(-1, 3), np.asarray(df, np.int64).reshape(-1, 3)
+
+
+def decimate_to_bytes(vertices, triangles, target_bytes, codec="raw"):
+    """Blender Decimate (collapse) with the ratio that meets target_bytes; returns (verts, tris, bytes).
+
+    codec "raw": bytes of a plain indexed mesh (indexed_mesh_bytes); "draco": bytes of the
+    Draco file (draco_round_trip), and the returned mesh is the decoded one."""
     import bpy
 
     me = bpy.data.meshes.new("eval_src")
@@ -240,11 +278,13 @@ def decimate_to_bytes(vertices, triangles, target_bytes):
     ob = bpy.data.objects.new("eval_src", me)
     bpy.context.scene.collection.objects.link(ob)
     try:
-        # A closed triangle mesh has about twice as many faces as vertices: bytes ~ 12 F.
-        target_faces = max(4, target_bytes // 12)
+        # A closed triangle mesh has about twice as many faces as vertices: raw bytes ~ 12 F;
+        # Draco at 11 bits spends ~1.5 B a face plus a header, so start from there.
+        per_face = 12 if codec == "raw" else 1.5
+        target_faces = max(4, int(target_bytes / per_face))
         ratio = min(1.0, target_faces / max(len(triangles), 1))
         best = None
-        for _ in range(6):  # correct the ratio until the byte count is at or just under target
+        for _ in range(8):  # correct the ratio until the byte count is at or just under target
             mod = ob.modifiers.new("dec", "DECIMATE")
             mod.decimate_type = "COLLAPSE"
             mod.ratio = ratio
@@ -253,7 +293,6 @@ def decimate_to_bytes(vertices, triangles, target_bytes):
             ev = ob.evaluated_get(dg)
             m2 = ev.to_mesh()
             nv = len(m2.vertices)
-            tri_list = []
             m2.calc_loop_triangles()
             tri = np.empty(len(m2.loop_triangles) * 3, np.int32)
             m2.loop_triangles.foreach_get("vertices", tri)
@@ -261,13 +300,20 @@ def decimate_to_bytes(vertices, triangles, target_bytes):
             m2.vertices.foreach_get("co", co)
             ev.to_mesh_clear()
             ob.modifiers.remove(mod)
-            nbytes = indexed_mesh_bytes(nv, len(tri) // 3)
-            cand = (co.reshape(-1, 3), tri.reshape(-1, 3), nbytes)
+            co, tri = co.reshape(-1, 3), tri.reshape(-1, 3)
+            if codec == "raw":
+                nbytes = indexed_mesh_bytes(nv, len(tri))
+                cand = (co, tri, nbytes)
+            else:
+                nbytes, dco, dtri = draco_round_trip(co, tri)
+                cand = (dco, dtri, nbytes)
             if nbytes <= target_bytes and (best is None or nbytes > best[2]):
                 best = cand
             if abs(nbytes - target_bytes) <= 0.1 * target_bytes and nbytes <= target_bytes:
                 break
-            ratio = max(1e-5, ratio * target_bytes / max(nbytes, 1) * 0.98)
+            if ratio >= 1.0 and nbytes <= target_bytes:
+                break  # the whole mesh fits
+            ratio = min(1.0, max(1e-5, ratio * target_bytes / max(nbytes, 1) * 0.98))
         return best if best is not None else cand
     finally:
         bpy.data.objects.remove(ob)
@@ -317,8 +363,9 @@ def evaluate_model(path, budgets, grid_res, thumbnail_api, native, occupancy="ra
         if segs:
             entry["min_coverage"] = statistics.mean(min_part_coverage(ours[ref], vf, s) for s in segs)
         # Decimate at the JSON's bytes and at the binary descriptor's bytes.
-        for tag, target in (("decimate", nbytes), ("decimate_skt", skt_bytes)):
-            dv, dt, dbytes = decimate_to_bytes(verts, tris, target)
+        for tag, target, codec in (("decimate", nbytes, "raw"), ("decimate_skt", skt_bytes, "raw"),
+                                   ("draco_skt", skt_bytes, "draco")):
+            dv, dt, dbytes = decimate_to_bytes(verts, tris, target, codec)
             if occupancy == "winding":
                 dec = winding_occupancy(dv, dt, pts)
             else:
@@ -369,14 +416,15 @@ def main(argv):
         for b in budgets:
             e = row["budgets"][str(b)]
             cov = (f" cov {e['min_coverage']:.2f}/{e['decimate_min_coverage']:.2f}/{e['decimate_skt_min_coverage']:.2f}"
-                   if "min_coverage" in e else "")
+                   f"/{e['draco_skt_min_coverage']:.2f}" if "min_coverage" in e else "")
             cells.append(f"B{b}: {e['bytes']}|{e['skt_bytes']}B IoU {e['iou']:.3f}/{e['decimate_iou']:.3f}/"
-                         f"{e['decimate_skt_iou']:.3f}{cov}")
+                         f"{e['decimate_skt_iou']:.3f}/{e['draco_skt_iou']:.3f} ({e['draco_skt_triangles']} tris){cov}")
         print(f"{row['model']:32s} " + " | ".join(cells) + f" | refit {row['refit_ms']:.2f} ms of {row['pipeline_ms']:.0f} ms",
               flush=True)
 
     summary = {}
-    print("\nSummary (ours / Decimate at the JSON's bytes / Decimate at the .skt's bytes):")
+    print("\nSummary (ours / Decimate at the JSON's bytes / Decimate at the .skt's bytes / "
+          "Decimate + Draco at the .skt's bytes):")
     for b in budgets:
         es = [r["budgets"][str(b)] for r in rows]
         cov = [e for e in es if "min_coverage" in e]
@@ -391,14 +439,22 @@ def main(argv):
              "coverage_wins_skt": sum(e["min_coverage"] > e["decimate_skt_min_coverage"] for e in cov),
              "mean_min_coverage": mean("min_coverage", cov), "mean_decimate_min_coverage": mean("decimate_min_coverage", cov),
              "mean_decimate_skt_min_coverage": mean("decimate_skt_min_coverage", cov),
+             "mean_draco_skt_iou": mean("draco_skt_iou"), "mean_draco_skt_bytes": mean("draco_skt_bytes"),
+             "mean_draco_skt_triangles": mean("draco_skt_triangles"),
+             "mean_draco_skt_min_coverage": mean("draco_skt_min_coverage", cov),
+             "coverage_wins_draco": sum(e["min_coverage"] > e["draco_skt_min_coverage"] for e in cov),
              "models_with_dropped_parts": sum(bool(e["dropped_parts"]) for e in es)}
         summary[str(b)] = s
         print(f"B{b:3d}: bytes json mean {s['mean_bytes']:.0f} max {s['max_bytes']}, skt mean {s['mean_skt_bytes']:.0f} "
               f"max {s['max_skt_bytes']}, json.gz mean {s['mean_gzip_bytes']:.0f}")
-        print(f"      IoU {s['mean_iou']:.3f} / {s['mean_decimate_iou']:.3f} / {s['mean_decimate_skt_iou']:.3f}  "
+        print(f"      IoU {s['mean_iou']:.3f} / {s['mean_decimate_iou']:.3f} / {s['mean_decimate_skt_iou']:.3f} / "
+              f"{s['mean_draco_skt_iou']:.3f}  "
               f"min-part coverage {s['mean_min_coverage']:.3f} / {s['mean_decimate_min_coverage']:.3f} / "
-              f"{s['mean_decimate_skt_min_coverage']:.3f}, wins {s['coverage_wins']}/{s['coverage_models']} (json bytes), "
-              f"{s['coverage_wins_skt']}/{s['coverage_models']} (skt bytes); models with dropped parts "
+              f"{s['mean_decimate_skt_min_coverage']:.3f} / {s['mean_draco_skt_min_coverage']:.3f}, "
+              f"wins {s['coverage_wins']}/{s['coverage_models']} (json bytes), "
+              f"{s['coverage_wins_skt']}/{s['coverage_models']} (skt bytes), "
+              f"{s['coverage_wins_draco']}/{s['coverage_models']} (Draco at skt bytes; mean "
+              f"{s['mean_draco_skt_bytes']:.0f} B, {s['mean_draco_skt_triangles']:.0f} triangles); models with dropped parts "
               f"{s['models_with_dropped_parts']}/{s['models']}")
     if rows:
         ratio = statistics.median(r["refit_ms"] / r["pipeline_ms"] for r in rows)
