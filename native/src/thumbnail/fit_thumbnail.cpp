@@ -69,7 +69,12 @@ struct PartState {
   std::vector<double> ring_x;            // ring position when slice i becomes a ring
   std::vector<int> rings;                // slice indices of the rings, ascending
   std::vector<RingShape> ring_shapes;    // per ring
+  std::vector<double> ring_pos;          // per ring: its x (ring_x of its slice, or moved in
+                                         // by keep_rings_inside_part_box)
   std::vector<SliceDistortion> err;      // per slice
+  // How far a least-squares ring may leave the part's box (keep_rings_inside_part_box);
+  // infinite = not checked (set by fit_thumbnail).
+  double box_margin = std::numeric_limits<double>::infinity();
 };
 
 // Radius of the ellipse (semi-axes a along y, b along z) in the direction (dy, dz), |(dy, dz)| = rho.
@@ -97,6 +102,8 @@ const std::vector<std::array<double, 2>>& sector_directions(int K) {
   return table[std::size_t(std::clamp(K, 1, 64))];
 }
 
+void keep_rings_inside_part_box(PartState& st);  // below
+
 // Ring radii of a part. Measured: the body measurements at the ring slices (§3.2.3.3 as
 // written). LeastSquares: the piecewise-linear radius profile through the rings that best fits
 // every slice of the part (per axis; tridiagonal normal equations, Thomas algorithm), and the
@@ -108,6 +115,8 @@ const std::vector<std::array<double, 2>>& sector_directions(int K) {
 void solve_ring_shapes(PartState& st, RingRadii mode) {
   const std::size_t R = st.rings.size();
   st.ring_shapes.assign(R, {0.0, 0.0, 0.0, 0.0});
+  st.ring_pos.resize(R);
+  for (std::size_t k = 0; k < R; ++k) st.ring_pos[k] = st.ring_x[std::size_t(st.rings[k])];
   for (std::size_t k = 0; k < R; ++k) {
     const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
     st.ring_shapes[k] = {g.a, g.b, g.cy, g.cz};
@@ -178,6 +187,112 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
       }
     }
   }
+  keep_rings_inside_part_box(st);
+}
+
+// World half-widths of an ellipse (semi-axes a along local Y, b along local Z) of a part frame.
+std::array<double, 3> ellipse_world_half_widths(const PartFrame& f, double a, double b) {
+  std::array<double, 3> hw{};
+  for (int i = 0; i < 3; ++i)
+    hw[std::size_t(i)] = std::hypot(a * f.rotation[std::size_t(i)][1], b * f.rotation[std::size_t(i)][2]);
+  return hw;
+}
+
+// World bounding box of a part's slice ellipses, the first and last also at the part's extent.
+std::array<std::array<double, 3>, 2> part_slice_box(const PartState& st) {
+  const PartFrame& f = st.shape->frame;
+  std::array<double, 3> lo{}, hi{};
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  auto add_ellipse = [&](double x, const SliceGeom& g) {
+    const auto c = f.to_world(x, g.cy, g.cz);
+    const auto hw = ellipse_world_half_widths(f, g.a, g.b);
+    for (std::size_t i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], c[i] - hw[i]);
+      hi[i] = std::max(hi[i], c[i] + hw[i]);
+    }
+  };
+  if (st.slices.empty()) return {lo, hi};
+  for (const SliceGeom& g : st.slices) add_ellipse(g.x, g);
+  add_ellipse(st.ring_x.front(), st.slices.front());
+  add_ellipse(st.ring_x.back(), st.slices.back());
+  return {lo, hi};
+}
+
+// Rings kept inside their part (docs/thumbnails.md, "Proxies inside their source"). The
+// least-squares rings trade a ring's overshoot at one slice for the slices it undershoots, and
+// the end rings' centres are extrapolated, so the end ring of a part that ends in a corner or
+// tapers obliquely to its frame — a quarter of a table top sliced along its diagonal, the palm,
+// a chair's back — stood out of the part, up to 0.13 of the model's diagonal beyond the model's
+// bounding box at 7 d-cylinders. The part's box is the world bounding box of its slices'
+// ellipses (part_slice_box; every slice ellipse lies within its own samples' box,
+// part_slices.cpp), widened by st.box_margin. A ring whose world box leaves it:
+//  1. its centre moves towards its slice's measured centre (inside) until it is inside;
+//  2. an end ring moves inwards along the axis, by at most a quarter of its d-cylinder, until
+//     its box fits (a flat cap tilted against the world axes at a part's tip pokes out: moving
+//     it in costs a sliver of length, shrinking it costs the bulk — table at 7: IoU 0.13 with
+//     shrinking alone, see below);
+//  3. both semi-axes are scaled by the largest factor <= 1 that brings the box inside.
+// The tube between two rings lies in the convex hull of their ellipses, so the whole proxy then
+// lies in the union of its parts' boxes. Per-slice containment (every interpolated
+// cross-section within its slice) was tried first: it makes every rounded part a spindle again
+// (mean IoU at 7 d-cylinders 0.63 -> 0.34).
+void keep_rings_inside_part_box(PartState& st) {
+  const PartFrame& f = st.shape->frame;
+  const std::size_t n = st.slices.size(), R = st.rings.size();
+  if (n == 0 || R == 0 || !std::isfinite(st.box_margin)) return;
+  auto [lo, hi] = part_slice_box(st);
+  for (std::size_t i = 0; i < 3; ++i) {
+    lo[i] -= st.box_margin;
+    hi[i] += st.box_margin;
+  }
+  auto inside = [&](const std::array<double, 3>& c) {
+    for (std::size_t i = 0; i < 3; ++i)
+      if (c[i] < lo[i] - 1e-12 || c[i] > hi[i] + 1e-12) return false;
+    return true;
+  };
+  // Largest factor <= 1 on the semi-axes that keeps the ring's box inside (0 when the centre is out).
+  auto fit_scale = [&](double x, const RingShape& r) {
+    const auto c = f.to_world(x, r.cy, r.cz);
+    const auto hw = ellipse_world_half_widths(f, r.alpha, r.beta);
+    double scale = 1.0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!(hw[i] > 0.0)) continue;
+      scale = std::min({scale, std::max(0.0, (hi[i] - c[i]) / hw[i]), std::max(0.0, (c[i] - lo[i]) / hw[i])});
+    }
+    return scale;
+  };
+  for (std::size_t k = 0; k < R; ++k) {
+    RingShape& r = st.ring_shapes[k];
+    const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
+    double& x = st.ring_pos[k];
+    if (!inside(f.to_world(x, r.cy, r.cz))) {
+      double keep = 0.0, move = 1.0;  // bisection on the move towards the slice's centre
+      for (int it = 0; it < 30; ++it) {
+        const double m = 0.5 * (keep + move);
+        if (inside(f.to_world(x, r.cy + m * (g.cy - r.cy), r.cz + m * (g.cz - r.cz)))) move = m; else keep = m;
+      }
+      r.cy += move * (g.cy - r.cy);
+      r.cz += move * (g.cz - r.cz);
+    }
+    const bool end = R >= 2 && (k == 0 || k + 1 == R);
+    if (end && fit_scale(x, r) < 1.0) {
+      const double other = st.ring_pos[k == 0 ? 1 : R - 2];
+      const double max_in = 0.25 * (other - x);  // signed: towards the other ring
+      double keep = 0.0, move = 1.0;
+      if (fit_scale(x + max_in, r) < 1.0) {
+        keep = move = 1.0;  // even the largest move is not enough: take it, then scale
+      }
+      for (int it = 0; it < 30 && move - keep > 1e-9; ++it) {
+        const double m = 0.5 * (keep + move);
+        if (fit_scale(x + m * max_in, r) >= 1.0) move = m; else keep = m;
+      }
+      x += move * max_in;
+    }
+    const double scale = fit_scale(x, r);
+    r.alpha *= scale;
+    r.beta *= scale;
+  }
 }
 
 void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, const std::array<double, 3>& w) {
@@ -185,7 +300,7 @@ void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, cons
   const std::size_t kb = (ra == rb) ? ka : ka + 1;
   const RingShape& A = st.ring_shapes[ka];
   const RingShape& B = st.ring_shapes[kb];
-  const double xa = st.ring_x[std::size_t(ra)], xb = st.ring_x[std::size_t(rb)];
+  const double xa = st.ring_pos[ka], xb = st.ring_pos[kb];
   const std::vector<BodySlice>& body = st.shape->slices;
   for (int j = ra; j <= rb; ++j) {
     const SliceGeom& S = st.slices[std::size_t(j)];
@@ -475,6 +590,31 @@ std::vector<PartState*> keep_largest_units(FitStart& start, int budget, const Sh
   return parts;
 }
 
+// A least-squares ring may leave its part's box by kBoxMargin of the model's diagonal (the
+// diagonal of all kept parts' boxes): a ring at a part's tip whose frame is tilted a few
+// degrees against the world axes leaves the box by a sliver, and scaling it into the box
+// exactly shrank every rounded end to its tip slice (mean IoU at 7 d-cylinders 0.63 -> 0.24).
+// The test allows 5 % (tests/python/test_proxy_bounds.py).
+constexpr double kBoxMargin = 0.02;
+
+void set_box_margins(const std::vector<PartState*>& parts) {
+  std::array<double, 3> lo{}, hi{};
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (const PartState* st : parts) {
+    const auto box = part_slice_box(*st);
+    for (std::size_t i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], box[0][i]);
+      hi[i] = std::max(hi[i], box[1][i]);
+    }
+  }
+  double d2 = 0.0;
+  for (std::size_t i = 0; i < 3; ++i)
+    if (hi[i] >= lo[i]) d2 += (hi[i] - lo[i]) * (hi[i] - lo[i]);
+  const double margin = kBoxMargin * std::sqrt(d2);
+  for (PartState* st : parts) st->box_margin = std::isfinite(margin) ? margin : std::numeric_limits<double>::infinity();
+}
+
 // Rings solved in `mode`, then the distortion of every slice against its d-cylinder.
 void evaluate_part(PartState& st, RingRadii mode, const Normalisers& nm, const std::array<double, 3>& w) {
   solve_ring_shapes(st, mode);
@@ -529,9 +669,8 @@ ThumbnailPart thumbnail_part(const PartState& st) {
   tp.color = st.shape->color;
   tp.frame = st.shape->frame;
   for (std::size_t k = 0; k < st.rings.size(); ++k) {
-    const int i = st.rings[k];
     const RingShape& r = st.ring_shapes[k];
-    tp.rings.push_back({st.ring_x[std::size_t(i)], r.cy, r.cz, r.alpha, r.beta});
+    tp.rings.push_back({st.ring_pos[k], r.cy, r.cz, r.alpha, r.beta});
   }
   if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
   if (st.slices.size() == 1) {
@@ -566,6 +705,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   // to splits one slice from the tips (a sphere at 7 d-cylinders: IoU 0.73 that way, 0.98 this
   // way; 28 PSB/classic models, mean IoU at 7 / 20 / 50: 0.60 / 0.72 / 0.77 -> 0.63 / 0.74 / 0.78).
   const RingRadii select_mode = RingRadii::Measured;
+  set_box_margins(parts);
   std::size_t total_slices = 0;
   for (PartState* st : parts) {
     evaluate_part(*st, select_mode, start.nm, w);
