@@ -266,8 +266,10 @@ void fill_profile(const SectorSums& sec, int sectors, BodySlice& sl) {
 
 // Pass 3: the sector profile of every valid slice about its final centre (invalid slices get
 // an all-zero profile, filled by interpolate_empty_slices).
-void measure_sector_profiles(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
-                             int sectors, std::vector<BodySlice>& slices) {
+// Returns per slice the number of sectors that hold at least a quarter of the slice's mean
+// sector weight (its angular coverage; 0 for invalid slices).
+std::vector<int> measure_sector_profiles(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
+                                         int sectors, std::vector<BodySlice>& slices) {
   const int n = tent.count();
   const double two_pi = 2.0 * M_PI;
   std::vector<SectorSums> sec(std::size_t(n),
@@ -279,11 +281,44 @@ void measure_sector_profiles(const LocalSamples& in, const TentSlices& tent, con
     sec[i].w[std::size_t(k)] += w;
     sec[i].r[std::size_t(k)] += w * std::hypot(dy, dz);
   });
+  std::vector<int> coverage(std::size_t(n), 0);
   for (int i = 0; i < n; ++i) {
     BodySlice& sl = slices[std::size_t(i)];
     sl.profile.assign(std::size_t(sectors), 0.0);
-    if (valid[std::size_t(i)]) fill_profile(sec[std::size_t(i)], sectors, sl);
+    if (!valid[std::size_t(i)]) continue;
+    fill_profile(sec[std::size_t(i)], sectors, sl);
+    double total = 0;
+    for (double w : sec[std::size_t(i)].w) total += w;
+    for (double w : sec[std::size_t(i)].w) coverage[std::size_t(i)] += w >= 0.25 * total / sectors ? 1 : 0;
   }
+  return coverage;
+}
+
+// Junction ends (docs/thumbnails.md, "Junction ends"): where a part meets another, its end
+// slices often hold only part of a ring — the rest of the cross-section belongs to the other
+// part (a leg's top inside the hip, the torso's bottom wrapped round a leg). Even with the
+// conic fit such a slice's ellipse is off the part's axis and sized by an arc, and its ring
+// shows as a slab or a star at the junction (biped's hips, the quadruped's shoulders). The
+// runs of such slices at either end — fewer than sectors - 2 sectors covered — are marked
+// invalid, so interpolate_empty_slices continues the nearest full slice to the part's end.
+// Only when at least half of the valid slices (and two) are full: a part whose slices are all
+// partial (a palm whose sides belong to the fingers: two sheets) keeps them.
+void drop_partial_end_slices(const std::vector<int>& coverage, int sectors, std::vector<bool>& valid) {
+  const int n = int(valid.size());
+  const int full_needed = sectors - 2;
+  int n_valid = 0, n_full = 0;
+  for (int i = 0; i < n; ++i) {
+    n_valid += valid[std::size_t(i)] ? 1 : 0;
+    n_full += valid[std::size_t(i)] && coverage[std::size_t(i)] >= full_needed ? 1 : 0;
+  }
+  if (n_full < 2 || 2 * n_full < n_valid) return;
+  for (int dir = 0; dir < 2; ++dir)
+    for (int k = 0; k < n; ++k) {
+      const int i = dir == 0 ? k : n - 1 - k;
+      if (!valid[std::size_t(i)]) continue;
+      if (coverage[std::size_t(i)] >= full_needed) break;
+      valid[std::size_t(i)] = false;
+    }
 }
 
 // Empty slices: linear interpolation between the nearest valid slices; beyond the first /
@@ -384,7 +419,8 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
   std::vector<bool> valid;
   std::vector<BodySlice> slices = place_slices(acc, tent, valid);
   measure_slice_ellipses(in, tent, valid, acc, slices);
-  measure_sector_profiles(in, tent, valid, sectors, slices);
+  const std::vector<int> coverage = measure_sector_profiles(in, tent, valid, sectors, slices);
+  drop_partial_end_slices(coverage, sectors, valid);
   if (!interpolate_empty_slices(valid, sectors, slices)) return {};
   return slices;
 }
