@@ -24,12 +24,6 @@ _spec.loader.exec_module(check)
 SAMPLE_MODELS = sorted(glob.glob(os.path.join(SAMPLES, "*.obj")))
 SHARED_MODELS = sorted(glob.glob(os.path.join(SHARED_DATA, "psb", "*", "*.off"))) + sorted(
     glob.glob(os.path.join(SHARED_DATA, "classic", "*.obj")))
-# Known exception: one part of this table's current segmentation has a slice whose ellipse,
-# inside its samples' box in the part's tilted frame, reaches 5.1-5.8 % beyond the model's box
-# at 20 and more d-cylinders (the fit cannot see the samples' world box; docs/thumbnails.md).
-KNOWN = {"psb/Table/141.off"}
-
-
 def _id(path):
     return os.path.relpath(path, SHARED_DATA) if path.startswith(SHARED_DATA) else os.path.basename(path)
 
@@ -52,6 +46,4 @@ def test_shared_proxies_inside_source(native, path):
     if not os.path.isdir(SHARED_DATA):
         pytest.skip("../shared/data not present")
     excess = check.model_excess(path, BUDGETS, 80)
-    if _id(path) in KNOWN and max(excess.values()) > TOLERANCE:
-        pytest.xfail("known: %s" % excess)
     assert max(excess.values()) <= TOLERANCE, excess

@@ -425,6 +425,39 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
   return slices;
 }
 
+// Every slice's ellipse within the world bounding box of the part's points (docs/thumbnails.md,
+// "Proxies inside their source"). The ellipse lies within its samples' box in the part's frame,
+// but when the frame is tilted against the world axes and the cross-section does not fill that
+// box (an L-shaped or sparse section), the ellipse's world box can still leave the part's: a
+// slice of a PSB table reached 5.8 % of the model's diagonal beyond the model. The semi-axes are
+// scaled by the largest factor <= 1 that brings the ellipse's world box inside (its centre, a
+// weighted mean of the samples or the centre of their box, lies inside).
+static void keep_slices_in_world_box(PartShape& part, const std::vector<Vec3>& points, double margin) {
+  if (points.empty() || part.slices.empty()) return;
+  Vec3 lo = points.front(), hi = points.front();
+  for (const Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  lo.array() -= margin;
+  hi.array() += margin;
+  const PartFrame& f = part.frame;
+  for (BodySlice& sl : part.slices) {
+    const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
+    const auto c = f.to_world(sl.x, sl.cy, sl.cz);
+    double scale = 1.0;
+    for (int i = 0; i < 3; ++i) {
+      const double hw = std::hypot(r[0] * f.rotation[std::size_t(i)][1], r[1] * f.rotation[std::size_t(i)][2]);
+      if (!(hw > 0.0)) continue;
+      scale = std::min({scale, std::max(0.0, (hi[i] - c[std::size_t(i)]) / hw), std::max(0.0, (c[std::size_t(i)] - lo[i]) / hw)});
+    }
+    if (scale >= 1.0) continue;
+    const auto m = ellipse_measurements_from_radii(scale * r[0], scale * r[1]);
+    sl.rw = m[0];
+    sl.rh = m[1];
+  }
+}
+
 void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
                               double quantum, double voxel_size, const MeasureOptions& options) {
   const Vec3 axis = fit_principal_frame(points, quantum, part.frame);
@@ -448,6 +481,7 @@ void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, 
     std::fill(weight.begin(), weight.end(), 1.0);
     part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
   }
+  keep_slices_in_world_box(part, points, voxel_size);
 }
 
 }  // namespace detail
