@@ -164,3 +164,46 @@ TEST(MeasureParts, MaxSamplesCapsTheWork) {
   const ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0, {}, -1, o);
   EXPECT_LE(s.parts[0].samples, 21000);
 }
+
+TEST(MeasureParts, PartialRingsAtAnEndContinueTheFullSlice) {
+  // A tube of radius 10 along +x (x 0..60), and beyond it (x 60..66) only the half z >= 0 of
+  // the tube: the cross-section a part keeps where its junction with another part cuts it
+  // obliquely (docs/thumbnails.md, "Junction ends"). Those end slices hold half a ring; clamped
+  // to their samples' box they would be a flat ellipse at z = 5 (a slab sticking out of the
+  // proxy); as partial end slices they continue the last full slice instead.
+  TestMesh m;
+  const int around = 96;
+  auto ring_strip = [&](double x0, double x1, int steps, int arc) {  // arc = number of quads around
+    const int32_t base = int32_t(m.vertices.size() / 3);
+    const int cols = arc == around ? around : arc + 1;
+    for (int k = 0; k <= steps; ++k)
+      for (int j = 0; j < cols; ++j) {
+        const double phi = 2 * M_PI * j / around;
+        m.vertices.insert(m.vertices.end(), {x0 + (x1 - x0) * k / steps, 10 * std::cos(phi), 10 * std::sin(phi)});
+      }
+    for (int k = 0; k < steps; ++k)
+      for (int j = 0; j < arc; ++j) {
+        const int jn = arc == around ? (j + 1) % around : j + 1;
+        const int32_t p0 = base + k * cols + j, p1 = base + k * cols + jn, q0 = p0 + cols, q1 = p1 + cols;
+        m.triangles.insert(m.triangles.end(), {p0, q1, p1, p0, q0, q1});
+        m.labels.insert(m.labels.end(), {0, 0});
+      }
+  };
+  ring_strip(0, 60, 30, around);
+  ring_strip(60, 66, 3, around / 2);
+  const ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+  ASSERT_EQ(s.parts.size(), 1u);
+  const PartShape& p = s.parts[0];
+  ASSERT_GT(p.slices.size(), 60u);
+  int continued = 0;
+  for (const BodySlice& sl : p.slices) {
+    const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
+    // The slicing axis is along the tube; its local y/z are some rotation of world y/z, so
+    // check the centre's distance from the axis and the two semi-axes.
+    EXPECT_LT(std::hypot(sl.cy, sl.cz), 1.5) << "slice x=" << sl.x;
+    EXPECT_NEAR(r[0], 10.0, 1.0) << "slice x=" << sl.x;
+    EXPECT_NEAR(r[1], 10.0, 1.0) << "slice x=" << sl.x;
+    continued += sl.samples == 0 ? 1 : 0;
+  }
+  EXPECT_GE(continued, 4);  // the half-ring slices (about 6) were continued, not measured
+}

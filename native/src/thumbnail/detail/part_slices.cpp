@@ -198,8 +198,13 @@ bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
 // at 7 / 20 / 50 / 400 d-cylinders: 0.642 / 0.710 / 0.749 / 0.763 -> 0.711 / 0.791 / 0.853 /
 // 0.878. A failed fit (not an ellipse, centre outside the samples' box) keeps the ellipse
 // of the plain means about the centroid.
-void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
-                            const std::vector<SliceWeight>& acc, std::vector<BodySlice>& slices) {
+// Returns per slice the centre of its ellipse before the clamp (the fitted conic's centre, or
+// the centroid when the fit failed): for an arc, the centre of the whole ring, about which the
+// angular coverage is measured (measure_sector_profiles).
+std::vector<std::array<double, 2>> measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent,
+                                                          const std::vector<bool>& valid,
+                                                          const std::vector<SliceWeight>& acc,
+                                                          std::vector<BodySlice>& slices) {
   const int n = tent.count();
   std::vector<ConicSums> sums(static_cast<std::size_t>(n));
   for_each_share(in, tent, valid, slices, [&](std::size_t i, double w, double dy, double dz, double f) {
@@ -216,6 +221,7 @@ void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, cons
       cs.extent[3] = std::max(cs.extent[3], dz);
     }
   });
+  std::vector<std::array<double, 2>> ring_centre(std::size_t(n), {0.0, 0.0});
   for (int i = 0; i < n; ++i) {
     if (!valid[std::size_t(i)]) continue;
     BodySlice& sl = slices[std::size_t(i)];
@@ -227,6 +233,7 @@ void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, cons
       const auto r = ellipse_radii_from_measurements(cs.abs_dy / w, cs.abs_dz / w);
       e = {0.0, 0.0, r[0], r[1]};
     }
+    ring_centre[std::size_t(i)] = {sl.cy + e.y0, sl.cz + e.z0};
     clamp_to_extent(cs.extent[0], cs.extent[1], e.y0, e.a);
     clamp_to_extent(cs.extent[2], cs.extent[3], e.z0, e.b);
     sl.cy += e.y0;
@@ -235,6 +242,7 @@ void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, cons
     sl.rw = m[0];
     sl.rh = m[1];
   }
+  return ring_centre;
 }
 
 // Per slice and sector: total weight and weighted sum of distances from the slice's centre.
@@ -266,20 +274,26 @@ void fill_profile(const SectorSums& sec, int sectors, BodySlice& sl) {
 
 // Pass 3: the sector profile of every valid slice about its final centre (invalid slices get
 // an all-zero profile, filled by interpolate_empty_slices).
-// Returns per slice the number of sectors that hold at least a quarter of the slice's mean
-// sector weight (its angular coverage; 0 for invalid slices).
+// Returns per slice the number of sectors, about ring_centre (measure_slice_ellipses), that
+// hold at least a quarter of the slice's mean sector weight: its angular coverage (0 for
+// invalid slices).
 std::vector<int> measure_sector_profiles(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
-                                         int sectors, std::vector<BodySlice>& slices) {
+                                         const std::vector<std::array<double, 2>>& ring_centre, int sectors,
+                                         std::vector<BodySlice>& slices) {
   const int n = tent.count();
   const double two_pi = 2.0 * M_PI;
   std::vector<SectorSums> sec(std::size_t(n),
                               SectorSums{std::vector<double>(std::size_t(sectors), 0.0), std::vector<double>(std::size_t(sectors), 0.0)});
+  std::vector<double> around(std::size_t(n) * std::size_t(sectors), 0.0);  // sector weights about ring_centre
   for_each_share(in, tent, valid, slices, [&](std::size_t i, double w, double dy, double dz, double /*share*/) {
     double ang = std::atan2(dz, dy);
     if (ang < 0) ang += two_pi;
     const int k = std::min(sectors - 1, int(ang / two_pi * sectors));
     sec[i].w[std::size_t(k)] += w;
     sec[i].r[std::size_t(k)] += w * std::hypot(dy, dz);
+    double ang_c = std::atan2(dz + slices[i].cz - ring_centre[i][1], dy + slices[i].cy - ring_centre[i][0]);
+    if (ang_c < 0) ang_c += two_pi;
+    around[i * std::size_t(sectors) + std::size_t(std::min(sectors - 1, int(ang_c / two_pi * sectors)))] += w;
   });
   std::vector<int> coverage(std::size_t(n), 0);
   for (int i = 0; i < n; ++i) {
@@ -287,9 +301,10 @@ std::vector<int> measure_sector_profiles(const LocalSamples& in, const TentSlice
     sl.profile.assign(std::size_t(sectors), 0.0);
     if (!valid[std::size_t(i)]) continue;
     fill_profile(sec[std::size_t(i)], sectors, sl);
+    const double* a = &around[std::size_t(i) * std::size_t(sectors)];
     double total = 0;
-    for (double w : sec[std::size_t(i)].w) total += w;
-    for (double w : sec[std::size_t(i)].w) coverage[std::size_t(i)] += w >= 0.25 * total / sectors ? 1 : 0;
+    for (int k = 0; k < sectors; ++k) total += a[k];
+    for (int k = 0; k < sectors; ++k) coverage[std::size_t(i)] += a[k] >= 0.25 * total / sectors ? 1 : 0;
   }
   return coverage;
 }
@@ -418,8 +433,8 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
   const std::vector<SliceWeight> acc = accumulate_slice_weights(in, tent);
   std::vector<bool> valid;
   std::vector<BodySlice> slices = place_slices(acc, tent, valid);
-  measure_slice_ellipses(in, tent, valid, acc, slices);
-  const std::vector<int> coverage = measure_sector_profiles(in, tent, valid, sectors, slices);
+  const std::vector<std::array<double, 2>> ring_centre = measure_slice_ellipses(in, tent, valid, acc, slices);
+  const std::vector<int> coverage = measure_sector_profiles(in, tent, valid, ring_centre, sectors, slices);
   drop_partial_end_slices(coverage, sectors, valid);
   if (!interpolate_empty_slices(valid, sectors, slices)) return {};
   return slices;
