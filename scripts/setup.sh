@@ -29,6 +29,7 @@ PACKAGES=(
   python3-distributed        # batch --scheduler: Dask distributed (scheduler, worker, client)
   zip                        # README: list or repack the add-on zip (zip -sf dist/skelform-*.zip)
   xvfb                       # tests/blender/test_window_redo.py: F9 / redo in a real Blender window
+  draco                      # scripts/eval_thumbnails.py: draco_encoder, Decimate + Draco baseline
 )
 
 # shellcheck source=lib/apt_packages.sh

@@ -145,9 +145,26 @@ struct FittedEllipse {
   double a, b;    // semi-axes along y and z
 };
 
-// Solves A dy^2 + B dz^2 + D dy + E dz = 1 (weighted algebraic least squares) and clamps the
-// semi-axes to the samples' extent from the fitted centre. False when the fit is no ellipse or
-// its centre lies outside the samples' box.
+// The interval [c - a, c + a] shrunk to its overlap with the samples' extent [lo, hi] (both
+// relative to the centroid); no overlap: the extent itself. Why both sides: an ellipse centred
+// off the middle of its samples (a slice of a partial ring, two pieces of a part in one slice)
+// and clamped only to its farther side still reached beyond the nearer one by up to the offset:
+// the sample table's top quarters reached 0.29 of the model's diagonal outside the table, the
+// biped's torso showed a slab beside its hip (docs/thumbnails.md, "Proxies inside their source").
+void clamp_to_extent(double lo, double hi, double& c, double& a) {
+  const double l = std::max(c - a, lo), h = std::min(c + a, hi);
+  if (h > l) {
+    c = 0.5 * (l + h);
+    a = 0.5 * (h - l);
+  } else {
+    c = 0.5 * (lo + hi);
+    a = 0.5 * (hi - lo);
+  }
+}
+
+// Solves A dy^2 + B dz^2 + D dy + E dz = 1 (weighted algebraic least squares). False when the
+// fit is no ellipse or its centre lies outside the samples' box. The semi-axes are not clamped
+// here (measure_slice_ellipses clamps every slice's ellipse, fitted or not, to the box).
 bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
   const Eigen::Vector4d c = sums.normal.ldlt().solve(sums.rhs);
   const double A = c[0], B = c[1];
@@ -156,9 +173,8 @@ bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
   const double M = 1 + A * y0 * y0 + B * z0 * z0;
   const auto& e = sums.extent;
   if (!(M > 0) || y0 < e[0] || y0 > e[1] || z0 < e[2] || z0 > e[3]) return false;
-  const double a = std::min(std::sqrt(M / A), std::max(e[1] - y0, y0 - e[0]));
-  const double b = std::min(std::sqrt(M / B), std::max(e[3] - z0, z0 - e[2]));
-  if (!(a > 0 && b > 0)) return false;
+  const double a = std::sqrt(M / A), b = std::sqrt(M / B);
+  if (!(a > 0 && b > 0) || !std::isfinite(a) || !std::isfinite(b)) return false;
   out = {y0, z0, a, b};
   return true;
 }
@@ -173,15 +189,22 @@ bool fit_axis_aligned_ellipse(const ConicSums& sums, FittedEllipse& out) {
 // mean |dz|, a circle instead of a flat ellipse; the sample hand's palm slices had 2-D IoU
 // ~0.57), a limb's slices at its junction keep only part of their ring. Points of any arc of
 // an ellipse lie exactly on the conic, so the fit recovers the ellipse from open and closed
-// rings alike; its semi-axes are clamped to the samples' extent from the fitted centre, which
-// bounds the degenerate cases (two parallel lines fit A -> 0, an unbounded semi-axis). The
+// rings alike. Every slice's ellipse, fitted or not, is then shrunk to the overlap of its box
+// with the box of the slice's own samples on both sides (clamp_to_extent), which bounds the
+// degenerate cases (two parallel lines fit A -> 0, an unbounded semi-axis). The
 // ellipse is stored as the RW/RH it would measure (ellipse_measurements_from_radii), so the
 // descriptor format and the fit's inversion are unchanged. Measured (IoU vs the solid, 128^3,
 // 7 models: biped, hand, PSB Human 1, Teddy 165, FourLeg 381, Hand 185, Armadillo 281), mean
 // at 7 / 20 / 50 / 400 d-cylinders: 0.642 / 0.710 / 0.749 / 0.763 -> 0.711 / 0.791 / 0.853 /
-// 0.878. A failed fit (not an ellipse, centre outside the samples' box) keeps RW/RH.
-void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
-                            const std::vector<SliceWeight>& acc, std::vector<BodySlice>& slices) {
+// 0.878. A failed fit (not an ellipse, centre outside the samples' box) keeps the ellipse
+// of the plain means about the centroid.
+// Returns per slice the centre of its ellipse before the clamp (the fitted conic's centre, or
+// the centroid when the fit failed): for an arc, the centre of the whole ring, about which the
+// angular coverage is measured (measure_sector_profiles).
+std::vector<std::array<double, 2>> measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent,
+                                                          const std::vector<bool>& valid,
+                                                          const std::vector<SliceWeight>& acc,
+                                                          std::vector<BodySlice>& slices) {
   const int n = tent.count();
   std::vector<ConicSums> sums(static_cast<std::size_t>(n));
   for_each_share(in, tent, valid, slices, [&](std::size_t i, double w, double dy, double dz, double f) {
@@ -198,20 +221,28 @@ void measure_slice_ellipses(const LocalSamples& in, const TentSlices& tent, cons
       cs.extent[3] = std::max(cs.extent[3], dz);
     }
   });
+  std::vector<std::array<double, 2>> ring_centre(std::size_t(n), {0.0, 0.0});
   for (int i = 0; i < n; ++i) {
     if (!valid[std::size_t(i)]) continue;
     BodySlice& sl = slices[std::size_t(i)];
     const double w = acc[std::size_t(i)].w;
-    sl.rw = sums[std::size_t(i)].abs_dy / w;
-    sl.rh = sums[std::size_t(i)].abs_dz / w;
+    const ConicSums& cs = sums[std::size_t(i)];
     FittedEllipse e;
-    if (!fit_axis_aligned_ellipse(sums[std::size_t(i)], e)) continue;
+    if (!fit_axis_aligned_ellipse(cs, e)) {
+      // The plain means about the centroid (§3.2.2 as written), as an ellipse.
+      const auto r = ellipse_radii_from_measurements(cs.abs_dy / w, cs.abs_dz / w);
+      e = {0.0, 0.0, r[0], r[1]};
+    }
+    ring_centre[std::size_t(i)] = {sl.cy + e.y0, sl.cz + e.z0};
+    clamp_to_extent(cs.extent[0], cs.extent[1], e.y0, e.a);
+    clamp_to_extent(cs.extent[2], cs.extent[3], e.z0, e.b);
     sl.cy += e.y0;
     sl.cz += e.z0;
     const auto m = ellipse_measurements_from_radii(e.a, e.b);
     sl.rw = m[0];
     sl.rh = m[1];
   }
+  return ring_centre;
 }
 
 // Per slice and sector: total weight and weighted sum of distances from the slice's centre.
@@ -243,24 +274,66 @@ void fill_profile(const SectorSums& sec, int sectors, BodySlice& sl) {
 
 // Pass 3: the sector profile of every valid slice about its final centre (invalid slices get
 // an all-zero profile, filled by interpolate_empty_slices).
-void measure_sector_profiles(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
-                             int sectors, std::vector<BodySlice>& slices) {
+// Returns per slice the number of sectors, about ring_centre (measure_slice_ellipses), that
+// hold at least a quarter of the slice's mean sector weight: its angular coverage (0 for
+// invalid slices).
+std::vector<int> measure_sector_profiles(const LocalSamples& in, const TentSlices& tent, const std::vector<bool>& valid,
+                                         const std::vector<std::array<double, 2>>& ring_centre, int sectors,
+                                         std::vector<BodySlice>& slices) {
   const int n = tent.count();
   const double two_pi = 2.0 * M_PI;
   std::vector<SectorSums> sec(std::size_t(n),
                               SectorSums{std::vector<double>(std::size_t(sectors), 0.0), std::vector<double>(std::size_t(sectors), 0.0)});
+  std::vector<double> around(std::size_t(n) * std::size_t(sectors), 0.0);  // sector weights about ring_centre
   for_each_share(in, tent, valid, slices, [&](std::size_t i, double w, double dy, double dz, double /*share*/) {
     double ang = std::atan2(dz, dy);
     if (ang < 0) ang += two_pi;
     const int k = std::min(sectors - 1, int(ang / two_pi * sectors));
     sec[i].w[std::size_t(k)] += w;
     sec[i].r[std::size_t(k)] += w * std::hypot(dy, dz);
+    double ang_c = std::atan2(dz + slices[i].cz - ring_centre[i][1], dy + slices[i].cy - ring_centre[i][0]);
+    if (ang_c < 0) ang_c += two_pi;
+    around[i * std::size_t(sectors) + std::size_t(std::min(sectors - 1, int(ang_c / two_pi * sectors)))] += w;
   });
+  std::vector<int> coverage(std::size_t(n), 0);
   for (int i = 0; i < n; ++i) {
     BodySlice& sl = slices[std::size_t(i)];
     sl.profile.assign(std::size_t(sectors), 0.0);
-    if (valid[std::size_t(i)]) fill_profile(sec[std::size_t(i)], sectors, sl);
+    if (!valid[std::size_t(i)]) continue;
+    fill_profile(sec[std::size_t(i)], sectors, sl);
+    const double* a = &around[std::size_t(i) * std::size_t(sectors)];
+    double total = 0;
+    for (int k = 0; k < sectors; ++k) total += a[k];
+    for (int k = 0; k < sectors; ++k) coverage[std::size_t(i)] += a[k] >= 0.25 * total / sectors ? 1 : 0;
   }
+  return coverage;
+}
+
+// Junction ends (docs/thumbnails.md, "Junction ends"): where a part meets another, its end
+// slices often hold only part of a ring — the rest of the cross-section belongs to the other
+// part (a leg's top inside the hip, the torso's bottom wrapped round a leg). Even with the
+// conic fit such a slice's ellipse is off the part's axis and sized by an arc, and its ring
+// shows as a slab or a star at the junction (biped's hips, the quadruped's shoulders). The
+// runs of such slices at either end — fewer than sectors - 2 sectors covered — are marked
+// invalid, so interpolate_empty_slices continues the nearest full slice to the part's end.
+// Only when at least half of the valid slices (and two) are full: a part whose slices are all
+// partial (a palm whose sides belong to the fingers: two sheets) keeps them.
+void drop_partial_end_slices(const std::vector<int>& coverage, int sectors, std::vector<bool>& valid) {
+  const int n = int(valid.size());
+  const int full_needed = sectors - 2;
+  int n_valid = 0, n_full = 0;
+  for (int i = 0; i < n; ++i) {
+    n_valid += valid[std::size_t(i)] ? 1 : 0;
+    n_full += valid[std::size_t(i)] && coverage[std::size_t(i)] >= full_needed ? 1 : 0;
+  }
+  if (n_full < 2 || 2 * n_full < n_valid) return;
+  for (int dir = 0; dir < 2; ++dir)
+    for (int k = 0; k < n; ++k) {
+      const int i = dir == 0 ? k : n - 1 - k;
+      if (!valid[std::size_t(i)]) continue;
+      if (coverage[std::size_t(i)] >= full_needed) break;
+      valid[std::size_t(i)] = false;
+    }
 }
 
 // Empty slices: linear interpolation between the nearest valid slices; beyond the first /
@@ -360,10 +433,44 @@ std::vector<BodySlice> measure_slices(const std::vector<Vec3>& local, const std:
   const std::vector<SliceWeight> acc = accumulate_slice_weights(in, tent);
   std::vector<bool> valid;
   std::vector<BodySlice> slices = place_slices(acc, tent, valid);
-  measure_slice_ellipses(in, tent, valid, acc, slices);
-  measure_sector_profiles(in, tent, valid, sectors, slices);
+  const std::vector<std::array<double, 2>> ring_centre = measure_slice_ellipses(in, tent, valid, acc, slices);
+  const std::vector<int> coverage = measure_sector_profiles(in, tent, valid, ring_centre, sectors, slices);
+  drop_partial_end_slices(coverage, sectors, valid);
   if (!interpolate_empty_slices(valid, sectors, slices)) return {};
   return slices;
+}
+
+// Every slice's ellipse within the world bounding box of the part's points (docs/thumbnails.md,
+// "Proxies inside their source"). The ellipse lies within its samples' box in the part's frame,
+// but when the frame is tilted against the world axes and the cross-section does not fill that
+// box (an L-shaped or sparse section), the ellipse's world box can still leave the part's: a
+// slice of a PSB table reached 5.8 % of the model's diagonal beyond the model. The semi-axes are
+// scaled by the largest factor <= 1 that brings the ellipse's world box inside (its centre, a
+// weighted mean of the samples or the centre of their box, lies inside).
+static void keep_slices_in_world_box(PartShape& part, const std::vector<Vec3>& points, double margin) {
+  if (points.empty() || part.slices.empty()) return;
+  Vec3 lo = points.front(), hi = points.front();
+  for (const Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  lo.array() -= margin;
+  hi.array() += margin;
+  const PartFrame& f = part.frame;
+  for (BodySlice& sl : part.slices) {
+    const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
+    const auto c = f.to_world(sl.x, sl.cy, sl.cz);
+    double scale = 1.0;
+    for (int i = 0; i < 3; ++i) {
+      const double hw = std::hypot(r[0] * f.rotation[std::size_t(i)][1], r[1] * f.rotation[std::size_t(i)][2]);
+      if (!(hw > 0.0)) continue;
+      scale = std::min({scale, std::max(0.0, (hi[i] - c[std::size_t(i)]) / hw), std::max(0.0, (c[std::size_t(i)] - lo[i]) / hw)});
+    }
+    if (scale >= 1.0) continue;
+    const auto m = ellipse_measurements_from_radii(scale * r[0], scale * r[1]);
+    sl.rw = m[0];
+    sl.rh = m[1];
+  }
 }
 
 void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
@@ -389,6 +496,7 @@ void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, 
     std::fill(weight.begin(), weight.end(), 1.0);
     part.slices = measure_slices(local, weight, x_min, x_max, spacing, options.profile_sectors);
   }
+  keep_slices_in_world_box(part, points, voxel_size);
 }
 
 }  // namespace detail
