@@ -195,6 +195,8 @@ class CutJustifier {
   std::map<std::pair<int, int>, Cut> cuts_;
   std::vector<Voxel> ball_;
   double crease_threshold_ = 1.0;
+  std::vector<int> merged_into_;  // per input part: the part it now belongs to
+  bool walk_cut(int a, int b) const;
 };
 
 double CutJustifier::concavity_at(const Voxel& v) const {
@@ -227,6 +229,8 @@ void CutJustifier::measure() {
     for (std::size_t i = 0; i < surface.size(); i += stride) fractions.push_back(concavity_at(g.voxel(surface[i])));
     crease_threshold_ = median_of(fractions) + opt_.crease_concavity;
   }
+  merged_into_.resize(np);
+  for (int p = 0; p < np; ++p) merged_into_[p] = p;
   moments_.assign(np, Moments{});
   static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   for (std::size_t c = 0; c < g.size(); ++c) {
@@ -305,13 +309,32 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
     const bool flat = is_plate(su) && su[2] <= opt_.plate_union_thickness * thickest;
     return flat ? 2.0 : -1;  // pieces of one plate: merged before anything else
   }
+  if (!walk_cut(a, b)) return -1;
   const double ra = radius_near(a, cut), rb = radius_near(b, cut);
   if (ra <= 0 || rb <= 0) return -1;
   const double ratio = std::min(ra, rb) / std::max(ra, rb);
   return ratio >= opt_.cut_radius_ratio ? ratio : -1;
 }
 
+// Whether one of the input parts now in a protrudes from (or was cut from) one now in b, or
+// the other way round. Without parent links every cut counts as one the walk made.
+bool CutJustifier::walk_cut(int a, int b) const {
+  if (in_.part_parent.empty()) return true;
+  auto root = [&](int p) {
+    while (merged_into_[p] != p) p = merged_into_[p];
+    return p;
+  };
+  for (int p = 0; p < int(in_.part_parent.size()) && p < in_.num_parts; ++p) {
+    const int q = in_.part_parent[p];
+    if (q < 0 || q >= in_.num_parts) continue;
+    const int rp = root(p), rq = root(q);
+    if ((rp == a && rq == b) || (rp == b && rq == a)) return true;
+  }
+  return false;
+}
+
 void CutJustifier::merge(int victim, int target) {
+  merged_into_[victim] = target;
   moments_[target].add(moments_[victim]);
   svs_[target].insert(svs_[target].end(), svs_[victim].begin(), svs_[victim].end());
   std::sort(svs_[target].begin(), svs_[target].end());

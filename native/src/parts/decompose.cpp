@@ -938,6 +938,14 @@ void Decomposer::merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell
   in.sv_radius = &radius_;
   in.sv_adjacency = &adj_;
   in.keep_part = main_base >= 0 ? merges.find(main_base) : -1;
+  in.part_parent.assign(np, -1);
+  for (int p = 0; p < np; ++p)
+    if (merges.find(p) == p)
+      for (int q = 0; q < np; ++q)  // the pieces merged into p bring their parents
+        if (merges.find(q) == p && parts_[q].parent >= 0) {
+          const int par = merges.find(parts_[q].parent);
+          if (par != p) in.part_parent[p] = par;
+        }
   CutJustificationOptions co;
   co.cut_radius_ratio = opt_.cut_radius_ratio;
   co.crease_concavity = opt_.crease_concavity;

@@ -22,6 +22,10 @@
 // the skeleton gave to a leg). A plate meeting a non-plate (a wing on a body) or a plate at an
 // angle (a seat and its back) keeps its cut: Radius(K) on a plate measures the width of the
 // strip of plate an SV sees, not a thickness.
+// The radius rule only removes cuts the walk made, between a part and the part it protrudes
+// from or was cut from: two sibling parts that touch (the front legs of a cow, two fingers)
+// are not one part because they are equally thick. Pieces of a plate merge whatever their
+// relation.
 // Unjustified cuts are removed one at a time, the most clearly unjustified first (highest
 // radius ratio), the statistics of the merged part updated after each merge.
 #pragma once
@@ -53,6 +57,7 @@ struct CutJustificationInput {
   const std::vector<double>* sv_radius = nullptr;      // Radius(K), voxels
   const std::vector<std::vector<std::pair<int, double>>>* sv_adjacency = nullptr;  // SV graph
   int keep_part = -1;                                  // never merged into another (the main base)
+  std::vector<int> part_parent;                        // per part: the part it protrudes from or was cut from, -1
 };
 
 // One merge: `victim` joins `target` (both ids of the input; later merges may name a target
