@@ -14,7 +14,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 
 from .. import collision, proxy_link
-from ..common import native_problem
+from ..common import poll_objects
 from .thumbnail_proxy import is_proxy, selected_proxies
 
 VISIBILITY_TARGETS = (
@@ -109,17 +109,8 @@ class SKELFORM_OT_export_collision(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        problem = native_problem()
-        if problem is not None:
-            cls.poll_message_set(problem.splitlines()[0])
-            return False
-        if context.mode != "OBJECT":
-            cls.poll_message_set("Switch to Object Mode")
-            return False
-        if not is_proxy(context.view_layer.objects.active):
-            cls.poll_message_set("Make a thumbnail proxy ('<name>.proxy') the active object")
-            return False
-        return True
+        return poll_objects(cls, context, lambda c: is_proxy(c.view_layer.objects.active),
+                            "Make a thumbnail proxy ('<name>.proxy') the active object")
 
     def invoke(self, context, event):
         settings = getattr(context.scene, "skelform_proxy_objects", None)
