@@ -70,28 +70,24 @@ function visibleRect(m) {
   return r;
 }
 
-function drawModel(m, rect) {
+function cardOf(m, rect) {
   const g = m.geometry(state.renderer, m.budget);
-  state.renderer.draw(rect, g && g.buf, g && g.mesh, m.cam);
+  return { key: m, rect, mesh: g && g.mesh, view: m.cam };
 }
 
+// view.js draws each card into its tile of the card cache only when it changed, then copies the
+// visible tiles to the canvas: a full redraw (scroll, resize, filter) redraws the whole canvas,
+// otherwise only the changed cards' squares (an orbit, a zoom, one card's LOD).
 function frame() {
   const t0 = performance.now();
   state.pending = false;
-  const R = state.renderer;
-  if (state.full) {
-    R.resize();
-    R.clearAll();
-    for (const m of state.models) {
-      const rect = visibleRect(m);
-      if (rect) drawModel(m, rect);
-    }
-  } else {
-    for (const m of state.dirty) {
-      const rect = visibleRect(m);
-      if (rect) drawModel(m, rect);
-    }
+  const R = state.renderer, cards = [];
+  if (state.full) R.resize();
+  for (const m of state.full ? state.models : state.dirty) {
+    const rect = visibleRect(m);
+    if (rect) cards.push(cardOf(m, rect));
   }
+  if (state.full || cards.length) R.draw(cards, state.full);
   state.full = false;
   state.dirty.clear();
   state.frames++;
