@@ -3,7 +3,7 @@
 // Data: window.SKELFORM_GALLERY from gallery_data.js (written by addon/skelform/batch/gallery.py).
 // Every string from the data goes into the page through textContent / attributes, never HTML.
 import { base64Bytes, decodeSkt, decodeThumbnailJson } from "./skt.js";
-import { buildMesh } from "./mesh.js";
+import { N_SEG, buildMesh } from "./mesh.js";
 import { CAMERA, Renderer } from "./view.js";
 import { distance, signature } from "./similar.js";
 
@@ -20,7 +20,7 @@ class Model {
     this.view = card.querySelector(".view");
     this.budget = defaultBudget;
     this.thumbs = {}; // budget -> decoded descriptor (or null when it failed)
-    this.meshes = {}; // budget -> {mesh, buf}
+    this.meshes = {}; // "budget/pixel radius bucket" -> {mesh, buf}
     this.errors = [];
     this.resetView();
   }
@@ -40,17 +40,22 @@ class Model {
     }
     return this.thumbs[b];
   }
-  geometry(renderer, b) {
-    if (!(b in this.meshes)) {
+  // The mesh of budget b for a model drawn with a bounding radius of about pxRadius screen pixels
+  // (0: the proxy's full 36 segments a ring). Radii are bucketed by half powers of two (the
+  // bucket's top is used, so never fewer segments than needed); each bucket's mesh is built once.
+  geometry(renderer, b, pxRadius = 0) {
+    const tier = pxRadius > 0 ? 2 ** (Math.ceil(2 * Math.log2(Math.max(1, pxRadius))) / 2) : 0;
+    const key = `${b}/${tier}`;
+    if (!(key in this.meshes)) {
       const t = this.thumb(b);
       let entry = null;
       if (t && t.parts.length) {
-        const mesh = buildMesh(t, this.info.up || "z");
+        const mesh = buildMesh(t, this.info.up || "z", N_SEG, tier || undefined);
         entry = { mesh, buf: renderer.upload(mesh) };
       }
-      this.meshes[b] = entry;
+      this.meshes[key] = entry;
     }
-    return this.meshes[b];
+    return this.meshes[key];
   }
 }
 
@@ -70,8 +75,9 @@ function visibleRect(m) {
   return r;
 }
 
+// The stills' framing puts the bounding sphere's radius at about 0.45 of the square's side.
 function cardOf(m, rect) {
-  const g = m.geometry(state.renderer, m.budget);
+  const g = m.geometry(state.renderer, m.budget, 0.45 * rect.width * state.renderer.dpr * m.cam.zoom);
   return { key: m, rect, mesh: g && g.mesh, view: m.cam };
 }
 

@@ -15,23 +15,55 @@ function displayTransform(upAxis) {
   return (p) => p;
 }
 
-export function buildMesh(thumb, upAxis, nSeg = N_SEG) {
+// Segments a ring needs on screen: the chord of an n-gon inscribed in a circle of r pixels
+// departs from the circle by r (1 - cos(pi / n)); n is the smallest multiple of 4 keeping that
+// under `tol` pixels, between 8 and maxSeg.
+export function segmentsFor(rPx, maxSeg = N_SEG, tol = 0.25) {
+  if (!(rPx > tol)) return Math.min(8, maxSeg);
+  const n = Math.ceil(Math.PI / Math.acos(1 - tol / rPx) / 4) * 4;
+  return Math.max(Math.min(8, maxSeg), Math.min(maxSeg, n));
+}
+
+// A bounding sphere of the thumbnail from its rings' centres and largest semi-axes (the mesh's
+// own sphere is only known once it is built).
+function roughSphere(parts) {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const p of parts)
+    for (const r of p.rings) {
+      const R = p.rotation, O = p.origin, e = Math.max(0, r.ry, r.rz);
+      for (let c = 0; c < 3; c++) {
+        const w = O[c] + R[c][0] * r.x + R[c][1] * r.cy + R[c][2] * r.cz;
+        lo[c] = Math.min(lo[c], w - e); hi[c] = Math.max(hi[c], w + e);
+      }
+    }
+  return Math.max(1e-9, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2);
+}
+
+// nSeg: segments per ring (the proxy's 36). With pxRadius (the model's bounding radius in
+// screen pixels) each part gets only the segments its thickest ring needs on screen
+// (segmentsFor, at most nSeg): thin legs of a small thumbnail need 8-12, not 36, and drawing on
+// a CPU rasteriser costs per triangle (docs/gallery.md "Measured").
+export function buildMesh(thumb, upAxis, nSeg = N_SEG, pxRadius = undefined) {
   const show = displayTransform(upAxis);
+  const pxPerUnit = pxRadius > 0 ? pxRadius / roughSphere(thumb.parts) : Infinity;
+  const segs = thumb.parts.map((p) => (pxPerUnit === Infinity ? nSeg
+    : segmentsFor(pxPerUnit * p.rings.reduce((m, r) => Math.max(m, r.ry, r.rz), 0), nSeg)));
   let nv = 0, nt = 0;
-  for (const p of thumb.parts) {
-    nv += p.rings.length * nSeg + 2 * (nSeg + 1);
-    nt += (p.rings.length - 1) * nSeg * 2 + 2 * nSeg;
-  }
+  thumb.parts.forEach((p, i) => {
+    nv += p.rings.length * segs[i] + 2 * (segs[i] + 1);
+    nt += (p.rings.length - 1) * segs[i] * 2 + 2 * segs[i];
+  });
   const pos = new Float32Array(nv * 3), nrm = new Float32Array(nv * 3), col = new Uint8Array(nv * 4);
   const idx = nv > 65535 ? new Uint32Array(nt * 3) : new Uint16Array(nt * 3);
   let v = 0, t = 0;
   const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-  const cosT = new Float64Array(nSeg), sinT = new Float64Array(nSeg);
-  for (let j = 0; j < nSeg; j++) {
-    cosT[j] = Math.cos((2 * Math.PI * j) / nSeg);
-    sinT[j] = Math.sin((2 * Math.PI * j) / nSeg);
-  }
-  for (const p of thumb.parts) {
+  thumb.parts.forEach((p, pi) => {
+    const nSeg = segs[pi];
+    const cosT = new Float64Array(nSeg), sinT = new Float64Array(nSeg);
+    for (let j = 0; j < nSeg; j++) {
+      cosT[j] = Math.cos((2 * Math.PI * j) / nSeg);
+      sinT[j] = Math.sin((2 * Math.PI * j) / nSeg);
+    }
     const R = p.rotation, O = p.origin;
     const toWorld = (x, y, z) => show([
       O[0] + R[0][0] * x + R[0][1] * y + R[0][2] * z,
@@ -85,7 +117,7 @@ export function buildMesh(thumb, upAxis, nSeg = N_SEG) {
         else { idx[t++] = c; idx[t++] = s + j; idx[t++] = s + jn; }
       }
     }
-  }
+  });
   const centre = [0, 1, 2].map((c) => (v ? (lo[c] + hi[c]) / 2 : 0));
   let radius = 1e-9;
   for (let i = 0; i < v; i++)
