@@ -10,7 +10,7 @@ import os from "node:os";
 import path from "node:path";
 import { ROOT, launch, openGallery, viewportPixels } from "./lib.mjs";
 import { decodeSkt, decodeThumbnailJson } from "../../web/gallery/src/skt.js";
-import { buildMesh } from "../../web/gallery/src/mesh.js";
+import { buildMesh, segmentsFor } from "../../web/gallery/src/mesh.js";
 import { distance, signature } from "../../web/gallery/src/similar.js";
 
 const HOSTILE = `<img src=x onerror=alert(1)>"&'`;
@@ -58,6 +58,26 @@ test("the .skt decoder rebuilds the same d-cylinders as the JSON", () => {
     const rings = a.parts.reduce((s, p) => s + p.rings.length, 0);
     assert.equal(ma.indices.length / 3, 2 * 36 * (rings - a.parts.length) + 2 * 36 * a.parts.length);
     assert.throws(() => decodeSkt(fs.readFileSync(skt).subarray(0, 40)), /truncated/);
+  }
+});
+
+test("fewer ring segments on screen keep the surface within a quarter pixel", () => {
+  // A chord of an n-gon in a circle of r px departs from it by r (1 - cos(pi / n)).
+  for (const r of [1, 3, 10, 30, 60, 100]) {
+    const n = segmentsFor(r);
+    assert.ok(n % 4 === 0 && n >= 8 && n <= 36, `${n} segments at ${r} px`);
+    if (n < 36) assert.ok(r * (1 - Math.cos(Math.PI / n)) <= 0.25 + 1e-9, `${n} segments too few at ${r} px`);
+  }
+  assert.equal(segmentsFor(1000), 36);
+  for (const name of fs.readdirSync(dir)) {
+    const skt = path.join(dir, name, "thumb_20.skt");
+    if (!fs.existsSync(skt)) continue;
+    const t = decodeSkt(fs.readFileSync(skt));
+    const full = buildMesh(t, "z"), small = buildMesh(t, "z", 36, 80), big = buildMesh(t, "z", 36, 5000);
+    assert.ok(small.indices.length < 0.7 * full.indices.length, `${name}: ${small.indices.length} vs ${full.indices.length}`);
+    assert.equal(big.indices.length, full.indices.length, "a large view gets the proxy's 36 segments");
+    // Same rings, so the same bounding box up to the chords (a quarter pixel at 80 px radius).
+    for (let c = 0; c < 3; c++) assert.ok(Math.abs(small.size[c] - full.size[c]) <= (0.5 / 80) * full.radius + 1e-9, `${name} size`);
   }
 });
 
@@ -191,6 +211,57 @@ test("500 thumbnails: one context, first frame and frame time", async (t) => {
   for (const p of shown) assert.ok(p.foreground > 0.02 * p.pixels, `${p.name} not drawn`);
   assert.deepEqual(problems, []);
   await page.screenshot({ path: path.join(dir, "gallery_500.png") });
+  await page.close();
+});
+
+test("the card cache: scrolling copies cached cards, pixels as drawn directly", async (t) => {
+  const index = execFileSync("/usr/bin/python3", [path.join(ROOT, "scripts", "bench_gallery.py"), dir, "--counts", "100",
+    "--synthesise-only"], { encoding: "utf8" }).trim();
+  const { page, problems } = await gallery500(index);
+  const frames = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  await frames();
+  const top = await viewportPixels(page);
+  const r0 = await page.evaluate(() => window.__gallery.state.renderer.stats.rendered);
+  const rendered = () => page.evaluate(() => window.__gallery.state.renderer.stats.rendered);
+  await page.evaluate(() => window.scrollTo(0, 120));
+  await frames();
+  const shown = new Set(top.filter((p) => p.visible).map((p) => p.name));
+  const appeared = (await viewportPixels(page)).filter((p) => p.visible && !shown.has(p.name)).length;
+  const rA = await rendered();
+  assert.ok(appeared > 0, "scrolling showed new cards");
+  assert.equal(rA - r0, appeared, "scrolling drew only the cards that appeared");
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await frames();
+  assert.equal(await rendered(), rA, "scrolling back drew no model (all cached)");
+  const back = await viewportPixels(page);
+  assert.deepEqual(back.map((p) => p.hash), top.map((p) => p.hash), "scrolled back: the same pixels");
+  // Drawing every card directly (no cache) gives the same picture as copying the cached tiles,
+  // up to edge pixels (the tile and the canvas offsets round differently).
+  const grab = () => page.evaluate(() => {
+    const c = document.getElementById("gl"), gl = c.getContext("webgl");
+    const px = new Uint8Array(c.width * c.height * 4);
+    gl.readPixels(0, 0, c.width, c.height, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    window.__grab = window.__grab || [];
+    window.__grab.push(px);
+  });
+  await grab();
+  await page.evaluate(() => { const g = window.__gallery; g.state.renderer.useCache = false; g.redraw(); });
+  await frames();
+  await grab();
+  const diff = await page.evaluate(() => {
+    const [a, b] = window.__grab;
+    let n = 0, fg = 0;
+    for (let i = 0; i < a.length; i += 4) {
+      if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) + Math.abs(a[i + 3] - b[i + 3]) > 6) n++;
+      if (a[i + 3] === 255 && Math.abs(a[i] - 236) + Math.abs(a[i + 1] - 238) + Math.abs(a[i + 2] - 241) > 3) fg++;
+    }
+    return { n, fg };
+  });
+  t.diagnostic(`cached vs direct: ${diff.n} of ${diff.fg} model pixels differ`);
+  assert.ok(diff.fg > 0 && diff.n <= 0.03 * diff.fg, `${diff.n} pixels differ (of ${diff.fg} model pixels)`);
+  const direct = await viewportPixels(page);
+  assert.ok(direct.filter((p) => p.visible).every((p) => p.foreground > 0.02 * p.pixels));
+  assert.deepEqual(problems, []);
   await page.close();
 });
 

@@ -286,7 +286,7 @@ function init() {
 window.__gallery = {
   state,
   get firstFrameMs() { return state.firstFrameMs; },
-  setAllBudgets, showSimilar: (i) => showSimilar(state.models[i]), clearSimilar,
+  setAllBudgets, showSimilar: (i) => showSimilar(state.models[i]), clearSimilar, redraw: () => requestDraw(),
   setFilter(q) { $("#filter").value = q; applyFilter(); },
   // Frames per second while `mode` changes every frame: "orbit" one model (an interaction),
   // "all" orbits every visible model, "scroll" scrolls the page by `step` px a frame.
