@@ -75,8 +75,16 @@ function visibleRect(m) {
   return r;
 }
 
+// Live viewport or PNG still (no WebGL, or no decodable descriptor).
+function setLive(m, live) {
+  m.geo = live;
+  m.card.classList.toggle("live", live);
+  m.card.classList.toggle("still", !live);
+}
+
 // The stills' framing puts the bounding sphere's radius at about 0.45 of the square's side.
 function cardOf(m, rect) {
+  if (!m.thumb(m.budget)) { setLive(m, false); return null; } // the still, with the error on hover
   const g = m.geometry(state.renderer, m.budget, 0.45 * rect.width * state.renderer.dpr * m.cam.zoom);
   return { key: m, rect, mesh: g && g.mesh, view: m.cam };
 }
@@ -90,19 +98,23 @@ function frame() {
   const R = state.renderer, cards = [];
   if (state.full) R.resize();
   for (const m of state.full ? state.models : state.dirty) {
-    const rect = visibleRect(m);
-    if (rect) cards.push(cardOf(m, rect));
+    const rect = visibleRect(m), card = rect && cardOf(m, rect);
+    if (card) cards.push(card);
   }
-  if (state.full || cards.length) R.draw(cards, state.full);
+  if (state.full || cards.length) R.draw(cards, state.full, state.firstFrameMs === null);
   state.full = false;
   state.dirty.clear();
   state.frames++;
   state.workMs += performance.now() - t0; // JS + GL command time of the frame (not the GPU's)
   if (state.firstFrameMs === null) {
+    state.firstFrameStartMs = t0; // for scripts/bench_gallery.py: page and layout before, GPU after
+    state.firstFrameGlMs = performance.now();
     const px = new Uint8Array(4);
     R.gl.readPixels(0, 0, 1, 1, R.gl.RGBA, R.gl.UNSIGNED_BYTE, px); // wait for the GPU
     state.firstFrameMs = performance.now();
     document.documentElement.dataset.firstFrame = "1";
+    // The first frame was drawn directly (view.js); now fill the card cache (same picture).
+    setTimeout(() => requestDraw(), 0);
   }
   if (state.onFrame) state.onFrame();
 }
@@ -260,10 +272,10 @@ function init() {
   state.renderer = renderer;
   state.contextMs = performance.now() - state.initMs; // creating the WebGL context
   for (const m of state.models) {
-    // A model with a decodable descriptor gets a live viewport; otherwise its still stays.
-    m.geo = !!renderer && budgets.some((b) => m.available(b)) && !!m.thumb(m.budget);
-    m.card.classList.toggle("live", m.geo);
-    m.card.classList.toggle("still", !m.geo); // no WebGL or no decodable descriptor: the PNG
+    // A model with a descriptor gets a live viewport; it is decoded when first shown (decoding
+    // all 500 of a big page up front delayed the first frame), and one that fails to decode
+    // falls back to its still then (setLive).
+    setLive(m, !!renderer && m.available(m.budget));
     for (const btn of m.card.querySelectorAll(".lod button")) btn.addEventListener("click", () => setBudget(m, +btn.dataset.b));
     $(".like", m.card).addEventListener("click", () => showSimilar(m));
     attachOrbit(m);

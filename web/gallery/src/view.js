@@ -309,13 +309,14 @@ export class Renderer {
 
   // Draws `cards` ([{key, rect, mesh, view}]; mesh null = the background only) into the canvas.
   // full: the canvas is cleared first (scroll, resize, filter); otherwise only these cards'
-  // squares change and the rest keeps its pixels (preserveDrawingBuffer).
-  draw(cards, full) {
+  // squares change and the rest keeps its pixels (preserveDrawingBuffer). direct: bypass the
+  // card cache (the page's first frame: one shader and no atlas to set up before it shows).
+  draw(cards, full, direct = false) {
     const gl = this.gl, W = this.canvas.width, H = this.canvas.height;
     const boxes = cards.map((c) => this._pixels(c.rect));
     let cell = 0;
     for (const [, , w, h] of boxes) cell = Math.max(cell, w, h);
-    const cached = this.useCache && cards.length > 0 && this._ensureAtlas(cell, cards.length);
+    const cached = this.useCache && !direct && cards.length > 0 && this._ensureAtlas(cell, cards.length);
     if (!cached) {
       if (full) { gl.scissor(0, 0, W, H); gl.clearColor(0, 0, 0, 0); gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT); }
       this._render(cards.map((c, i) => ({ box: boxes[i], mesh: c.mesh, view: c.view })), W, H);
