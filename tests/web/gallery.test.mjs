@@ -270,6 +270,36 @@ async function gallery500(index) {
   return openGallery(browser, index);
 }
 
+test("a descriptor that fails to decode shows the still when its card is drawn", async () => {
+  // The gallery of DIR again in DIR/broken/, the first model's descriptors replaced by bytes
+  // that are no .skt and its JSON removed (descriptors are decoded when a card is first drawn).
+  const py = `import base64, json, os, sys
+sys.path.insert(0, os.path.join(sys.argv[1], "addon"))
+from skelform.batch.gallery import collect_models, write_gallery_files
+out = sys.argv[2]
+with open(os.path.join(out, "report.json"), encoding="utf-8") as f:
+    records = json.load(f)["models"]
+budgets, models = collect_models(out, records)
+models = [dict(m, dir="../" + m["dir"]) for m in models]
+models[0]["descriptors"] = {b: dict(d, skt=base64.b64encode(b"SKTX broken").decode(), json=None)
+                            for b, d in models[0]["descriptors"].items()}
+target = os.path.join(out, "broken")
+os.makedirs(target, exist_ok=True)
+print(write_gallery_files(target, budgets, models))`;
+  const index = execFileSync("/usr/bin/python3", ["-c", py, ROOT, dir], { encoding: "utf8" }).trim();
+  const { page, problems } = await gallery500(index);
+  await page.waitForFunction(() => Array.from(document.querySelectorAll(".still .view img")).every((i) => i.complete && i.naturalWidth > 0));
+  const cards = await page.$$eval(".card", (els) => els.map((e) => e.className));
+  assert.match(cards[0], /\bstill\b/, "the broken model shows its still");
+  assert.ok(cards.slice(1).every((c) => /\blive\b/.test(c)), "the others stay live");
+  await page.hover(".card:first-child .view");
+  assert.match(await page.textContent("#tip"), /! thumb_20\.skt: /);
+  const px = await viewportPixels(page);
+  assert.ok(px.slice(1).every((p) => p.foreground > 0.03 * p.pixels));
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test("the wheel zooms the model last clicked and scrolls the page elsewhere", async () => {
   const { page } = await gallery();
   const views = page.locator(".card .view");
