@@ -1,12 +1,13 @@
 // One WebGL context for the whole page (docs/gallery.md "Viewer"): a fixed canvas behind the
 // grid. Browsers allow only about 16 live contexts, so a context per model would fail long before
-// 500 models. Every visible card is drawn by ONE draw call: the visible models' triangles are
-// concatenated into one batch with a per-vertex card slot; per slot a uniform block holds the
-// card's view-projection, normal matrix and its rectangle of the canvas, and the vertex shader
-// moves each card's clip-space picture into that rectangle (the fragment shader discards what
-// falls outside it, as a per-card scissor would). A card's background is two triangles of the
-// same batch, so no per-card clear is needed either. On SwiftShader (no GPU) the cost of a frame
-// was per draw call and per clear, not per triangle (docs/gallery.md "Measured").
+// 500 models. The cards to draw go into ONE draw call: their models' triangles are concatenated
+// into one batch with a per-vertex card slot; per slot a uniform block holds the card's
+// view-projection, normal matrix and its rectangle of the target, and the vertex shader moves
+// each card's clip-space picture into that rectangle (the fragment shader discards what falls
+// outside it, as a per-card scissor would); a card's background is a scissored clear. Each
+// card's picture is kept in a tile of a texture (the card cache below), so a frame draws only
+// the cards that changed: on SwiftShader (no GPU) a frame costs per triangle drawn
+// (docs/gallery.md "Measured").
 
 const VS = `
 attribute vec3 aPos; attribute vec3 aNrm; attribute vec4 aCol; attribute float aSlot;
