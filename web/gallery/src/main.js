@@ -3,7 +3,7 @@
 // Data: window.SKELFORM_GALLERY from gallery_data.js (written by addon/skelform/batch/gallery.py).
 // Every string from the data goes into the page through textContent / attributes, never HTML.
 import { base64Bytes, decodeSkt, decodeThumbnailJson } from "./skt.js";
-import { buildMesh } from "./mesh.js";
+import { N_SEG, buildMesh } from "./mesh.js";
 import { CAMERA, Renderer } from "./view.js";
 import { distance, signature } from "./similar.js";
 
@@ -20,7 +20,7 @@ class Model {
     this.view = card.querySelector(".view");
     this.budget = defaultBudget;
     this.thumbs = {}; // budget -> decoded descriptor (or null when it failed)
-    this.meshes = {}; // budget -> {mesh, buf}
+    this.meshes = {}; // "budget/pixel radius bucket" -> {mesh, buf}
     this.errors = [];
     this.resetView();
   }
@@ -40,17 +40,22 @@ class Model {
     }
     return this.thumbs[b];
   }
-  geometry(renderer, b) {
-    if (!(b in this.meshes)) {
+  // The mesh of budget b for a model drawn with a bounding radius of about pxRadius screen pixels
+  // (0: the proxy's full 36 segments a ring). Radii are bucketed by half powers of two (the
+  // bucket's top is used, so never fewer segments than needed); each bucket's mesh is built once.
+  geometry(renderer, b, pxRadius = 0) {
+    const tier = pxRadius > 0 ? 2 ** (Math.ceil(2 * Math.log2(Math.max(1, pxRadius))) / 2) : 0;
+    const key = `${b}/${tier}`;
+    if (!(key in this.meshes)) {
       const t = this.thumb(b);
       let entry = null;
       if (t && t.parts.length) {
-        const mesh = buildMesh(t, this.info.up || "z");
+        const mesh = buildMesh(t, this.info.up || "z", N_SEG, tier || undefined);
         entry = { mesh, buf: renderer.upload(mesh) };
       }
-      this.meshes[b] = entry;
+      this.meshes[key] = entry;
     }
-    return this.meshes[b];
+    return this.meshes[key];
   }
 }
 
@@ -70,37 +75,46 @@ function visibleRect(m) {
   return r;
 }
 
-function drawModel(m, rect) {
-  const g = m.geometry(state.renderer, m.budget);
-  state.renderer.draw(rect, g && g.buf, g && g.mesh, m.cam);
+// Live viewport or PNG still (no WebGL, or no decodable descriptor).
+function setLive(m, live) {
+  m.geo = live;
+  m.card.classList.toggle("live", live);
+  m.card.classList.toggle("still", !live);
 }
 
+// The stills' framing puts the bounding sphere's radius at about 0.45 of the square's side.
+function cardOf(m, rect) {
+  if (!m.thumb(m.budget)) { setLive(m, false); return null; } // the still, with the error on hover
+  const g = m.geometry(state.renderer, m.budget, 0.45 * rect.width * state.renderer.dpr * m.cam.zoom);
+  return { key: m, rect, mesh: g && g.mesh, view: m.cam };
+}
+
+// view.js draws each card into its tile of the card cache only when it changed, then copies the
+// visible tiles to the canvas: a full redraw (scroll, resize, filter) redraws the whole canvas,
+// otherwise only the changed cards' squares (an orbit, a zoom, one card's LOD).
 function frame() {
   const t0 = performance.now();
   state.pending = false;
-  const R = state.renderer;
-  if (state.full) {
-    R.resize();
-    R.clearAll();
-    for (const m of state.models) {
-      const rect = visibleRect(m);
-      if (rect) drawModel(m, rect);
-    }
-  } else {
-    for (const m of state.dirty) {
-      const rect = visibleRect(m);
-      if (rect) drawModel(m, rect);
-    }
+  const R = state.renderer, cards = [];
+  if (state.full) R.resize();
+  for (const m of state.full ? state.models : state.dirty) {
+    const rect = visibleRect(m), card = rect && cardOf(m, rect);
+    if (card) cards.push(card);
   }
+  if (state.full || cards.length) R.draw(cards, state.full, state.firstFrameMs === null);
   state.full = false;
   state.dirty.clear();
   state.frames++;
   state.workMs += performance.now() - t0; // JS + GL command time of the frame (not the GPU's)
   if (state.firstFrameMs === null) {
+    state.firstFrameStartMs = t0; // for scripts/bench_gallery.py: page and layout before, GPU after
+    state.firstFrameGlMs = performance.now();
     const px = new Uint8Array(4);
     R.gl.readPixels(0, 0, 1, 1, R.gl.RGBA, R.gl.UNSIGNED_BYTE, px); // wait for the GPU
     state.firstFrameMs = performance.now();
     document.documentElement.dataset.firstFrame = "1";
+    // The first frame was drawn directly (view.js); now fill the card cache (same picture).
+    setTimeout(() => requestDraw(), 0);
   }
   if (state.onFrame) state.onFrame();
 }
@@ -258,10 +272,10 @@ function init() {
   state.renderer = renderer;
   state.contextMs = performance.now() - state.initMs; // creating the WebGL context
   for (const m of state.models) {
-    // A model with a decodable descriptor gets a live viewport; otherwise its still stays.
-    m.geo = !!renderer && budgets.some((b) => m.available(b)) && !!m.thumb(m.budget);
-    m.card.classList.toggle("live", m.geo);
-    m.card.classList.toggle("still", !m.geo); // no WebGL or no decodable descriptor: the PNG
+    // A model with a descriptor gets a live viewport; it is decoded when first shown (decoding
+    // all 500 of a big page up front delayed the first frame), and one that fails to decode
+    // falls back to its still then (setLive).
+    setLive(m, !!renderer && m.available(m.budget));
     for (const btn of m.card.querySelectorAll(".lod button")) btn.addEventListener("click", () => setBudget(m, +btn.dataset.b));
     $(".like", m.card).addEventListener("click", () => showSimilar(m));
     attachOrbit(m);
@@ -284,7 +298,7 @@ function init() {
 window.__gallery = {
   state,
   get firstFrameMs() { return state.firstFrameMs; },
-  setAllBudgets, showSimilar: (i) => showSimilar(state.models[i]), clearSimilar,
+  setAllBudgets, showSimilar: (i) => showSimilar(state.models[i]), clearSimilar, redraw: () => requestDraw(),
   setFilter(q) { $("#filter").value = q; applyFilter(); },
   // Frames per second while `mode` changes every frame: "orbit" one model (an interaction),
   // "all" orbits every visible model, "scroll" scrolls the page by `step` px a frame.
