@@ -102,6 +102,8 @@ constexpr const char* split_at_radius_steps =
     "cut a part's skeleton where its radius steps (a leg under a table top, a handle off a loop)";
 constexpr const char* radius_step_ratio =
     "a radius step: the runs of SVs on either side differ by at least this factor";
+constexpr const char* step_plate_ratio =
+    "no radius-step cut in a part that is a plate this thin (thinnest spread / middle one): a tapering wing";
 constexpr const char* merge_unjustified_cuts =
     "merge neighbouring parts whose cut has neither a radius change, a concave crease nor a loop behind it";
 constexpr const char* cut_radius_ratio =

@@ -2,56 +2,17 @@
 // supports, and the merges that remove the others.
 #include "skelform/parts/cut_justification.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
 
+#include "detail/voxel_moments.h"
 #include "skelform/core/errors.h"
 
 namespace skelform {
 
 namespace {
-
-// Voxel statistics of a part: count and first/second moments (additive, so a merged part's
-// are the sums of its pieces').
-struct Moments {
-  double n = 0;
-  std::array<double, 3> s{0, 0, 0};
-  std::array<double, 6> ss{0, 0, 0, 0, 0, 0};  // xx yy zz xy xz yz
-
-  void add(const Voxel& v) {
-    n += 1;
-    for (int a = 0; a < 3; ++a) s[a] += v[a];
-    ss[0] += double(v[0]) * v[0];
-    ss[1] += double(v[1]) * v[1];
-    ss[2] += double(v[2]) * v[2];
-    ss[3] += double(v[0]) * v[1];
-    ss[4] += double(v[0]) * v[2];
-    ss[5] += double(v[1]) * v[2];
-  }
-  void add(const Moments& o) {
-    n += o.n;
-    for (int a = 0; a < 3; ++a) s[a] += o.s[a];
-    for (int a = 0; a < 6; ++a) ss[a] += o.ss[a];
-  }
-  // Standard deviations along the principal axes, largest first.
-  std::array<double, 3> principal_sd() const {
-    if (n < 2) return {0, 0, 0};
-    const double mx = s[0] / n, my = s[1] / n, mz = s[2] / n;
-    Eigen::Matrix3d c;
-    c(0, 0) = ss[0] / n - mx * mx;
-    c(1, 1) = ss[1] / n - my * my;
-    c(2, 2) = ss[2] / n - mz * mz;
-    c(0, 1) = c(1, 0) = ss[3] / n - mx * my;
-    c(0, 2) = c(2, 0) = ss[4] / n - mx * mz;
-    c(1, 2) = c(2, 1) = ss[5] / n - my * mz;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c, Eigen::EigenvaluesOnly);
-    const Eigen::Vector3d ev = es.eigenvalues();  // ascending
-    return {std::sqrt(std::max(0.0, ev[2])), std::sqrt(std::max(0.0, ev[1])), std::sqrt(std::max(0.0, ev[0]))};
-  }
-};
 
 // What is known about the cut between two parts: the voxels on either side of it (each once
 // per side), their centroid, and the concavity of the surface voxels among them.
@@ -180,16 +141,14 @@ class CutJustifier {
   void measure();
   double concavity_at(const Voxel& v) const;
   double radius_near(int part, const Cut& cut) const;
-  bool is_plate(const std::array<double, 3>& sd) const {
-    return sd[1] > 0 && sd[2] <= opt_.plate_thickness_ratio * sd[1];
-  }
+  bool is_plate(const std::array<double, 3>& sd) const { return detail::is_plate(sd, opt_.plate_thickness_ratio); }
   // < 0 when the cut between a and b is justified, else how clearly it is not (higher first).
   double unjustified_score(int a, int b, const Cut& cut) const;
   void merge(int victim, int target);
 
   const CutJustificationInput& in_;
   const CutJustificationOptions& opt_;
-  std::vector<Moments> moments_;
+  std::vector<detail::VoxelMoments> moments_;
   std::vector<std::vector<int>> svs_;
   std::vector<int> cycle_of_part_;
   std::map<std::pair<int, int>, Cut> cuts_;
@@ -231,7 +190,7 @@ void CutJustifier::measure() {
   }
   merged_into_.resize(np);
   for (int p = 0; p < np; ++p) merged_into_[p] = p;
-  moments_.assign(np, Moments{});
+  moments_.assign(np, detail::VoxelMoments{});
   static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   for (std::size_t c = 0; c < g.size(); ++c) {
     const int a = lab[c];
@@ -302,7 +261,7 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
     // plate meets a part that is not one (a wing on a body, a leg under a top) or another
     // plate at an angle (a seat and its back): the thickness or the plane changes sharply,
     // whatever Radius(K) says (on a plate it measures the width of the strip an SV sees).
-    Moments u = moments_[a];
+    detail::VoxelMoments u = moments_[a];
     u.add(moments_[b]);
     const auto su = u.principal_sd();
     const double thickest = std::max(plate_a ? sa[2] : 0.0, plate_b ? sb[2] : 0.0);

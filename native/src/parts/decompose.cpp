@@ -50,6 +50,7 @@
 #include <numeric>
 
 #include "detail/shortest_paths.h"
+#include "detail/voxel_moments.h"
 #include "skelform/core/errors.h"
 
 namespace skelform {
@@ -712,9 +713,22 @@ void Decomposer::split_turning_points() {
 // min_split_svs (at least 3) SVs; each piece cut off is searched again.
 void Decomposer::split_radius_steps() {
   if (!opt_.split_at_radius_steps) return;
+  // Voxel moments per SV (of the voxels that see it): a part that is clearly a plate (thinnest
+  // spread at most step_plate_ratio x the middle one) is not cut, as Radius(K) on a plate
+  // measures the width of the strip an SV sees (a tapering wing), not a thickness. Stricter
+  // than plate_thickness_ratio: a table top's quarter with its leg still has to be cut.
+  std::vector<detail::VoxelMoments> sv_moments(n_);
+  const GridGeometry& g = solid_.geometry;
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    const int s = solid_.cells[c] ? (*voxel_sv_ptr_)[c] : -1;
+    if (s >= 0) sv_moments[s].add(g.voxel(c));
+  }
   for (int p = 0; p < int(parts_.size()); ++p) {
     progress_.check_cancel();
     const auto& pl = parts_[p].polyline;
+    detail::VoxelMoments m;
+    for (int s : pl) m.add(sv_moments[s]);
+    if (detail::is_plate(m.principal_sd(), opt_.step_plate_ratio)) continue;
     if (pl.size() >= 4 && pl.front() == pl.back() && parts_[p].is_base)
       split_closed_polyline(p);
     else

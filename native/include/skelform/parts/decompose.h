@@ -32,6 +32,7 @@ struct DecompositionOptions {
   // Shapes other than limbs (parts/cut_justification.h, docs/algorithms.md "Cut justification"):
   bool split_at_radius_steps = true;     // cut a part's skeleton where its radius steps (a leg under a table top, a handle off a loop)
   double radius_step_ratio = 2.0;        // ... by at least this factor between the runs on either side
+  double step_plate_ratio = 0.25;        // ... unless the part is a plate this thin (thinnest spread / middle one)
   bool merge_unjustified_cuts = true;    // merge neighbours whose cut has neither a radius change, a crease nor a loop behind it
   double cut_radius_ratio = 0.7;         // a cut is justified when the thinner side is below this x the thicker side's radius
   double crease_concavity = 0.08;        // a surface voxel is in a concave crease this far above the median integral-volume fraction
