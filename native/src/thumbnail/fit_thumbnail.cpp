@@ -241,7 +241,10 @@ void keep_rings_inside_part_box(PartState& st) {
   const PartFrame& f = st.shape->frame;
   const std::size_t n = st.slices.size(), R = st.rings.size();
   if (n == 0 || R == 0 || !std::isfinite(st.box_margin)) return;
-  auto [lo, hi] = part_slice_box(st);
+  // Not a structured binding: C++17 lambdas cannot capture those (clang refuses; the fuzz build).
+  std::array<std::array<double, 3>, 2> box = part_slice_box(st);
+  std::array<double, 3>& lo = box[0];
+  std::array<double, 3>& hi = box[1];
   for (std::size_t i = 0; i < 3; ++i) {
     lo[i] -= st.box_margin;
     hi[i] += st.box_margin;
