@@ -23,23 +23,16 @@ struct Cut {
   double rim_creased = 0;  // rim voxels at least as concave as the crease threshold
 
   void add(const Cut& o) {
-    rim_creased += o.rim_creased;
     count += o.count;
     for (int a = 0; a < 3; ++a) sum[a] += o.sum[a];
     rim_count += o.rim_count;
+    rim_creased += o.rim_creased;
   }
   std::array<double, 3> centroid() const { return {sum[0] / count, sum[1] / count, sum[2] / count}; }
   // Share of the surface voxels on the cut that lie in a concave crease; no surface voxel on
   // the cut (a cut through the interior only): no evidence of a crease.
   double creased_share() const { return rim_count > 0 ? rim_creased / rim_count : 0.0; }
 };
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // Per SV: the id of its 2-edge-connected component of the SV graph when that has at least
 // min_svs SVs (it lies on a skeleton cycle), else -1. Bridges by an iterative depth-first
@@ -114,7 +107,6 @@ class CutJustifier {
     if (np < 2) return {};
     measure();
     std::vector<PartMerge> merges;
-    std::vector<char> alive(np, 1);
     for (;;) {
       // The most clearly unjustified cut: highest radius ratio, then the lowest pair.
       double best_score = -1;
@@ -131,7 +123,6 @@ class CutJustifier {
       int target = a, victim = b;
       if (b == in_.keep_part || (a != in_.keep_part && moments_[b].n > moments_[a].n)) std::swap(target, victim);
       merge(victim, target);
-      alive[victim] = 0;
       merges.push_back({victim, target});
     }
     return merges;
@@ -175,18 +166,23 @@ void CutJustifier::measure() {
     for (int y = -r; y <= r; ++y)
       for (int x = -r; x <= r; ++x)
         if (double(x * x + y * y + z * z) <= r2) ball_.push_back({x, y, z});
+  // The surface test once per voxel: the median below and the cut rims both need it.
+  std::vector<char> on_surface(g.size(), 0);
+  std::vector<std::size_t> surface;
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (lab[c] >= 0 && is_surface_voxel(solid, g.voxel(c))) {
+      on_surface[c] = 1;
+      surface.push_back(c);
+    }
   // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
   // radius, where voxel centres sit): it is taken as the median over the model's surface
   // voxels (most of a surface is locally flat), sampled to at most 20000 voxels, and a crease
   // is crease_concavity above it.
   {
-    std::vector<std::size_t> surface;
-    for (std::size_t c = 0; c < g.size(); ++c)
-      if (lab[c] >= 0 && is_surface_voxel(solid, g.voxel(c))) surface.push_back(c);
     const std::size_t stride = std::max<std::size_t>(1, surface.size() / 20000);
     std::vector<double> fractions;
     for (std::size_t i = 0; i < surface.size(); i += stride) fractions.push_back(concavity_at(g.voxel(surface[i])));
-    crease_threshold_ = median_of(fractions) + opt_.crease_concavity;
+    crease_threshold_ = detail::median_of(fractions) + opt_.crease_concavity;
   }
   merged_into_.resize(np);
   for (int p = 0; p < np; ++p) merged_into_[p] = p;
@@ -207,7 +203,7 @@ void CutJustifier::measure() {
       others[no++] = b;
     }
     if (no == 0) continue;
-    const bool rim = is_surface_voxel(solid, v);
+    const bool rim = on_surface[c] != 0;
     const double conc = rim ? concavity_at(v) : 0.0;
     for (int i = 0; i < no; ++i) {
       Cut& cut = cuts_[{std::min(a, others[i]), std::max(a, others[i])}];
@@ -247,7 +243,7 @@ double CutJustifier::radius_near(int part, const Cut& cut) const {
   const std::size_t take = std::min(by_distance.size(), std::max<std::size_t>(3, (by_distance.size() + 1) / 2));
   std::vector<double> radii;
   for (std::size_t i = 0; i < take; ++i) radii.push_back((*in_.sv_radius)[by_distance[i].second]);
-  return median_of(radii);
+  return detail::median_of(radii);
 }
 
 double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {

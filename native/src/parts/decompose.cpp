@@ -77,13 +77,6 @@ std::array<double, 3> vsub(const Voxel& a, const Voxel& b) {
   return {double(a[0] - b[0]), double(a[1] - b[1]), double(a[2] - b[2])};
 }
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 struct Part {
   std::vector<int> polyline;       // protruding parts: ordered SVs (outward from the parent)
   std::vector<int> turning;        // positions in polyline of turning points
@@ -408,7 +401,7 @@ int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>&
       if (d[i] > hi) outside.push_back(r[i]);
     if (outside.empty())
       for (int i = 1; i <= m; ++i) outside.push_back(r[i]);
-    if (child_radius_out) *child_radius_out = median_of(outside);
+    if (child_radius_out) *child_radius_out = detail::median_of(outside);
   }
   // Radius jump at i: Radius(K_i) exceeds the radius just outward of it by radius_jump_ratio
   // (and by at least min_radius_jump voxels, above the digitisation noise).
@@ -416,7 +409,7 @@ int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>&
     if (i >= m) return false;
     std::vector<double> w;
     for (int t = i + 1; t <= std::min(m, i + 3); ++t) w.push_back(r[t]);
-    const double ref = median_of(w);
+    const double ref = detail::median_of(w);
     return r[i] >= (1.0 + opt_.radius_jump_ratio) * ref && r[i] - ref >= opt_.min_radius_jump;
   };
   if (mode == Mode::Merge) {
@@ -654,7 +647,7 @@ void Decomposer::split_turning_points() {
   auto median_radius = [&](const std::vector<int>& svs) {
     std::vector<double> r;
     for (int s : svs) r.push_back(radius_[s]);
-    return median_of(r);
+    return detail::median_of(r);
   };
   for (int p = 0; p < np; ++p) {
     if (parts_[p].is_base) continue;
@@ -747,7 +740,7 @@ int Decomposer::split_open_polyline(int p) {
   auto run_median = [&](int from, int to) {
     std::vector<double> r;
     for (int i = from; i < to; ++i) r.push_back(radius_[pl[i]]);
-    return median_of(r);
+    return detail::median_of(r);
   };
   int best = -1;
   double best_ratio = opt_.radius_step_ratio;
@@ -796,7 +789,7 @@ void Decomposer::split_closed_polyline(int p) {
   for (int i = 0; i < len; ++i) {
     std::vector<double> r;
     for (int k = -w / 2; k <= w / 2; ++k) r.push_back(radius_[loop[((i + k) % len + len) % len]]);
-    smooth[i] = median_of(r);
+    smooth[i] = detail::median_of(r);
   }
   const double hi = *std::max_element(smooth.begin(), smooth.end());
   const double lo = *std::min_element(smooth.begin(), smooth.end());
@@ -953,13 +946,11 @@ void Decomposer::merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell
   in.sv_adjacency = &adj_;
   in.keep_part = main_base >= 0 ? merges.find(main_base) : -1;
   in.part_parent.assign(np, -1);
-  for (int p = 0; p < np; ++p)
-    if (merges.find(p) == p)
-      for (int q = 0; q < np; ++q)  // the pieces merged into p bring their parents
-        if (merges.find(q) == p && parts_[q].parent >= 0) {
-          const int par = merges.find(parts_[q].parent);
-          if (par != p) in.part_parent[p] = par;
-        }
+  for (int q = 0; q < np; ++q) {  // the pieces merged into a part bring their parents
+    if (parts_[q].parent < 0) continue;
+    const int p = merges.find(q), par = merges.find(parts_[q].parent);
+    if (par != p) in.part_parent[p] = par;
+  }
   CutJustificationOptions co;
   co.cut_radius_ratio = opt_.cut_radius_ratio;
   co.crease_concavity = opt_.crease_concavity;

@@ -1,17 +1,27 @@
-// Private helper of the parts family: voxel moments of a part (count, first and second
-// moments; additive, so a merged part's are the sums of its pieces') and the spreads along
-// their principal axes, which tell a plate (thin in one direction) from a tube or a body.
+// Private helper of the parts family: the statistics both the walk (decompose.cpp) and the cut
+// justification use. Voxel moments of a part (count, first and second moments; additive, so a
+// merged part's are the sums of its pieces') and the spreads along their principal axes, which
+// tell a plate (thin in one direction) from a tube or a body; the median of a sample.
 #pragma once
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "skelform/voxel/voxel_grid.h"
 
 namespace skelform {
 namespace detail {
+
+// Median (mean of the middle two for an even count); 0 for an empty sample.
+inline double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
 
 struct VoxelMoments {
   double n = 0;
