@@ -72,11 +72,11 @@ def cactus():
 
 
 class Segmented:
-    def __init__(self, solid):
+    def __init__(self, solid, **options):
         padded = np.pad(solid.astype(np.float32), 2)
         verts, faces, _, _ = measure.marching_cubes(padded, 0.5)
         verts -= 2.0  # back to lattice coordinates
-        self.result = api.decompose(verts.astype(np.float64), faces.astype(np.int64))
+        self.result = api.decompose(verts.astype(np.float64), faces.astype(np.int64), **options)
         self.centres = verts[faces].mean(axis=1)
         self.labels = np.asarray(self.result.triangle_labels)
         self.num_parts = self.result.num_parts
@@ -148,8 +148,5 @@ def test_cactus_arms_are_parts_of_their_own(segmented):
 
 def test_rules_off_give_the_walks_cuts(segmented):
     # The rules are what merge the table top: without them it comes in pieces.
-    padded = np.pad(table().astype(np.float32), 2)
-    verts, faces, _, _ = measure.marching_cubes(padded, 0.5)
-    plain = api.decompose(verts.astype(np.float64), faces.astype(np.int64), merge_unjustified_cuts=False,
-                          split_at_radius_steps=False)
+    plain = Segmented(table(), merge_unjustified_cuts=False, split_at_radius_steps=False)
     assert plain.num_parts > segmented(table).num_parts
