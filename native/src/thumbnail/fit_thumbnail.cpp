@@ -75,6 +75,8 @@ struct PartState {
   // How far a least-squares ring may leave the part's box (keep_rings_inside_part_box);
   // infinite = not checked (set by fit_thumbnail).
   double box_margin = std::numeric_limits<double>::infinity();
+  // part_slice_box widened by box_margin (set_box_margins; the slices do not change after).
+  std::array<std::array<double, 3>, 2> box{};
 };
 
 // Radius of the ellipse (semi-axes a along y, b along z) in the direction (dy, dz), |(dy, dz)| = rho.
@@ -226,7 +228,8 @@ std::array<std::array<double, 3>, 2> part_slice_box(const PartState& st) {
 // a chair's back — stood out of the part, up to 0.13 of the model's diagonal beyond the model's
 // bounding box at 7 d-cylinders. The part's box is the world bounding box of its slices'
 // ellipses (part_slice_box; every slice ellipse lies within its own samples' box,
-// part_slices.cpp), widened by st.box_margin. A ring whose world box leaves it:
+// part_slices.cpp), widened by st.box_margin: st.box, computed once by set_box_margins rather
+// than at every split. A ring whose world box leaves it:
 //  1. its centre moves towards its slice's measured centre (inside) until it is inside;
 //  2. an end ring moves inwards along the axis, by at most a quarter of its d-cylinder, until
 //     its box fits (a flat cap tilted against the world axes at a part's tip pokes out: moving
@@ -242,13 +245,8 @@ void keep_rings_inside_part_box(PartState& st) {
   const std::size_t n = st.slices.size(), R = st.rings.size();
   if (n == 0 || R == 0 || !std::isfinite(st.box_margin)) return;
   // Not a structured binding: C++17 lambdas cannot capture those (clang refuses; the fuzz build).
-  std::array<std::array<double, 3>, 2> box = part_slice_box(st);
-  std::array<double, 3>& lo = box[0];
-  std::array<double, 3>& hi = box[1];
-  for (std::size_t i = 0; i < 3; ++i) {
-    lo[i] -= st.box_margin;
-    hi[i] += st.box_margin;
-  }
+  const std::array<double, 3>& lo = st.box[0];
+  const std::array<double, 3>& hi = st.box[1];
   auto inside = [&](const std::array<double, 3>& c) {
     for (std::size_t i = 0; i < 3; ++i)
       if (c[i] < lo[i] - 1e-12 || c[i] > hi[i] + 1e-12) return false;
@@ -604,18 +602,24 @@ void set_box_margins(const std::vector<PartState*>& parts) {
   std::array<double, 3> lo{}, hi{};
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
-  for (const PartState* st : parts) {
-    const auto box = part_slice_box(*st);
+  for (PartState* st : parts) {
+    st->box = part_slice_box(*st);
     for (std::size_t i = 0; i < 3; ++i) {
-      lo[i] = std::min(lo[i], box[0][i]);
-      hi[i] = std::max(hi[i], box[1][i]);
+      lo[i] = std::min(lo[i], st->box[0][i]);
+      hi[i] = std::max(hi[i], st->box[1][i]);
     }
   }
   double d2 = 0.0;
   for (std::size_t i = 0; i < 3; ++i)
     if (hi[i] >= lo[i]) d2 += (hi[i] - lo[i]) * (hi[i] - lo[i]);
   const double margin = kBoxMargin * std::sqrt(d2);
-  for (PartState* st : parts) st->box_margin = std::isfinite(margin) ? margin : std::numeric_limits<double>::infinity();
+  for (PartState* st : parts) {
+    st->box_margin = std::isfinite(margin) ? margin : std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < 3; ++i) {
+      st->box[0][i] -= st->box_margin;
+      st->box[1][i] += st->box_margin;
+    }
+  }
 }
 
 // Rings solved in `mode`, then the distortion of every slice against its d-cylinder.
