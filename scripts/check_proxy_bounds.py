@@ -46,10 +46,11 @@ def model_excess(path, budgets, resolution):
     vertices, offsets, indices = api.read_mesh(path)
     result = api.decompose(vertices, (offsets, indices), resolution=resolution)
     shape = thumbnail.shape_from_decomposition(result)
+    source = np.asarray(vertices, np.float64)  # converted once, not at every budget
     out = {}
     for b in budgets:
         mesh = thumbnail.thumbnail_mesh(thumbnail.fit(shape, b))
-        out[b] = bbox_excess(np.asarray(vertices, np.float64), mesh["vertices"])
+        out[b] = bbox_excess(source, mesh["vertices"])
     return out
 
 
