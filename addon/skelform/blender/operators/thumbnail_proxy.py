@@ -22,7 +22,7 @@ from ...core.errors import BatchError
 from ...core.mesh import MeshData
 from ...core.pipeline import N_SEG, compute_proxy  # noqa: F401 - compute_proxy: the worker-thread half
 from .. import mesh_io, proxy
-from ..common import (ModalJobMixin, budget_property, draw_weights, link_like, no_source_message, normalised_weights,
+from ..common import (ModalJobMixin, budget_property, draw_weights, no_source_message, normalised_weights,
                       poll_objects, redraw_areas, resolution_property, source_meshes, take_panel_settings,
                       warn_open_surface, weights_property)
 
