@@ -51,7 +51,7 @@ class SKELFORM_PT_proxy_objects(bpy.types.Panel):
         # One full-width button per kind: the sidebar is narrow, and three in a row cut their
         # labels off at its default width.
         col = layout.column(align=True)
-        for what, label in (("SOURCES", "Sources"), ("PROXIES", "Proxies"), ("HULLS", "Collision Hulls")):
+        for what, label, _ in proxy_objects.VISIBILITY_TARGETS:
             obs = proxy_link.visibility_targets(view_layer, what)
             shown = any(not o.hide_get(view_layer=view_layer) for o in obs)
             text = f"{label} ({len(obs)} {'shown' if shown else 'hidden'})" if obs else f"{label} (none)"
