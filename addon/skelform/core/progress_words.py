@@ -81,10 +81,6 @@ class OverallProgress:
         value = self._start[self._index] + self._span[self._index] * f
         self.fraction = max(self.fraction, min(1.0, value))
 
-    def finish(self):
-        self._index = len(self._names) - 1
-        self.fraction = 1.0
-
 
 class RunProgress:
     """Several objects in one run: object ``index`` of ``count`` gets an equal share of the
