@@ -44,6 +44,12 @@ def follow_parent_visibility(view_layer):
 
 @persistent
 def _on_depsgraph_update(scene, depsgraph=None):
+    # Hiding or showing an object (H, Alt+H, the Outliner's eye) and adding one tag the scene
+    # (its bases); moving or editing an object tags only that object and its data. Skip those
+    # updates: they come many times a second while the user drags or sculpts, and cannot change
+    # a parent's hidden state.
+    if depsgraph is not None and not depsgraph.id_type_updated("SCENE"):
+        return
     view_layer = getattr(depsgraph, "view_layer", None) or bpy.context.view_layer
     if view_layer is not None:
         follow_parent_visibility(view_layer)
