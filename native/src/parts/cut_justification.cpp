@@ -248,7 +248,8 @@ double CutJustifier::radius_near(int part, const Cut& cut) const {
 
 double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
   if (cycle_of_part_[a] != cycle_of_part_[b]) return -1;  // loop rule
-  if (cut.creased_share() >= opt_.crease_share) return -1;  // crease rule
+  // Crease rule; but see the plates below.
+  const bool creased = cut.creased_share() >= opt_.crease_share;
   const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
   const bool plate_a = is_plate(sa), plate_b = is_plate(sb);
   if (plate_a || plate_b) {
@@ -262,8 +263,15 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
     const auto su = u.principal_sd();
     const double thickest = std::max(plate_a ? sa[2] : 0.0, plate_b ? sb[2] : 0.0);
     const bool flat = is_plate(su) && su[2] <= opt_.plate_union_thickness * thickest;
+    // Two plates whose union is as flat are one plate even where their cut is creased: the
+    // crease is where something else (a leg, a chair's back) joins them along the cut, which
+    // the walk's cuts through a seat follow (measured on PSB Chair: 0.198 -> 0.177 at res 80).
+    // A plate and a part that is not one keep the crease rule: a plier's flat arms would
+    // otherwise all fold into the hinge once it has become a plate.
+    if (creased && !(plate_a && plate_b)) return -1;
     return flat ? 2.0 : -1;  // pieces of one plate: merged before anything else
   }
+  if (creased) return -1;
   if (!walk_cut(a, b)) return -1;
   const double ra = radius_near(a, cut), rb = radius_near(b, cut);
   if (ra <= 0 || rb <= 0) return -1;

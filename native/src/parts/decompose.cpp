@@ -17,8 +17,9 @@
 //    visible SV take the label of their nearest labelled 26-neighbour (breadth-first fill).
 //  - Joint SVs (shared by several groups) count for no group in Eq. 4.5; one base per
 //    skeleton component; the base of the largest component is part 0.
-//  - A base group that runs from a joint to an End-SV is trimmed at a radius jump (a star:
-//    the body is the joint region and every group an arm).
+//  - A base group that runs from a joint to an End-SV is trimmed at a radius jump, or
+//    without one where it leaves the joint's radius (a star: the body is the joint region
+//    and every group an arm).
 //  - Boundary search window: delta1/delta2 are the mean/max radius of the parent SVs that
 //    are nearest to the protruding group's SVs (the base radii where the group attaches).
 //    The lower bound is search_lower_ratio x delta1 - eps, not delta1 - eps: bodies are not
@@ -458,14 +459,19 @@ void Decomposer::process_component(int base_group) {
   // Choice: a base group that runs from a joint out to an End-SV may be the body plus one
   // limb (a star: every group is an arm and the body is the joint region). When the radius
   // jumps along it (searched as for a limb against the joint alone), the part beyond the
-  // jump is a protruding part; without a jump the whole group is the body.
+  // jump is a protruding part (without one, see below).
   if (bsv.size() >= 3 && bsv.front() != bsv.back()) {
     const bool front_joint = groups_of_sv_[bsv.front()].size() > 1, back_joint = groups_of_sv_[bsv.back()].size() > 1;
     if (front_joint != back_joint) {
       const int j = front_joint ? bsv.front() : bsv.back();
       std::vector<int> k = oriented(base_group, j);
       const int m = int(k.size()) - 1;
-      const int b = find_boundary(k, {j}, Mode::JumpOnly, -1, nullptr, nullptr);
+      int b = find_boundary(k, {j}, Mode::JumpOnly, -1, nullptr, nullptr);
+      // Choice: without a jump the body ends where the group leaves the joint's own radius
+      // (K_e, as for a limb): a plier's X has no body but its hinge, and every arm is a part.
+      // Where that over-cuts (a long body with a bump near its end), cut justification
+      // merges the pieces back (PSB at res 128: Plier 0.097 -> 0.054, all 0.155 -> 0.151).
+      if (b < 0) b = find_boundary(k, {j}, Mode::Invalidate, -1, nullptr, nullptr);
       if (b >= 0 && b < m) {
         const bool reversed = sk_.groups[base_group].svs.front() != j;
         const int q = int(parts_.size());
