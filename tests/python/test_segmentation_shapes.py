@@ -146,6 +146,20 @@ def test_cactus_arms_are_parts_of_their_own(segmented):
     assert len(arms) == 2 and not arms & trunk
 
 
+def test_cactus_trunk_is_whole(segmented):
+    # The arms' concave roots lie on the rims of the walk's trunk cuts (about 31 % of their
+    # surface voxels creased), but only on a sector of each: the trunk is one part.
+    s = segmented(cactus)
+    assert len(s.parts_in_box((25, 25, 5), (39, 39, 58))) == 1
+
+
+def test_cactus_trunk_is_cut_without_the_sector_rule(segmented):
+    # The same crease all round would justify the cuts: with the sector rule off the trunk
+    # comes in pieces again.
+    s = Segmented(cactus(), crease_sector_share=0.0)
+    assert len(s.parts_in_box((25, 25, 5), (39, 39, 58))) > 1
+
+
 def test_rules_off_give_the_walks_cuts(segmented):
     # The rules are what merge the table top: without them it comes in pieces.
     plain = Segmented(table(), merge_unjustified_cuts=False, split_at_radius_steps=False)

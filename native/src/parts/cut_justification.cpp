@@ -14,6 +14,10 @@ namespace skelform {
 
 namespace {
 
+// Angular sectors around a cut for the crease's extent (8: 45 degrees each, several rim voxels
+// per sector on a limb of radius 3 voxels).
+constexpr int kCutSectors = 8;
+
 // What is known about the cut between two parts: the voxels on either side of it (each once
 // per side), their centroid, and the concavity of the surface voxels among them.
 struct Cut {
@@ -21,8 +25,12 @@ struct Cut {
   std::array<double, 3> sum{0, 0, 0};
   double rim_count = 0;
   double rim_creased = 0;  // rim voxels at least as concave as the crease threshold
+  detail::VoxelMoments shape;                 // all voxels on the cut: its plane
+  std::vector<std::pair<Voxel, bool>> rim;  // its surface voxels, creased or not
 
   void add(const Cut& o) {
+    shape.add(o.shape);
+    rim.insert(rim.end(), o.rim.begin(), o.rim.end());
     count += o.count;
     for (int a = 0; a < 3; ++a) sum[a] += o.sum[a];
     rim_count += o.rim_count;
@@ -32,6 +40,31 @@ struct Cut {
   // Share of the surface voxels on the cut that lie in a concave crease; no surface voxel on
   // the cut (a cut through the interior only): no evidence of a crease.
   double creased_share() const { return rim_count > 0 ? rim_creased / rim_count : 0.0; }
+  // Share of the angular sectors around the cut's centroid, in the plane of its voxels (the
+  // principal axes of the largest spread), whose rim voxels are mostly creased: how far round
+  // the cut a crease runs.
+  double creased_sectors(int sectors) const {
+    if (rim.empty() || shape.n < 3) return 0.0;
+    const Eigen::Matrix3d axes = shape.principal_axes();
+    const Eigen::Vector3d e1 = axes.col(0), e2 = axes.col(1);
+    const Eigen::Vector3d c(shape.s[0] / shape.n, shape.s[1] / shape.n, shape.s[2] / shape.n);
+    std::vector<int> n(sectors, 0), k(sectors, 0);
+    for (const auto& [v, creased] : rim) {
+      const Eigen::Vector3d d = Eigen::Vector3d(v[0], v[1], v[2]) - c;
+      const double a = std::atan2(d.dot(e2), d.dot(e1));
+      int i = int(std::floor((a + M_PI) / (2 * M_PI) * sectors));
+      i = std::min(sectors - 1, std::max(0, i));
+      ++n[i];
+      k[i] += creased ? 1 : 0;
+    }
+    int used = 0, hit = 0;
+    for (int i = 0; i < sectors; ++i)
+      if (n[i] > 0) {
+        ++used;
+        hit += 2 * k[i] >= n[i] ? 1 : 0;
+      }
+    return used ? double(hit) / used : 0.0;
+  }
 };
 
 // Per SV: the id of its 2-edge-connected component of the SV graph when that has at least
@@ -208,10 +241,12 @@ void CutJustifier::measure() {
     for (int i = 0; i < no; ++i) {
       Cut& cut = cuts_[{std::min(a, others[i]), std::max(a, others[i])}];
       cut.count += 1;
+      cut.shape.add(v);
       for (int k = 0; k < 3; ++k) cut.sum[k] += v[k];
       if (rim) {
         cut.rim_count += 1;
         if (conc >= crease_threshold_) cut.rim_creased += 1;
+        cut.rim.push_back({v, conc >= crease_threshold_});
       }
     }
   }
@@ -248,8 +283,15 @@ double CutJustifier::radius_near(int part, const Cut& cut) const {
 
 double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
   if (cycle_of_part_[a] != cycle_of_part_[b]) return -1;  // loop rule
-  // Crease rule; but see the plates below.
-  const bool creased = cut.creased_share() >= opt_.crease_share;
+  // Crease rule (but see the plates below). A crease that covers only a sector of the cut's
+  // rim, between a part and its walk child of nearly the same thickness, is where a third part
+  // joins next to the cut (a cactus arm's root on the trunk's cuts), not a crease around the
+  // cut: the continuation is merged like a smooth one.
+  bool creased = cut.creased_share() >= opt_.crease_share;
+  if (creased && cut.creased_sectors(kCutSectors) < opt_.crease_sector_share && walk_cut(a, b)) {
+    const double ra = radius_near(a, cut), rb = radius_near(b, cut);
+    if (ra > 0 && rb > 0 && std::min(ra, rb) / std::max(ra, rb) >= opt_.continuation_radius_ratio) creased = false;
+  }
   const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
   const bool plate_a = is_plate(sa), plate_b = is_plate(sb);
   if (plate_a || plate_b) {

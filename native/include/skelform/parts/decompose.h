@@ -39,6 +39,10 @@ struct DecompositionOptions {
   double crease_share = 0.3;             // a cut is justified when this share of its surface voxels is in a crease
   double crease_ball_radius = 3.0;       // voxels: the ball of that fraction
   double plate_thickness_ratio = 0.35;   // a plate: its thinnest spread at most this x its middle one
+  double plate_union_thickness = 1.3;    // two plates are one when their union is at most this x as thick
+  int min_cycle_svs = 8;                 // a skeleton cycle of fewer SVs is noise, not a loop
+  double crease_sector_share = 0.3;      // a crease on less than this share of the cut's 8 sectors is local ...
+  double continuation_radius_ratio = 0.9;  // ... and does not justify a walk cut whose sides are this alike
 };
 
 struct PartDecomposition {

@@ -43,6 +43,24 @@ struct VoxelMoments {
     for (int a = 0; a < 3; ++a) s[a] += o.s[a];
     for (int a = 0; a < 6; ++a) ss[a] += o.ss[a];
   }
+  Eigen::Matrix3d covariance() const {
+    const double mx = s[0] / n, my = s[1] / n, mz = s[2] / n;
+    Eigen::Matrix3d c;
+    c(0, 0) = ss[0] / n - mx * mx;
+    c(1, 1) = ss[1] / n - my * my;
+    c(2, 2) = ss[2] / n - mz * mz;
+    c(0, 1) = c(1, 0) = ss[3] / n - mx * my;
+    c(0, 2) = c(2, 0) = ss[4] / n - mx * mz;
+    c(1, 2) = c(2, 1) = ss[5] / n - my * mz;
+    return c;
+  }
+  // Principal axes as columns, largest spread first.
+  Eigen::Matrix3d principal_axes() const {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(covariance());
+    Eigen::Matrix3d a;
+    for (int i = 0; i < 3; ++i) a.col(i) = es.eigenvectors().col(2 - i);
+    return a;
+  }
   // Standard deviations along the principal axes, largest first.
   std::array<double, 3> principal_sd() const {
     if (n < 2) return {0, 0, 0};
