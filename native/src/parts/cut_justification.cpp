@@ -282,7 +282,11 @@ double CutJustifier::radius_near(int part, const Cut& cut) const {
 }
 
 double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
-  if (cycle_of_part_[a] != cycle_of_part_[b]) return -1;  // loop rule
+  // Loop rule: the sides lie on different skeleton cycles (or one on a cycle, one not). Checked
+  // with the plates below when both sides are plates: a plate's curve skeleton often closes
+  // loops inside the plate (a seat's skeleton runs round through its legs and back), which
+  // say nothing about handles (PSB Chair 0.177 -> 0.123 at res 80, 0.160 -> 0.115 at 128).
+  const bool other_loop = cycle_of_part_[a] != cycle_of_part_[b];
   // Crease rule (but see the plates below). A crease that covers only a sector of the cut's
   // rim, between a part and its walk child of nearly the same thickness, is where a third part
   // joins next to the cut (a cactus arm's root on the trunk's cuts), not a crease around the
@@ -305,15 +309,16 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
     const auto su = u.principal_sd();
     const double thickest = std::max(plate_a ? sa[2] : 0.0, plate_b ? sb[2] : 0.0);
     const bool flat = is_plate(su) && su[2] <= opt_.plate_union_thickness * thickest;
-    // Two plates whose union is as flat are one plate even where their cut is creased: the
-    // crease is where something else (a leg, a chair's back) joins them along the cut, which
-    // the walk's cuts through a seat follow (measured on PSB Chair: 0.198 -> 0.177 at res 80).
-    // A plate and a part that is not one keep the crease rule: a plier's flat arms would
-    // otherwise all fold into the hinge once it has become a plate.
-    if (creased && !(plate_a && plate_b)) return -1;
+    // Two plates whose union is as flat are one plate even where their cut is creased (or
+    // their skeletons lie on different cycles): the crease is where something else (a leg, a
+    // chair's back) joins them along the cut, which the walk's cuts through a seat follow
+    // (measured on PSB Chair: 0.198 -> 0.177 at res 80). A plate and a part that is not one
+    // keep the crease and loop rules: a plier's flat arms would otherwise all fold into the
+    // hinge once it has become a plate.
+    if ((creased || other_loop) && !(plate_a && plate_b)) return -1;
     return flat ? 2.0 : -1;  // pieces of one plate: merged before anything else
   }
-  if (creased) return -1;
+  if (creased || other_loop) return -1;
   if (!walk_cut(a, b)) return -1;
   const double ra = radius_near(a, cut), rb = radius_near(b, cut);
   if (ra <= 0 || rb <= 0) return -1;
