@@ -471,7 +471,13 @@ void Decomposer::process_component(int base_group) {
       // (K_e, as for a limb): a plier's X has no body but its hinge, and every arm is a part.
       // Where that over-cuts (a long body with a bump near its end), cut justification
       // merges the pieces back (PSB at res 128: Plier 0.097 -> 0.054, all 0.155 -> 0.151).
-      if (b < 0) b = find_boundary(k, {j}, Mode::Invalidate, -1, nullptr, nullptr);
+      if (b < 0) {
+        // ... unless the group thickens outward: then the body lies at its far end (an
+        // octopus's head beyond the joint where a tentacle leaves) and the group is all body.
+        std::vector<double> outer;
+        for (int i = m - std::max(2, m / 4); i <= m; ++i) outer.push_back(radius_[k[i]]);
+        if (detail::median_of(outer) <= radius_[j]) b = find_boundary(k, {j}, Mode::Invalidate, -1, nullptr, nullptr);
+      }
       if (b >= 0 && b < m) {
         const bool reversed = sk_.groups[base_group].svs.front() != j;
         const int q = int(parts_.size());
