@@ -477,6 +477,16 @@ void Decomposer::process_component(int base_group) {
         std::vector<double> outer;
         for (int i = m - std::max(2, m / 4); i <= m; ++i) outer.push_back(radius_[k[i]]);
         if (detail::median_of(outer) <= radius_[j]) b = find_boundary(k, {j}, Mode::Invalidate, -1, nullptr, nullptr);
+        // Nor where the group carries on at the joint's own thickness past K_e (0.9 to 1.25 x
+        // over the next 5 SVs): a uniform body with limbs off its side, like a bird's body
+        // beyond its wings' joint (Bird 0.133 -> 0.129 at res 80). A group that gets thinner
+        // (a plier's arm) or much thicker (through a table top) is still cut.
+        if (b >= 0 && b < m) {
+          std::vector<double> next;
+          for (int i = b + 1; i <= std::min(m, b + 5); ++i) next.push_back(radius_[k[i]]);
+          const double carried = detail::median_of(next) / std::max(1e-9, radius_[j]);
+          if (carried >= 0.9 && carried <= 1.25) b = -1;
+        }
       }
       if (b >= 0 && b < m) {
         const bool reversed = sk_.groups[base_group].svs.front() != j;
