@@ -120,10 +120,8 @@ constexpr const char* plate_union_thickness =
     "two plates side by side are one plate when their union is at most this x as thick as the thicker";
 constexpr const char* min_cycle_svs =
     "a skeleton cycle (a handle, a ring) needs at least this many skeleton voxels to count as a loop";
-constexpr const char* crease_sector_share =
-    "a crease that covers less than this share of the 8 angular sectors round a cut is local (a third part joins there)";
-constexpr const char* continuation_radius_ratio =
-    "a local crease does not justify a cut between a part and its continuation when their radii are at least this alike";
+constexpr const char* crease_min_sectors =
+    "a crease justifies a cut only when at least this many of the 8 angular sectors round it have most of their surface voxels creased (0: off)";
 constexpr const char* kClass =
     "Stage 6 (part decomposition, §4.4).";
 }  // namespace decomposition_options

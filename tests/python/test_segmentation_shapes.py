@@ -148,15 +148,15 @@ def test_cactus_arms_are_parts_of_their_own(segmented):
 
 def test_cactus_trunk_is_whole(segmented):
     # The arms' concave roots lie on the rims of the walk's trunk cuts (about 31 % of their
-    # surface voxels creased), but only on a sector of each: the trunk is one part.
+    # surface voxels creased), but no sector round those cuts is mostly creased: the trunk is
+    # one part.
     s = segmented(cactus)
     assert len(s.parts_in_box((25, 25, 5), (39, 39, 58))) == 1
 
 
-def test_cactus_trunk_is_cut_without_the_sector_rule(segmented):
-    # The same crease all round would justify the cuts: with the sector rule off the trunk
-    # comes in pieces again.
-    s = Segmented(cactus(), crease_sector_share=0.0)
+def test_cactus_trunk_is_cut_when_any_crease_counts(segmented):
+    # Counting the creased share alone, those cuts are justified: the trunk comes in pieces.
+    s = Segmented(cactus(), crease_min_sectors=0)
     assert len(s.parts_in_box((25, 25, 5), (39, 39, 58))) > 1
 
 

@@ -287,15 +287,12 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
   // loops inside the plate (a seat's skeleton runs round through its legs and back), which
   // say nothing about handles (PSB Chair 0.177 -> 0.123 at res 80, 0.160 -> 0.115 at 128).
   const bool other_loop = cycle_of_part_[a] != cycle_of_part_[b];
-  // Crease rule (but see the plates below). A crease that covers only a sector of the cut's
-  // rim, between a part and its walk child of nearly the same thickness, is where a third part
-  // joins next to the cut (a cactus arm's root on the trunk's cuts), not a crease around the
-  // cut: the continuation is merged like a smooth one.
-  bool creased = cut.creased_share() >= opt_.crease_share;
-  if (creased && cut.creased_sectors(kCutSectors) < opt_.crease_sector_share && walk_cut(a, b)) {
-    const double ra = radius_near(a, cut), rb = radius_near(b, cut);
-    if (ra > 0 && rb > 0 && std::min(ra, rb) / std::max(ra, rb) >= opt_.continuation_radius_ratio) creased = false;
-  }
+  // Crease rule (but see the plates below). Choice: creased voxels scattered thinly round the
+  // rim, with fewer than crease_min_sectors of the 8 sectors round the cut mostly creased, are
+  // surface relief (knuckles, muscles) or the root of a third part next to the cut (a cactus
+  // arm's root on the trunk's cuts), not a crease line along the cut.
+  const bool creased = cut.creased_share() >= opt_.crease_share &&
+                       cut.creased_sectors(kCutSectors) * kCutSectors >= opt_.crease_min_sectors - 1e-9;
   const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
   const bool plate_a = is_plate(sa), plate_b = is_plate(sb);
   if (plate_a || plate_b) {

@@ -981,8 +981,7 @@ void Decomposer::merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell
   co.plate_thickness_ratio = opt_.plate_thickness_ratio;
   co.plate_union_thickness = opt_.plate_union_thickness;
   co.min_cycle_svs = opt_.min_cycle_svs;
-  co.crease_sector_share = opt_.crease_sector_share;
-  co.continuation_radius_ratio = opt_.continuation_radius_ratio;
+  co.crease_min_sectors = opt_.crease_min_sectors;
   for (const PartMerge& m : plan_unjustified_cut_merges(in, co)) merges.merge_into(m.victim, m.target);
 }
 

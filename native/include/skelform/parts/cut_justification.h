@@ -46,8 +46,7 @@ struct CutJustificationOptions {
   double plate_thickness_ratio = 0.35;
   double plate_union_thickness = 1.3;  // union's thickness at most this x the thicker plate's
   int min_cycle_svs = 8;               // a skeleton cycle shorter than this is noise, not a loop
-  double crease_sector_share = 0.3;    // a crease on fewer of the 8 sectors round the cut is local
-  double continuation_radius_ratio = 0.9;  // a local crease does not justify a walk cut this alike
+  int crease_min_sectors = 1;          // of the 8 sectors round a cut, mostly creased, for a crease
 };
 
 struct CutJustificationInput {

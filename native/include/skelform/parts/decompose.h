@@ -41,8 +41,7 @@ struct DecompositionOptions {
   double plate_thickness_ratio = 0.35;   // a plate: its thinnest spread at most this x its middle one
   double plate_union_thickness = 1.3;    // two plates are one when their union is at most this x as thick
   int min_cycle_svs = 8;                 // a skeleton cycle of fewer SVs is noise, not a loop
-  double crease_sector_share = 0.3;      // a crease on less than this share of the cut's 8 sectors is local ...
-  double continuation_radius_ratio = 0.9;  // ... and does not justify a walk cut whose sides are this alike
+  int crease_min_sectors = 1;            // a crease also makes this many of 8 sectors round the cut mostly creased
 };
 
 struct PartDecomposition {
