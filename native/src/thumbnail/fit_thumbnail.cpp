@@ -63,6 +63,16 @@ double slice_component(const SliceGeom& g, int component) {
   return component == 0 ? g.a : component == 1 ? g.b : component == 2 ? g.cy : g.cz;
 }
 
+// A free end of a part (joined to no other part of the thumbnail) whose measured cross-sections
+// shrink towards it: a head's crown, a finger tip, a foot (docs/thumbnails.md, "Rounded free
+// ends"). cap_length is the distance along X from the end to the cap's shoulder (the widest slice
+// of the run of growing slices that starts at the end); tip_alpha / tip_beta bound the end ring.
+struct RoundedEnd {
+  bool rounded = false;
+  double cap_length = 0.0;
+  double tip_alpha = 0.0, tip_beta = 0.0;
+};
+
 struct PartState {
   const PartShape* shape = nullptr;
   std::vector<SliceGeom> slices;
@@ -77,6 +87,8 @@ struct PartState {
   double box_margin = std::numeric_limits<double>::infinity();
   // part_slice_box widened by box_margin (set_box_margins; the slices do not change after).
   std::array<std::array<double, 3>, 2> box{};
+  // Per end (0 = x_min, 1 = x_max): a rounded free end and its tip ring (find_rounded_free_ends).
+  std::array<RoundedEnd, 2> ends{};
 };
 
 // Radius of the ellipse (semi-axes a along y, b along z) in the direction (dy, dz), |(dy, dz)| = rho.
@@ -106,6 +118,70 @@ const std::vector<std::array<double, 2>>& sector_directions(int K) {
 
 void keep_rings_inside_part_box(PartState& st);  // below
 
+// Least-squares rings are bounded by the slices they span: the piecewise-linear fit of a
+// plateau between two narrow ends (a tent through a flat run of slices) overshoots it in the
+// middle. The quadruped's shoulder patch — a small part whose surface is one open sheet, so its
+// slice ellipses are flat lenses 0.08 wide — got a middle ring 0.12 wide at 20 d-cylinders, a
+// fin beside the neck's base. A ring may exceed the widest slice of its two d-cylinders by
+// kMaxOvershoot (a rounded part's middle ring wants ~1.1: a sphere's best two-frustum fit).
+// Measured (32 models, docs/thumbnails.md "Rounded free ends"): 1.0 costs IoU 0.005 at 20,
+// 1.1 and 1.2 change nothing measurable.
+constexpr double kMaxOvershoot = 1.1;
+
+// A rounded free end's ring is pinned to its tip size only when its d-cylinder is about the
+// cap's length (the neighbour ring sits at or near the cap's shoulder), so the last segment
+// is the cap: then a small far ring reads as a round end. A longer end segment (a whole head
+// or leg fitted with one d-cylinder) keeps the least-squares ring: pinning it makes a cone of
+// the whole part (docs/thumbnails.md, "Rounded free ends").
+constexpr double kCapSpan = 1.1;
+
+// The piecewise-linear least-squares fit of ring component `axis` (kRingComponents) through the
+// rings of a part: per ring its value in x. pin[e] fixes the value of end ring e (0 = first,
+// 1 = last) to value[e]. Tridiagonal normal equations, Thomas algorithm; false when singular.
+bool solve_ring_component(const PartState& st, int axis, std::array<bool, 2> pin, std::array<double, 2> value,
+                          std::vector<double>& x) {
+  const std::size_t R = st.rings.size();
+  std::vector<double> diag(R, 0.0), off(R, 0.0), rhs(R, 0.0);  // off[k] couples k and k+1
+  for (std::size_t k = 0; k + 1 < R; ++k) {
+    const int ja = st.rings[k], jb = st.rings[k + 1];
+    const double xa = st.ring_x[std::size_t(ja)], xb = st.ring_x[std::size_t(jb)];
+    // Slices ja..jb-1 belong to segment k (the last segment also takes jb).
+    const int last = (k + 2 == R) ? jb : jb - 1;
+    for (int j = ja; j <= last; ++j) {
+      const SliceGeom& g = st.slices[std::size_t(j)];
+      const double t = xb > xa ? std::clamp((g.x - xa) / (xb - xa), 0.0, 1.0) : 0.0;
+      const double r = slice_component(g, axis);
+      diag[k] += (1 - t) * (1 - t);
+      diag[k + 1] += t * t;
+      off[k] += (1 - t) * t;
+      rhs[k] += (1 - t) * r;
+      rhs[k + 1] += t * r;
+    }
+  }
+  // A pinned ring: its row becomes x_k = value, its coupling moves to its neighbour's right side.
+  for (int end = 0; end < 2; ++end) {
+    if (!pin[std::size_t(end)] || R < 2) continue;
+    const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2, o = std::min(k, nb);
+    const double v = value[std::size_t(end)];
+    const bool nb_pinned = (nb == 0 && pin[0]) || (nb == R - 1 && pin[1]);
+    if (!nb_pinned) rhs[nb] -= off[o] * v;
+    off[o] = 0.0;
+    diag[k] = 1.0;
+    rhs[k] = v;
+  }
+  // Thomas algorithm (symmetric tridiagonal, positive definite: every ring has a slice).
+  std::vector<double> c(R, 0.0), d(R, 0.0);
+  for (std::size_t k = 0; k < R; ++k) {
+    const double den = diag[k] - (k ? off[k - 1] * c[k - 1] : 0.0);
+    if (!(std::abs(den) > 1e-300)) return false;
+    c[k] = k + 1 < R ? off[k] / den : 0.0;
+    d[k] = (rhs[k] - (k ? off[k - 1] * d[k - 1] : 0.0)) / den;
+  }
+  x.assign(R, 0.0);
+  for (std::size_t k = R; k-- > 0;) x[k] = d[k] - (k + 1 < R ? c[k] * x[k + 1] : 0.0);
+  return true;
+}
+
 // Ring radii of a part. Measured: the body measurements at the ring slices (§3.2.3.3 as
 // written). LeastSquares: the piecewise-linear radius profile through the rings that best fits
 // every slice of the part (per axis; tridiagonal normal equations, Thomas algorithm), and the
@@ -125,38 +201,31 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
   }
   if (mode == RingRadii::Measured || R < 2 || st.rings.front() == st.rings.back()) return;
   for (int axis = 0; axis < 4; ++axis) {
-    std::vector<double> diag(R, 0.0), off(R, 0.0), rhs(R, 0.0);  // off[k] couples k and k+1
-    for (std::size_t k = 0; k + 1 < R; ++k) {
-      const int ja = st.rings[k], jb = st.rings[k + 1];
-      const double xa = st.ring_x[std::size_t(ja)], xb = st.ring_x[std::size_t(jb)];
-      // Slices ja..jb-1 belong to segment k (the last segment also takes jb).
-      const int last = (k + 2 == R) ? jb : jb - 1;
-      for (int j = ja; j <= last; ++j) {
-        const SliceGeom& g = st.slices[std::size_t(j)];
-        const double t = xb > xa ? std::clamp((g.x - xa) / (xb - xa), 0.0, 1.0) : 0.0;
-        const double r = slice_component(g, axis);
-        diag[k] += (1 - t) * (1 - t);
-        diag[k + 1] += t * t;
-        off[k] += (1 - t) * t;
-        rhs[k] += (1 - t) * r;
-        rhs[k + 1] += t * r;
+    std::vector<double> x;
+    if (!solve_ring_component(st, axis, {false, false}, {0.0, 0.0}, x)) continue;  // keep the measured radii
+    if (axis < 2) {
+      // Rounded free ends: the end ring of a cap-length end segment at most its tip size.
+      std::array<bool, 2> pin{false, false};
+      std::array<double, 2> value{0.0, 0.0};
+      for (int end = 0; end < 2; ++end) {
+        const RoundedEnd& e = st.ends[std::size_t(end)];
+        const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
+        const double tip = axis == 0 ? e.tip_alpha : e.tip_beta;
+        const double span = std::abs(st.ring_pos[k] - st.ring_pos[nb]);
+        if (e.rounded && span <= kCapSpan * e.cap_length && x[k] > tip) {
+          pin[std::size_t(end)] = true;
+          value[std::size_t(end)] = tip;
+        }
+      }
+      if ((pin[0] || pin[1]) && !solve_ring_component(st, axis, pin, value, x)) continue;
+      // No ring wider than kMaxOvershoot times the widest slice of its two d-cylinders.
+      for (std::size_t k = 0; k < R; ++k) {
+        const int j0 = st.rings[k == 0 ? 0 : k - 1], j1 = st.rings[k + 1 < R ? k + 1 : R - 1];
+        double widest = 0.0;
+        for (int j = j0; j <= j1; ++j) widest = std::max(widest, slice_component(st.slices[std::size_t(j)], axis));
+        x[k] = std::min(x[k], kMaxOvershoot * widest);
       }
     }
-    // Thomas algorithm (symmetric tridiagonal, positive definite: every ring has a slice).
-    std::vector<double> c(R, 0.0), d(R, 0.0);
-    bool ok = true;
-    for (std::size_t k = 0; k < R; ++k) {
-      const double den = diag[k] - (k ? off[k - 1] * c[k - 1] : 0.0);
-      if (!(std::abs(den) > 1e-300)) {
-        ok = false;
-        break;
-      }
-      c[k] = k + 1 < R ? off[k] / den : 0.0;
-      d[k] = (rhs[k] - (k ? off[k - 1] * d[k - 1] : 0.0)) / den;
-    }
-    if (!ok) continue;  // keep the measured radii
-    std::vector<double> x(R, 0.0);
-    for (std::size_t k = R; k-- > 0;) x[k] = d[k] - (k + 1 < R ? c[k] * x[k + 1] : 0.0);
     for (std::size_t k = 0; k < R; ++k) st.ring_shapes[k].*kRingComponents[axis] = axis < 2 ? std::max(0.0, x[k]) : x[k];
   }
   // Centres: interior rings stay on the measured skeleton points (the split slices, Fig. 3.6);
@@ -622,6 +691,83 @@ void set_box_margins(const std::vector<PartState*>& parts) {
   }
 }
 
+// Rounded free ends (docs/thumbnails.md, "Rounded free ends"). The slices reach the part's
+// tips (they span the part's samples, part_slices.cpp), but the least-squares end ring of a
+// rounded end is large: a line fitted to a round cap's profile ends at about half its radius
+// (a volume fit wants that), which shows as a flat-topped cone on a head. A free end with a
+// cap gets a bound on its end ring instead (solve_ring_shapes).
+//  * Free: the end's point (the end slice's centre at the part's extent) lies outside every
+//    other kept part's slice ellipses widened by max(2 voxels, half the end slice's radius) —
+//    from the descriptor alone, so a re-fit needs no mesh. A leg's top inside the hip, the
+//    torso's top under the head are joined and keep their rings (the other part covers them).
+//  * Cap: the shoulder is the first slice, walking in from the end over slices that do not
+//    shrink (2 % noise allowed), whose distance from the end reaches its own radius (geometric
+//    mean of its semi-axes): a round cap's shoulder lies one radius in, while on a long taper
+//    (an arm narrowing to the wrist, a tail) the first slice in already qualifies. The end is
+//    rounded when its end slice is at most kRoundedEnd of the shoulder's radius (a flat-ended
+//    leg, a cone's tip are not).
+//  * Tip: kTipFraction of the shoulder's semi-axes, or the end slice's when smaller. Measured
+//    on 32 models (IoU / min-part coverage at 20 d-cylinders, 0.806 / 0.718 before): 0.3 gave
+//    0.805 / 0.716, 0.4 0.806 / 0.717, 0.45 0.806 / 0.717; the best single frustum over a
+//    round cap ends at about 0.56 of its radius (a volume fit), a smaller tip reads rounder.
+constexpr double kRoundedEnd = 0.75;
+constexpr double kTipFraction = 0.4;
+
+bool end_point_joined(const std::array<double, 3>& p, const PartState& other, double margin) {
+  const PartFrame& f = other.shape->frame;
+  double q[3];
+  for (int c = 0; c < 3; ++c) {
+    q[c] = 0.0;
+    for (int r = 0; r < 3; ++r) q[c] += f.rotation[std::size_t(r)][std::size_t(c)] * (p[std::size_t(r)] - f.origin[std::size_t(r)]);
+  }
+  if (other.slices.empty() || q[0] < other.ring_x.front() - margin || q[0] > other.ring_x.back() + margin) return false;
+  std::size_t best = 0;
+  for (std::size_t j = 1; j < other.slices.size(); ++j)
+    if (std::abs(other.slices[j].x - q[0]) < std::abs(other.slices[best].x - q[0])) best = j;
+  const SliceGeom& g = other.slices[best];
+  return std::hypot((q[1] - g.cy) / (g.a + margin), (q[2] - g.cz) / (g.b + margin)) <= 1.0;
+}
+
+void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_size) {
+  for (PartState* st : parts) {
+    st->ends = {};
+    const std::size_t n = st->slices.size();
+    if (n < 3) continue;
+    for (int end = 0; end < 2; ++end) {
+      const std::size_t i0 = end == 0 ? 0 : n - 1;
+      const SliceGeom& e = st->slices[i0];
+      const double x_end = end == 0 ? st->ring_x.front() : st->ring_x.back();
+      const double r_end = std::sqrt(e.a * e.b);
+      // The cap's shoulder: the first slice, walking in from the end, whose distance from the
+      // end reaches its own radius (a round cap's shoulder is one radius in; a long taper's
+      // first slice already qualifies, so a cone keeps its measured end), over growing slices.
+      std::size_t shoulder = i0;
+      double r_sh = r_end;
+      for (std::size_t k = 1; k < n; ++k) {
+        const std::size_t i = end == 0 ? k : n - 1 - k;
+        const double r = std::sqrt(st->slices[i].a * st->slices[i].b);
+        if (r < 0.98 * r_sh) break;
+        shoulder = i;
+        r_sh = std::max(r_sh, r);
+        if (std::abs(x_end - st->slices[i].x) >= r) break;
+      }
+      if (!(r_end <= kRoundedEnd * r_sh) || shoulder == i0) continue;
+      const double margin = std::max(2.0 * voxel_size, 0.5 * r_end);
+      const std::array<double, 3> p = st->shape->frame.to_world(x_end, e.cy, e.cz);
+      bool joined = false;
+      for (const PartState* other : parts)
+        if (other != st && end_point_joined(p, *other, margin)) joined = true;
+      if (joined) continue;
+      const SliceGeom& s = st->slices[shoulder];
+      RoundedEnd& out = st->ends[std::size_t(end)];
+      out.rounded = true;
+      out.cap_length = std::abs(x_end - s.x);
+      out.tip_alpha = std::min(kTipFraction * s.a, e.a);
+      out.tip_beta = std::min(kTipFraction * s.b, e.b);
+    }
+  }
+}
+
 // Rings solved in `mode`, then the distortion of every slice against its d-cylinder.
 void evaluate_part(PartState& st, RingRadii mode, const Normalisers& nm, const std::array<double, 3>& w) {
   solve_ring_shapes(st, mode);
@@ -713,6 +859,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   // way; 28 PSB/classic models, mean IoU at 7 / 20 / 50: 0.60 / 0.72 / 0.77 -> 0.63 / 0.74 / 0.78).
   const RingRadii select_mode = RingRadii::Measured;
   set_box_margins(parts);
+  find_rounded_free_ends(parts, shape.voxel_size);
   std::size_t total_slices = 0;
   for (PartState* st : parts) {
     evaluate_part(*st, select_mode, start.nm, w);
