@@ -121,19 +121,22 @@ void keep_rings_inside_part_box(PartState& st);  // below
 // Least-squares rings are bounded by the slices they span: the piecewise-linear fit of a
 // plateau between two narrow ends (a tent through a flat run of slices) overshoots it in the
 // middle. The quadruped's shoulder patch — a small part whose surface is one open sheet, so its
-// slice ellipses are flat lenses 0.08 wide — got a middle ring 0.12 wide at 20 d-cylinders, a
-// fin beside the neck's base. A ring may exceed the widest slice of its two d-cylinders by
-// kMaxOvershoot (a rounded part's middle ring wants ~1.1: a sphere's best two-frustum fit).
-// Measured (32 models, docs/thumbnails.md "Rounded free ends"): 1.0 costs IoU 0.005 at 20,
-// 1.1 and 1.2 change nothing measurable.
-constexpr double kMaxOvershoot = 1.1;
+// slice ellipses are flat lenses about 0.08 wide — got a middle ring 0.12 wide at 20
+// d-cylinders, the fin beside the neck's base. A ring may exceed the widest slice of its two
+// d-cylinders by at most kMaxOvershoot (a round part's middle ring wants some overshoot: the
+// best two-frustum fit of a sphere's profile peaks at ~1.1 of its radius). Measured on 32
+// models (docs/thumbnails.md, "Rounded free ends"): 1.0 costs mean IoU 0.005 at 20
+// d-cylinders, 1.1 costs 0.006 on one model at 7 (a fish), 1.2 changes no mean by 0.0002.
+constexpr double kMaxOvershoot = 1.2;
 
-// A rounded free end's ring is pinned to its tip size only when its d-cylinder is about the
-// cap's length (the neighbour ring sits at or near the cap's shoulder), so the last segment
-// is the cap: then a small far ring reads as a round end. A longer end segment (a whole head
-// or leg fitted with one d-cylinder) keeps the least-squares ring: pinning it makes a cone of
-// the whole part (docs/thumbnails.md, "Rounded free ends").
-constexpr double kCapSpan = 1.1;
+// A rounded free end's ring is bounded by its tip size only when its d-cylinder lies inside
+// the cap (the end segment is at most kCapSpan of the cap's length: the cap has two
+// d-cylinders or more). Then the volume-best far ring is itself small (a two-frustum fit of a
+// round cap ends at ~0.4 of its radius) and the bound costs nothing measurable. A d-cylinder
+// over the whole cap or more keeps its least-squares ring: the volume-best single frustum over
+// a round cap ends at ~0.56 of its radius, and bounding it (kCapSpan 1.6) cost mean IoU 0.003
+// and min-part coverage 0.0065 at 20 d-cylinders (docs/thumbnails.md, "Rounded free ends").
+constexpr double kCapSpan = 0.8;
 
 // The piecewise-linear least-squares fit of ring component `axis` (kRingComponents) through the
 // rings of a part: per ring its value in x. pin[e] fixes the value of end ring e (0 = first,
@@ -706,12 +709,13 @@ void set_box_margins(const std::vector<PartState*>& parts) {
 //    (an arm narrowing to the wrist, a tail) the first slice in already qualifies. The end is
 //    rounded when its end slice is at most kRoundedEnd of the shoulder's radius (a flat-ended
 //    leg, a cone's tip are not).
-//  * Tip: kTipFraction of the shoulder's semi-axes, or the end slice's when smaller. Measured
-//    on 32 models (IoU / min-part coverage at 20 d-cylinders, 0.806 / 0.718 before): 0.3 gave
-//    0.805 / 0.716, 0.4 0.806 / 0.717, 0.45 0.806 / 0.717; the best single frustum over a
-//    round cap ends at about 0.56 of its radius (a volume fit), a smaller tip reads rounder.
+//  * Tip: kTipFraction of the shoulder's semi-axes, or the end slice's when smaller (a tail
+//    that tapers to a point keeps its point). 0.4 is the volume-best far ring of a round cap
+//    fitted with two frustums; 0.3 reads rounder (a capsule's end ring: 0.30 of its radius
+//    instead of 0.46 before) for mean IoU 0.0002 at 50 d-cylinders (32 models; the sample
+//    hand's finger tips at 50: 0.861 -> 0.857).
 constexpr double kRoundedEnd = 0.75;
-constexpr double kTipFraction = 0.4;
+constexpr double kTipFraction = 0.3;
 
 bool end_point_joined(const std::array<double, 3>& p, const PartState& other, double margin) {
   const PartFrame& f = other.shape->frame;
