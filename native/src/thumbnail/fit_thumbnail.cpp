@@ -137,6 +137,11 @@ constexpr double kMaxOvershoot = 1.2;
 // a round cap ends at ~0.56 of its radius, and bounding it (kCapSpan 1.6) cost mean IoU 0.003
 // and min-part coverage 0.0065 at 20 d-cylinders (docs/thumbnails.md, "Rounded free ends").
 constexpr double kCapSpan = 0.8;
+// Split selection (solve_ring_shapes, Measured mode) uses the tip size for end d-cylinders up to
+// kSelectCapSpan cap lengths (32 models, IoU / min-part coverage at 7 / 20 / 50: 0.686 / 0.437,
+// 0.806 / 0.718, 0.853 / 0.804 either way, to 0.0005; for every end d-cylinder, whatever its
+// length, min-part coverage at 20 fell by 0.005: splits leave small parts for long limbs' tips).
+constexpr double kSelectCapSpan = 3.0;
 
 // The piecewise-linear least-squares fit of ring component `axis` (kRingComponents) through the
 // rings of a part: per ring its value in x. pin[e] fixes the value of end ring e (0 = first,
@@ -201,6 +206,19 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
   for (std::size_t k = 0; k < R; ++k) {
     const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
     st.ring_shapes[k] = {g.a, g.b, g.cy, g.cz};
+  }
+  if (mode == RingRadii::Measured && R >= 2) {
+    // Split selection sees a rounded free end's ring at its tip size when its d-cylinder is at
+    // most kSelectCapSpan cap lengths long, so the cap's slices show the error a single frustum
+    // over the cap makes and a split goes into the cap where the budget allows; the final
+    // rings then bound the tip (kCapSpan). Measured (docs/thumbnails.md, "Rounded free ends").
+    for (int end = 0; end < 2; ++end) {
+      const RoundedEnd& e = st.ends[std::size_t(end)];
+      const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
+      if (!e.rounded || std::abs(st.ring_pos[k] - st.ring_pos[nb]) > kSelectCapSpan * e.cap_length) continue;
+      st.ring_shapes[k].alpha = std::min(st.ring_shapes[k].alpha, e.tip_alpha);
+      st.ring_shapes[k].beta = std::min(st.ring_shapes[k].beta, e.tip_beta);
+    }
   }
   if (mode == RingRadii::Measured || R < 2 || st.rings.front() == st.rings.back()) return;
   for (int axis = 0; axis < 4; ++axis) {
