@@ -65,8 +65,8 @@ double slice_component(const SliceGeom& g, int component) {
 
 // A free end of a part (joined to no other part of the thumbnail) whose measured cross-sections
 // shrink towards it: a head's crown, a finger tip, a foot (docs/thumbnails.md, "Rounded free
-// ends"). cap_length is the distance along X from the end to the cap's shoulder (the widest slice
-// of the run of growing slices that starts at the end); tip_alpha / tip_beta bound the end ring.
+// ends"). cap_length is the distance along X from the end to the cap's shoulder
+// (find_rounded_free_ends); tip_alpha / tip_beta bound the end ring.
 struct RoundedEnd {
   bool rounded = false;
   double cap_length = 0.0;
@@ -225,7 +225,7 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
     std::vector<double> x;
     if (!solve_ring_component(st, axis, {false, false}, {0.0, 0.0}, x)) continue;  // keep the measured radii
     if (axis < 2) {
-      // Rounded free ends: the end ring of a cap-length end segment at most its tip size.
+      // Rounded free ends: the end ring of an end d-cylinder inside the cap at most its tip size.
       std::array<bool, 2> pin{false, false};
       std::array<double, 2> value{0.0, 0.0};
       for (int end = 0; end < 2; ++end) {
@@ -881,7 +881,9 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const FitOptions& options)
   // way; 28 PSB/classic models, mean IoU at 7 / 20 / 50: 0.60 / 0.72 / 0.77 -> 0.63 / 0.74 / 0.78).
   const RingRadii select_mode = RingRadii::Measured;
   set_box_margins(parts);
-  find_rounded_free_ends(parts, shape.voxel_size);
+  // Rounded free ends only with least-squares rings: ring_radii = Measured stays the
+  // dissertation's d-cylinders as written (§3.2.3.3), selection included.
+  if (options.ring_radii == RingRadii::LeastSquares) find_rounded_free_ends(parts, shape.voxel_size);
   std::size_t total_slices = 0;
   for (PartState* st : parts) {
     evaluate_part(*st, select_mode, start.nm, w);
