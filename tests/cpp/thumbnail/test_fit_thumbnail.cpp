@@ -310,3 +310,30 @@ TEST(FitThumbnail, LeastSquaresRingsKeepTheBulkOfTaperingParts) {
     EXPECT_NEAR(signed_volume(thumbnail_mesh(fit_thumbnail(s, o).thumbnail, mo)), truth, 0.08 * truth);
   }
 }
+
+TEST(FitThumbnail, RoundedFreeEndsTaperToTheirTips) {
+  // An ellipsoid 20 x 8 x 8 alone: both ends are free and round (docs/thumbnails.md, "Rounded
+  // free ends"). Once a cap has two d-cylinders its end ring is the small cross-section near
+  // the tip, not the flat disc a line through the cap's slices ends in, and the proxy still
+  // reaches the tips.
+  const ShapeDescriptor s = measure(ellipsoid(20, 8, 8));
+  const PartShape& part = s.parts.at(0);
+  for (int budget : {6, 8}) {
+    const ThumbnailPart p = fit(s, budget).thumbnail.parts.at(0);
+    double widest = 0;
+    for (const Ring& r : p.rings) widest = std::max({widest, r.ry, r.rz});
+    EXPECT_NEAR(widest, 8.0, 0.8) << budget;
+    for (const Ring* end : {&p.rings.front(), &p.rings.back()})
+      EXPECT_LE(std::max(end->ry, end->rz), 0.35 * widest) << budget;
+    EXPECT_LE(p.rings.front().x, part.x_min + 1.0) << budget;
+    EXPECT_GE(p.rings.back().x, part.x_max - 1.0) << budget;
+  }
+  // ring_radii = Measured stays the dissertation's fit: its end rings are the end slices'.
+  FitOptions o;
+  o.budget = 6;
+  o.ring_radii = RingRadii::Measured;
+  const ThumbnailPart m = fit_thumbnail(s, o).thumbnail.parts.at(0);
+  const auto tip = ellipse_radii_from_measurements(part.slices.back().rw, part.slices.back().rh);
+  EXPECT_NEAR(m.rings.back().ry, tip[0], 0.01);  // thumbnail numbers are rounded (quantize_thumbnail)
+  EXPECT_NEAR(m.rings.back().rz, tip[1], 0.01);
+}
