@@ -15,6 +15,12 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
+// Shells ("Shells" in docs/thumbnails.md): the core of the annulus is empty when the 5 %
+// quantile of the in-plane distances is at least this fraction of their median, and the sheet
+// is thin when the spread along its normal is at most this fraction of the annulus's width.
+constexpr double kShellHoleFraction = 0.35;
+constexpr double kShellThickness = 0.25;
+
 // Tent membership: a sample between the mid-planes of slices i and i+1 counts for both, with
 // weights falling linearly with the distance (beyond the first / last mid-plane: fully for
 // that slice). A hard cut makes each slice's sample count jump with every triangle the slab
@@ -473,10 +479,74 @@ static void keep_slices_in_world_box(PartShape& part, const std::vector<Vec3>& p
   }
 }
 
+// Shells round an axis (docs/thumbnails.md, "Shells"): a part whose surface is a thin sheet
+// round a hole — the collar of body surface round the top of a leg that was cut from it, the
+// leg's top passing through the hole — has its first two principal axes in the sheet's plane,
+// so every slice across the first axis crosses the sheet twice: two arcs with the hole between
+// them, whose ellipse is a flat disc bridging the hole (a fin standing out where the body's
+// surface curves away from it). Seen along its third axis (the sheet's normal) the sheet is
+// an annulus: the samples' in-plane distances from their centre leave an empty core and cover
+// every sector round it, and the sheet is thin against the annulus's width (a loop of tube, a
+// handle, is as thick as its ring is wide). Such a part is measured along its third axis, so
+// each slice is a closed ring round the hole and its ellipse goes through the sheet: the
+// d-cylinders follow the collar as the flaring ring it is (§3.2.2 takes the first axis as the
+// slicing axis; the text does not consider parts that are not tube-like).
+static bool is_shell_round_third_axis(const std::vector<Vec3>& local, const std::vector<double>& area_weight,
+                                      int sectors) {
+  if (local.size() < 64) return false;
+  double W = 0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t s = 0; s < local.size(); ++s) {
+    W += area_weight[s];
+    mean += area_weight[s] * local[s];
+  }
+  if (!(W > 0)) return false;
+  mean /= W;
+  std::vector<std::pair<double, double>> radius(local.size());  // (in-plane distance, weight)
+  std::vector<double> sector_w(std::size_t(sectors), 0.0);
+  double z_var = 0;
+  for (std::size_t s = 0; s < local.size(); ++s) {
+    const double dx = local[s].x() - mean.x(), dy = local[s].y() - mean.y(), dz = local[s].z() - mean.z();
+    radius[s] = {std::hypot(dx, dy), area_weight[s]};
+    double ang = std::atan2(dy, dx);
+    if (ang < 0) ang += 2.0 * M_PI;
+    sector_w[std::size_t(std::min(sectors - 1, int(ang / (2.0 * M_PI) * sectors)))] += area_weight[s];
+    z_var += area_weight[s] * dz * dz;
+  }
+  for (double w : sector_w)
+    if (w < 0.25 * W / sectors) return false;  // not all the way round
+  std::sort(radius.begin(), radius.end());
+  auto quantile = [&radius, W](double q) {
+    double acc = 0;
+    for (const auto& rw : radius) {
+      acc += rw.second;
+      if (acc >= q * W) return rw.first;
+    }
+    return radius.back().first;
+  };
+  const double r_in = quantile(0.05), r_mid = quantile(0.5), r_out = quantile(0.95);
+  const double width = r_out - r_in;
+  if (!(width > 0)) return false;
+  const bool hole = r_in >= kShellHoleFraction * r_mid;
+  const bool thin = std::sqrt(z_var / W) <= kShellThickness * width;
+  return hole && thin;
+}
+
 void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
                               double quantum, double voxel_size, const MeasureOptions& options) {
-  const Vec3 axis = fit_principal_frame(points, quantum, part.frame);
-  const std::vector<Vec3> local = to_local(part.frame, points);
+  Vec3 axis = fit_principal_frame(points, quantum, part.frame);
+  std::vector<Vec3> local = to_local(part.frame, points);
+  if (normals && is_shell_round_third_axis(local, std::vector<double>(points.size(), 1.0), options.profile_sectors)) {
+    // Slice along the third axis: the frame's columns cycled (X, Y, Z) -> (Z, X, Y), still
+    // right-handed and exactly as quantised.
+    PartFrame& f = part.frame;
+    for (int r = 0; r < 3; ++r) {
+      auto& row = f.rotation[std::size_t(r)];
+      row = {row[2], row[0], row[1]};
+    }
+    axis = Vec3(f.rotation[0][0], f.rotation[1][0], f.rotation[2][0]).normalized();
+    local = to_local(part.frame, points);
+  }
   std::vector<double> weight(points.size(), 1.0);
   double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
   for (std::size_t s = 0; s < points.size(); ++s) {
