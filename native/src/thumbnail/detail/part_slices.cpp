@@ -18,8 +18,10 @@ using Vec3 = Eigen::Vector3d;
 // Shells ("Shells" in docs/thumbnails.md): the core of the annulus is empty when the 5 %
 // quantile of the in-plane distances is at least this fraction of their median, and the sheet
 // is thin when the spread along its normal is at most this fraction of the annulus's width.
+// And at least this fraction of its slices (and 3) across the first axis are split by the hole.
 constexpr double kShellHoleFraction = 0.35;
 constexpr double kShellThickness = 0.25;
+constexpr double kShellSplitSlices = 0.25;
 
 // Tent membership: a sample between the mid-planes of slices i and i+1 counts for both, with
 // weights falling linearly with the distance (beyond the first / last mid-plane: fully for
@@ -491,8 +493,37 @@ static void keep_slices_in_world_box(PartShape& part, const std::vector<Vec3>& p
 // each slice is a closed ring round the hole and its ellipse goes through the sheet: the
 // d-cylinders follow the collar as the flaring ring it is (§3.2.2 takes the first axis as the
 // slicing axis; the text does not consider parts that are not tube-like).
+// Slices (one slice spacing wide, at least 16 samples) split by an empty gap across the
+// samples' centre: the largest gap between consecutive y values spans the centre and is at
+// least max(2 spacings, an eighth of the slice's y extent) — a slice crossing a ring twice. A
+// tube's slice is one closed ring and a palm's two parallel sheets overlap in y: no gap.
+static int split_slices(const std::vector<Vec3>& local, double centre_y, double spacing, int& counted) {
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
+  for (const Vec3& p : local) {
+    x_min = std::min(x_min, p.x());
+    x_max = std::max(x_max, p.x());
+  }
+  const int n = std::max(1, int(std::ceil((x_max - x_min) / spacing)));
+  std::vector<std::vector<double>> ys(static_cast<std::size_t>(n));
+  for (const Vec3& p : local) ys[std::size_t(std::min(n - 1, int((p.x() - x_min) / spacing)))].push_back(p.y());
+  int split = 0;
+  counted = 0;
+  for (auto& y : ys) {
+    if (y.size() < 16) continue;
+    ++counted;
+    std::sort(y.begin(), y.end());
+    std::size_t best = 0;
+    for (std::size_t k = 1; k + 1 < y.size(); ++k)
+      if (y[k + 1] - y[k] > y[best + 1] - y[best]) best = k;
+    const double gap = y[best + 1] - y[best];
+    if (gap >= std::max(2.0 * spacing, 0.125 * (y.back() - y.front())) && y[best] < centre_y && centre_y < y[best + 1])
+      ++split;
+  }
+  return split;
+}
+
 static bool is_shell_round_third_axis(const std::vector<Vec3>& local, const std::vector<double>& area_weight,
-                                      int sectors) {
+                                      double spacing, int sectors) {
   if (local.size() < 64) return false;
   double W = 0;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -529,14 +560,18 @@ static bool is_shell_round_third_axis(const std::vector<Vec3>& local, const std:
   if (!(width > 0)) return false;
   const bool hole = r_in >= kShellHoleFraction * r_mid;
   const bool thin = std::sqrt(z_var / W) <= kShellThickness * width;
-  return hole && thin;
+  if (!hole || !thin) return false;
+  int counted = 0;
+  const int split = split_slices(local, mean.y(), spacing, counted);
+  return split >= 3 && double(split) >= kShellSplitSlices * double(counted);
 }
 
 void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
                               double quantum, double voxel_size, const MeasureOptions& options) {
   Vec3 axis = fit_principal_frame(points, quantum, part.frame);
   std::vector<Vec3> local = to_local(part.frame, points);
-  if (normals && is_shell_round_third_axis(local, std::vector<double>(points.size(), 1.0), options.profile_sectors)) {
+  if (normals && is_shell_round_third_axis(local, std::vector<double>(points.size(), 1.0),
+                                           options.slice_spacing * voxel_size, options.profile_sectors)) {
     // Slice along the third axis: the frame's columns cycled (X, Y, Z) -> (Z, X, Y), still
     // right-handed and exactly as quantised.
     PartFrame& f = part.frame;
