@@ -27,7 +27,9 @@ std::vector<BodySlice> measure_slices(const std::vector<Eigen::Vector3d>& local,
 // fixed, right-handed — quantised to `quantum` before the local coordinates are taken (so the
 // stored frame and slices agree exactly), then the slices: part.frame, x_min, x_max and slices
 // are set. With normals, a point's slice weight is sqrt(1 - (n . X)^2) (arc length of the
-// cross-section; flat caps weigh nothing), else 1.
+// cross-section; flat caps weigh nothing), else 1. With normals, a part that is a thin sheet
+// round an empty core (a collar round a leg's top) is sliced along its third axis instead, the
+// frame's columns cycled (docs/thumbnails.md, "Shells").
 void measure_frame_and_slices(PartShape& part, const std::vector<Eigen::Vector3d>& points,
                               const std::vector<Eigen::Vector3d>* normals, double quantum, double voxel_size,
                               const MeasureOptions& options);
