@@ -43,6 +43,7 @@ struct VoxelMoments {
     for (int a = 0; a < 3; ++a) s[a] += o.s[a];
     for (int a = 0; a < 6; ++a) ss[a] += o.ss[a];
   }
+  // Covariance of the voxel positions (needs n >= 1).
   Eigen::Matrix3d covariance() const {
     const double mx = s[0] / n, my = s[1] / n, mz = s[2] / n;
     Eigen::Matrix3d c;
@@ -64,15 +65,7 @@ struct VoxelMoments {
   // Standard deviations along the principal axes, largest first.
   std::array<double, 3> principal_sd() const {
     if (n < 2) return {0, 0, 0};
-    const double mx = s[0] / n, my = s[1] / n, mz = s[2] / n;
-    Eigen::Matrix3d c;
-    c(0, 0) = ss[0] / n - mx * mx;
-    c(1, 1) = ss[1] / n - my * my;
-    c(2, 2) = ss[2] / n - mz * mz;
-    c(0, 1) = c(1, 0) = ss[3] / n - mx * my;
-    c(0, 2) = c(2, 0) = ss[4] / n - mx * mz;
-    c(1, 2) = c(2, 1) = ss[5] / n - my * mz;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c, Eigen::EigenvaluesOnly);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(covariance(), Eigen::EigenvaluesOnly);
     const Eigen::Vector3d ev = es.eigenvalues();  // ascending
     return {std::sqrt(std::max(0.0, ev[2])), std::sqrt(std::max(0.0, ev[1])), std::sqrt(std::max(0.0, ev[0]))};
   }
