@@ -40,11 +40,11 @@ struct Cut {
   // Share of the surface voxels on the cut that lie in a concave crease; no surface voxel on
   // the cut (a cut through the interior only): no evidence of a crease.
   double creased_share() const { return rim_count > 0 ? rim_creased / rim_count : 0.0; }
-  // Share of the angular sectors around the cut's centroid, in the plane of its voxels (the
-  // principal axes of the largest spread), whose rim voxels are mostly creased: how far round
-  // the cut a crease runs.
-  double creased_sectors(int sectors) const {
-    if (rim.empty() || shape.n < 3) return 0.0;
+  // How many of `sectors` equal angular sectors round the cut's centroid, in the plane of its
+  // voxels (the principal axes of their two largest spreads), have most of their rim voxels
+  // creased: whether a crease runs along the cut or is scattered over it.
+  int creased_sectors(int sectors) const {
+    if (rim.empty() || shape.n < 3) return 0;
     const Eigen::Matrix3d axes = shape.principal_axes();
     const Eigen::Vector3d e1 = axes.col(0), e2 = axes.col(1);
     const Eigen::Vector3d c(shape.s[0] / shape.n, shape.s[1] / shape.n, shape.s[2] / shape.n);
@@ -52,18 +52,13 @@ struct Cut {
     for (const auto& [v, creased] : rim) {
       const Eigen::Vector3d d = Eigen::Vector3d(v[0], v[1], v[2]) - c;
       const double a = std::atan2(d.dot(e2), d.dot(e1));
-      int i = int(std::floor((a + M_PI) / (2 * M_PI) * sectors));
-      i = std::min(sectors - 1, std::max(0, i));
+      const int i = std::min(sectors - 1, std::max(0, int(std::floor((a + M_PI) / (2 * M_PI) * sectors))));
       ++n[i];
       k[i] += creased ? 1 : 0;
     }
-    int used = 0, hit = 0;
-    for (int i = 0; i < sectors; ++i)
-      if (n[i] > 0) {
-        ++used;
-        hit += 2 * k[i] >= n[i] ? 1 : 0;
-      }
-    return used ? double(hit) / used : 0.0;
+    int hit = 0;
+    for (int i = 0; i < sectors; ++i) hit += n[i] > 0 && 2 * k[i] >= n[i] ? 1 : 0;
+    return hit;
   }
 };
 
@@ -291,8 +286,8 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
   // rim, with fewer than crease_min_sectors of the 8 sectors round the cut mostly creased, are
   // surface relief (knuckles, muscles) or the root of a third part next to the cut (a cactus
   // arm's root on the trunk's cuts), not a crease line along the cut.
-  const bool creased = cut.creased_share() >= opt_.crease_share &&
-                       cut.creased_sectors(kCutSectors) * kCutSectors >= opt_.crease_min_sectors - 1e-9;
+  const bool creased =
+      cut.creased_share() >= opt_.crease_share && cut.creased_sectors(kCutSectors) >= opt_.crease_min_sectors;
   const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
   const bool plate_a = is_plate(sa), plate_b = is_plate(sb);
   if (plate_a || plate_b) {
