@@ -3,6 +3,8 @@ justification"): plates, a loop, a smooth vessel. Each shape is an occupancy fie
 lattice turned into a closed mesh by marching cubes, decomposed with the default options
 (resolution 80), and probed by the part of the triangles nearest given points."""
 
+import re
+
 import numpy as np
 import pytest
 from skimage import measure
@@ -164,3 +166,15 @@ def test_rules_off_give_the_walks_cuts(segmented):
     # The rules are what merge the table top: without them it comes in pieces.
     plain = Segmented(table(), merge_unjustified_cuts=False, split_at_radius_steps=False)
     assert plain.num_parts > segmented(table).num_parts
+
+
+@pytest.mark.parametrize("option, value, words", [
+    ("crease_ball_radius", 1e9, "crease_ball_radius"),    # would enumerate a ball of 1e27 voxels
+    ("crease_min_sectors", 9, "crease_min_sectors must be in [0, 8]"),
+    ("crease_share", float("nan"), "crease_share must be in [0, 1]"),
+    ("min_cycle_svs", 0, "min_cycle_svs"),
+    ("plate_thickness_ratio", -0.1, "plate_thickness_ratio"),
+])
+def test_bad_cut_options_are_refused_with_their_range(option, value, words):
+    with pytest.raises(ValueError, match=re.escape(words)):
+        Segmented(cactus(), **{option: value})

@@ -46,9 +46,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <numeric>
+#include <string>
 
 #include "detail/shortest_paths.h"
 #include "detail/voxel_moments.h"
@@ -1098,7 +1100,37 @@ void Decomposer::finish(PartDecomposition& out) {
   trace_part_skeletons(out, merges, final_id);
 }
 
+// The options a caller can get wrong in a way that would hang or mislead, refused with the
+// range they must lie in (NaN fails every comparison, so it is refused too).
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void check_options(const DecompositionOptions& o) {
+  auto in_range = [](const char* name, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      throw InvalidInputError(std::string("decomposition option ") + name + " must be in [" + format_number(lo) +
+                              ", " + format_number(hi) + "], got " + format_number(v));
+  };
+  in_range("cut_radius_ratio", o.cut_radius_ratio, 0.0, 1.0);
+  in_range("crease_concavity", o.crease_concavity, -1.0, 1.0);
+  in_range("crease_share", o.crease_share, 0.0, 1.0);
+  // The ball is enumerated voxel by voxel for every rim voxel: 32 voxels (137,000 offsets)
+  // already covers the default 3 at resolution 512 with room to spare.
+  in_range("crease_ball_radius (voxels, after scaling with the resolution)", o.crease_ball_radius, 0.5, 32.0);
+  in_range("crease_min_sectors", o.crease_min_sectors, 0, 8);
+  in_range("plate_thickness_ratio", o.plate_thickness_ratio, 0.0, 1.0);
+  in_range("plate_union_thickness", o.plate_union_thickness, 0.0, 100.0);
+  in_range("min_cycle_svs", o.min_cycle_svs, 1, 1e9);
+  in_range("step_plate_ratio", o.step_plate_ratio, 0.0, 1.0);
+  in_range("radius_step_ratio", o.radius_step_ratio, 1.0, 1e9);
+  in_range("min_part_fraction", o.min_part_fraction, 0.0, 1.0);
+}
+
 void Decomposer::validate_inputs() const {
+  check_options(opt_);
   if (solid_.cells.size() != solid_.geometry.size())
     throw InvalidInputError("decompose_parts: voxel grid cells do not match its dimensions");
   if (sk_.positions.size() != sk_.kinds.size() && !sk_.kinds.empty())
