@@ -19,35 +19,41 @@ namespace {
 constexpr int kCutSectors = 8;
 
 // What is known about the cut between two parts: the voxels on either side of it (each once
-// per side), their centroid, and the concavity of the surface voxels among them.
+// per side; their moments give the cut's centroid and plane) and its surface voxels (the rim),
+// each with whether it lies in a concave crease.
 struct Cut {
-  double count = 0;
-  std::array<double, 3> sum{0, 0, 0};
-  double rim_count = 0;
-  double rim_creased = 0;  // rim voxels at least as concave as the crease threshold
-  detail::VoxelMoments shape;                 // all voxels on the cut: its plane
-  std::vector<std::pair<Voxel, bool>> rim;  // its surface voxels, creased or not
+  detail::VoxelMoments shape;
+  std::vector<std::pair<Voxel, bool>> rim;
 
   void add(const Cut& o) {
     shape.add(o.shape);
     rim.insert(rim.end(), o.rim.begin(), o.rim.end());
-    count += o.count;
-    for (int a = 0; a < 3; ++a) sum[a] += o.sum[a];
-    rim_count += o.rim_count;
-    rim_creased += o.rim_creased;
+    sectors_cache = -1;
   }
-  std::array<double, 3> centroid() const { return {sum[0] / count, sum[1] / count, sum[2] / count}; }
   // Share of the surface voxels on the cut that lie in a concave crease; no surface voxel on
   // the cut (a cut through the interior only): no evidence of a crease.
-  double creased_share() const { return rim_count > 0 ? rim_creased / rim_count : 0.0; }
+  double creased_share() const {
+    if (rim.empty()) return 0.0;
+    std::size_t creased = 0;
+    for (const auto& r : rim) creased += r.second ? 1 : 0;
+    return double(creased) / double(rim.size());
+  }
   // How many of `sectors` equal angular sectors round the cut's centroid, in the plane of its
   // voxels (the principal axes of their two largest spreads), have most of their rim voxels
   // creased: whether a crease runs along the cut or is scattered over it.
+  // Cached: every merge rescores every cut, and only the cuts a merge joins change.
   int creased_sectors(int sectors) const {
+    if (sectors_cache < 0) sectors_cache = count_creased_sectors(sectors);
+    return sectors_cache;
+  }
+
+ private:
+  mutable int sectors_cache = -1;
+  int count_creased_sectors(int sectors) const {
     if (rim.empty() || shape.n < 3) return 0;
     const Eigen::Matrix3d axes = shape.principal_axes();
     const Eigen::Vector3d e1 = axes.col(0), e2 = axes.col(1);
-    const Eigen::Vector3d c(shape.s[0] / shape.n, shape.s[1] / shape.n, shape.s[2] / shape.n);
+    const Eigen::Vector3d c = shape.mean();
     std::vector<int> n(sectors, 0), k(sectors, 0);
     for (const auto& [v, creased] : rim) {
       const Eigen::Vector3d d = Eigen::Vector3d(v[0], v[1], v[2]) - c;
@@ -235,14 +241,8 @@ void CutJustifier::measure() {
     const double conc = rim ? concavity_at(v) : 0.0;
     for (int i = 0; i < no; ++i) {
       Cut& cut = cuts_[{std::min(a, others[i]), std::max(a, others[i])}];
-      cut.count += 1;
       cut.shape.add(v);
-      for (int k = 0; k < 3; ++k) cut.sum[k] += v[k];
-      if (rim) {
-        cut.rim_count += 1;
-        if (conc >= crease_threshold_) cut.rim_creased += 1;
-        cut.rim.push_back({v, conc >= crease_threshold_});
-      }
+      if (rim) cut.rim.push_back({v, conc >= crease_threshold_});
     }
   }
   svs_ = in_.part_svs;
@@ -262,7 +262,7 @@ void CutJustifier::measure() {
 double CutJustifier::radius_near(int part, const Cut& cut) const {
   const auto& svs = svs_[part];
   if (svs.empty()) return -1;
-  const auto c = cut.centroid();
+  const Eigen::Vector3d c = cut.shape.mean();
   std::vector<std::pair<double, int>> by_distance;
   for (int s : svs) {
     const Voxel& p = (*in_.sv_positions)[s];
@@ -341,14 +341,19 @@ void CutJustifier::merge(int victim, int target) {
   svs_[target].insert(svs_[target].end(), svs_[victim].begin(), svs_[victim].end());
   std::sort(svs_[target].begin(), svs_[target].end());
   svs_[victim].clear();
-  std::map<std::pair<int, int>, Cut> next;
-  for (const auto& [key, cut] : cuts_) {
-    int a = key.first == victim ? target : key.first;
-    int b = key.second == victim ? target : key.second;
-    if (a == b) continue;
-    next[{std::min(a, b), std::max(a, b)}].add(cut);
+  // Only the victim's cuts change: each moves to (target, other), joining the target's own cut
+  // with that part if there is one; the cut between victim and target disappears. (The sums
+  // are of whole numbers, exact in any order.)
+  for (auto it = cuts_.begin(); it != cuts_.end();) {
+    const auto [a, b] = it->first;
+    if (a != victim && b != victim) {
+      ++it;
+      continue;
+    }
+    const int other = a == victim ? b : a;
+    if (other != target) cuts_[{std::min(other, target), std::max(other, target)}].add(it->second);
+    it = cuts_.erase(it);
   }
-  cuts_ = std::move(next);
 }
 
 }  // namespace

@@ -1100,14 +1100,15 @@ void Decomposer::finish(PartDecomposition& out) {
   trace_part_skeletons(out, merges, final_id);
 }
 
-// The options a caller can get wrong in a way that would hang or mislead, refused with the
-// range they must lie in (NaN fails every comparison, so it is refused too).
+// A number for a message: "%g", the shortest that still reads as the value given.
 std::string format_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
+// The options a caller can get wrong in a way that would hang or mislead, refused with the
+// range they must lie in (NaN fails every comparison, so it is refused too).
 void check_options(const DecompositionOptions& o) {
   auto in_range = [](const char* name, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi))

@@ -43,6 +43,8 @@ struct VoxelMoments {
     for (int a = 0; a < 3; ++a) s[a] += o.s[a];
     for (int a = 0; a < 6; ++a) ss[a] += o.ss[a];
   }
+  // Centroid of the voxel positions (needs n >= 1).
+  Eigen::Vector3d mean() const { return Eigen::Vector3d(s[0], s[1], s[2]) / n; }
   // Covariance of the voxel positions (needs n >= 1).
   Eigen::Matrix3d covariance() const {
     const double mx = s[0] / n, my = s[1] / n, mz = s[2] / n;
