@@ -23,6 +23,15 @@ constexpr double kShellHoleFraction = 0.35;
 constexpr double kShellThickness = 0.25;
 constexpr double kShellSplitSlices = 0.25;
 
+// Index of the angular sector (of `sectors` equal ones, counter-clockwise from +x) that the
+// direction (x, y) falls in.
+int sector_of(double x, double y, int sectors) {
+  const double two_pi = 2.0 * M_PI;
+  double ang = std::atan2(y, x);
+  if (ang < 0) ang += two_pi;
+  return std::min(sectors - 1, int(ang / two_pi * sectors));
+}
+
 // Tent membership: a sample between the mid-planes of slices i and i+1 counts for both, with
 // weights falling linearly with the distance (beyond the first / last mid-plane: fully for
 // that slice). A hard cut makes each slice's sample count jump with every triangle the slab
@@ -289,19 +298,15 @@ std::vector<int> measure_sector_profiles(const LocalSamples& in, const TentSlice
                                          const std::vector<std::array<double, 2>>& ring_centre, int sectors,
                                          std::vector<BodySlice>& slices) {
   const int n = tent.count();
-  const double two_pi = 2.0 * M_PI;
   std::vector<SectorSums> sec(std::size_t(n),
                               SectorSums{std::vector<double>(std::size_t(sectors), 0.0), std::vector<double>(std::size_t(sectors), 0.0)});
   std::vector<double> around(std::size_t(n) * std::size_t(sectors), 0.0);  // sector weights about ring_centre
   for_each_share(in, tent, valid, slices, [&](std::size_t i, double w, double dy, double dz, double /*share*/) {
-    double ang = std::atan2(dz, dy);
-    if (ang < 0) ang += two_pi;
-    const int k = std::min(sectors - 1, int(ang / two_pi * sectors));
+    const int k = sector_of(dy, dz, sectors);
     sec[i].w[std::size_t(k)] += w;
     sec[i].r[std::size_t(k)] += w * std::hypot(dy, dz);
-    double ang_c = std::atan2(dz + slices[i].cz - ring_centre[i][1], dy + slices[i].cy - ring_centre[i][0]);
-    if (ang_c < 0) ang_c += two_pi;
-    around[i * std::size_t(sectors) + std::size_t(std::min(sectors - 1, int(ang_c / two_pi * sectors)))] += w;
+    const int k_c = sector_of(dy + slices[i].cy - ring_centre[i][0], dz + slices[i].cz - ring_centre[i][1], sectors);
+    around[i * std::size_t(sectors) + std::size_t(k_c)] += w;
   });
   std::vector<int> coverage(std::size_t(n), 0);
   for (int i = 0; i < n; ++i) {
@@ -539,9 +544,7 @@ static bool is_shell_round_third_axis(const std::vector<Vec3>& local, const std:
   for (std::size_t s = 0; s < local.size(); ++s) {
     const double dx = local[s].x() - mean.x(), dy = local[s].y() - mean.y(), dz = local[s].z() - mean.z();
     radius[s] = {std::hypot(dx, dy), area_weight[s]};
-    double ang = std::atan2(dy, dx);
-    if (ang < 0) ang += 2.0 * M_PI;
-    sector_w[std::size_t(std::min(sectors - 1, int(ang / (2.0 * M_PI) * sectors)))] += area_weight[s];
+    sector_w[std::size_t(sector_of(dx, dy, sectors))] += area_weight[s];
     z_var += area_weight[s] * dz * dz;
   }
   for (double w : sector_w)
