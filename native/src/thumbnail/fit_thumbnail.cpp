@@ -31,6 +31,7 @@
 #include <limits>
 #include <string>
 
+#include "detail/ellipse_box.h"
 #include "skelform/io/compact_number.h"
 #include "skelform/core/errors.h"
 #include "skelform/thumbnail/merge_part_shapes.h"
@@ -282,14 +283,6 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
   keep_rings_inside_part_box(st);
 }
 
-// World half-widths of an ellipse (semi-axes a along local Y, b along local Z) of a part frame.
-std::array<double, 3> ellipse_world_half_widths(const PartFrame& f, double a, double b) {
-  std::array<double, 3> hw{};
-  for (int i = 0; i < 3; ++i)
-    hw[std::size_t(i)] = std::hypot(a * f.rotation[std::size_t(i)][1], b * f.rotation[std::size_t(i)][2]);
-  return hw;
-}
-
 // World bounding box of a part's slice ellipses, the first and last also at the part's extent.
 std::array<std::array<double, 3>, 2> part_slice_box(const PartState& st) {
   const PartFrame& f = st.shape->frame;
@@ -298,7 +291,7 @@ std::array<std::array<double, 3>, 2> part_slice_box(const PartState& st) {
   hi.fill(-std::numeric_limits<double>::infinity());
   auto add_ellipse = [&](double x, const SliceGeom& g) {
     const auto c = f.to_world(x, g.cy, g.cz);
-    const auto hw = ellipse_world_half_widths(f, g.a, g.b);
+    const auto hw = detail::ellipse_world_half_widths(f, g.a, g.b);
     for (std::size_t i = 0; i < 3; ++i) {
       lo[i] = std::min(lo[i], c[i] - hw[i]);
       hi[i] = std::max(hi[i], c[i] + hw[i]);
@@ -344,14 +337,7 @@ void keep_rings_inside_part_box(PartState& st) {
   };
   // Largest factor <= 1 on the semi-axes that keeps the ring's box inside (0 when the centre is out).
   auto fit_scale = [&](double x, const RingShape& r) {
-    const auto c = f.to_world(x, r.cy, r.cz);
-    const auto hw = ellipse_world_half_widths(f, r.alpha, r.beta);
-    double scale = 1.0;
-    for (std::size_t i = 0; i < 3; ++i) {
-      if (!(hw[i] > 0.0)) continue;
-      scale = std::min({scale, std::max(0.0, (hi[i] - c[i]) / hw[i]), std::max(0.0, (c[i] - lo[i]) / hw[i])});
-    }
-    return scale;
+    return detail::box_fit_scale(f.to_world(x, r.cy, r.cz), detail::ellipse_world_half_widths(f, r.alpha, r.beta), lo, hi);
   };
   for (std::size_t k = 0; k < R; ++k) {
     RingShape& r = st.ring_shapes[k];

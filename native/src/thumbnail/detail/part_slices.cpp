@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ellipse_box.h"
 #include "skelform/io/compact_number.h"
 #include "skelform/thumbnail/ellipse_measurements.h"
 
@@ -470,15 +471,10 @@ static void keep_slices_in_world_box(PartShape& part, const std::vector<Vec3>& p
   lo.array() -= margin;
   hi.array() += margin;
   const PartFrame& f = part.frame;
+  const std::array<double, 3> box_lo{lo[0], lo[1], lo[2]}, box_hi{hi[0], hi[1], hi[2]};
   for (BodySlice& sl : part.slices) {
     const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
-    const auto c = f.to_world(sl.x, sl.cy, sl.cz);
-    double scale = 1.0;
-    for (int i = 0; i < 3; ++i) {
-      const double hw = std::hypot(r[0] * f.rotation[std::size_t(i)][1], r[1] * f.rotation[std::size_t(i)][2]);
-      if (!(hw > 0.0)) continue;
-      scale = std::min({scale, std::max(0.0, (hi[i] - c[std::size_t(i)]) / hw), std::max(0.0, (c[std::size_t(i)] - lo[i]) / hw)});
-    }
+    const double scale = box_fit_scale(f.to_world(sl.x, sl.cy, sl.cz), ellipse_world_half_widths(f, r[0], r[1]), box_lo, box_hi);
     if (scale >= 1.0) continue;
     const auto m = ellipse_measurements_from_radii(scale * r[0], scale * r[1]);
     sl.rw = m[0];
