@@ -10,7 +10,10 @@ Blender operators call them from a worker thread) and never touches bpy.
 
 import time
 
-from .. import thumbnail
+# Imported here, not inside the functions: these run on the operators' worker thread, and a
+# first import there compiles the module on that thread (a fresh checkout has no .pyc), which
+# crashed Blender 3.4 (a segfault in the import machinery under a running modal job).
+from .. import api, native, thumbnail
 from .numbers import significant
 
 # Voxels along the longest side of a mesh.
@@ -23,7 +26,6 @@ N_SEG = 36
 
 def decompose(mesh, resolution, progress=None, cancel=None):
     """Polygon MeshData -> skelform.api.decompose (fan-triangulated natively, one label per face)."""
-    from .. import api
     return api.decompose(mesh.vertices, (mesh.face_offsets, mesh.face_indices), resolution=int(resolution),
                          progress=progress, cancel=cancel)
 
@@ -46,7 +48,6 @@ def timings_dict(timings):
 def is_decomposition(result):
     """True for a real decomposition (api.Decomposition or the native DecomposeResult); False for
     a stand-in (tests of the batch with a fake backend), which has nothing to measure."""
-    from .. import native
     if not native.available():
         return False
     return isinstance(getattr(result, "native", result), native.get().DecomposeResult)
