@@ -171,7 +171,7 @@ PyDecomposeResult py_decompose(py::object vertices, py::object triangles, py::ob
 void bind_parts(py::module_& m) {
   SKELFORM_BIND_OPTIONS(m, DecompositionOptions, decomposition_options,
       radius_jump_ratio, search_offset, merge_angle_deg, split_at_turning_points, min_radius_jump,
-      search_lower_ratio, jump_search_factor, merge_min_radius_ratio, merge_min_base_length, merge_below_base,
+      search_lower_ratio, jump_search_factor, leave_radius_ratio, merge_min_radius_ratio, merge_min_base_length, merge_below_base,
       split_max_radius_ratio, min_split_svs, min_part_fraction, split_at_radius_steps, radius_step_ratio, step_plate_ratio,
       merge_unjustified_cuts, cut_radius_ratio, crease_concavity, crease_share, crease_ball_radius, plate_thickness_ratio,
       plate_union_thickness, min_cycle_svs, crease_min_sectors);

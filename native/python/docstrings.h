@@ -86,6 +86,8 @@ constexpr const char* search_lower_ratio =
     "boundary window lower bound = this x delta1 - eps (the dissertation: delta1 - eps)";
 constexpr const char* jump_search_factor =
     "jump searched out to this multiple of delta2 + eps from the parent skeleton";
+constexpr const char* leave_radius_ratio =
+    "boundary search: the protruding part has left its parent where, beyond delta1 - eps, its radius stays at most this x delta1 over 5 skeleton voxels; neither K_e nor a radius jump lies farther out (0: off)";
 constexpr const char* merge_min_radius_ratio =
     "merging also needs the protruding radius >= this x delta1";
 constexpr const char* merge_min_base_length =

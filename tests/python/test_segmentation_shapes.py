@@ -73,6 +73,20 @@ def cactus():
     return solid
 
 
+def leg_with_knee():
+    """A body (a horizontal capsule, radius 12) with one leg: a thigh of radius 4 down to a
+    knee bulge of radius 5.5, then a thinner shin. The knee lies inside the widened jump window
+    (2 x (delta2 + eps) from the body's skeleton), so the knee's radius drop is a jump there."""
+    x, y, z = _lattice()
+    solid = ((y - 32) ** 2 + (z - 48) ** 2 <= 12 ** 2) & (x >= 20) & (x <= 44)
+    for cx in (20, 44):
+        solid |= (x - cx) ** 2 + (y - 32) ** 2 + (z - 48) ** 2 <= 12 ** 2
+    solid |= _rod_z(x, y, z, (32, 32), 4, 26, 48)
+    solid |= (x - 32) ** 2 + (y - 32) ** 2 + (z - 26) ** 2 <= 5.5 ** 2
+    solid |= _rod_z(x, y, z, (32, 32), 2.5, 3, 26)
+    return solid
+
+
 class Segmented:
     def __init__(self, solid, **options):
         padded = np.pad(solid.astype(np.float32), 2)
@@ -174,7 +188,21 @@ def test_rules_off_give_the_walks_cuts(segmented):
     ("crease_share", float("nan"), "crease_share must be in [0, 1]"),
     ("min_cycle_svs", 0, "min_cycle_svs"),
     ("plate_thickness_ratio", -0.1, "plate_thickness_ratio"),
+    ("leave_radius_ratio", 1.5, "leave_radius_ratio must be in [0, 1]"),
 ])
 def test_bad_cut_options_are_refused_with_their_range(option, value, words):
     with pytest.raises(ValueError, match=re.escape(words)):
         Segmented(cactus(), **{option: value})
+
+
+def test_a_knee_bulge_does_not_give_the_thigh_to_the_body(segmented):
+    # The thigh has left the body (beyond delta1 - eps, radius well under the body's) long before
+    # the knee: the boundary is there, not at the knee's radius drop ("leave_radius_ratio").
+    s = segmented(leg_with_knee)
+    body, thigh, knee = s.part_at((20, 32, 60)), s.part_at((36, 32, 31)), s.part_at((32, 37.5, 26))
+    assert thigh != body and knee != body
+
+
+def test_without_the_leave_rule_the_knee_takes_the_thigh_to_the_body():
+    s = Segmented(leg_with_knee(), leave_radius_ratio=0.0)
+    assert s.part_at((36, 32, 31)) == s.part_at((20, 32, 60))

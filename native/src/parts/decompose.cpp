@@ -61,6 +61,11 @@ namespace skelform {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Boundary search, "left the parent" (find_boundary): the radius must stay low over this many
+// SVs (a dip two or three SVs long at a scale or a crease is not the end of the body), and a
+// jump this many SVs past that point is still the one that made the radius fall.
+constexpr int kLeaveWindowSvs = 5;
+constexpr int kLeaveJumpMarginSvs = 3;
 
 double vdist(const Voxel& a, const Voxel& b) {
   const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
@@ -124,6 +129,7 @@ class Decomposer {
   enum class Mode { Invalidate, Merge, JumpOnly };
   int find_boundary(const std::vector<int>& k, const std::vector<int>& parent_svs, Mode mode, int first_turn,
                     double* delta1, double* child_radius) const;
+  int left_parent_at(const std::vector<double>& d, const std::vector<double>& r, double delta1) const;
   std::vector<int> skeleton_svs_of(int part) const;
   void run_frontier();
   int merge_candidate(int j, int parent, const std::vector<int>& cand, const std::vector<int>& parent_svs) const;
@@ -437,9 +443,36 @@ int Decomposer::find_boundary(const std::vector<int>& k, const std::vector<int>&
   // protruding skeleton leaves the body farther than delta2 from the parent skeleton.
   int wide = 0;
   while (wide + 1 <= m && d[wide + 1] <= opt_.jump_search_factor * hi) ++wide;
+  // Choice: once the path has left the parent, neither K_e nor a jump lies farther out. It has
+  // left at the first SV beyond delta1 - eps (the dissertation's lower bound) from which the
+  // radius stays at most leave_radius_ratio x delta1 over kLeaveWindowSvs SVs; a jump up to
+  // kLeaveJumpMarginSvs SVs past that SV still counts (it is the drop that made the radius
+  // fall). Without this, a bulge at a knee or an elbow inside the widened jump window was the
+  // outermost jump and the thigh went to the body (Armadillo 285 at res 128: 0.280 -> 0.120).
+  // The two SV counts are not scaled with the resolution: 8 and 5 at res 128 measured worse
+  // (articulated 0.133 against 0.128).
+  if (mode == Mode::Invalidate && opt_.leave_radius_ratio > 0) {
+    const int left = left_parent_at(d, r, delta1);
+    run = std::min(run, left);
+    wide = std::min(wide, left + kLeaveJumpMarginSvs);
+  }
   for (int i = wide; i >= 1; --i)
     if ((d[i] >= lo || mode == Mode::JumpOnly) && jump(i)) return i;
   return mode == Mode::JumpOnly ? -1 : run;
+}
+
+// First i with d[i] >= delta1 - eps from which r stays <= leave_radius_ratio x delta1 over
+// kLeaveWindowSvs SVs (fewer at the path's end), or the path's last index when there is none.
+int Decomposer::left_parent_at(const std::vector<double>& d, const std::vector<double>& r, double delta1) const {
+  const int m = int(r.size()) - 1;
+  const double limit = opt_.leave_radius_ratio * delta1;
+  for (int i = 1; i <= m; ++i) {
+    if (d[i] < delta1 - opt_.search_offset) continue;
+    double widest = 0;
+    for (int t = i; t <= std::min(m, i + kLeaveWindowSvs - 1); ++t) widest = std::max(widest, r[t]);
+    if (widest <= limit) return i;
+  }
+  return m;
 }
 
 // Skeleton SVs (not invalidated) of a part.
@@ -1128,6 +1161,7 @@ void check_options(const DecompositionOptions& o) {
   in_range("step_plate_ratio", o.step_plate_ratio, 0.0, 1.0);
   in_range("radius_step_ratio", o.radius_step_ratio, 1.0, 1e9);
   in_range("min_part_fraction", o.min_part_fraction, 0.0, 1.0);
+  in_range("leave_radius_ratio", o.leave_radius_ratio, 0.0, 1.0);
 }
 
 void Decomposer::validate_inputs() const {

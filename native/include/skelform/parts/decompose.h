@@ -23,6 +23,7 @@ struct DecompositionOptions {
   double min_radius_jump = 1.5;          // a radius jump must also exceed this many voxels (above digitisation noise)
   double search_lower_ratio = 0.5;       // window lower bound = this x delta1 - eps (the dissertation: delta1 - eps; bodies are not round)
   double jump_search_factor = 2.0;       // jump searched out to this multiple of delta2 + eps from the parent skeleton
+  double leave_radius_ratio = 0.65;      // K_e and jumps lie no farther than where the radius stays <= this x delta1 beyond delta1 - eps (0 = off)
   double merge_min_radius_ratio = 0.8;   // merging also needs the protruding radius >= this x delta1 (a trunk continuation, not a thin tail)
   double merge_min_base_length = 4.0;    // merging also needs a base skeleton direction at least this x delta1 long
   bool merge_below_base = false;         // also merge a parallel, equally thick continuation into a protruding parent
