@@ -65,6 +65,7 @@ set(SKELFORM_SKELETON_SOURCES
 set(SKELFORM_PARTS_SOURCES
   ${SKELFORM_SRC}/parts/cut_justification.cpp
   ${SKELFORM_SRC}/parts/decompose.cpp
+  ${SKELFORM_SRC}/parts/plate_waist.cpp
   ${SKELFORM_SRC}/parts/detail/shortest_paths.cpp
   ${SKELFORM_SRC}/parts/pipeline.cpp)
 set(SKELFORM_THUMBNAIL_SOURCES

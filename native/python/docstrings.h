@@ -122,6 +122,8 @@ constexpr const char* plate_union_thickness =
     "two plates side by side are one plate when their union is at most this x as thick as the thicker";
 constexpr const char* min_cycle_svs =
     "a skeleton cycle (a handle, a ring) needs at least this many skeleton voxels to count as a loop";
+constexpr const char* plate_waist_ratio =
+    "after cut justification, a plate is cut in two across a waist whose extent is at most this x the smaller of the widest extents on either side (two lenses joined by a bridge; 0: off)";
 constexpr const char* crease_min_sectors =
     "a crease justifies a cut only when at least this many of the 8 angular sectors round it have most of their surface voxels creased (0: off)";
 constexpr const char* kClass =

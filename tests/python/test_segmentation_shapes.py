@@ -87,6 +87,15 @@ def leg_with_knee():
     return solid
 
 
+def spectacles():
+    """Two flat lenses (discs of radius 12, 3 thick) joined by a bridge 3 high."""
+    x, y, z = _lattice()
+    plate = (z >= 30) & (z <= 33)
+    lenses = (np.hypot(x - 18, y - 32) <= 12) | (np.hypot(x - 46, y - 32) <= 12)
+    bridge = (x >= 18) & (x <= 46) & (np.abs(y - 32) <= 1.5)
+    return plate & (lenses | bridge)
+
+
 class Segmented:
     def __init__(self, solid, **options):
         padded = np.pad(solid.astype(np.float32), 2)
@@ -189,6 +198,7 @@ def test_rules_off_give_the_walks_cuts(segmented):
     ("min_cycle_svs", 0, "min_cycle_svs"),
     ("plate_thickness_ratio", -0.1, "plate_thickness_ratio"),
     ("leave_radius_ratio", 1.5, "leave_radius_ratio must be in [0, 1]"),
+    ("plate_waist_ratio", -1.0, "plate_waist_ratio must be in [0, 1]"),
 ])
 def test_bad_cut_options_are_refused_with_their_range(option, value, words):
     with pytest.raises(ValueError, match=re.escape(words)):
@@ -206,3 +216,14 @@ def test_a_knee_bulge_does_not_give_the_thigh_to_the_body(segmented):
 def test_without_the_leave_rule_the_knee_takes_the_thigh_to_the_body():
     s = Segmented(leg_with_knee(), leave_radius_ratio=0.0)
     assert s.part_at((36, 32, 31)) == s.part_at((20, 32, 60))
+
+
+def test_two_lenses_joined_by_a_bridge_are_two_parts(segmented):
+    s = segmented(spectacles)
+    assert s.num_parts == 2
+    left, right = s.parts_in_box((8, 24, 29), (24, 40, 34)), s.parts_in_box((40, 24, 29), (56, 40, 34))
+    assert len(left) == 1 and len(right) == 1 and left != right
+
+
+def test_without_the_waist_rule_the_lenses_are_one_part():
+    assert Segmented(spectacles(), plate_waist_ratio=0.0).num_parts == 1

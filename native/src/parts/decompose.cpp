@@ -43,6 +43,7 @@
 //    their skeleton neighbour with the most voxels (an isolated component: into the part of
 //    the nearest SV).
 #include "skelform/parts/decompose.h"
+#include "skelform/parts/plate_waist.h"
 
 #include <algorithm>
 #include <cmath>
@@ -102,6 +103,7 @@ class PartMerges {
     return p;
   }
   void merge_into(int victim, int target) { root_[victim] = target; }
+  void add_part() { root_.push_back(int(root_.size())); }  // a new part, its own root
 
  private:
   std::vector<int> root_;
@@ -131,6 +133,7 @@ class Decomposer {
                     double* delta1, double* child_radius) const;
   int left_parent_at(const std::vector<double>& d, const std::vector<double>& r, double delta1) const;
   std::vector<int> skeleton_svs_of(int part) const;
+  void split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges);
   void run_frontier();
   int merge_candidate(int j, int parent, const std::vector<int>& cand, const std::vector<int>& parent_svs) const;
   void trim_group(int g, int j, int parent, bool merge, const std::vector<int>& parent_svs);
@@ -1020,6 +1023,44 @@ void Decomposer::merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell
   for (const PartMerge& m : plan_unjustified_cut_merges(in, co)) merges.merge_into(m.victim, m.target);
 }
 
+// Plates with a waist between two lobes (skelform/parts/plate_waist.h: two lenses joined by a
+// bridge) become two parts after cut justification: the waist's far side (the smaller lobe) is
+// a new part protruding from the rest, its voxels and skeleton SVs moved to it. One pass: the
+// lobes are not searched again.
+void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges) {
+  if (opt_.plate_waist_ratio <= 0) return;
+  const GridGeometry& g = solid_.geometry;
+  const int np = int(parts_.size());
+  std::vector<std::vector<Voxel>> voxels(np);
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (part_of_cell[c] >= 0) voxels[merges.find(part_of_cell[c])].push_back(g.voxel(c));
+  PlateWaistOptions wo;
+  wo.waist_ratio = opt_.plate_waist_ratio;
+  for (int r = 0; r < np; ++r) {
+    if (voxels[r].empty()) continue;
+    const PlateWaist waist = find_plate_waist(voxels[r], wo);
+    if (!waist.found) continue;
+    const auto far_side = [&waist](double x, double y, double z) {
+      return (x - waist.origin[0]) * waist.normal[0] + (y - waist.origin[1]) * waist.normal[1] +
+                 (z - waist.origin[2]) * waist.normal[2] > 0;
+    };
+    const int q = int(parts_.size());
+    parts_.push_back(Part{});
+    parts_[q].parent = r;
+    merges.add_part();
+    for (std::size_t c = 0; c < g.size(); ++c) {
+      if (part_of_cell[c] < 0 || merges.find(part_of_cell[c]) != r) continue;
+      const Voxel v = g.voxel(c);
+      if (far_side(v[0], v[1], v[2])) part_of_cell[c] = q;
+    }
+    for (int s = 0; s < n_; ++s) {
+      if (owner_[s] < 0 || invalid_[s] || merges.find(owner_[s]) != r) continue;
+      const auto& p = sk_.positions[s];
+      if (far_side(p[0], p[1], p[2])) owner_[s] = q;
+    }
+  }
+}
+
 // Contiguous ids for the surviving parts: the main base first, then by lowest SV index.
 // Returns the final id of every internal part (merged parts take their root's) and sets
 // num_parts.
@@ -1116,6 +1157,7 @@ void Decomposer::finish(PartDecomposition& out) {
   const int main_base = largest_base_part(count);
   merge_tiny_parts(merges, count, surface_count, surface_total, main_base);
   merge_unjustified_cuts(part_of_cell, merges, main_base);
+  split_plate_waists(part_of_cell, merges);
   const std::vector<int> final_id = final_part_ids(merges, main_base, out.num_parts);
 
   out.base_part = main_base >= 0 ? 0 : -1;
@@ -1162,6 +1204,7 @@ void check_options(const DecompositionOptions& o) {
   in_range("radius_step_ratio", o.radius_step_ratio, 1.0, 1e9);
   in_range("min_part_fraction", o.min_part_fraction, 0.0, 1.0);
   in_range("leave_radius_ratio", o.leave_radius_ratio, 0.0, 1.0);
+  in_range("plate_waist_ratio", o.plate_waist_ratio, 0.0, 1.0);
 }
 
 void Decomposer::validate_inputs() const {

@@ -42,6 +42,7 @@ struct DecompositionOptions {
   double plate_thickness_ratio = 0.35;   // a plate: its thinnest spread at most this x its middle one
   double plate_union_thickness = 1.3;    // two plates are one when their union is at most this x as thick
   int min_cycle_svs = 8;                 // a skeleton cycle of fewer SVs is noise, not a loop
+  double plate_waist_ratio = 0.35;       // a plate is cut across a waist this narrow against its lobes (parts/plate_waist.h; 0 = off)
   int crease_min_sectors = 1;            // a crease also makes this many of 8 sectors round the cut mostly creased
 };
 
