@@ -62,18 +62,22 @@ def thumbnail_occupancy(thumb, points):
 
     Between consecutive rings the d-cylinder interpolates centre and radii linearly in local x
     (ring planes are perpendicular to local X), so a point is inside when its local x is
-    between the rings and it lies in the interpolated ellipse."""
+    between the rings and it lies in the interpolated ellipse. A part's "caps" (docs/formats.md)
+    are half-ellipsoid domes on its end rings: beyond the end ring by dx <= depth, the ellipse
+    is the ring's scaled by sqrt(1 - (dx / depth)^2)."""
     inside = np.zeros(len(points), dtype=bool)
     for part in thumb["parts"]:
         origin = np.asarray(part["frame"]["origin"], np.float64)
         rot = np.asarray(part["frame"]["rotation"], np.float64)
         rings = part["rings"]
-        xs = np.array([r["x"] for r in rings])
+        caps = part.get("caps", [0.0, 0.0])
         # Only points near the part's bounding box are transformed.
         rmax = max(max(r["radii"]) for r in rings)
         cs = np.array([[r["x"], *r["center"]] for r in rings])
         lo_l = cs.min(axis=0) - rmax
         hi_l = cs.max(axis=0) + rmax
+        lo_l[0] -= caps[0]
+        hi_l[0] += caps[1]
         corners = np.array([[a, b, c] for a in (lo_l[0], hi_l[0]) for b in (lo_l[1], hi_l[1]) for c in (lo_l[2], hi_l[2])])
         wc = corners @ rot.T + origin
         sel = np.all((points >= wc.min(axis=0)) & (points <= wc.max(axis=0)), axis=1)
@@ -99,6 +103,15 @@ def thumbnail_occupancy(thumb, points):
             q[ok] = ((local[m, 1][ok] - cy[ok]) / ry[ok]) ** 2 + ((local[m, 2][ok] - cz[ok]) / rz[ok]) ** 2 <= 1.0
             sub = idx[m]
             inside[sub[q]] = True
+        for ring, depth, sign in ((rings[0], caps[0], -1.0), (rings[-1], caps[1], 1.0)):
+            ry, rz = ring["radii"]
+            if not (depth > 0 and ry > 0 and rz > 0):
+                continue
+            u = sign * (local[:, 0] - ring["x"]) / depth
+            m = (u > 0) & (u <= 1)
+            s2 = 1.0 - u[m] ** 2
+            q = ((local[m, 1] - ring["center"][0]) / ry) ** 2 + ((local[m, 2] - ring["center"][1]) / rz) ** 2 <= s2
+            inside[idx[m][q]] = True
     return inside
 
 

@@ -76,6 +76,7 @@ py::dict thumb_part_dict(const ThumbnailPart& p) {
   std::vector<double> rings;
   for (const Ring& r : p.rings) rings.insert(rings.end(), {r.x, r.cy, r.cz, r.ry, r.rz});
   d["rings"] = to_array(std::move(rings), {py::ssize_t(p.rings.size()), 5});
+  d["caps"] = py::make_tuple(p.caps[0], p.caps[1]);  // dome depths at the first / last ring (0 = flat)
   return d;
 }
 

@@ -240,7 +240,14 @@ std::string write_thumbnail_json(const Thumbnail& t) {
       o.raw("{").key("x").num(ring.x).raw(",").key("center").raw("[").num(ring.cy).raw(",").num(ring.cz).raw("],");
       o.key("radii").raw("[").num(ring.ry).raw(",").num(ring.rz).raw("]}");
     }
-    o.raw("]}");
+    o.raw("]");
+    for (double c : part.caps)
+      if (!std::isfinite(c) || c < 0.0)
+        throw InvalidInputError("thumbnail part " + std::to_string(part.id) + ": cap depths must be finite and >= 0, got " +
+                                std::to_string(c));
+    if (part.caps[0] != 0.0 || part.caps[1] != 0.0)
+      o.raw(",").key("caps").raw("[").num(part.caps[0]).raw(",").num(part.caps[1]).raw("]");
+    o.raw("}");
   }
   o.raw("]");
   if (!t.dropped_parts.empty()) {
@@ -287,6 +294,12 @@ Thumbnail read_thumbnail_json(const std::string& text) {
       if (r > 0 && ring.x < part.rings.back().x) fail(file, wi, "rings must be in ascending x");
       part.rings.push_back(ring);
     });
+    const JsonValue caps = pj.find("caps");
+    if (caps.exists()) {
+      const Where wc(w, "caps");
+      part.caps = numbers<2>(caps, file, wc);
+      if (part.caps[0] < 0 || part.caps[1] < 0) fail(file, wc, "cap depths must be >= 0");
+    }
     t.parts.push_back(std::move(part));
   });
   const JsonValue d = j.find("dropped_parts");

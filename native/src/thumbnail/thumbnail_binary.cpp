@@ -197,6 +197,7 @@ ThumbnailBinaryEncoding thumbnail_binary_encoding(const Thumbnail& thumbnail) {
     for (int c = 0; c < 3; ++c) max_abs = std::max(max_abs, std::abs(p.frame.origin[std::size_t(c)] - centre[std::size_t(c)]));
     for (const Ring& r : p.rings)
       max_abs = std::max({max_abs, std::abs(r.x), std::abs(r.cy), std::abs(r.cz), std::abs(r.ry), std::abs(r.rz)});
+    for (double c : p.caps) max_abs = std::max(max_abs, std::abs(c));
   }
   if (!std::isfinite(max_abs)) max_abs = 0;  // the writer reports the non-finite value
   // Smallest e with max_abs <= kMaxUnits * 2^e (and one unit of headroom for the offset's rounding).
@@ -254,6 +255,11 @@ std::string write_thumbnail_binary(const Thumbnail& t, const ThumbnailBinaryEnco
     for (int c : stored_quaternion(p.frame.rotation)) w.i16(c);
     if (p.rings.size() < 2) throw InvalidInputError("binary thumbnail: part " + std::to_string(p.id) + " has fewer than 2 rings");
     w.u16(check_u16((long long)p.rings.size(), "ring count"));
+    for (double c : p.caps) {
+      if (!std::isfinite(c) || c < 0.0)
+        throw InvalidInputError("binary thumbnail: part " + std::to_string(p.id) + ": cap depths must be finite and >= 0");
+      w.u16(to_unsigned_units(c, unit, "cap depth"));
+    }
     for (const Ring& r : p.rings) {
       w.i16(to_units(r.x, unit, "ring x"));
       w.i16(to_units(r.cy, unit, "ring centre"));
@@ -270,9 +276,11 @@ ThumbnailBinary read_thumbnail_binary(const std::string& bytes) {
     bad("not a Skelform binary thumbnail (expected the magic bytes \"SKTH\")");
   Reader r{bytes, 4};
   const unsigned version = r.u8("version");
-  if (version != unsigned(kThumbnailBinaryVersion))
-    bad("unsupported major version " + std::to_string(version) + " (this Skelform reads version " +
+  // Version 1 has no cap depths (every end flat); version 2 adds them after the ring count.
+  if (version < 1 || version > unsigned(kThumbnailBinaryVersion))
+    bad("unsupported major version " + std::to_string(version) + " (this Skelform reads versions 1 to " +
         std::to_string(kThumbnailBinaryVersion) + ")");
+  const bool has_caps = version >= 2;
   r.need(kHeaderBytes - 5, "header");
   ThumbnailBinary out;
   out.encoding.unit_exponent = int(int8_t(uint8_t(r.u8("unit exponent"))));
@@ -289,8 +297,8 @@ ThumbnailBinary read_thumbnail_binary(const std::string& bytes) {
   const double unit = std::ldexp(1.0, out.encoding.unit_exponent);
   for (double o : out.encoding.offset)
     if (std::abs(o) > std::ldexp(unit, kMaxOffsetUnitsLog2)) bad("offset beyond 2^40 units");
-  // Each part needs at least 19 + 2 * 10 bytes: reject impossible counts before reserving.
-  if ((bytes.size() - r.pos) / 39 < parts) bad("part count " + std::to_string(parts) + " exceeds the file's size");
+  // Each part needs at least 19 (+ 4 caps in v2) + 2 * 10 bytes: reject impossible counts before reserving.
+  if ((bytes.size() - r.pos) / (has_caps ? 43 : 39) < parts) bad("part count " + std::to_string(parts) + " exceeds the file's size");
   // Ids are taken as they are (like the JSON reader): fit writes them ascending, but a
   // thumbnail re-fitted from a hand-edited shape.json may repeat one.
   for (unsigned i = 0; i < dropped; ++i) out.thumbnail.dropped_parts.push_back(int(r.u16("dropped part id")));
@@ -311,6 +319,10 @@ ThumbnailBinary read_thumbnail_binary(const std::string& bytes) {
     part.frame.rotation = matrix_of(q[0], q[1], q[2], q[3]);
     const unsigned rings = r.u16("ring count");
     if (rings < 2) bad("part " + std::to_string(part.id) + ": fewer than 2 rings");
+    if (has_caps)
+      for (double& c : part.caps) c = r.u16("cap depth") * unit;  // unsigned: never negative
+    for (double c : part.caps)
+      if (!(c <= kMaxDescriptorMagnitude)) bad("part " + std::to_string(part.id) + ": a cap depth beyond 1e15");
     r.need(std::size_t(rings) * 10, "rings");
     part.rings.reserve(rings);
     for (unsigned k = 0; k < rings; ++k) {

@@ -2,7 +2,9 @@
 // compact numbers, rejection of bad files, and the descriptor sizes at 7, 20 and 50 d-cylinders.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "skelform/io/compact_number.h"
@@ -263,4 +265,33 @@ TEST(DescriptorIo, ReaderFollowsTheJsonRules) {
   expect_format_error(replace_once(shape, "\"rw\":", "\"note\":[1,],\"rw\":"), "not valid JSON", true);
   // A wrong "format" is quoted as written.
   expect_format_error(replace_once(shape, "\"skelform.shape\"", "[\"skelform.shape\" , 1.50]"), "got [\"skelform.shape\",1.5]", true);
+}
+
+TEST(DescriptorIo, ThumbnailCapsRoundTripAndAreOmittedWhenFlat) {
+  Thumbnail t = fit_budget(7);
+  for (auto& p : t.parts) p.caps = {0.0, 0.0};
+  const std::string flat = write_thumbnail_json(t);
+  EXPECT_EQ(flat.find("caps"), std::string::npos) << "flat ends keep the bytes of a thumbnail without caps";
+  t.parts[0].caps = {0.0, 1.25};
+  t.parts[1].caps = {0.5, 0.0};
+  const std::string text = write_thumbnail_json(t);
+  EXPECT_NE(text.find("]}],\"caps\":[0,1.25]}"), std::string::npos) << text.substr(0, 400);
+  EXPECT_NE(text.find("\"caps\":[0.5,0]}"), std::string::npos);
+  EXPECT_NE(text.find("\"version\":1,"), std::string::npos) << "an additive optional field: still version 1";
+  const Thumbnail back = read_thumbnail_json(text);
+  EXPECT_EQ(back.parts[0].caps, (std::array<double, 2>{0.0, 1.25}));
+  EXPECT_EQ(back.parts[1].caps, (std::array<double, 2>{0.5, 0.0}));
+  EXPECT_EQ(back.parts[2].caps, (std::array<double, 2>{0.0, 0.0}));
+  EXPECT_EQ(write_thumbnail_json(back), text);
+  // Bad caps in a file: FormatError naming the field.
+  expect_format_error(replace_once(text, "\"caps\":[0,1.25]", "\"caps\":[0,-1.25]"), "parts[0].caps", false);
+  expect_format_error(replace_once(text, "\"caps\":[0,1.25]", "\"caps\":[0]"), "parts[0].caps", false);
+  expect_format_error(replace_once(text, "\"caps\":[0,1.25]", "\"caps\":[0,\"a\"]"), "parts[0].caps[1]", false);
+  expect_format_error(replace_once(text, "\"caps\":[0,1.25]", "\"caps\":[0,null]"), "parts[0].caps[1]", false);
+  // Bad caps in memory: InvalidInputError from the writer.
+  for (double bad : {-0.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    Thumbnail b = t;
+    b.parts[0].caps[0] = bad;
+    EXPECT_THROW(write_thumbnail_json(b), InvalidInputError) << bad;
+  }
 }

@@ -127,3 +127,76 @@ TEST(DCylinder, RejectsBadInput) {
   bad.ry = std::nan("");
   EXPECT_THROW(append_ring_chain(m, PartFrame{}, {Ring{}, bad}, 0, {0, 0, 0}, 0), InvalidInputError);
 }
+
+// Capped ends (ThumbnailPart::caps): a half-ellipsoid dome of the given depth on each end ring,
+// closed and outward-oriented, volume 2/3 pi ry rz depth per dome, apex at the ring +- depth.
+TEST(DCylinder, CapsAreClosedDomesOfHalfEllipsoidVolume) {
+  const double ry = 3.0, rz = 2.0, h = 10.0, d0 = 4.0, d1 = 1.5;
+  const std::vector<Ring> rings{{-5, 0.5, -0.25, ry, rz}, {5, 0.5, -0.25, ry, rz}};
+  for (bool left : {false, true})
+    for (bool quads : {false, true})
+      for (bool merge : {true, false}) {
+        DCylinderMeshOptions o;
+        o.quads = quads;
+        o.merge_part_rings = merge;
+        DCylinderMesh m;
+        const PartFrame f = tilted_frame(left);
+        append_ring_chain(m, f, rings, 3, {1, 2, 3}, 0, o, {d0, d1});
+        expect_closed_oriented(m);
+        const double polygon_factor = 36.0 / (2 * M_PI) * std::sin(2 * M_PI / 36.0);
+        const double body = M_PI * ry * rz * h, domes = 2.0 / 3.0 * M_PI * ry * rz * (d0 + d1);
+        EXPECT_GT(signed_volume(m), 0.0);
+        // The domes alone: the capped mesh minus the flat one.
+        DCylinderMesh flat;
+        append_ring_chain(flat, f, rings, 3, {1, 2, 3}, 0, o);
+        EXPECT_NEAR(signed_volume(flat), body * polygon_factor, 1e-9 * body);
+        const double dome_volume = signed_volume(m) - signed_volume(flat);
+        EXPECT_NEAR(dome_volume, domes * polygon_factor, 0.02 * domes) << "left=" << left << " quads=" << quads;
+        // The apexes: x = -5 - d0 and 5 + d1 on the axis through the rings' centres.
+        double lo = 1e300, hi = -1e300;
+        for (std::size_t v = 0; v < m.num_vertices(); ++v) {
+          std::array<double, 3> p{m.vertices[3 * v] - f.origin[0], m.vertices[3 * v + 1] - f.origin[1], m.vertices[3 * v + 2] - f.origin[2]};
+          const double x = f.rotation[0][0] * p[0] + f.rotation[1][0] * p[1] + f.rotation[2][0] * p[2];
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+        EXPECT_NEAR(lo, -5 - d0, 1e-9);
+        EXPECT_NEAR(hi, 5 + d1, 1e-9);
+        // Every face of a dome belongs to its end d-cylinder (here the only one, 0).
+        for (int32_t dc : m.triangle_dcylinder) EXPECT_EQ(dc, 0);
+      }
+}
+
+TEST(DCylinder, CapsOnAChainGoToItsEndsOnly) {
+  // Three rings (two d-cylinders); caps on both ends. Separate pieces: the dome of the low end
+  // is on the first piece, the high end's on the last; the shared middle ring stays flat.
+  const std::vector<Ring> rings{{0, 0, 0, 1, 1}, {2, 0, 0, 1, 1}, {4, 0, 0, 1, 1}};
+  DCylinderMeshOptions o;
+  o.n_seg = 12;
+  DCylinderMesh merged;
+  append_ring_chain(merged, PartFrame{}, rings, 0, {0, 0, 0}, 5, o, {1.0, 1.0});
+  expect_closed_oriented(merged);
+  const int L = dome_latitudes(12);
+  EXPECT_EQ(merged.num_vertices(), std::size_t((3 + 2 * (L - 1)) * 12 + 2));
+  std::map<int, int> per_dcyl;
+  for (int32_t dc : merged.triangle_dcylinder) per_dcyl[dc] += 1;
+  EXPECT_EQ(per_dcyl[5], per_dcyl[6]) << "each d-cylinder has its body band and one dome";
+  o.merge_part_rings = false;
+  DCylinderMesh sep;
+  append_ring_chain(sep, PartFrame{}, rings, 0, {0, 0, 0}, 5, o, {1.0, 1.0});
+  expect_closed_oriented(sep);
+  EXPECT_EQ(sep.num_vertices(), std::size_t(2 * ((2 + L - 1) * 12 + 2)));
+  const double v_body = signed_volume(sep);
+  DCylinderMesh flat;
+  append_ring_chain(flat, PartFrame{}, rings, 0, {0, 0, 0}, 5, o);
+  EXPECT_NEAR(v_body - signed_volume(flat), signed_volume(merged) - signed_volume(flat) - 0.0, 1e-9)
+      << "the same two domes either way";
+}
+
+TEST(DCylinder, BadCapsAreInvalidInput) {
+  const std::vector<Ring> rings{{0, 0, 0, 1, 1}, {2, 0, 0, 1, 1}};
+  for (double bad : {-1.0, std::nan(""), double(INFINITY)}) {
+    DCylinderMesh m;
+    EXPECT_THROW(append_ring_chain(m, PartFrame{}, rings, 0, {0, 0, 0}, 0, {}, {0.0, bad}), InvalidInputError);
+  }
+}

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "skelform/core/errors.h"
@@ -48,7 +49,26 @@ void expect_close(const Thumbnail& a, const Thumbnail& b, double unit) {
       EXPECT_NEAR(pa.rings[k].ry, pb.rings[k].ry, 0.51 * unit);
       EXPECT_NEAR(pa.rings[k].rz, pb.rings[k].rz, 0.51 * unit);
     }
+    for (int e = 0; e < 2; ++e) EXPECT_NEAR(pa.caps[e], pb.caps[e], 0.51 * unit);
   }
+}
+
+// A version-1 file of the same thumbnail: version byte 1 and no cap depths (4 bytes a part).
+std::string as_version_1(const std::string& v2) {
+  std::string out = v2.substr(0, 38);
+  out[4] = 1;
+  const unsigned parts = uint8_t(v2[10]) | (unsigned(uint8_t(v2[11])) << 8);
+  const unsigned dropped = uint8_t(v2[12]) | (unsigned(uint8_t(v2[13])) << 8);
+  std::size_t pos = 38;
+  out += v2.substr(pos, 2 * dropped);
+  pos += 2 * dropped;
+  for (unsigned p = 0; p < parts; ++p) {
+    const unsigned rings = uint8_t(v2[pos + 17]) | (unsigned(uint8_t(v2[pos + 18])) << 8);
+    out += v2.substr(pos, 19);
+    out += v2.substr(pos + 23, 10 * rings);
+    pos += 23 + 10 * rings;
+  }
+  return out;
 }
 
 }  // namespace
@@ -73,7 +93,7 @@ TEST(ThumbnailBinary, SizeIsHeaderPlusPartsPlusRings) {
     std::size_t rings = 0;
     for (const auto& p : t.parts) rings += p.rings.size();
     const std::string bytes = write_thumbnail_binary(t);
-    EXPECT_EQ(bytes.size(), 38 + 2 * t.dropped_parts.size() + 19 * t.parts.size() + 10 * rings);
+    EXPECT_EQ(bytes.size(), 38 + 2 * t.dropped_parts.size() + 23 * t.parts.size() + 10 * rings);
   }
   // The size targets (450 / 850 / 2048 B at 7 / 20 / 50 d-cylinders), on a 6-part figure.
   EXPECT_LE(write_thumbnail_binary(fitted(7)).size(), 450u);
@@ -113,13 +133,15 @@ TEST(ThumbnailBinary, MalformedBytesAreFormatErrors) {
   b[0] = 'X';
   EXPECT_THROW(read_thumbnail_binary(b), FormatError);  // magic
   b = good;
-  b[4] = 2;
+  b[4] = 3;
   try {
     read_thumbnail_binary(b);
-    ADD_FAILURE() << "version 2 accepted";
+    ADD_FAILURE() << "version 3 accepted";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("unsupported major version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unsupported major version 3"), std::string::npos) << e.what();
   }
+  b[4] = 0;
+  EXPECT_THROW(read_thumbnail_binary(b), FormatError);
   b = good;
   b[10] = char(0xFF);  // part count 255+: exceeds the file
   b[11] = char(0xFF);
@@ -131,8 +153,8 @@ TEST(ThumbnailBinary, MalformedBytesAreFormatErrors) {
   EXPECT_THROW(read_thumbnail_binary(b), FormatError);
   // First part's second ring before its first (x of ring 1 := -32768).
   b = good;
-  b[38 + 19 + 10] = 0;
-  b[38 + 19 + 11] = char(0x80);
+  b[38 + 23 + 10] = 0;
+  b[38 + 23 + 11] = char(0x80);
   EXPECT_THROW(read_thumbnail_binary(b), FormatError);
   // A rotation that is no unit quaternion (x = y = 1).
   b = good;
@@ -157,4 +179,37 @@ TEST(ThumbnailBinary, ValuesThatDoNotFitAreInvalidInput) {
   ThumbnailBinaryEncoding enc = thumbnail_binary_encoding(t);
   enc.unit_exponent -= 4;  // 16x finer than the data allow: lengths overflow 16 bits
   EXPECT_THROW(write_thumbnail_binary(t, enc), InvalidInputError);
+}
+
+TEST(ThumbnailBinary, CapsRoundTripAndVersion1StillReads) {
+  Thumbnail t = fitted(7);
+  ASSERT_GE(t.parts.size(), 2u);
+  t.parts[0].caps = {2.5, 0.0};
+  t.parts[1].caps = {0.75, 3.0};
+  const std::string bytes = write_thumbnail_binary(t);
+  EXPECT_EQ(bytes[4], 2) << "the writer writes version 2";
+  const ThumbnailBinary back = read_thumbnail_binary(bytes);
+  expect_close(t, back.thumbnail, unit_of(bytes));
+  EXPECT_GT(back.thumbnail.parts[1].caps[1], 2.9);
+  EXPECT_EQ(write_thumbnail_binary(back.thumbnail), bytes);
+  // Truncating inside the cap depths is an error like any other truncation.
+  for (std::size_t n = 38 + 19; n < 38 + 23; ++n) EXPECT_THROW(read_thumbnail_binary(bytes.substr(0, n)), FormatError) << n;
+
+  // A version-1 file (no cap depths) reads as flat ends, with the same rings.
+  const Thumbnail flat = fitted(7);
+  const std::string v2 = write_thumbnail_binary(flat);
+  const std::string v1 = as_version_1(v2);
+  EXPECT_EQ(v1.size() + 4 * flat.parts.size(), v2.size());
+  const ThumbnailBinary old = read_thumbnail_binary(v1);
+  expect_close(flat, old.thumbnail, unit_of(v1));
+  for (const auto& p : old.thumbnail.parts) EXPECT_EQ(p.caps, (std::array<double, 2>{0.0, 0.0}));
+  EXPECT_EQ(write_thumbnail_binary(old.thumbnail), v2) << "re-written as version 2";
+}
+
+TEST(ThumbnailBinary, NegativeOrNonFiniteCapsAreInvalidInput) {
+  for (double bad : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    Thumbnail t = fitted(7);
+    t.parts[0].caps[1] = bad;
+    EXPECT_THROW(write_thumbnail_binary(t), InvalidInputError) << bad;
+  }
 }

@@ -8,10 +8,15 @@
 // thumb_<B>.json:
 //   {"format":"skelform.thumbnail","version":1,"budget":B,
 //    "parts":[{"id":k,"color":[r,g,b],"frame":{"origin":[x,y,z],"rotation":[[..],[..],[..]]},
-//              "rings":[{"x":x,"center":[y,z],"radii":[ry,rz]},...]},...],
+//              "rings":[{"x":x,"center":[y,z],"radii":[ry,rz]},...],
+//              "caps":[d_lo,d_hi]},...],   <- only when a cap is non-zero
 //    "dropped_parts":[ids]}            <- only when parts were dropped (budget < parts)
 //   world = origin + rotation · local; ring planes are perpendicular to local X; consecutive
 //   rings of a part bound one d-cylinder (so a part with n d-cylinders stores n + 1 rings).
+//   "caps" (an additive optional field, version stays 1; ThumbnailPart::caps): depths of the
+//   half-ellipsoid domes on the first ring (towards -X) and the last (towards +X), finite and
+//   >= 0; omitted = [0, 0] = flat ends, so thumbnails without caps keep their bytes. The
+//   writer throws InvalidInputError on a negative or non-finite cap, the reader FormatError.
 //
 // shape.json:
 //   {"format":"skelform.shape","version":1,"mesh_hash":"16 hex digits","voxel_size":v,

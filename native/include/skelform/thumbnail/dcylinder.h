@@ -33,7 +33,7 @@ struct DCylinder {
 
 struct DCylinderMeshOptions {
   int n_seg = 36;           // quadrangles around the body (§3.2.3.2 default 36); 3..1024
-  bool quads = false;       // body as quads (caps stay triangle fans) instead of triangles
+  bool quads = false;       // body and dome bands as quads (the fans at the ends stay triangles)
   // One closed tube per part through all its rings (no inner caps between consecutive
   // d-cylinders that share a ring) instead of one closed mesh per d-cylinder.
   bool merge_part_rings = true;
@@ -60,10 +60,18 @@ struct DCylinderMesh {
 };
 
 // Append a chain of rings (ascending x; >= 2) of one part to `mesh`: a closed tube through all
-// rings with a cap at each end. dcylinder_base is the global index of its first d-cylinder.
-// Radii below zero are treated as zero. Throws InvalidInputError on bad options or rings.
+// rings closed at each end — flat (a fan round the ring's centre) where caps[e] is 0, else by a
+// half-ellipsoid dome of depth caps[e] on the end ring (caps[0] towards -X on the first ring,
+// caps[1] towards +X on the last; ThumbnailPart::caps). dcylinder_base is the global index of
+// its first d-cylinder; a dome's faces belong to its end d-cylinder. Radii below zero are
+// treated as zero. Throws InvalidInputError on bad options, rings or caps (negative, non-finite).
 void append_ring_chain(DCylinderMesh& mesh, const PartFrame& frame, const std::vector<Ring>& rings, int part_id,
-                       const std::array<int, 3>& color, int dcylinder_base, const DCylinderMeshOptions& options = {});
+                       const std::array<int, 3>& color, int dcylinder_base, const DCylinderMeshOptions& options = {},
+                       const std::array<double, 2>& caps = {0.0, 0.0});
+
+// Latitude steps of a dome for n_seg segments round a ring: n_seg / 6 within 2..16 (6 at the
+// default 36: its volume is within 1.5 % of the half-ellipsoid's 2/3 pi ry rz depth).
+int dome_latitudes(int n_seg);
 
 // One d-cylinder alone: a closed mesh with two caps.
 DCylinderMesh dcylinder_mesh(const DCylinder& cylinder, const DCylinderMeshOptions& options = {});

@@ -20,6 +20,11 @@ struct ThumbnailPart {
   std::array<int, 3> color{0, 0, 0};
   PartFrame frame;
   std::vector<Ring> rings;  // ascending x, >= 2
+  // Rounded free ends (docs/thumbnails.md, "Rounded free ends"): the depth, in local X units,
+  // of a half-ellipsoid dome on the first ring (towards -X) and on the last ring (towards +X);
+  // its semi-axes are the ring's radii and the depth. 0 = the end is closed flat (§3.2.3.2).
+  // Finite and >= 0; thumb_<B>.json writes "caps" only when one is non-zero.
+  std::array<double, 2> caps{0.0, 0.0};
 };
 
 // How thumb_<B>.skt stores lengths (thumbnail_binary.h).
