@@ -10,7 +10,7 @@ import os from "node:os";
 import path from "node:path";
 import { ROOT, launch, openGallery, viewportPixels } from "./lib.mjs";
 import { decodeSkt, decodeThumbnailJson } from "../../web/gallery/src/skt.js";
-import { buildMesh, segmentsFor } from "../../web/gallery/src/mesh.js";
+import { buildMesh, domeLatitudes, segmentsFor } from "../../web/gallery/src/mesh.js";
 import { distance, signature } from "../../web/gallery/src/similar.js";
 
 const HOSTILE = `<img src=x onerror=alert(1)>"&'`;
@@ -54,10 +54,82 @@ test("the .skt decoder rebuilds the same d-cylinders as the JSON", () => {
     let maxd = 0;
     for (let i = 0; i < ma.positions.length; i++) maxd = Math.max(maxd, Math.abs(ma.positions[i] - mb.positions[i]));
     assert.ok(maxd < 2e-3 * ma.radius, `${name}: .skt and .json geometry differ by ${maxd}`);
-    // 36 quads between consecutive rings, 36-triangle fans at both ends (the proxy's tube).
-    const rings = a.parts.reduce((s, p) => s + p.rings.length, 0);
-    assert.equal(ma.indices.length / 3, 2 * 36 * (rings - a.parts.length) + 2 * 36 * a.parts.length);
+    // 36 quads between consecutive rings; at each end a 36-triangle fan, or a dome of
+    // domeLatitudes(36) - 1 bands and a fan when the end is capped (the proxy's tube).
+    let tris = 0;
+    for (const p of a.parts) {
+      tris += 2 * 36 * (p.rings.length - 1);
+      for (const c of p.caps) tris += c > 0 ? (2 * domeLatitudes(36) - 1) * 36 : 36;
+    }
+    assert.equal(ma.indices.length / 3, tris);
+    assert.deepEqual(a.parts.map((p) => p.caps.map((c) => c > 0)), b.parts.map((p) => p.caps.map((c) => c > 0)));
     assert.throws(() => decodeSkt(fs.readFileSync(skt).subarray(0, 40)), /truncated/);
+  }
+});
+
+// Signed volume of an indexed triangle mesh (positive when closed and outward-oriented).
+function signedVolume(m) {
+  const P = m.positions, I = m.indices;
+  let vol = 0;
+  for (let i = 0; i < I.length; i += 3) {
+    const [a, b, c] = [I[i], I[i + 1], I[i + 2]].map((k) => [P[3 * k], P[3 * k + 1], P[3 * k + 2]]);
+    vol += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6;
+  }
+  return vol;
+}
+
+test("a capped end is a dome of half-ellipsoid volume reaching ring + depth", () => {
+  const part = (caps) => ({ budget: 1, dropped: [], parts: [{ id: 0, color: [200, 100, 50], origin: [1, 2, 3],
+    rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]],
+    rings: [{ x: -5, cy: 0.5, cz: 0, ry: 3, rz: 2 }, { x: 5, cy: 0.5, cz: 0, ry: 3, rz: 2 }], caps }] });
+  const flat = buildMesh(part([0, 0]), "z"), capped = buildMesh(part([4, 1.5]), "z");
+  const poly = (36 / (2 * Math.PI)) * Math.sin((2 * Math.PI) / 36);
+  assert.ok(Math.abs(signedVolume(flat) - Math.PI * 6 * 10 * poly) < 1e-3);
+  const domes = signedVolume(capped) - signedVolume(flat), want = (2 / 3) * Math.PI * 6 * (4 + 1.5) * poly;
+  assert.ok(Math.abs(domes - want) < 0.02 * want, `dome volume ${domes} vs ${want}`);
+  // Local X is world Y here: the proxy spans -5 - 4 .. 5 + 1.5 along it, from the origin's y = 2.
+  assert.ok(Math.abs(capped.size[1] - 15.5) < 1e-4, `${capped.size}`);
+  // Every edge is shared by two triangles in opposite directions (closed, consistently oriented).
+  const edges = new Map();
+  const I = capped.indices, P = capped.positions;
+  const key = (k) => [P[3 * k], P[3 * k + 1], P[3 * k + 2]].map((v) => v.toFixed(5)).join(",");
+  for (let i = 0; i < I.length; i += 3)
+    for (let e = 0; e < 3; e++) {
+      const k = key(I[i + e]) + ">" + key(I[i + ((e + 1) % 3)]);
+      edges.set(k, (edges.get(k) || 0) + 1);
+    }
+  for (const [k, n] of edges) {
+    assert.equal(n, 1, k);
+    const [a, b] = k.split(">");
+    assert.ok(edges.has(b + ">" + a), `open edge ${k}`);
+  }
+});
+
+test("a version-1 .skt (no cap depths) still reads, with flat ends", () => {
+  for (const name of fs.readdirSync(dir)) {
+    const skt = path.join(dir, name, "thumb_20.skt");
+    if (!fs.existsSync(skt)) continue;
+    const v2 = new Uint8Array(fs.readFileSync(skt));
+    assert.equal(v2[4], 2);
+    const dv = new DataView(v2.buffer, v2.byteOffset, v2.byteLength);
+    const parts = dv.getUint16(10, true), dropped = dv.getUint16(12, true);
+    const chunks = [v2.slice(0, 38 + 2 * dropped)];
+    let pos = 38 + 2 * dropped;
+    for (let p = 0; p < parts; p++) {
+      const rings = dv.getUint16(pos + 17, true);
+      chunks.push(v2.slice(pos, pos + 19), v2.slice(pos + 23, pos + 23 + 10 * rings));
+      pos += 23 + 10 * rings;
+    }
+    const v1 = new Uint8Array(chunks.reduce((n, c) => n + c.length, 0));
+    let o = 0;
+    for (const c of chunks) { v1.set(c, o); o += c.length; }
+    v1[4] = 1;
+    const a = decodeSkt(v1), b = decodeSkt(v2);
+    assert.deepEqual(a.parts.map((p) => p.rings), b.parts.map((p) => p.rings));
+    for (const p of a.parts) assert.deepEqual(p.caps, [0, 0]);
+    const bad = v2.slice();
+    bad[4] = 3;
+    assert.throws(() => decodeSkt(bad), /unsupported .skt version 3/);
   }
 });
 

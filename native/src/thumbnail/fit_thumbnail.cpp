@@ -65,13 +65,14 @@ double slice_component(const SliceGeom& g, int component) {
 }
 
 // A free end of a part (joined to no other part of the thumbnail) whose measured cross-sections
-// shrink towards it: a head's crown, a finger tip, a foot (docs/thumbnails.md, "Rounded free
-// ends"). cap_length is the distance along X from the end to the cap's shoulder
-// (find_rounded_free_ends); tip_alpha / tip_beta bound the end ring.
+// round off towards it: a head's crown, a finger tip, a snout (docs/thumbnails.md, "Rounded
+// free ends"). The end ring sits at the shoulder slice and a half-ellipsoid dome on it reaches
+// x_tip, the part's extent (find_rounded_free_ends); the slices beyond the shoulder are the
+// dome's (dome_factor).
 struct RoundedEnd {
-  bool rounded = false;
-  double cap_length = 0.0;
-  double tip_alpha = 0.0, tip_beta = 0.0;
+  bool capped = false;
+  int shoulder = -1;    // slice index of the end ring
+  double x_tip = 0.0;   // the part's extent at this end (x_min or x_max)
 };
 
 struct PartState {
@@ -88,9 +89,25 @@ struct PartState {
   double box_margin = std::numeric_limits<double>::infinity();
   // part_slice_box widened by box_margin (set_box_margins; the slices do not change after).
   std::array<std::array<double, 3>, 2> box{};
-  // Per end (0 = x_min, 1 = x_max): a rounded free end and its tip ring (find_rounded_free_ends).
+  // Per end (0 = x_min, 1 = x_max): a capped free end (find_rounded_free_ends).
   std::array<RoundedEnd, 2> ends{};
 };
+
+// The dome's cross-section at x as a fraction of its ring's: sqrt(1 - ((x - x_ring) / depth)^2)
+// with depth = x_tip - x_ring (signed), 0 beyond the tip.
+double dome_factor(double x, double x_ring, double x_tip) {
+  const double depth = x_tip - x_ring;
+  if (!(std::abs(depth) > 0.0)) return 0.0;
+  const double u = std::clamp((x - x_ring) / depth, 0.0, 1.0);
+  return std::sqrt(std::max(0.0, 1.0 - u * u));
+}
+
+// The slices beyond end `end`'s ring (the dome's), as [first, last); empty without a cap.
+std::pair<int, int> cap_slices(const PartState& st, int end) {
+  const RoundedEnd& e = st.ends[std::size_t(end)];
+  if (!e.capped) return {0, 0};
+  return end == 0 ? std::pair<int, int>{0, st.rings.front()} : std::pair<int, int>{st.rings.back() + 1, int(st.slices.size())};
+}
 
 // Radius of the ellipse (semi-axes a along y, b along z) in the direction (dy, dz), |(dy, dz)| = rho.
 double ellipse_radius(double a, double b, double dy, double dz, double rho) {
@@ -130,19 +147,6 @@ void keep_rings_inside_part_box(PartState& st);  // below
 // d-cylinders, 1.1 costs 0.006 on one model at 7 (a fish), 1.2 changes no mean by 0.0002.
 constexpr double kMaxOvershoot = 1.2;
 
-// A rounded free end's ring is bounded by its tip size only when its d-cylinder lies inside
-// the cap (the end segment is at most kCapSpan of the cap's length: the cap has two
-// d-cylinders or more). Then the volume-best far ring is itself small (a two-frustum fit of a
-// round cap ends at ~0.4 of its radius) and the bound costs nothing measurable. A d-cylinder
-// over the whole cap or more keeps its least-squares ring: the volume-best single frustum over
-// a round cap ends at ~0.56 of its radius, and bounding it (kCapSpan 1.6) cost mean IoU 0.003
-// and min-part coverage 0.0065 at 20 d-cylinders (docs/thumbnails.md, "Rounded free ends").
-constexpr double kCapSpan = 0.8;
-// Split selection (solve_ring_shapes, Measured mode) uses the tip size for end d-cylinders up to
-// kSelectCapSpan cap lengths (32 models, IoU / min-part coverage at 7 / 20 / 50: 0.686 / 0.437,
-// 0.806 / 0.718, 0.853 / 0.804 either way, to 0.0005; for every end d-cylinder, whatever its
-// length, min-part coverage at 20 fell by 0.005: splits leave small parts for long limbs' tips).
-constexpr double kSelectCapSpan = 3.0;
 
 // The piecewise-linear least-squares fit of ring component `axis` (kRingComponents) through the
 // rings of a part: per ring its value in x. pin[e] fixes the value of end ring e (0 = first,
@@ -165,6 +169,20 @@ bool solve_ring_component(const PartState& st, int axis, std::array<bool, 2> pin
       off[k] += (1 - t) * t;
       rhs[k] += (1 - t) * r;
       rhs[k + 1] += t * r;
+    }
+  }
+  // A capped end: the dome's slices measure the end ring through the dome's cross-section
+  // (radii: ring radius x dome_factor; centres: the ring's own), so the ring is fitted to the
+  // cap as well as to its d-cylinder (docs/thumbnails.md, "Rounded free ends").
+  for (int end = 0; end < 2; ++end) {
+    const auto [j0, j1] = cap_slices(st, end);
+    const std::size_t k = end == 0 ? 0 : R - 1;
+    const double xr = st.ring_x[std::size_t(st.rings[k])], xt = st.ends[std::size_t(end)].x_tip;
+    for (int j = j0; j < j1; ++j) {
+      const SliceGeom& g = st.slices[std::size_t(j)];
+      const double f = axis < 2 ? dome_factor(g.x, xr, xt) : 1.0;
+      diag[k] += f * f;
+      rhs[k] += f * slice_component(g, axis);
     }
   }
   // A pinned ring: its row becomes x_k = value, its coupling moves to its neighbour's right side.
@@ -208,38 +226,11 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
     const SliceGeom& g = st.slices[std::size_t(st.rings[k])];
     st.ring_shapes[k] = {g.a, g.b, g.cy, g.cz};
   }
-  if (mode == RingRadii::Measured && R >= 2) {
-    // Split selection sees a rounded free end's ring at its tip size when its d-cylinder is at
-    // most kSelectCapSpan cap lengths long, so the cap's slices show the error a single frustum
-    // over the cap makes and a split goes into the cap where the budget allows; the final
-    // rings then bound the tip (kCapSpan). Measured (docs/thumbnails.md, "Rounded free ends").
-    for (int end = 0; end < 2; ++end) {
-      const RoundedEnd& e = st.ends[std::size_t(end)];
-      const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
-      if (!e.rounded || std::abs(st.ring_pos[k] - st.ring_pos[nb]) > kSelectCapSpan * e.cap_length) continue;
-      st.ring_shapes[k].alpha = std::min(st.ring_shapes[k].alpha, e.tip_alpha);
-      st.ring_shapes[k].beta = std::min(st.ring_shapes[k].beta, e.tip_beta);
-    }
-  }
   if (mode == RingRadii::Measured || R < 2 || st.rings.front() == st.rings.back()) return;
   for (int axis = 0; axis < 4; ++axis) {
     std::vector<double> x;
     if (!solve_ring_component(st, axis, {false, false}, {0.0, 0.0}, x)) continue;  // keep the measured radii
     if (axis < 2) {
-      // Rounded free ends: the end ring of an end d-cylinder inside the cap at most its tip size.
-      std::array<bool, 2> pin{false, false};
-      std::array<double, 2> value{0.0, 0.0};
-      for (int end = 0; end < 2; ++end) {
-        const RoundedEnd& e = st.ends[std::size_t(end)];
-        const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
-        const double tip = axis == 0 ? e.tip_alpha : e.tip_beta;
-        const double span = std::abs(st.ring_pos[k] - st.ring_pos[nb]);
-        if (e.rounded && span <= kCapSpan * e.cap_length && x[k] > tip) {
-          pin[std::size_t(end)] = true;
-          value[std::size_t(end)] = tip;
-        }
-      }
-      if ((pin[0] || pin[1]) && !solve_ring_component(st, axis, pin, value, x)) continue;
       // No ring wider than kMaxOvershoot times the widest slice of its two d-cylinders.
       for (std::size_t k = 0; k < R; ++k) {
         const int j0 = st.rings[k == 0 ? 0 : k - 1], j1 = st.rings[k + 1 < R ? k + 1 : R - 1];
@@ -273,6 +264,13 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
         den += t * t;
         num_y += t * (g.cy - u * st.ring_shapes[nb].cy);
         num_z += t * (g.cz - u * st.ring_shapes[nb].cz);
+      }
+      // A dome's cross-sections are centred on its ring.
+      const auto [c0, c1] = cap_slices(st, end);
+      for (int j = c0; j < c1; ++j) {
+        den += 1.0;
+        num_y += st.slices[std::size_t(j)].cy;
+        num_z += st.slices[std::size_t(j)].cz;
       }
       if (den > 0) {
         st.ring_shapes[k].cy = num_y / den;
@@ -372,41 +370,62 @@ void keep_rings_inside_part_box(PartState& st) {
   }
 }
 
+// The distortion of slice j against the cross-section (centre (cy, cz), semi-axes ca, cb) that
+// covers it.
+SliceDistortion slice_distortion(const PartState& st, int j, double cy, double cz, double ca, double cb,
+                                 const Normalisers& nm, const std::array<double, 3>& w) {
+  const SliceGeom& S = st.slices[std::size_t(j)];
+  // psi1 from the sector profile.
+  const std::vector<double>& prof = st.shape->slices[std::size_t(j)].profile;
+  double psi1 = 0;
+  if (!prof.empty()) {
+    const int K = int(prof.size());
+    const std::vector<std::array<double, 2>>& dirs = sector_directions(K);
+    for (int k = 0; k < K; ++k) {
+      const double py = S.cy + prof[std::size_t(k)] * dirs[std::size_t(k)][0];
+      const double pz = S.cz + prof[std::size_t(k)] * dirs[std::size_t(k)][1];
+      const double dy = py - cy, dz = pz - cz;
+      const double rho = std::sqrt(dy * dy + dz * dz);
+      psi1 += std::abs(rho - ellipse_radius(ca, cb, dy, dz, rho));
+    }
+    psi1 /= K;
+  }
+  psi1 /= nm.n1;
+  const double psi2 = std::hypot(S.cy - cy, S.cz - cz) / nm.n2;
+  const double orig = 4.0 * S.a * S.b, cyl = 4.0 * ca * cb;
+  const double oy = std::max(0.0, std::min(cy + ca, S.cy + S.a) - std::max(cy - ca, S.cy - S.a));
+  const double oz = std::max(0.0, std::min(cz + cb, S.cz + S.b) - std::max(cz - cb, S.cz - S.b));
+  const double psi3 = std::max(0.0, orig + cyl - 2.0 * oy * oz) / nm.n3;
+  return SliceDistortion{psi1, psi2, psi3, w[0] * psi1 + w[1] * psi2 + w[2] * psi3};
+}
+
 void evaluate_segment(PartState& st, int ra, int rb, const Normalisers& nm, const std::array<double, 3>& w) {
   const std::size_t ka = std::size_t(std::lower_bound(st.rings.begin(), st.rings.end(), ra) - st.rings.begin());
   const std::size_t kb = (ra == rb) ? ka : ka + 1;
   const RingShape& A = st.ring_shapes[ka];
   const RingShape& B = st.ring_shapes[kb];
   const double xa = st.ring_pos[ka], xb = st.ring_pos[kb];
-  const std::vector<BodySlice>& body = st.shape->slices;
   for (int j = ra; j <= rb; ++j) {
     const SliceGeom& S = st.slices[std::size_t(j)];
     double t = xb > xa ? (S.x - xa) / (xb - xa) : 0.0;
     t = std::clamp(t, 0.0, 1.0);
     const double cy = A.cy + t * (B.cy - A.cy), cz = A.cz + t * (B.cz - A.cz);
     const double ca = A.alpha + t * (B.alpha - A.alpha), cb = A.beta + t * (B.beta - A.beta);
-    // psi1 from the sector profile.
-    const std::vector<double>& prof = body[std::size_t(j)].profile;
-    double psi1 = 0;
-    if (!prof.empty()) {
-      const int K = int(prof.size());
-      const std::vector<std::array<double, 2>>& dirs = sector_directions(K);
-      for (int k = 0; k < K; ++k) {
-        const double py = S.cy + prof[std::size_t(k)] * dirs[std::size_t(k)][0];
-        const double pz = S.cz + prof[std::size_t(k)] * dirs[std::size_t(k)][1];
-        const double dy = py - cy, dz = pz - cz;
-        const double rho = std::sqrt(dy * dy + dz * dz);
-        psi1 += std::abs(rho - ellipse_radius(ca, cb, dy, dz, rho));
-      }
-      psi1 /= K;
-    }
-    psi1 /= nm.n1;
-    const double psi2 = std::hypot(S.cy - cy, S.cz - cz) / nm.n2;
-    const double orig = 4.0 * S.a * S.b, cyl = 4.0 * ca * cb;
-    const double oy = std::max(0.0, std::min(cy + ca, S.cy + S.a) - std::max(cy - ca, S.cy - S.a));
-    const double oz = std::max(0.0, std::min(cz + cb, S.cz + S.b) - std::max(cz - cb, S.cz - S.b));
-    const double psi3 = std::max(0.0, orig + cyl - 2.0 * oy * oz) / nm.n3;
-    st.err[std::size_t(j)] = SliceDistortion{psi1, psi2, psi3, w[0] * psi1 + w[1] * psi2 + w[2] * psi3};
+    st.err[std::size_t(j)] = slice_distortion(st, j, cy, cz, ca, cb, nm, w);
+  }
+}
+
+// The slices beyond a capped end's ring against the dome (Eq. 3.1-3.5 with the dome's
+// cross-section r(x) = R sqrt(1 - ((x - x_ring) / depth)^2) in place of the frustum's), so the
+// split selection sees what the dome covers.
+void evaluate_cap(PartState& st, int end, const Normalisers& nm, const std::array<double, 3>& w) {
+  const auto [j0, j1] = cap_slices(st, end);
+  if (j0 >= j1) return;
+  const std::size_t k = end == 0 ? 0 : st.rings.size() - 1;
+  const RingShape& r = st.ring_shapes[k];
+  for (int j = j0; j < j1; ++j) {
+    const double f = dome_factor(st.slices[std::size_t(j)].x, st.ring_pos[k], st.ends[std::size_t(end)].x_tip);
+    st.err[std::size_t(j)] = slice_distortion(st, j, r.cy, r.cz, f * r.alpha, f * r.beta, nm, w);
   }
 }
 
@@ -566,6 +585,7 @@ void quantize_thumbnail(Thumbnail& thumbnail, double quantum) {
       r.ry = quantize(r.ry, quantum);
       r.rz = quantize(r.rz, quantum);
     }
+    for (auto& c : p.caps) c = std::max(0.0, quantize(c, quantum));
   }
 }
 
@@ -699,27 +719,27 @@ void set_box_margins(const std::vector<PartState*>& parts) {
 }
 
 // Rounded free ends (docs/thumbnails.md, "Rounded free ends"). The slices reach the part's
-// tips (they span the part's samples, part_slices.cpp), but the least-squares end ring of a
-// rounded end is large: a line fitted to a round cap's profile ends at about half its radius
-// (a volume fit wants that), which shows as a flat-topped cone on a head. A free end with a
-// cap gets a bound on its end ring instead (solve_ring_shapes).
+// tips (they span the part's samples, part_slices.cpp), but a d-cylinder cannot be round: the
+// least-squares end ring of a round cap ends at about half the cap's radius, a flat-topped
+// cone on a head. A free end whose slices round off gets a cap instead — its end ring at a
+// shoulder slice, a half-ellipsoid dome on that ring reaching the part's extent
+// (ThumbnailPart::caps; dcylinder.h draws it):
 //  * Free: the end's point (the end slice's centre at the part's extent) lies outside every
 //    other kept part's slice ellipses widened by max(2 voxels, half the end slice's radius) —
 //    from the descriptor alone, so a re-fit needs no mesh. A leg's top inside the hip, the
-//    torso's top under the head are joined and keep their rings (the other part covers them).
-//  * Cap: the shoulder is the first slice, walking in from the end over slices that do not
-//    shrink (2 % noise allowed), whose distance from the end reaches its own radius (geometric
-//    mean of its semi-axes): a round cap's shoulder lies one radius in, while on a long taper
-//    (an arm narrowing to the wrist, a tail) the first slice in already qualifies. The end is
-//    rounded when its end slice is at most kRoundedEnd of the shoulder's radius (a flat-ended
-//    leg, a cone's tip are not).
-//  * Tip: kTipFraction of the shoulder's semi-axes, or the end slice's when smaller (a tail
-//    that tapers to a point keeps its point). 0.4 is the volume-best far ring of a round cap
-//    fitted with two frustums; 0.3 reads rounder (a capsule's end ring: 0.30 of its radius
-//    instead of 0.46 before) for mean IoU 0.0002 at 50 d-cylinders (32 models; the sample
-//    hand's finger tips at 50: 0.861 -> 0.857).
-constexpr double kRoundedEnd = 0.75;
-constexpr double kTipFraction = 0.3;
+//    torso's top under the head are joined: a cut end stays flat (the other part covers it).
+//  * Shoulder, by measurement: over the end's window (walking in from the end while the
+//    distance stays within kCapWindow of the largest radius met, and at most half the part's
+//    slices), every slice s is a candidate: a line through the window's slices from s inward
+//    (the end d-cylinder) whose value at s also scales the dome over the slices beyond s, fitted
+//    by least squares per semi-axis; the candidate with the least squared error wins. The flat
+//    alternative is the line through the whole window with its ring at the extent.
+//  * Round: capped when the best dome's error is below kCapGain of the flat alternative's
+//    (a flat-ended leg, a table foot: the line fits, the dome cannot; a cone's tip: the line
+//    fits exactly) and the end slice is at most kRoundedEnd of the shoulder's radius.
+constexpr double kRoundedEnd = 0.9;
+constexpr double kCapWindow = 2.0;
+constexpr double kCapGain = 0.5;
 
 bool end_point_joined(const std::array<double, 3>& p, const PartState& other, double margin) {
   const PartFrame& f = other.shape->frame;
@@ -736,43 +756,97 @@ bool end_point_joined(const std::array<double, 3>& p, const PartState& other, do
   return std::hypot((q[1] - g.cy) / (g.a + margin), (q[2] - g.cz) / (g.b + margin)) <= 1.0;
 }
 
+// Least-squares error of the cap model at window position s (slices w[0] = the end slice ..
+// w[m - 1], distances d[] from the extent): the line r = p + q d through w[s..m-1] and the dome
+// (p + q d[s]) sqrt(1 - ((d[s] - d[k]) / d[s])^2) over w[0..s-1]; s = 0 is the flat end (the
+// line over the whole window, its ring at the extent). Summed over both semi-axes.
+double cap_model_error(const PartState& st, const std::vector<std::size_t>& win, const std::vector<double>& d,
+                       std::size_t s) {
+  double total = 0.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    // Basis per slice: (b0, b1) with prediction p b0 + q b1.
+    double a00 = 0, a01 = 0, a11 = 0, r0 = 0, r1 = 0, rr = 0;
+    for (std::size_t k = 0; k < win.size(); ++k) {
+      double b0 = 1.0, b1 = d[k];
+      if (k < s) {
+        const double u = (d[s] - d[k]) / d[s];
+        const double f = std::sqrt(std::max(0.0, 1.0 - u * u));
+        b0 = f;
+        b1 = f * d[s];
+      }
+      const double r = slice_component(st.slices[win[k]], axis);
+      a00 += b0 * b0; a01 += b0 * b1; a11 += b1 * b1;
+      r0 += b0 * r; r1 += b1 * r; rr += r * r;
+    }
+    const double det = a00 * a11 - a01 * a01;
+    double p = 0, q = 0;
+    if (std::abs(det) > 1e-18 * std::max(1.0, a00 * a11)) {
+      p = (r0 * a11 - r1 * a01) / det;
+      q = (a00 * r1 - a01 * r0) / det;
+    } else if (a00 > 0) {
+      p = r0 / a00;
+    }
+    // Residual sum of squares of the fitted model.
+    total += std::max(0.0, rr - 2 * (p * r0 + q * r1) + p * p * a00 + 2 * p * q * a01 + q * q * a11);
+  }
+  return total;
+}
+
 void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_size) {
   for (PartState* st : parts) {
     st->ends = {};
     const std::size_t n = st->slices.size();
-    if (n < 3) continue;
+    if (n < 4) continue;
+    std::array<int, 2> shoulder{-1, -1};
     for (int end = 0; end < 2; ++end) {
       const std::size_t i0 = end == 0 ? 0 : n - 1;
       const SliceGeom& e = st->slices[i0];
       const double x_end = end == 0 ? st->ring_x.front() : st->ring_x.back();
       const double r_end = std::sqrt(e.a * e.b);
-      // The cap's shoulder: the first slice, walking in from the end, whose distance from the
-      // end reaches its own radius (a round cap's shoulder is one radius in; a long taper's
-      // first slice already qualifies, so a cone keeps its measured end), over growing slices.
-      std::size_t shoulder = i0;
-      double r_sh = r_end;
-      for (std::size_t k = 1; k < n; ++k) {
+      // The window: slices from the end inward while their distance from the end is within
+      // kCapWindow of the largest radius so far, at most half the part's slices (so the two
+      // ends' shoulders never cross).
+      std::vector<std::size_t> win;
+      std::vector<double> dist;
+      double r_max = 0.0;
+      for (std::size_t k = 0; k < (n - 1) / 2 + 1; ++k) {
         const std::size_t i = end == 0 ? k : n - 1 - k;
-        const double r = std::sqrt(st->slices[i].a * st->slices[i].b);
-        if (r < 0.98 * r_sh) break;
-        shoulder = i;
-        r_sh = std::max(r_sh, r);
-        if (std::abs(x_end - st->slices[i].x) >= r) break;
+        const double dk = std::abs(x_end - st->slices[i].x);
+        r_max = std::max(r_max, std::sqrt(st->slices[i].a * st->slices[i].b));
+        if (k > 0 && dk > kCapWindow * r_max) break;
+        win.push_back(i);
+        dist.push_back(dk);
       }
-      if (!(r_end <= kRoundedEnd * r_sh) || shoulder == i0) continue;
+      if (win.size() < 3) continue;
+      const double flat = cap_model_error(*st, win, dist, 0);
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t best_s = 0;
+      for (std::size_t sidx = 1; sidx + 1 < win.size(); ++sidx) {
+        if (!(dist[sidx] > 0.0)) continue;
+        const double err = cap_model_error(*st, win, dist, sidx);
+        if (err < best) {
+          best = err;
+          best_s = sidx;
+        }
+      }
+      const SliceGeom& sh = st->slices[win[best_s]];
+      if (best_s == 0 || !(best < kCapGain * flat)) continue;
+      if (!(r_end <= kRoundedEnd * std::sqrt(sh.a * sh.b))) continue;
       const double margin = std::max(2.0 * voxel_size, 0.5 * r_end);
       const std::array<double, 3> p = st->shape->frame.to_world(x_end, e.cy, e.cz);
       bool joined = false;
       for (const PartState* other : parts)
         if (other != st && end_point_joined(p, *other, margin)) joined = true;
       if (joined) continue;
-      const SliceGeom& s = st->slices[shoulder];
+      shoulder[std::size_t(end)] = int(win[best_s]);
       RoundedEnd& out = st->ends[std::size_t(end)];
-      out.rounded = true;
-      out.cap_length = std::abs(x_end - s.x);
-      out.tip_alpha = std::min(kTipFraction * s.a, e.a);
-      out.tip_beta = std::min(kTipFraction * s.b, e.b);
+      out.capped = true;
+      out.shoulder = int(win[best_s]);
+      out.x_tip = x_end;
     }
+    // The fit starts from one d-cylinder between the two end rings (Fig. 3.6a), now at the
+    // shoulders of capped ends.
+    st->rings = {shoulder[0] >= 0 ? shoulder[0] : 0, shoulder[1] >= 0 ? shoulder[1] : int(n) - 1};
   }
 }
 
@@ -781,6 +855,7 @@ void evaluate_part(PartState& st, RingRadii mode, const Normalisers& nm, const s
   solve_ring_shapes(st, mode);
   for (std::size_t k = 0; k + 1 < st.rings.size(); ++k) evaluate_segment(st, st.rings[k], st.rings[k + 1], nm, w);
   if (st.rings.size() == 2 && st.rings[0] == st.rings[1]) evaluate_segment(st, 0, 0, nm, w);
+  for (int end = 0; end < 2; ++end) evaluate_cap(st, end, nm, w);
 }
 
 // Mean E over all slices of the kept parts.
@@ -792,8 +867,10 @@ double mean_error(const std::vector<PartState*>& parts, std::size_t total_slices
 }
 
 // Coarse-to-fine (Fig. 3.6c): while the budget allows and the mean error is above the
-// tolerance, the interior slice of maximum E over all d-cylinders becomes a ring. Returns the
-// number of splits.
+// tolerance, the interior slice of maximum E over all d-cylinders becomes a ring. A slice of a
+// dome (a capped end's slices beyond its ring) is a candidate too: it becomes the new end ring,
+// a d-cylinder from the old one to it, and the dome shrinks to the rest of the cap (none when
+// the slice is the end slice, whose ring sits at the extent). Returns the number of splits.
 int split_until_budget(const std::vector<PartState*>& parts, std::size_t total_slices, const FitOptions& options,
                        RingRadii select_mode, const Normalisers& nm, const std::array<double, 3>& w) {
   int splits = 0;
@@ -805,13 +882,19 @@ int split_until_budget(const std::vector<PartState*>& parts, std::size_t total_s
     PartState* best_part = nullptr;
     int best_slice = -1;
     for (PartState* st : parts) {
+      auto consider = [&](int j) {
+        if (st->err[std::size_t(j)].error > best) {
+          best = st->err[std::size_t(j)].error;
+          best_part = st;
+          best_slice = j;
+        }
+      };
+      const auto [a0, a1] = cap_slices(*st, 0);
+      for (int j = a0 + 1; j < a1; ++j) consider(j);
       for (std::size_t r = 0; r + 1 < st->rings.size(); ++r)
-        for (int j = st->rings[r] + 1; j < st->rings[r + 1]; ++j)
-          if (st->err[std::size_t(j)].error > best) {
-            best = st->err[std::size_t(j)].error;
-            best_part = st;
-            best_slice = j;
-          }
+        for (int j = st->rings[r] + 1; j < st->rings[r + 1]; ++j) consider(j);
+      const auto [b0, b1] = cap_slices(*st, 1);
+      for (int j = b0; j + 1 < b1; ++j) consider(j);
     }
     if (best_part == nullptr) break;  // nothing left to split
     auto it = std::upper_bound(best_part->rings.begin(), best_part->rings.end(), best_slice);
@@ -834,6 +917,13 @@ ThumbnailPart thumbnail_part(const PartState& st) {
     tp.rings.push_back({st.ring_pos[k], r.cy, r.cz, r.alpha, r.beta});
   }
   if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
+  // Caps: the dome from the end ring (where keep_rings_inside_part_box left it) to the tip.
+  for (int end = 0; end < 2; ++end) {
+    const RoundedEnd& e = st.ends[std::size_t(end)];
+    if (!e.capped) continue;
+    const double x = end == 0 ? tp.rings.front().x : tp.rings.back().x;
+    tp.caps[std::size_t(end)] = std::max(0.0, end == 0 ? x - e.x_tip : e.x_tip - x);
+  }
   if (st.slices.size() == 1) {
     tp.rings[0].x = st.shape->x_min;
     tp.rings[1].x = st.shape->x_max;
@@ -900,7 +990,7 @@ DCylinderMesh thumbnail_mesh(const Thumbnail& thumbnail, const DCylinderMeshOpti
   int base = 0;
   for (const auto& p : thumbnail.parts) {
     if (p.rings.size() < 2) continue;
-    append_ring_chain(mesh, p.frame, p.rings, p.id, p.color, base, options);
+    append_ring_chain(mesh, p.frame, p.rings, p.id, p.color, base, options, p.caps);
     base += int(p.rings.size()) - 1;
   }
   return mesh;

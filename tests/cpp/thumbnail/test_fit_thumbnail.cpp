@@ -311,28 +311,31 @@ TEST(FitThumbnail, LeastSquaresRingsKeepTheBulkOfTaperingParts) {
   }
 }
 
-TEST(FitThumbnail, RoundedFreeEndsTaperToTheirTips) {
+TEST(FitThumbnail, RoundedFreeEndsGetDomesToTheirTips) {
   // An ellipsoid 20 x 8 x 8 alone: both ends are free and round (docs/thumbnails.md, "Rounded
-  // free ends"). Once a cap has two d-cylinders its end ring is the small cross-section near
-  // the tip, not the flat disc a line through the cap's slices ends in, and the proxy still
-  // reaches the tips.
+  // free ends"). At any budget each end ring sits at a shoulder inside the part with a dome on
+  // it that reaches the part's extent, instead of the flat disc a d-cylinder ends in.
   const ShapeDescriptor s = measure(ellipsoid(20, 8, 8));
   const PartShape& part = s.parts.at(0);
-  for (int budget : {6, 8}) {
+  for (int budget : {1, 2, 6}) {
     const ThumbnailPart p = fit(s, budget).thumbnail.parts.at(0);
     double widest = 0;
     for (const Ring& r : p.rings) widest = std::max({widest, r.ry, r.rz});
     EXPECT_NEAR(widest, 8.0, 0.8) << budget;
-    for (const Ring* end : {&p.rings.front(), &p.rings.back()})
-      EXPECT_LE(std::max(end->ry, end->rz), 0.35 * widest) << budget;
-    EXPECT_LE(p.rings.front().x, part.x_min + 1.0) << budget;
-    EXPECT_GE(p.rings.back().x, part.x_max - 1.0) << budget;
+    EXPECT_GT(p.caps[0], 2.0) << budget;
+    EXPECT_GT(p.caps[1], 2.0) << budget;
+    EXPECT_GT(p.rings.front().x, part.x_min + 2.0) << "the end ring is at a shoulder, not at the tip";
+    EXPECT_NEAR(p.rings.front().x - p.caps[0], part.x_min, 2e-3) << budget;
+    EXPECT_NEAR(p.rings.back().x + p.caps[1], part.x_max, 2e-3) << budget;
+    // The shoulder ring is wide (a dome on a tip-sized ring would be a spike).
+    EXPECT_GE(std::max(p.rings.front().ry, p.rings.front().rz), 0.5 * widest) << budget;
   }
-  // ring_radii = Measured stays the dissertation's fit: its end rings are the end slices'.
+  // ring_radii = Measured stays the dissertation's fit: flat end rings at the end slices.
   FitOptions o;
   o.budget = 6;
   o.ring_radii = RingRadii::Measured;
   const ThumbnailPart m = fit_thumbnail(s, o).thumbnail.parts.at(0);
+  EXPECT_EQ(m.caps, (std::array<double, 2>{0.0, 0.0}));
   const auto tip = ellipse_radii_from_measurements(part.slices.back().rw, part.slices.back().rh);
   EXPECT_NEAR(m.rings.back().ry, tip[0], 0.01);  // thumbnail numbers are rounded (quantize_thumbnail)
   EXPECT_NEAR(m.rings.back().rz, tip[1], 0.01);
