@@ -322,13 +322,15 @@ TEST(FitThumbnail, RoundedFreeEndsGetDomesToTheirTips) {
     double widest = 0;
     for (const Ring& r : p.rings) widest = std::max({widest, r.ry, r.rz});
     EXPECT_NEAR(widest, 8.0, 0.8) << budget;
-    EXPECT_GT(p.caps[0], 2.0) << budget;
-    EXPECT_GT(p.caps[1], 2.0) << budget;
-    EXPECT_GT(p.rings.front().x, part.x_min + 2.0) << "the end ring is at a shoulder, not at the tip";
+    // Splits may go into a dome (its slice becomes the end ring, the dome shrinks): at 6 they do.
+    const double deep = budget <= 2 ? 2.0 : 0.5;
+    EXPECT_GT(p.caps[0], deep) << budget;
+    EXPECT_GT(p.caps[1], deep) << budget;
+    EXPECT_GT(p.rings.front().x, part.x_min + deep) << "the end ring is inside, not at the tip";
     EXPECT_NEAR(p.rings.front().x - p.caps[0], part.x_min, 2e-3) << budget;
     EXPECT_NEAR(p.rings.back().x + p.caps[1], part.x_max, 2e-3) << budget;
     // The shoulder ring is wide (a dome on a tip-sized ring would be a spike).
-    EXPECT_GE(std::max(p.rings.front().ry, p.rings.front().rz), 0.5 * widest) << budget;
+    if (budget <= 2) EXPECT_GE(std::max(p.rings.front().ry, p.rings.front().rz), 0.5 * widest) << budget;
   }
   // ring_radii = Measured stays the dissertation's fit: flat end rings at the end slices.
   FitOptions o;

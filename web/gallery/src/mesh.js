@@ -4,9 +4,18 @@
 // in the part frame, world = origin + rotation · local; consecutive rings are joined by N_SEG
 // quads (one tube per part, merge_part_rings as the proxy uses it) and the tube is closed by a
 // triangle fan around the first ring's centre (facing -X) and one around the last's (+X).
-// Here caps get their own vertices so they shade flat; the surface is the same.
+// Here flat ends get their own vertices so they shade flat; the surface is the same. A capped
+// end (part.caps[e] > 0: docs/formats.md, docs/thumbnails.md "Rounded free ends") is a
+// half-ellipsoid dome of that depth on the end ring, as dcylinder.cpp draws it: domeLatitudes
+// steps in the polar angle theta_i = i pi / (2 L), ring i at x +- depth sin(theta_i) with the
+// radii scaled by cos(theta_i), then a fan round the apex; its normals are the ellipsoid's.
 
 export const N_SEG = 36; // as the proxy (addon/skelform/core/pipeline.py N_SEG)
+
+// Latitude steps of a dome for n segments round a ring (dcylinder.cpp dome_latitudes).
+export function domeLatitudes(n) {
+  return Math.max(2, Math.min(16, Math.floor(n / 6)));
+}
 
 // upAxis "y": the input's Y is shown up, (x, y, z) -> (x, -z, y) as the stills' display_matrix.
 function displayTransform(upAxis) {
@@ -30,7 +39,8 @@ function roughSphere(parts) {
   const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
   for (const p of parts)
     for (const r of p.rings) {
-      const R = p.rotation, O = p.origin, e = Math.max(0, r.ry, r.rz);
+      // A dome adds at most its depth beyond the ring.
+      const R = p.rotation, O = p.origin, e = Math.max(0, r.ry, r.rz) + Math.max(0, ...(p.caps || [0, 0]));
       for (let c = 0; c < 3; c++) {
         const w = O[c] + R[c][0] * r.x + R[c][1] * r.cy + R[c][2] * r.cz;
         lo[c] = Math.min(lo[c], w - e); hi[c] = Math.max(hi[c], w + e);
@@ -49,9 +59,16 @@ export function buildMesh(thumb, upAxis, nSeg = N_SEG, pxRadius = undefined) {
   const segs = thumb.parts.map((p) => (pxPerUnit === Infinity ? nSeg
     : segmentsFor(pxPerUnit * p.rings.reduce((m, r) => Math.max(m, r.ry, r.rz), 0), nSeg)));
   let nv = 0, nt = 0;
+  const capOf = (p, e) => (p.caps && p.caps[e] > 0 ? p.caps[e] : 0);
   thumb.parts.forEach((p, i) => {
-    nv += p.rings.length * segs[i] + 2 * (segs[i] + 1);
-    nt += (p.rings.length - 1) * segs[i] * 2 + 2 * segs[i];
+    nv += p.rings.length * segs[i];
+    nt += (p.rings.length - 1) * segs[i] * 2;
+    for (const e of [0, 1]) {
+      // Flat: the ring again and its centre. Dome: the ring again, L - 1 latitude rings, the apex.
+      const L = capOf(p, e) > 0 ? domeLatitudes(segs[i]) : 1;
+      nv += L * segs[i] + 1;
+      nt += (2 * L - 1) * segs[i];
+    }
   });
   const pos = new Float32Array(nv * 3), nrm = new Float32Array(nv * 3), col = new Uint8Array(nv * 4);
   const idx = nv > 65535 ? new Uint32Array(nt * 3) : new Uint16Array(nt * 3);
@@ -104,13 +121,43 @@ export function buildMesh(thumb, upAxis, nSeg = N_SEG, pxRadius = undefined) {
         idx[t++] = a0 + j; idx[t++] = b0 + jn; idx[t++] = b0 + j;
       }
     }
-    for (const [k, sign] of [[0, -1], [K - 1, 1]]) {
+    for (const [k, sign, e] of [[0, -1, 0], [K - 1, 1, 1]]) {
       const r = rings[k];
+      const ry = Math.max(0, r.ry), rz = Math.max(0, r.rz), depth = capOf(p, e);
+      if (depth > 0) {
+        // Dome: rings i = 0 (the end ring) .. L - 1, then the apex; normal of the ellipsoid
+        // ((x - x_end) / depth^2, (y - cy) / ry^2, (z - cz) / rz^2), scaled by ry rz depth.
+        const L = domeLatitudes(nSeg);
+        const s = v;
+        for (let i = 0; i < L; i++) {
+          const th = (0.5 * Math.PI * i) / L, sn = Math.sin(th), cs = Math.cos(th);
+          for (let j = 0; j < nSeg; j++)
+            put(toWorld(r.x + sign * depth * sn, r.cy + ry * cs * cosT[j], r.cz + rz * cs * sinT[j]),
+              dirWorld(sign * sn * ry * rz, cs * cosT[j] * rz * depth, cs * sinT[j] * ry * depth));
+        }
+        const apex = put(toWorld(r.x + sign * depth, r.cy, r.cz), dirWorld(sign, 0, 0));
+        for (let i = 0; i + 1 < L; i++) {
+          const a0 = s + i * nSeg, b0 = a0 + nSeg;
+          for (let j = 0; j < nSeg; j++) {
+            const jn = (j + 1) % nSeg;
+            // Outward: towards +X the band runs like the body's; towards -X reversed.
+            if (sign > 0) { idx[t++] = a0 + j; idx[t++] = a0 + jn; idx[t++] = b0 + jn; idx[t++] = a0 + j; idx[t++] = b0 + jn; idx[t++] = b0 + j; }
+            else { idx[t++] = a0 + j; idx[t++] = b0 + jn; idx[t++] = a0 + jn; idx[t++] = a0 + j; idx[t++] = b0 + j; idx[t++] = b0 + jn; }
+          }
+        }
+        const last = s + (L - 1) * nSeg;
+        for (let j = 0; j < nSeg; j++) {
+          const jn = (j + 1) % nSeg;
+          if (sign < 0) { idx[t++] = apex; idx[t++] = last + jn; idx[t++] = last + j; }
+          else { idx[t++] = apex; idx[t++] = last + j; idx[t++] = last + jn; }
+        }
+        continue;
+      }
       const n = dirWorld(sign, 0, 0);
       const c = put(toWorld(r.x, r.cy, r.cz), n);
       const s = v;
       for (let j = 0; j < nSeg; j++)
-        put(toWorld(r.x, r.cy + Math.max(0, r.ry) * cosT[j], r.cz + Math.max(0, r.rz) * sinT[j]), n);
+        put(toWorld(r.x, r.cy + ry * cosT[j], r.cz + rz * sinT[j]), n);
       for (let j = 0; j < nSeg; j++) {
         const jn = (j + 1) % nSeg;
         if (sign < 0) { idx[t++] = c; idx[t++] = s + jn; idx[t++] = s + j; }

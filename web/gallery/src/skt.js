@@ -1,4 +1,5 @@
-// Thumbnail descriptors -> {budget, parts: [{id, color, origin, rotation, rings}], dropped}.
+// Thumbnail descriptors -> {budget, parts: [{id, color, origin, rotation, rings, caps}], dropped};
+// caps = [depth at the first ring, at the last] (0 = flat; .skt version 2, JSON "caps").
 // .skt layout: docs/formats.md "thumb_<B>.skt" and native/include/skelform/thumbnail/
 // thumbnail_binary.h (the reader here applies the same checks as the native one);
 // JSON: native/include/skelform/io/descriptor_io.h (format "skelform.thumbnail", version 1).
@@ -27,7 +28,10 @@ export function decodeSkt(bytes) {
   need(HEADER, "header");
   if (u8[0] !== 0x53 || u8[1] !== 0x4b || u8[2] !== 0x54 || u8[3] !== 0x48)
     throw new FormatError('not a Skelform binary thumbnail (magic "SKTH")');
-  if (u8[4] !== 1) throw new FormatError(`unsupported .skt version ${u8[4]}`);
+  // Version 1 has no cap depths (flat ends); version 2 stores 2 x u16 after the ring count.
+  const version = u8[4];
+  if (version !== 1 && version !== 2) throw new FormatError(`unsupported .skt version ${version}`);
+  const partHead = version >= 2 ? 23 : 19;
   const e = dv.getInt8(5);
   const unit = Math.pow(2, e);
   const budget = dv.getUint32(6, true);
@@ -40,7 +44,7 @@ export function decodeSkt(bytes) {
   for (let i = 0; i < nDropped; i++, pos += 2) dropped.push(dv.getUint16(pos, true));
   const parts = [];
   for (let p = 0; p < nParts; p++) {
-    need(19, "part");
+    need(partHead, "part");
     const id = dv.getUint16(pos, true);
     const color = [u8[pos + 2], u8[pos + 3], u8[pos + 4]];
     const origin = [0, 1, 2].map((c) => offset[c] + dv.getInt16(pos + 5 + 2 * c, true) * unit);
@@ -51,7 +55,8 @@ export function decodeSkt(bytes) {
     const n = Math.sqrt(sq + w * w);
     const rotation = matrixOf(q[0] / n, q[1] / n, q[2] / n, w / n);
     const nRings = dv.getUint16(pos + 17, true);
-    pos += 19;
+    const caps = version >= 2 ? [dv.getUint16(pos + 19, true) * unit, dv.getUint16(pos + 21, true) * unit] : [0, 0];
+    pos += partHead;
     if (nRings < 2) throw new FormatError(`part ${id}: fewer than 2 rings`);
     need(10 * nRings, "rings");
     const rings = [];
@@ -66,7 +71,7 @@ export function decodeSkt(bytes) {
       if (k > 0 && ring.x < rings[k - 1].x) throw new FormatError(`part ${id}: rings must be in ascending x`);
       rings.push(ring);
     }
-    parts.push({ id, color, origin, rotation, rings });
+    parts.push({ id, color, origin, rotation, rings, caps });
   }
   if (pos !== u8.length) throw new FormatError(`${u8.length - pos} trailing bytes after the last part`);
   return { budget, parts, dropped };
@@ -86,11 +91,14 @@ export function decodeThumbnailJson(doc) {
       ry: num(r.radii[0], "ring radius"), rz: num(r.radii[1], "ring radius"),
     }));
     if (rings.length < 2) throw new FormatError(`part ${p.id}: fewer than 2 rings`);
+    const caps = p.caps === undefined ? [0, 0] : p.caps;
+    if (!Array.isArray(caps) || caps.length !== 2) throw new FormatError(`part ${p.id}: caps must be [d_lo, d_hi]`);
+    for (const c of caps) if (num(c, "cap depth") < 0) throw new FormatError(`part ${p.id}: cap depths must be >= 0`);
     return {
       id: p.id | 0, color: p.color.map((c) => Math.max(0, Math.min(255, c | 0))),
       origin: p.frame.origin.map((v) => num(v, "origin")),
       rotation: p.frame.rotation.map((row) => row.map((v) => num(v, "rotation"))),
-      rings,
+      rings, caps: caps.slice(),
     };
   });
   return { budget: doc.budget | 0, parts, dropped: doc.dropped_parts || [] };
