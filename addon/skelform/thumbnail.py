@@ -190,10 +190,12 @@ def thumbnail_mesh(thumbnail, n_seg=36, quads=False, merge_part_rings=True):
 
     Keys: vertices (V, 3) float64 world; triangles (T, 3) int32; triangle_part (T,) part id;
     triangle_dcylinder (T,) global d-cylinder index; quads (Q, 4) int32 with quads=True (body
-    quads; the caps stay triangle fans), quad_part, quad_dcylinder; vertex_colors (V, 3) uint8;
+    and dome quads; the fans at the ends stay triangles), quad_part, quad_dcylinder; vertex_colors (V, 3) uint8;
     vertex_part (V,); plus face_colors (T, 3) uint8 / quad_colors (Q, 3) uint8 and part_colors
     {id: (r, g, b)}. merge_part_rings=True makes one tube per part (rings shared by consecutive
-    d-cylinders); False gives one closed mesh per d-cylinder.
+    d-cylinders); False gives one closed mesh per d-cylinder. A part's "caps" (d_lo, d_hi) close
+    its first / last ring with a half-ellipsoid dome of that depth instead of a flat fan (docs/
+    thumbnails.md, "Rounded free ends"); the dome's faces belong to its end d-cylinder.
     """
     mesh = _n().thumbnail_mesh(thumbnail, n_seg=int(n_seg), quads=bool(quads), merge_part_rings=bool(merge_part_rings))
     colors = part_colors(thumbnail)

@@ -726,8 +726,9 @@ void set_box_margins(const std::vector<PartState*>& parts) {
 // (ThumbnailPart::caps; dcylinder.h draws it):
 //  * Free: the end's point (the end slice's centre at the part's extent) lies outside every
 //    other kept part's slice ellipses widened by max(2 voxels, half the end slice's radius) —
-//    from the descriptor alone, so a re-fit needs no mesh. A leg's top inside the hip, the
-//    torso's top under the head are joined: a cut end stays flat (the other part covers it).
+//    from the descriptor alone, so a re-fit needs no mesh — and it is not the end nearer to the
+//    part it protrudes from (PartShape::parent). A leg's top inside the hip, the torso's top
+//    under the head are joined: a cut end stays flat (the other part covers it).
 //  * Shoulder, by measurement: over the end's window (walking in from the end while the
 //    distance stays within kCapWindow of the largest radius met, and at most half the part's
 //    slices), every slice s is a candidate: a line through the window's slices from s inward
@@ -736,10 +737,17 @@ void set_box_margins(const std::vector<PartState*>& parts) {
 //    alternative is the line through the whole window with its ring at the extent.
 //  * Round: capped when the best dome's error is below kCapGain of the flat alternative's
 //    (a flat-ended leg, a table foot: the line fits, the dome cannot; a cone's tip: the line
-//    fits exactly) and the end slice is at most kRoundedEnd of the shoulder's radius.
+//    fits exactly), the dome's own RMS error over its slices is at most kCapRms of its ring's
+//    radius (a blunt end — a paw, a snout that stays wide to the tip — is not a dome: with
+//    such ends capped, PSB FourLeg 385's min-part coverage at 50 fell 0.76 -> 0.54; with the
+//    bound 0.77), and the end slice is at most kRoundedEnd of the shoulder's radius (0.75 left
+//    the sample hand's finger tips flat, whose end slices are ~0.8 of the shoulder's).
+// Measured (docs/thumbnails.md, "Rounded free ends"): kCapRms 0.1 / 0.15 / none, kCapGain
+// 0.25 / 0.5 / 0.7, kCapWindow 1.5 / 2 / 3 on the models that moved most.
 constexpr double kRoundedEnd = 0.9;
 constexpr double kCapWindow = 2.0;
 constexpr double kCapGain = 0.5;
+constexpr double kCapRms = 0.1;
 
 bool end_point_joined(const std::array<double, 3>& p, const PartState& other, double margin) {
   const PartFrame& f = other.shape->frame;
@@ -760,9 +768,15 @@ bool end_point_joined(const std::array<double, 3>& p, const PartState& other, do
 // w[m - 1], distances d[] from the extent): the line r = p + q d through w[s..m-1] and the dome
 // (p + q d[s]) sqrt(1 - ((d[s] - d[k]) / d[s])^2) over w[0..s-1]; s = 0 is the flat end (the
 // line over the whole window, its ring at the extent). Summed over both semi-axes.
-double cap_model_error(const PartState& st, const std::vector<std::size_t>& win, const std::vector<double>& d,
-                       std::size_t s) {
-  double total = 0.0;
+struct CapModelError {
+  double total = 0.0;     // squared error over the window, both semi-axes
+  double dome_rms = 0.0;  // largest over the semi-axes: RMS error over the dome's slices / the ring's radius
+};
+
+CapModelError cap_model_error(const PartState& st, const std::vector<std::size_t>& win, const std::vector<double>& d,
+                              std::size_t s) {
+  CapModelError out;
+  double& total = out.total;
   for (int axis = 0; axis < 2; ++axis) {
     // Basis per slice: (b0, b1) with prediction p b0 + q b1.
     double a00 = 0, a01 = 0, a11 = 0, r0 = 0, r1 = 0, rr = 0;
@@ -788,8 +802,48 @@ double cap_model_error(const PartState& st, const std::vector<std::size_t>& win,
     }
     // Residual sum of squares of the fitted model.
     total += std::max(0.0, rr - 2 * (p * r0 + q * r1) + p * p * a00 + 2 * p * q * a01 + q * q * a11);
+    if (s > 0) {
+      const double R = p + q * d[s];
+      double sq = 0.0;
+      for (std::size_t k = 0; k < s; ++k) {
+        const double u = (d[s] - d[k]) / d[s];
+        const double e = slice_component(st.slices[win[k]], axis) - R * std::sqrt(std::max(0.0, 1.0 - u * u));
+        sq += e * e;
+      }
+      out.dome_rms = std::max(out.dome_rms, R > 0 ? std::sqrt(sq / double(s)) / R : std::numeric_limits<double>::infinity());
+    }
   }
-  return total;
+  return out;
+}
+
+// Distance from world point p to the surface of a part, estimated by its slices as spheres
+// (centre distance less the larger semi-axis); infinite without slices.
+double distance_to_part(const std::array<double, 3>& p, const PartState& other) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const SliceGeom& g : other.slices) {
+    const auto c = other.shape->frame.to_world(g.x, g.cy, g.cz);
+    best = std::min(best, std::hypot(p[0] - c[0], p[1] - c[1], p[2] - c[2]) - std::max(g.a, g.b));
+  }
+  return best;
+}
+
+// The end of a part that meets the part it protrudes from (PartShape::parent, a limb or merged
+// unit holding it included): the end nearer to that part; -1 without a parent among `parts`.
+int end_at_parent(const PartState& st, const std::vector<PartState*>& parts) {
+  const int par = st.shape->parent;
+  if (par < 0) return -1;
+  for (const PartState* other : parts) {
+    if (other == &st) continue;
+    const std::vector<int>& m = other->shape->members;
+    if (other->shape->id != par && std::find(m.begin(), m.end(), par) == m.end()) continue;
+    std::array<double, 2> d{};
+    for (int end = 0; end < 2; ++end) {
+      const SliceGeom& e = st.slices[end == 0 ? 0 : st.slices.size() - 1];
+      d[std::size_t(end)] = distance_to_part(st.shape->frame.to_world(end == 0 ? st.ring_x.front() : st.ring_x.back(), e.cy, e.cz), *other);
+    }
+    return d[0] <= d[1] ? 0 : 1;
+  }
+  return -1;
 }
 
 void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_size) {
@@ -798,7 +852,9 @@ void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_s
     const std::size_t n = st->slices.size();
     if (n < 4) continue;
     std::array<int, 2> shoulder{-1, -1};
+    const int at_parent = end_at_parent(*st, parts);
     for (int end = 0; end < 2; ++end) {
+      if (end == at_parent) continue;
       const std::size_t i0 = end == 0 ? 0 : n - 1;
       const SliceGeom& e = st->slices[i0];
       const double x_end = end == 0 ? st->ring_x.front() : st->ring_x.back();
@@ -818,19 +874,20 @@ void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_s
         dist.push_back(dk);
       }
       if (win.size() < 3) continue;
-      const double flat = cap_model_error(*st, win, dist, 0);
-      double best = std::numeric_limits<double>::infinity();
+      const double flat = cap_model_error(*st, win, dist, 0).total;
+      double best = std::numeric_limits<double>::infinity(), best_rms = 0.0;
       std::size_t best_s = 0;
       for (std::size_t sidx = 1; sidx + 1 < win.size(); ++sidx) {
         if (!(dist[sidx] > 0.0)) continue;
-        const double err = cap_model_error(*st, win, dist, sidx);
-        if (err < best) {
-          best = err;
+        const CapModelError err = cap_model_error(*st, win, dist, sidx);
+        if (err.total < best) {
+          best = err.total;
+          best_rms = err.dome_rms;
           best_s = sidx;
         }
       }
       const SliceGeom& sh = st->slices[win[best_s]];
-      if (best_s == 0 || !(best < kCapGain * flat)) continue;
+      if (best_s == 0 || !(best < kCapGain * flat) || !(best_rms <= kCapRms)) continue;
       if (!(r_end <= kRoundedEnd * std::sqrt(sh.a * sh.b))) continue;
       const double margin = std::max(2.0 * voxel_size, 0.5 * r_end);
       const std::array<double, 3> p = st->shape->frame.to_world(x_end, e.cy, e.cz);
@@ -890,6 +947,7 @@ int split_until_budget(const std::vector<PartState*>& parts, std::size_t total_s
         }
       };
       const auto [a0, a1] = cap_slices(*st, 0);
+      // Not the end slice itself: its ring would sit at the extent and leave a flat end.
       for (int j = a0 + 1; j < a1; ++j) consider(j);
       for (std::size_t r = 0; r + 1 < st->rings.size(); ++r)
         for (int j = st->rings[r] + 1; j < st->rings[r + 1]; ++j) consider(j);
