@@ -59,7 +59,9 @@ def test_one_hull_per_dcylinder_of_a_thumbnail():
     diag = np.linalg.norm(np.ptp(np.asarray(mesh["vertices"]), axis=0))
     for h in found:
         _closed_and_convex(h["vertices"], h["triangles"], tol=1e-9 * diag)
-        assert len(h["vertices"]) <= 2 * 10 + 2
+        # two rings and two end points; a capped end (its dome, docs/thumbnails.md "Rounded free
+        # ends") adds dome_latitudes(10) - 1 = 1 latitude ring of 10 at each end
+        assert len(h["vertices"]) <= 2 * 10 + 2 + 2 * 10
         # the hull contains its d-cylinder's vertices
         own = np.unique(np.asarray(mesh["triangles"])[np.asarray(mesh["triangle_dcylinder"]) == h["dcylinder"]])
         pts = np.asarray(mesh["vertices"])[own]

@@ -158,7 +158,7 @@ def test_binary_descriptor_round_trip_and_size(thumbnail, native, figure_shape, 
         assert path.name == "thumb_%d.skt" % budget
         size = thumbnail.write_thumbnail(t, path)
         data = path.read_bytes()
-        assert size == len(data) and data[:4] == b"SKTH" and data[4] == 1
+        assert size == len(data) and data[:4] == b"SKTH" and data[4] == 2
         assert len(data) <= {7: 450, 20: 850, 50: 2048}[budget]  # the size targets of docs/thumbnails.md (6 parts)
         back = thumbnail.read_thumbnail(path)
         assert thumbnail.thumbnail_to_binary(back) == data  # same bytes again
@@ -171,8 +171,9 @@ def test_binary_descriptor_round_trip_and_size(thumbnail, native, figure_shape, 
             for ra, rb in zip(pa["rings"], pb["rings"]):
                 assert np.allclose([ra["x"], *ra["center"], *ra["radii"]], [rb["x"], *rb["center"], *rb["radii"]],
                                    atol=1e-2)
+            assert np.allclose(pa.get("caps", [0, 0]), pb.get("caps", [0, 0]), atol=1e-2)
     good = thumbnail.thumbnail_to_binary(thumbnail.fit(figure_shape, 7))
-    for bad in (b"", good[:20], good[:-1], good + b"\0", b"SKTH\x02" + good[5:], b"{" + good[1:]):
+    for bad in (b"", good[:20], good[:-1], good + b"\0", b"SKTH\x03" + good[5:], b"{" + good[1:]):
         with pytest.raises(native.FormatError):
             thumbnail.thumbnail_from_binary(bad)
     with pytest.raises(TypeError):
