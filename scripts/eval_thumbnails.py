@@ -16,7 +16,8 @@ Per model and budget B:
   positions) is what is measured — the best general mesh codec a user could pick;
 * volumetric IoU against the original on one grid: the original voxelized by Skelform at
   `--grid` cells along its longest side; the proxy's occupancy exactly from its d-cylinders
-  (point in the elliptic frustum between consecutive rings); Decimate's by ray parity along x,
+  (point in the elliptic frustum between consecutive rings, or in a cap's half-ellipsoid dome);
+  Decimate's by ray parity along x,
   y and z with a majority vote (exact for closed meshes; the vote absorbs an occasional hole),
   or with --occupancy winding by the generalized winding number (>= 0.5; slow);
 * per-part coverage: every voxel of the original takes the human part label of its nearest
