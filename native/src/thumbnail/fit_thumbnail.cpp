@@ -147,12 +147,10 @@ void keep_rings_inside_part_box(PartState& st);  // below
 // d-cylinders, 1.1 costs 0.006 on one model at 7 (a fish), 1.2 changes no mean by 0.0002.
 constexpr double kMaxOvershoot = 1.2;
 
-
 // The piecewise-linear least-squares fit of ring component `axis` (kRingComponents) through the
-// rings of a part: per ring its value in x. pin[e] fixes the value of end ring e (0 = first,
-// 1 = last) to value[e]. Tridiagonal normal equations, Thomas algorithm; false when singular.
-bool solve_ring_component(const PartState& st, int axis, std::array<bool, 2> pin, std::array<double, 2> value,
-                          std::vector<double>& x) {
+// rings of a part (and the domes of capped ends): per ring its value in x. Tridiagonal normal
+// equations, Thomas algorithm; false when singular.
+bool solve_ring_component(const PartState& st, int axis, std::vector<double>& x) {
   const std::size_t R = st.rings.size();
   std::vector<double> diag(R, 0.0), off(R, 0.0), rhs(R, 0.0);  // off[k] couples k and k+1
   for (std::size_t k = 0; k + 1 < R; ++k) {
@@ -184,17 +182,6 @@ bool solve_ring_component(const PartState& st, int axis, std::array<bool, 2> pin
       diag[k] += f * f;
       rhs[k] += f * slice_component(g, axis);
     }
-  }
-  // A pinned ring: its row becomes x_k = value, its coupling moves to its neighbour's right side.
-  for (int end = 0; end < 2; ++end) {
-    if (!pin[std::size_t(end)] || R < 2) continue;
-    const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2, o = std::min(k, nb);
-    const double v = value[std::size_t(end)];
-    const bool nb_pinned = (nb == 0 && pin[0]) || (nb == R - 1 && pin[1]);
-    if (!nb_pinned) rhs[nb] -= off[o] * v;
-    off[o] = 0.0;
-    diag[k] = 1.0;
-    rhs[k] = v;
   }
   // Thomas algorithm (symmetric tridiagonal, positive definite: every ring has a slice).
   std::vector<double> c(R, 0.0), d(R, 0.0);
@@ -229,7 +216,7 @@ void solve_ring_shapes(PartState& st, RingRadii mode) {
   if (mode == RingRadii::Measured || R < 2 || st.rings.front() == st.rings.back()) return;
   for (int axis = 0; axis < 4; ++axis) {
     std::vector<double> x;
-    if (!solve_ring_component(st, axis, {false, false}, {0.0, 0.0}, x)) continue;  // keep the measured radii
+    if (!solve_ring_component(st, axis, x)) continue;  // keep the measured radii
     if (axis < 2) {
       // No ring wider than kMaxOvershoot times the widest slice of its two d-cylinders.
       for (std::size_t k = 0; k < R; ++k) {
