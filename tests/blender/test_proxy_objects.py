@@ -242,9 +242,9 @@ def test_export_collision_hulls(clean, tmp_path):
         _check_convex_closed(h, tol=1e-5 * diag)
         w = _world_vertices(h)
         assert np.all(w.min(axis=0) >= lo - 1e-3 * diag) and np.all(w.max(axis=0) <= hi + 1e-3 * diag)
-        # two rings and two end points, plus a dome's latitude ring (dome_latitudes(10) - 1 = 1)
+        # two rings and two end points, plus a dome's latitude rings (dome_latitudes(10) - 1 = 2)
         # at each capped end (docs/thumbnails.md, "Rounded free ends")
-        assert len(h.data.vertices) <= 2 * 10 + 2 + 2 * 10
+        assert len(h.data.vertices) <= 2 * 10 + 2 + 2 * 2 * 10
     # the hulls follow the source
     w0 = _world_vertices(hulls[0])
     src.location.x += 3.0

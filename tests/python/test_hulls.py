@@ -60,8 +60,8 @@ def test_one_hull_per_dcylinder_of_a_thumbnail():
     for h in found:
         _closed_and_convex(h["vertices"], h["triangles"], tol=1e-9 * diag)
         # two rings and two end points; a capped end (its dome, docs/thumbnails.md "Rounded free
-        # ends") adds dome_latitudes(10) - 1 = 1 latitude ring of 10 at each end
-        assert len(h["vertices"]) <= 2 * 10 + 2 + 2 * 10
+        # ends") adds dome_latitudes(10) - 1 = 2 latitude rings of 10 at each end
+        assert len(h["vertices"]) <= 2 * 10 + 2 + 2 * 2 * 10
         # the hull contains its d-cylinder's vertices
         own = np.unique(np.asarray(mesh["triangles"])[np.asarray(mesh["triangle_dcylinder"]) == h["dcylinder"]])
         pts = np.asarray(mesh["vertices"])[own]

@@ -32,7 +32,10 @@ void check_options(const DCylinderMeshOptions& options) {
 
 }  // namespace
 
-int dome_latitudes(int n_seg) { return std::clamp(n_seg / 6, 2, 16); }
+// The dome's quarter circle in steps as fine as the ring's: n_seg / 4 (rounded up; 2..16), so its
+// outline is no more faceted seen from the side than the ring seen end-on (with n_seg / 6 a
+// gallery thumbnail's 12-gon head had one latitude ring and read as a lantern).
+int dome_latitudes(int n_seg) { return std::clamp((n_seg + 3) / 4, 2, 16); }
 
 void append_ring_chain(DCylinderMesh& mesh, const PartFrame& frame, const std::vector<Ring>& rings, int part_id,
                        const std::array<int, 3>& color, int dcylinder_base, const DCylinderMeshOptions& options,

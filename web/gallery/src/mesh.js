@@ -14,7 +14,7 @@ export const N_SEG = 36; // as the proxy (addon/skelform/core/pipeline.py N_SEG)
 
 // Latitude steps of a dome for n segments round a ring (dcylinder.cpp dome_latitudes).
 export function domeLatitudes(n) {
-  return Math.max(2, Math.min(16, Math.floor(n / 6)));
+  return Math.max(2, Math.min(16, Math.ceil(n / 4)));
 }
 
 // upAxis "y": the input's Y is shown up, (x, y, z) -> (x, -z, y) as the stills' display_matrix.
