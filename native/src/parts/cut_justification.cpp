@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "detail/voxel_moments.h"
 #include "skelform/core/errors.h"
@@ -28,43 +29,48 @@ struct Cut {
   void add(const Cut& o) {
     shape.add(o.shape);
     rim.insert(rim.end(), o.rim.begin(), o.rim.end());
-    sectors_cache = -1;
+    crease_.reset();
   }
   // Share of the surface voxels on the cut that lie in a concave crease; no surface voxel on
   // the cut (a cut through the interior only): no evidence of a crease.
-  double creased_share() const {
-    if (rim.empty()) return 0.0;
-    std::size_t creased = 0;
-    for (const auto& r : rim) creased += r.second ? 1 : 0;
-    return double(creased) / double(rim.size());
-  }
-  // How many of `sectors` equal angular sectors round the cut's centroid, in the plane of its
-  // voxels (the principal axes of their two largest spreads), have most of their rim voxels
+  double creased_share() const { return crease().share; }
+  // How many of the kCutSectors equal angular sectors round the cut's centroid, in the plane of
+  // its voxels (the principal axes of their two largest spreads), have most of their rim voxels
   // creased: whether a crease runs along the cut or is scattered over it.
-  // Cached: every merge rescores every cut, and only the cuts a merge joins change.
-  int creased_sectors(int sectors) const {
-    if (sectors_cache < 0) sectors_cache = count_creased_sectors(sectors);
-    return sectors_cache;
-  }
+  int creased_sectors() const { return crease().sectors; }
 
  private:
-  mutable int sectors_cache = -1;
-  int count_creased_sectors(int sectors) const {
-    if (rim.empty() || shape.n < 3) return 0;
+  // Both read the rim once per change of the cut: every merge rescores every cut, and only the
+  // cuts a merge joins change.
+  struct Crease {
+    double share = 0.0;
+    int sectors = 0;
+  };
+  mutable std::optional<Crease> crease_;
+  const Crease& crease() const {
+    if (!crease_) crease_ = measure_crease();
+    return *crease_;
+  }
+  Crease measure_crease() const {
+    Crease out;
+    if (rim.empty()) return out;
+    std::size_t creased = 0;
+    for (const auto& r : rim) creased += r.second ? 1 : 0;
+    out.share = double(creased) / double(rim.size());
+    if (shape.n < 3) return out;
     const Eigen::Matrix3d axes = shape.principal_axes();
     const Eigen::Vector3d e1 = axes.col(0), e2 = axes.col(1);
     const Eigen::Vector3d c = shape.mean();
-    std::vector<int> n(sectors, 0), k(sectors, 0);
-    for (const auto& [v, creased] : rim) {
+    std::array<int, kCutSectors> n{}, k{};
+    for (const auto& [v, is_creased] : rim) {
       const Eigen::Vector3d d = Eigen::Vector3d(v[0], v[1], v[2]) - c;
       const double a = std::atan2(d.dot(e2), d.dot(e1));
-      const int i = std::min(sectors - 1, std::max(0, int(std::floor((a + M_PI) / (2 * M_PI) * sectors))));
-      ++n[i];
-      k[i] += creased ? 1 : 0;
+      const int i = std::min(kCutSectors - 1, std::max(0, int(std::floor((a + M_PI) / (2 * M_PI) * kCutSectors))));
+      ++n[std::size_t(i)];
+      k[std::size_t(i)] += is_creased ? 1 : 0;
     }
-    int hit = 0;
-    for (int i = 0; i < sectors; ++i) hit += n[i] > 0 && 2 * k[i] >= n[i] ? 1 : 0;
-    return hit;
+    for (int i = 0; i < kCutSectors; ++i) out.sectors += n[std::size_t(i)] > 0 && 2 * k[std::size_t(i)] >= n[std::size_t(i)] ? 1 : 0;
+    return out;
   }
 };
 
@@ -287,7 +293,7 @@ double CutJustifier::unjustified_score(int a, int b, const Cut& cut) const {
   // surface relief (knuckles, muscles) or the root of a third part next to the cut (a cactus
   // arm's root on the trunk's cuts), not a crease line along the cut.
   const bool creased =
-      cut.creased_share() >= opt_.crease_share && cut.creased_sectors(kCutSectors) >= opt_.crease_min_sectors;
+      cut.creased_share() >= opt_.crease_share && cut.creased_sectors() >= opt_.crease_min_sectors;
   const auto sa = moments_[a].principal_sd(), sb = moments_[b].principal_sd();
   const bool plate_a = is_plate(sa), plate_b = is_plate(sb);
   if (plate_a || plate_b) {

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <string>
 
 #include "detail/voxel_moments.h"
 #include "skelform/core/errors.h"
@@ -58,7 +57,7 @@ PlateWaist find_plate_waist(const std::vector<Voxel>& voxels, const PlateWaistOp
   const double total = double(voxels.size());
   double before = 0;  // voxels in slices < b
   int best = -1;
-  double best_ratio = o.waist_ratio;
+  double best_ratio = o.waist_ratio, below = 0, above = 0;  // below / above: the best slice's sides
   for (int b = 0; b < slices; ++b) {
     const double after = total - before - double(count[b]);
     const double lobe = std::min(widest_before[b], widest_after[b]);
@@ -67,14 +66,13 @@ PlateWaist find_plate_waist(const std::vector<Voxel>& voxels, const PlateWaistOp
       if (ratio <= best_ratio && (best < 0 || ratio < best_ratio)) {
         best = b;
         best_ratio = ratio;
+        below = before;
+        above = after;
       }
     }
     before += double(count[b]);
   }
   if (best < 0) return out;
-  double below = 0;
-  for (int b = 0; b < best; ++b) below += double(count[b]);
-  const double above = total - below - double(count[best]);
   const Eigen::Vector3d origin = centre + along * (t0 + best + 0.5);
   const Eigen::Vector3d normal = above <= below ? along : Eigen::Vector3d(-along);
   out.found = true;
