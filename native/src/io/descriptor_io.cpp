@@ -241,10 +241,7 @@ std::string write_thumbnail_json(const Thumbnail& t) {
       o.key("radii").raw("[").num(ring.ry).raw(",").num(ring.rz).raw("]}");
     }
     o.raw("]");
-    for (double c : part.caps)
-      if (!std::isfinite(c) || c < 0.0)
-        throw InvalidInputError("thumbnail part " + std::to_string(part.id) + ": cap depths must be finite and >= 0, got " +
-                                std::to_string(c));
+    check_cap_depths(part.caps, "thumbnail part " + std::to_string(part.id));
     if (part.caps[0] != 0.0 || part.caps[1] != 0.0)
       o.raw(",").key("caps").raw("[").num(part.caps[0]).raw(",").num(part.caps[1]).raw("]");
     o.raw("}");

@@ -37,6 +37,13 @@ void check_options(const DCylinderMeshOptions& options) {
 // gallery thumbnail's 12-gon head had one latitude ring and read as a lantern).
 int dome_latitudes(int n_seg) { return std::clamp((n_seg + 3) / 4, 2, 16); }
 
+void check_cap_depths(const std::array<double, 2>& caps, const std::string& where) {
+  for (double c : caps)
+    if (!std::isfinite(c) || c < 0.0)
+      throw InvalidInputError(where + ": cap depths must be finite and >= 0, got " + std::to_string(caps[0]) + ", " +
+                              std::to_string(caps[1]));
+}
+
 void append_ring_chain(DCylinderMesh& mesh, const PartFrame& frame, const std::vector<Ring>& rings, int part_id,
                        const std::array<int, 3>& color, int dcylinder_base, const DCylinderMeshOptions& options,
                        const std::array<double, 2>& caps) {
@@ -45,8 +52,7 @@ void append_ring_chain(DCylinderMesh& mesh, const PartFrame& frame, const std::v
   for (const Ring& r : rings)
     if (!std::isfinite(r.x) || !std::isfinite(r.cy) || !std::isfinite(r.cz) || !std::isfinite(r.ry) || !std::isfinite(r.rz))
       throw InvalidInputError("ring with a non-finite coordinate or radius");
-  for (double c : caps)
-    if (!std::isfinite(c) || c < 0.0) throw InvalidInputError("cap depths must be finite and >= 0");
+  check_cap_depths(caps, "d-cylinder chain");
   const bool flip = det3(frame.rotation) < 0;
   const int n = options.n_seg;
   std::array<uint8_t, 3> c8{};

@@ -71,7 +71,6 @@ double slice_component(const SliceGeom& g, int component) {
 // dome's (dome_factor).
 struct RoundedEnd {
   bool capped = false;
-  int shoulder = -1;    // slice index of the end ring
   double x_tip = 0.0;   // the part's extent at this end (x_min or x_max)
 };
 
@@ -770,8 +769,7 @@ CapModelError cap_model_error(const PartState& st, const std::vector<std::size_t
     for (std::size_t k = 0; k < win.size(); ++k) {
       double b0 = 1.0, b1 = d[k];
       if (k < s) {
-        const double u = (d[s] - d[k]) / d[s];
-        const double f = std::sqrt(std::max(0.0, 1.0 - u * u));
+        const double f = dome_factor(d[k], d[s], 0.0);  // the dome from the ring at d[s] to the tip at 0
         b0 = f;
         b1 = f * d[s];
       }
@@ -793,8 +791,7 @@ CapModelError cap_model_error(const PartState& st, const std::vector<std::size_t
       const double R = p + q * d[s];
       double sq = 0.0;
       for (std::size_t k = 0; k < s; ++k) {
-        const double u = (d[s] - d[k]) / d[s];
-        const double e = slice_component(st.slices[win[k]], axis) - R * std::sqrt(std::max(0.0, 1.0 - u * u));
+        const double e = slice_component(st.slices[win[k]], axis) - R * dome_factor(d[k], d[s], 0.0);
         sq += e * e;
       }
       out.dome_rms = std::max(out.dome_rms, R > 0 ? std::sqrt(sq / double(s)) / R : std::numeric_limits<double>::infinity());
@@ -885,7 +882,6 @@ void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_s
       shoulder[std::size_t(end)] = int(win[best_s]);
       RoundedEnd& out = st->ends[std::size_t(end)];
       out.capped = true;
-      out.shoulder = int(win[best_s]);
       out.x_tip = x_end;
     }
     // The fit starts from one d-cylinder between the two end rings (Fig. 3.6a), now at the

@@ -255,11 +255,8 @@ std::string write_thumbnail_binary(const Thumbnail& t, const ThumbnailBinaryEnco
     for (int c : stored_quaternion(p.frame.rotation)) w.i16(c);
     if (p.rings.size() < 2) throw InvalidInputError("binary thumbnail: part " + std::to_string(p.id) + " has fewer than 2 rings");
     w.u16(check_u16((long long)p.rings.size(), "ring count"));
-    for (double c : p.caps) {
-      if (!std::isfinite(c) || c < 0.0)
-        throw InvalidInputError("binary thumbnail: part " + std::to_string(p.id) + ": cap depths must be finite and >= 0");
-      w.u16(to_unsigned_units(c, unit, "cap depth"));
-    }
+    check_cap_depths(p.caps, "binary thumbnail: part " + std::to_string(p.id));
+    for (double c : p.caps) w.u16(to_unsigned_units(c, unit, "cap depth"));
     for (const Ring& r : p.rings) {
       w.i16(to_units(r.x, unit, "ring x"));
       w.i16(to_units(r.cy, unit, "ring centre"));

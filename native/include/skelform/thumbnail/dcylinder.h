@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "skelform/thumbnail/shape_descriptor.h"
@@ -69,9 +70,14 @@ void append_ring_chain(DCylinderMesh& mesh, const PartFrame& frame, const std::v
                        const std::array<int, 3>& color, int dcylinder_base, const DCylinderMeshOptions& options = {},
                        const std::array<double, 2>& caps = {0.0, 0.0});
 
-// Latitude steps of a dome for n_seg segments round a ring: n_seg / 6 within 2..16 (6 at the
-// default 36: its volume is within 1.5 % of the half-ellipsoid's 2/3 pi ry rz depth).
+// Latitude steps of a dome for n_seg segments round a ring: n_seg / 4 rounded up, within 2..16
+// (9 at the default 36: its volume is 1.3 % under the half-ellipsoid's 2/3 pi ry rz depth).
 int dome_latitudes(int n_seg);
+
+// The one check of a ring chain's cap depths (ThumbnailPart::caps), for the mesh generator and
+// both thumbnail writers: InvalidInputError "<where>: cap depths must be finite and >= 0, ..."
+// unless both are finite and >= 0.
+void check_cap_depths(const std::array<double, 2>& caps, const std::string& where);
 
 // One d-cylinder alone: a closed mesh with two caps.
 DCylinderMesh dcylinder_mesh(const DCylinder& cylinder, const DCylinderMeshOptions& options = {});
