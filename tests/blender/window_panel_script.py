@@ -18,8 +18,7 @@ import bpy
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.environ.get("SKELFORM_ADDON_DIR") or os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
-from skelform.blender import common  # noqa: E402
-from window_support import last_op, legs_source, run_steps, view3d_override  # noqa: E402
+from window_support import invoke_and_wait, last_op, legs_source, redo_last, run_steps, view3d_override  # noqa: E402
 
 report = {"steps": []}
 
@@ -34,68 +33,56 @@ def state(**extra):
                 last_op=op.bl_idname if op else None, **extra)
 
 
+def settings():
+    # An undo reloads the scene: read the settings afresh each time (an old reference is stale).
+    return bpy.context.scene.skelform.proxy
+
+
+def click(**values):
+    """Panel fields of the proxy settings changed by clicks: each field's value, then the undo step
+    the UI pushes for it, named after the field (its label, e.g. "Budget"). Steps: the seconds
+    to wait for the window afterwards."""
+    with bpy.context.temp_override(**view3d_override()):
+        for field, value in values.items():
+            setattr(settings(), field, value)
+            bpy.ops.ed.undo_push(message=settings().bl_rna.properties[field].name)
+    yield 0.5
+
+
 def steps():
     """Generator of steps; each yields the seconds to wait before the next."""
     legs_source()
-    # An undo reloads the scene: read the settings afresh each time (an old reference is stale).
-    def settings():
-        return bpy.context.scene.skelform.proxy
-
     settings().auto_refit = True
     settings().budget = 20
     bpy.context.scene.skelform.resolution = 32
     with bpy.context.temp_override(**view3d_override()):
         bpy.ops.ed.undo_push(message="Skelform test: the source")
-        bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT")  # the panel's budget 20, resolution 32
-    while "Legs" in common._RUNNING:
-        yield 0.2
-    yield 0.5
+    yield from invoke_and_wait(bpy.ops.skelform.generate_proxy)  # the panel's budget 20, resolution 32
     report["steps"].append({"after_generate": state()})
 
     # The panel's Budget 20 -> 7 with Re-fit on Change: the Re-fit Thumbnail operator re-fits.
-    with bpy.context.temp_override(**view3d_override()):
-        settings().budget = 7
-        bpy.ops.ed.undo_push(message="Budget")
-    yield 0.5
+    yield from click(budget=7)
     report["steps"].append({"after_budget": state()})
 
     # F9 on Re-fit: budget 9; the panel follows the proxy.
-    with bpy.context.temp_override(**view3d_override()):
-        op = last_op()
-        op.properties.budget = 9
-        bpy.ops.ed.undo_redo("EXEC_DEFAULT", True)
+    redo_last(budget=9)
     yield 0.5
     report["steps"].append({"after_refit_redo": state()})
 
     # The panel's Budget 9 -> 7 (Re-fit on Change), then Decompose into Parts (the proxy stands for
     # its source) and F9 on it with a new resolution: the panel's Budget stays 7 (it came back as 20).
-    with bpy.context.temp_override(**view3d_override()):
-        settings().budget = 7
-        bpy.ops.ed.undo_push(message="Budget")
-    yield 0.5
+    yield from click(budget=7)
     report["steps"].append({"before_decompose": state()})
-    with bpy.context.temp_override(**view3d_override()):
-        bpy.ops.skelform.decompose_parts("INVOKE_DEFAULT", resolution=32)
-    while "Legs" in common._RUNNING:
-        yield 0.2
-    yield 0.5
+    yield from invoke_and_wait(bpy.ops.skelform.decompose_parts, resolution=32)
     report["steps"].append({"after_decompose": state()})
-    with bpy.context.temp_override(**view3d_override()):
-        op = last_op()
-        op.properties.resolution = 40
-        bpy.ops.ed.undo_redo("EXEC_DEFAULT", True)
+    redo_last(resolution=40)
     yield 0.5
     parts = bpy.data.objects.get("Legs.parts")
     report["steps"].append({"after_decompose_redo": state(parts_resolution=parts["skelform_resolution"]
                                                           if parts else None)})
 
     # A plain Ctrl+Z still undoes a panel change (Re-fit on Change off: the field's step only).
-    with bpy.context.temp_override(**view3d_override()):
-        settings().auto_refit = False
-        bpy.ops.ed.undo_push(message="Re-fit on Change")
-        settings().budget = 15
-        bpy.ops.ed.undo_push(message="Budget")
-    yield 0.5
+    yield from click(auto_refit=False, budget=15)
     with bpy.context.temp_override(**view3d_override()):
         bpy.ops.ed.undo()
     yield 0.5

@@ -6,8 +6,7 @@ this needs a window.
 Each operator is invoked from the 3D View as the sidebar button does (INVOKE_DEFAULT: the modal
 background job); when it has finished, the last registered operator's values are changed and
 ed.undo_redo runs (what the redo panel and F9's popup do: undo, then execute() with the new
-values). Writes what it saw as JSON to the path after "--". bpy.ops calls from Python take no
-undo step unless asked (their third argument), unlike the UI's, so undo_redo is called with it.
+values; window_support.redo_last). Writes what it saw as JSON to the path after "--".
 
     xvfb-run -a blender --factory-startup --python tests/blender/window_redo_script.py -- out.json
 """
@@ -20,8 +19,8 @@ import bpy
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.environ.get("SKELFORM_ADDON_DIR") or os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
-from skelform.blender import common  # noqa: E402
-from window_support import last_op, legs_source, run_steps, view3d_override  # noqa: E402
+from window_support import (invoke_and_wait, last_op, legs_source, redo_last, run_steps,  # noqa: E402
+                            view3d_override, wait_for_job)
 
 report = {"steps": []}
 
@@ -39,9 +38,7 @@ def steps():
         # A second click while the job runs (a double click on the button) is refused.
         again = bpy.ops.skelform.generate_proxy("INVOKE_DEFAULT", budget=5, resolution=32)
     report["steps"].append({"invoke_generate": sorted(status), "invoke_again": sorted(again)})
-    while "Legs" in common._RUNNING:
-        yield 0.2
-    yield 0.5
+    yield from wait_for_job()
     op = last_op()
     px = proxies("Legs")
     report["steps"].append({"after_modal": {"last_op": op.bl_idname if op else None,
@@ -52,8 +49,7 @@ def steps():
     with bpy.context.temp_override(**view3d_override()):
         report["steps"].append({"redo_poll": bpy.ops.ed.undo_redo.poll(),
                                 "generate_poll": bpy.ops.skelform.generate_proxy.poll()})
-        op.properties.budget = 9
-        bpy.ops.ed.undo_redo("EXEC_DEFAULT", True)  # undo=True: pushes its step as the UI's redo does
+    redo_last(budget=9)
     yield 0.5
     px = proxies("Legs")
     report["steps"].append({"after_redo": {"proxies": [p.name for p in px],
@@ -61,20 +57,14 @@ def steps():
                                            "source_hidden": bpy.data.objects["Legs"].hide_get()}})
 
     # Decompose into Parts, from the proxy selected (it stands for its source).
-    with bpy.context.temp_override(**view3d_override()):
-        status = bpy.ops.skelform.decompose_parts("INVOKE_DEFAULT", resolution=32)
+    status = yield from invoke_and_wait(bpy.ops.skelform.decompose_parts, resolution=32)
     report["steps"].append({"invoke_decompose": sorted(status)})
-    while "Legs" in common._RUNNING:
-        yield 0.2
-    yield 0.5
     op = last_op()
     parts = bpy.data.objects.get("Legs.parts")
     report["steps"].append({"after_decompose": {"last_op": op.bl_idname if op else None,
                                                 "objects": sorted(o.name for o in bpy.data.objects),
                                                 "resolution": parts["skelform_resolution"] if parts else None}})
-    with bpy.context.temp_override(**view3d_override()):
-        op.properties.resolution = 40
-        bpy.ops.ed.undo_redo("EXEC_DEFAULT", True)  # undo=True: pushes its step as the UI's redo does
+    redo_last(resolution=40)
     yield 0.5
     names = sorted(o.name for o in bpy.data.objects if o.name.startswith("Legs."))
     parts = bpy.data.objects.get("Legs.parts")

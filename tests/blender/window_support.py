@@ -3,8 +3,9 @@
 Test side (inside the Blender suite): :func:`seen` runs a window script under xvfb-run (``-a``:
 the first free display) and returns what it saw. Script side (the script runs in its own
 windowed Blender, not under pytest): :func:`legs_source` makes the test mesh, the helpers find
-the 3D View and the last operator, and :func:`run_steps` drives a generator of steps from a
-timer and writes the report as JSON to the path after "--".
+the 3D View and the last operator, :func:`invoke_and_wait` runs an operator as its button does and
+:func:`redo_last` does what the redo panel and F9 do, and :func:`run_steps` drives a generator of
+steps from a timer and writes the report as JSON to the path after "--".
 """
 
 import json
@@ -52,6 +53,38 @@ def view3d_override():
 def last_op():
     ops = bpy.context.window_manager.operators
     return ops[-1] if len(ops) else None
+
+
+def wait_for_job(name="Legs"):
+    """Steps (seconds to wait) until the modal background job on object `name` has finished, then
+    half a second for the window to settle."""
+    from skelform.blender import common  # noqa: PLC0415 - from the add-on folder the script put on sys.path
+
+    while name in common._RUNNING:
+        yield 0.2
+    yield 0.5
+
+
+def invoke_and_wait(operator, name="Legs", **values):
+    """Steps of one operator run from the 3D View as its sidebar button does (INVOKE_DEFAULT: the
+    modal background job), through wait_for_job; `yield from` it returns the invoke's status."""
+    with bpy.context.temp_override(**view3d_override()):
+        status = operator("INVOKE_DEFAULT", **values)
+    yield from wait_for_job(name)
+    return status
+
+
+def redo_last(**values):
+    """What the redo panel and F9's popup do: the last operator's values changed, then
+    ed.undo_redo (undo its step, execute() with the new values). bpy.ops calls from Python take no
+    undo step unless asked (their third argument), unlike the UI's, so undo=True pushes the step
+    as the UI's redo does. Returns the operator."""
+    with bpy.context.temp_override(**view3d_override()):
+        op = last_op()
+        for key, value in values.items():
+            setattr(op.properties, key, value)
+        bpy.ops.ed.undo_redo("EXEC_DEFAULT", True)
+    return op
 
 
 def legs_source():
