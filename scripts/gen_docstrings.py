@@ -9,11 +9,12 @@ trailing comment (with the comment lines that continue it), or, without one, the
 right above it; the class docstring is the comment block right above `struct Name {`. The
 generated part of native/python/docstrings.h lies between the two GENERATED marker lines; the
 rest of that file (functions, result classes, errors) is written by hand and kept as it is.
-tests/python/test_docstrings.py runs --check, so a header comment changed without running this
+tests/python/test_options_sync.py runs --check, so a header comment changed without running this
 script fails the tests.
 
-Any struct of native/include/skelform/** can be added to OPTION_STRUCTS (the sketch's
-SketchOptions too: `option_struct("SketchOptions")` parses it).
+Any struct of native/include/skelform/** can be added to OPTION_STRUCTS: both pipelines' option
+structs are listed (Pipeline B's, bound in bind_sketch.cpp, after Pipeline A's), and so is the
+sketch's MirrorRequest, whose fields are documented the same way.
 """
 
 import argparse
@@ -41,6 +42,13 @@ OPTION_STRUCTS = [
     ("DecomposeOptions", "decompose_options"),
     ("MeasureOptions", "measure_options"),
     ("ThumbnailFitOptions", "thumbnail_fit_options"),
+    # Pipeline B (bind_sketch.cpp). FitOptions is bound as CurveFitOptions.
+    ("StrokeRefineOptions", "stroke_refine_options"),
+    ("FitOptions", "curve_fit_options"),
+    ("MappingOptions", "mapping_options"),
+    ("ElementOptions", "element_options"),
+    ("MirrorRequest", "mirror_request"),
+    ("SketchOptions", "sketch_options"),
 ]
 
 
@@ -116,7 +124,9 @@ def parse_struct(text, name):
 
 
 def option_struct(name):
-    """The OptionStruct of `name` from the headers under native/include/skelform."""
+    """The OptionStruct of `name` from the headers under native/include/skelform (the one header
+    that declares it: a struct name declared in two families is refused, not guessed)."""
+    found = []
     for d, _, files in sorted(os.walk(HEADERS)):
         for f in sorted(files):
             if not f.endswith(".h"):
@@ -125,8 +135,13 @@ def option_struct(name):
             with open(path, encoding="utf-8") as fh:
                 parsed = parse_struct(fh.read(), name)
             if parsed is not None:
-                return OptionStruct(name, os.path.relpath(path, ROOT), parsed[0], parsed[1])
-    raise SystemExit("gen_docstrings: struct %s not found under %s" % (name, HEADERS))
+                found.append(OptionStruct(name, os.path.relpath(path, ROOT), parsed[0], parsed[1]))
+    if not found:
+        raise SystemExit("gen_docstrings: struct %s not found under %s" % (name, HEADERS))
+    if len(found) > 1:
+        raise SystemExit("gen_docstrings: struct %s is declared in %s: rename one" % (
+            name, " and ".join(s.path for s in found)))
+    return found[0]
 
 
 def _literal(text, indent="    ", width=118):

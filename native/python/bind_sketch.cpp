@@ -18,7 +18,6 @@
 
 #include "bindings.h"
 #include "docstrings.h"
-#include "docstrings_sketch.h"
 #include "skelform/sketch/build_sketch.h"
 
 namespace skelform::python {
@@ -273,7 +272,7 @@ void bind_options(py::module_& m) {
   SKELFORM_BIND_OPTIONS(m, MappingOptions, mapping_options, unit, containment, skeleton_containment, min_size);
   SKELFORM_BIND_OPTIONS(m, ElementOptions, element_options, unit, n_seg, prism_thickness, prism_centered,
                         correct_skeleton, extend_ends, ellipsoid_stacks, tube_ring_spacing);
-  py::class_<sk::MirrorRequest>(m, "MirrorRequest", doc::sketch::kMirrorRequest)
+  py::class_<sk::MirrorRequest>(m, "MirrorRequest", doc::mirror_request::kClass)
       .def(py::init([](int stroke, std::array<double, 2> point, std::array<double, 2> direction) {
              sk::MirrorRequest r;
              r.stroke = stroke;
@@ -283,13 +282,15 @@ void bind_options(py::module_& m) {
            }),
            py::arg("stroke"), py::arg("axis_point") = std::array<double, 2>{0, 0},
            py::arg("axis_direction") = std::array<double, 2>{0, 1})
-      .def_readwrite("stroke", &sk::MirrorRequest::stroke)
+      .def_readwrite("stroke", &sk::MirrorRequest::stroke, doc::mirror_request::stroke)
       .def_property(
           "axis_point", [](const sk::MirrorRequest& r) { return pair2(r.axis_point); },
-          [](sk::MirrorRequest& r, std::array<double, 2> p) { r.axis_point = sk::Vec2(p[0], p[1]); })
+          [](sk::MirrorRequest& r, std::array<double, 2> p) { r.axis_point = sk::Vec2(p[0], p[1]); },
+          doc::mirror_request::axis_point)
       .def_property(
           "axis_direction", [](const sk::MirrorRequest& r) { return pair2(r.axis_direction); },
-          [](sk::MirrorRequest& r, std::array<double, 2> p) { r.axis_direction = sk::Vec2(p[0], p[1]); })
+          [](sk::MirrorRequest& r, std::array<double, 2> p) { r.axis_direction = sk::Vec2(p[0], p[1]); },
+          doc::mirror_request::axis_direction)
       .def("__eq__",
            [](const sk::MirrorRequest& a, const sk::MirrorRequest& b) {
              return a.stroke == b.stroke && a.axis_point == b.axis_point && a.axis_direction == b.axis_direction;

@@ -261,6 +261,133 @@ constexpr const char* kClass =
     "Stage 8 (the d-cylinder fit under a budget, §3.2.3, §3.3).";
 }  // namespace thumbnail_fit_options
 
+// StrokeRefineOptions (native/include/skelform/sketch/refine_stroke.h)
+namespace stroke_refine_options {
+constexpr const char* unit =
+    "Sketch unit s. 0 = the stroke's own bounding-box diagonal / 300 (build_sketch always passes the whole sketch's "
+    "unit, so all strokes share one scale).";
+constexpr const char* min_spacing =
+    "Step 1: a point closer than this to the last point kept is dropped. 0 = s.";
+constexpr const char* max_gap =
+    "Step 2: a gap longer than this is split into floor(gap / min_spacing) equal parts. 0 = 2s.";
+constexpr const char* tolerance =
+    "Step 4: the split tolerance tau. 0 = max(2s, relative_tolerance x stroke diagonal).";
+constexpr const char* relative_tolerance =
+    "Step 4: tau as a fraction of the stroke's bounding-box diagonal, used when tolerance is 0.";
+constexpr const char* trim_ends =
+    "Step 3: trim an overshoot past the start (at its self-crossing or closest approach) and ends that double back "
+    "over the stroke.";
+constexpr const char* rearrange =
+    "Step 5 (Fig. 5.2): a closed list starts at its first turning point; the span across the old start is re-tested "
+    "against tau.";
+constexpr const char* cut_knots =
+    "Knots: a small self-crossing loop (at most knot_ratio of the rest of the stroke by area on closed strokes, by "
+    "length on open ones, or at most 3 s across) is cut out at its crossing; larger crossings (a figure-eight) are "
+    "left as drawn.";
+constexpr const char* knot_ratio =
+    "Knots: the largest loop cut out, as a fraction of the rest of the stroke (by area when closed, by length when "
+    "open).";
+constexpr const char* kClass =
+    "Stroke refinement (dissertation §5.2, Fig. 5.2): down-sampling, gap splitting, trimming, turning points and "
+    "rearrangement. Lengths are in sketch units s; a length of 0 is the default relative to s given with the field.";
+}  // namespace stroke_refine_options
+
+// FitOptions (native/include/skelform/sketch/curve_fit.h)
+namespace curve_fit_options {
+constexpr const char* method =
+    "The fit through the control points: feature-preserving (the default), quadratic Bezier, natural cubic, straight "
+    "lines or none (the refined points as they are); in Python FitMethod.feature, bezier, cubic, line and none.";
+constexpr const char* spacing =
+    "Sample spacing of the curved pieces of the output. 0 = the curve's unit s.";
+constexpr const char* key_angle_degrees =
+    "Feature-preserving fit, criterion (2): K_i is a key point when the angle K_{i-1} K_i K_{i+1} is below this "
+    "(degrees, in (0, 180]). The text gives no value.";
+constexpr const char* max_deviation =
+    "Feature-preserving fit: a cubic span may depart from the drawn stroke by at most this much before its sharpest "
+    "regular point becomes a key point. 0 = the curve's tolerance tau.";
+constexpr const char* kClass =
+    "Curve fit of the refined contours (§5.2, Figs. 5.3-5.5); skeletons get no fit.";
+}  // namespace curve_fit_options
+
+// MappingOptions (native/include/skelform/sketch/map_strokes.h)
+namespace mapping_options {
+constexpr const char* unit =
+    "Sketch unit s (L/300); must be > 0.";
+constexpr const char* containment =
+    "A stroke belongs to a contour that holds at least this fraction of its points.";
+constexpr const char* skeleton_containment =
+    "Skeletons are paired with a contour holding this fraction of their points (the smaller of the two fractions is "
+    "used): the tube builder clips a skeleton that leaves its contour a little, e.g. a spine drawn on into a fish's "
+    "tail.";
+constexpr const char* min_size =
+    "Contours and ellipses whose bounding box is narrower than this are too small to build. 0 = 5 s.";
+constexpr const char* kClass =
+    "Mapping refined strokes to elements by containment (§5.3, Fig. 5.6).";
+}  // namespace mapping_options
+
+// ElementOptions (native/include/skelform/sketch/element_builders.h)
+namespace element_options {
+constexpr const char* unit =
+    "Sampling unit s of the whole sketch (L/300, L the sketch's bounding-box diagonal); every length option of this "
+    "struct that is 0 means \"a default relative to s or to the element\".";
+constexpr const char* n_seg =
+    "quads around a ring (§3.2.3.2); even, so caps have diametric vertices";
+constexpr const char* prism_thickness =
+    "Prism thickness; 0 = 0.25 * min(w, h) of the contour's bounding box.";
+constexpr const char* prism_centered =
+    "Prisms centred on the plane, z in [-t/2, t/2], instead of the literal §5.3.2C reading (top at z = 0, bottom at "
+    "z = -t).";
+constexpr const char* correct_skeleton =
+    "Open/closed tubes: move the skeleton to the contour midpoints before the radii (§5.3.1 D).";
+constexpr const char* extend_ends =
+    "Extend an open tube's skeleton that stops short of its contour to about one radius from the outline before the "
+    "rings are made, so the caps reach the contour.";
+constexpr const char* ellipsoid_stacks =
+    "Stacks of the ellipsoid (§5.3.2B).";
+constexpr const char* tube_ring_spacing =
+    "Tubes: regular ring spacing along the skeleton between key points; 0 = 4 * unit. Rings are added beyond it "
+    "where the radius departs from linear interpolation (Fig. 5.9c).";
+constexpr const char* kClass =
+    "Element geometry: tubes (§5.3.1, §5.3.2A), ellipsoids (§5.3.2B) and prisms (§5.3.2C).";
+}  // namespace element_options
+
+// MirrorRequest (native/include/skelform/sketch/build_sketch.h)
+namespace mirror_request {
+constexpr const char* stroke =
+    "index of any stroke of the element to mirror";
+constexpr const char* axis_point =
+    "a point of the mirror line (plane coordinates)";
+constexpr const char* axis_direction =
+    "the mirror line's direction (plane coordinates, not zero)";
+constexpr const char* kClass =
+    "A mirrored copy of the element that uses `stroke`, across the in-plane line through axis_point along "
+    "axis_direction (plane coordinates). The default direction (0, 1) is the vertical line x = axis_point.x.";
+}  // namespace mirror_request
+
+// SketchOptions (native/include/skelform/sketch/build_sketch.h)
+namespace sketch_options {
+constexpr const char* refine =
+    "Refinement (§5.2). refine.unit = 0: the unit s is L/300, L the bounding-box diagonal of all strokes; the same s "
+    "is passed to the mapping and to the element builders.";
+constexpr const char* fit =
+    "Fit of the contours (skeletons get no fit; ellipse strokes are used as refined).";
+constexpr const char* mapping =
+    "Containment and size thresholds (mapping.unit is overwritten with s).";
+constexpr const char* element =
+    "Element geometry (element.unit is overwritten with s).";
+constexpr const char* stray_length =
+    "Strokes whose extent and length are both under this are strays (a click, a flick): they are dropped with a "
+    "diagnostic and never reach refinement. 0 = 4 s.";
+constexpr const char* part_tree =
+    "Automatic part tree (§5.4): an element's parent is the smallest larger element whose outline holds its root "
+    "(else the larger one passing nearest); off, every element is a root (parent -1).";
+constexpr const char* mirrors =
+    "Mirrored copies (MirrorRequest), appended after the drawn elements in request order. From Python assign a new "
+    "list: the list read is a copy, appending to it changes nothing.";
+constexpr const char* kClass =
+    "Everything build_sketch takes besides the strokes and the frame (§5.2-§5.4).";
+}  // namespace sketch_options
+
 // ---- END GENERATED ----
 
 namespace module {
@@ -391,5 +518,31 @@ constexpr const char* kThumbnailToBinary =
 constexpr const char* kThumbnailFromBinary =
     "Parse thumb_<B>.skt bytes -> Thumbnail; FormatError when malformed or of an unknown version.";
 }  // namespace thumbnail
+
+namespace sketch {
+constexpr const char* kFrame =
+    "The drawing plane in world space: origin, u, v, normal (orthonormal, right-handed: u x v = normal). "
+    "Frame(origin=(0, 0, 0), u=(1, 0, 0), v=(0, 1, 0), normal=None); normal None = u x v.";
+constexpr const char* kFromMatrix =
+    "Frame of a 4 x 4 matrix whose columns 0, 1, 2, 3 are u, v, normal, origin (Blender's matrix_world).";
+constexpr const char* kToPlane = "(N, 3) world points -> (N, 2) plane coordinates (projected into the plane).";
+constexpr const char* kToWorld =
+    "(N, 2) plane coordinates, or (N, 3) with the height along the normal, -> (N, 3) world points.";
+constexpr const char* kSegmentFrames =
+    "Bone-ready frames, one per skeleton segment: origin, axis, side (S, 3) and length (S,).";
+constexpr const char* kElement =
+    "One built element (world coordinates): kind, vertices (V, 3), faces (F, 3) int32 (closed, outward), "
+    "skeleton (K, 3), segment_frames, weights (V, S) rows sum to 1, root (3,), curves [(N, 2) plane coordinates: "
+    "contours, then skeleton], strokes (tuple), parent (index or -1), mirror_of (index or -1).";
+constexpr const char* kDiagnostic = "A stroke that could not be used: its index and a message saying what to do.";
+constexpr const char* kResult =
+    "elements: list of Element; diagnostics: list of Diagnostic (by stroke); unit: the s used; frame.";
+constexpr const char* kBuild =
+    "Pipeline B (ch. 5): build_sketch(strokes, frame=None, options=None, progress=None, cancel=None) -> "
+    "SketchResult. strokes: [(kind, points)], points (N, 2) plane coordinates or (N, 3) world points, projected "
+    "into the frame's plane here; frame: None (z = 0), a Frame, (origin, u, v[, normal]), a dict with those keys or "
+    "a 4 x 4 matrix. Validation happens in the engine (InvalidInputError names the stroke or option). The GIL is "
+    "released while building. Use skelform.sketch.build.";
+}  // namespace sketch
 
 }  // namespace skelform::python::doc

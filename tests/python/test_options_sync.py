@@ -10,10 +10,16 @@ from conftest import ROOT
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import gen_docstrings  # noqa: E402
 
-# Every option struct the module binds (a new one must be added here and to
-# gen_docstrings.OPTION_STRUCTS).
-BOUND = ["VoxelizeOptions", "ThinningOptions", "SkeletonGraphOptions", "RefineOptions", "SurfaceRadiiOptions",
-         "DecompositionOptions", "DecomposeOptions", "MeasureOptions", "ThumbnailFitOptions"]
+# Every option struct the module binds, Python name -> header struct (a new one must be added here
+# and to gen_docstrings.OPTION_STRUCTS). The sketch's FitOptions is bound as CurveFitOptions
+# (thumbnail fitting has options of its own).
+BOUND = {name: name for name in ("VoxelizeOptions", "ThinningOptions", "SkeletonGraphOptions", "RefineOptions",
+                                 "SurfaceRadiiOptions", "DecompositionOptions", "DecomposeOptions", "MeasureOptions",
+                                 "ThumbnailFitOptions", "StrokeRefineOptions", "MappingOptions", "ElementOptions",
+                                 "SketchOptions")}
+BOUND["CurveFitOptions"] = "FitOptions"
+# Bound as a plain class (a constructor and three attributes), documented from its header too.
+DOCUMENTED = ["MirrorRequest"]
 # Nested option structs bound flat on their owner: (member, struct, Python prefix of its fields).
 FLAT_SECTIONS = {
     "DecompositionOptions": [("cut_justification", "CutJustificationOptions", ""),
@@ -37,26 +43,14 @@ def python_fields(struct):
     return members
 
 
-@pytest.mark.parametrize("struct", BOUND)
-def test_fields_in_sync(native, struct):
-    assert list(getattr(native, struct)._fields) == python_fields(struct)
+@pytest.mark.parametrize("name", sorted(BOUND))
+def test_fields_in_sync(native, name):
+    assert list(getattr(native, name)._fields) == python_fields(BOUND[name])
 
 
-# The sketch's option structs (bind_sketch.cpp; Python name -> header struct). Their docstrings are
-# still written by hand (docstrings_sketch.h); their fields are checked like the others'.
-SKETCH_BOUND = {"StrokeRefineOptions": "StrokeRefineOptions", "CurveFitOptions": "FitOptions",
-                "MappingOptions": "MappingOptions", "ElementOptions": "ElementOptions",
-                "SketchOptions": "SketchOptions"}
-
-
-@pytest.mark.parametrize("name", sorted(SKETCH_BOUND))
-def test_sketch_fields_in_sync(native, name):
-    assert list(getattr(native, name)._fields) == header_fields(SKETCH_BOUND[name])
-
-
-@pytest.mark.parametrize("struct", BOUND)
-def test_docstrings_are_the_header_comments(native, struct):
-    cls = getattr(native, struct)
+@pytest.mark.parametrize("name", sorted(BOUND))
+def test_docstrings_are_the_header_comments(native, name):
+    cls, struct = getattr(native, name), BOUND[name]
     docs = dict(gen_docstrings.option_struct(struct).fields)
     for member, nested, prefix in FLAT_SECTIONS.get(struct, []):
         docs.update((prefix + f, d) for f, d in gen_docstrings.option_struct(nested).fields)
@@ -65,10 +59,19 @@ def test_docstrings_are_the_header_comments(native, struct):
         assert getattr(cls, name).__doc__ == docs[name], name
 
 
+@pytest.mark.parametrize("struct", DOCUMENTED)
+def test_plain_class_docstrings_are_the_header_comments(native, struct):
+    s = gen_docstrings.option_struct(struct)
+    cls = getattr(native, struct)
+    assert cls.__doc__ == s.doc
+    for field, doc in s.fields:
+        assert getattr(cls, field).__doc__ == doc, field
+
+
 def test_every_bound_struct_is_generated():
     generated = {name for name, _ in gen_docstrings.OPTION_STRUCTS}
     nested = {s for sections in FLAT_SECTIONS.values() for _, s, _ in sections}
-    assert generated == set(BOUND) | nested
+    assert generated == set(BOUND.values()) | nested | set(DOCUMENTED)
 
 
 def test_flat_section_fields_reach_the_nested_struct(native):
@@ -88,12 +91,21 @@ def test_thumbnail_fit_options_defaults_are_the_functions(native):
     assert inspect.isclass(native.MeasureOptions) and native.MeasureOptions().seed == 20110601
 
 
-def test_the_generator_covers_the_sketch_options():
-    """SketchOptions is not bound here, but the generator reads it like any other struct."""
-    s = gen_docstrings.option_struct("SketchOptions")
-    names = [f for f, _ in s.fields]
-    assert names[:4] == ["refine", "fit", "mapping", "element"] and "part_tree" in names
-    assert all(doc for _, doc in s.fields)
+def test_sketch_option_help_is_the_header_comments(sketch):
+    """skelform.sketch.option_help() (keyword -> field doc) reads the generated docstrings."""
+    help_ = sketch.option_help()
+    assert help_["knot_ratio"] == dict(gen_docstrings.option_struct("StrokeRefineOptions").fields)["knot_ratio"]
+    assert help_["fit"] == dict(gen_docstrings.option_struct("FitOptions").fields)["method"]
+    assert help_["part_tree"].startswith("Automatic part tree")
+
+
+def test_a_struct_declared_twice_is_refused(tmp_path, monkeypatch):
+    for family in ("a", "b"):
+        (tmp_path / family).mkdir()
+        (tmp_path / family / "x.h").write_text("// X.\nstruct X {\n  int a = 0;  // a\n};\n", encoding="utf-8")
+    monkeypatch.setattr(gen_docstrings, "HEADERS", str(tmp_path))
+    with pytest.raises(SystemExit, match="declared in"):
+        gen_docstrings.option_struct("X")
 
 
 def test_parser_reads_trailing_continued_and_preceding_comments():
@@ -111,9 +123,12 @@ def test_checked_in_docstrings_are_up_to_date():
         "run /usr/bin/python3 scripts/gen_docstrings.py and commit native/python/docstrings.h"
 
 
-def test_check_fails_on_a_stale_file(tmp_path, monkeypatch):
-    stale = open(gen_docstrings.TARGET, encoding="utf-8").read().replace(
-        "cells along the longest side", "cells along the shortest side")
+@pytest.mark.parametrize("text", ["cells along the longest side",  # Pipeline A (VoxelizeOptions)
+                                  "the largest loop cut out"])     # Pipeline B (StrokeRefineOptions)
+def test_check_fails_on_a_stale_file(tmp_path, monkeypatch, text):
+    current = open(gen_docstrings.TARGET, encoding="utf-8").read()
+    assert text in current
+    stale = current.replace(text, text.upper())
     path = tmp_path / "docstrings.h"
     path.write_text(stale, encoding="utf-8")
     monkeypatch.setattr(gen_docstrings, "TARGET", str(path))

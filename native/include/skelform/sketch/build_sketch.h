@@ -19,11 +19,12 @@ namespace skelform::sketch {
 // axis_point along axis_direction (plane coordinates). The default direction (0, 1) is the
 // vertical line x = axis_point.x.
 struct MirrorRequest {
-  int stroke = -1;
-  Vec2 axis_point{0, 0};
-  Vec2 axis_direction{0, 1};
+  int stroke = -1;            // index of any stroke of the element to mirror
+  Vec2 axis_point{0, 0};      // a point of the mirror line (plane coordinates)
+  Vec2 axis_direction{0, 1};  // the mirror line's direction (plane coordinates, not zero)
 };
 
+// Everything build_sketch takes besides the strokes and the frame (§5.2-§5.4).
 struct SketchOptions {
   // Refinement (§5.2). refine.unit = 0: the unit s is L/300, L the bounding-box diagonal of
   // all strokes; the same s is passed to the mapping and to the element builders.
@@ -37,9 +38,11 @@ struct SketchOptions {
   // Strokes whose extent and length are both under this are strays (a click, a flick): they are
   // dropped with a diagnostic and never reach refinement. 0 = 4 s.
   double stray_length = 0;
-  // Automatic part tree (part_tree.h); false: every element is a root (parent -1).
+  // Automatic part tree (§5.4): an element's parent is the smallest larger element whose outline
+  // holds its root (else the larger one passing nearest); off, every element is a root (parent -1).
   bool part_tree = true;
-  // Mirrored copies, appended after the drawn elements in request order.
+  // Mirrored copies (MirrorRequest), appended after the drawn elements in request order. From
+  // Python assign a new list: the list read is a copy, appending to it changes nothing.
   std::vector<MirrorRequest> mirrors;
 };
 

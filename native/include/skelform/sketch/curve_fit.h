@@ -28,7 +28,11 @@ enum class FitMethod {
 
 const char* to_string(FitMethod method);
 
+// Curve fit of the refined contours (§5.2, Figs. 5.3-5.5); skeletons get no fit.
 struct FitOptions {
+  // The fit through the control points: feature-preserving (the default), quadratic Bezier,
+  // natural cubic, straight lines or none (the refined points as they are); in Python
+  // FitMethod.feature, bezier, cubic, line and none.
   FitMethod method = FitMethod::FeaturePreserving;
   // Sample spacing of the curved pieces of the output. 0 = the curve's unit s.
   double spacing = 0;

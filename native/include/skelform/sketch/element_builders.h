@@ -18,20 +18,21 @@ class SketchElementError : public InvalidInputError {
   using InvalidInputError::InvalidInputError;
 };
 
+// Element geometry: tubes (§5.3.1, §5.3.2A), ellipsoids (§5.3.2B) and prisms (§5.3.2C).
 struct ElementOptions {
   // Sampling unit s of the whole sketch (L/300, L the sketch's bounding-box diagonal); every
-  // length threshold below that is 0 means "a default relative to s or to the element".
+  // length option of this struct that is 0 means "a default relative to s or to the element".
   double unit = 0;
   int n_seg = 36;  // quads around a ring (§3.2.3.2); even, so caps have diametric vertices
   // Prism thickness; 0 = 0.25 * min(w, h) of the contour's bounding box.
   double prism_thickness = 0;
-  // false: the literal §5.3.2C reading, top at z = 0 and bottom at z = -t;
-  // true: centred, z in [-t/2, t/2].
+  // Prisms centred on the plane, z in [-t/2, t/2], instead of the literal §5.3.2C reading (top at
+  // z = 0, bottom at z = -t).
   bool prism_centered = false;
   // Open/closed tubes: move the skeleton to the contour midpoints before the radii (§5.3.1 D).
   bool correct_skeleton = true;
   // Extend an open tube's skeleton that stops short of its contour to about one radius from the
-  // outline before the rings are made, so the caps reach the contour (skeleton_correction.h).
+  // outline before the rings are made, so the caps reach the contour.
   bool extend_ends = true;
   // Stacks of the ellipsoid (§5.3.2B).
   int ellipsoid_stacks = 18;

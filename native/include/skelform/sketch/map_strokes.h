@@ -30,6 +30,7 @@ struct SketchDiagnostic {
   std::string message;
 };
 
+// Mapping refined strokes to elements by containment (§5.3, Fig. 5.6).
 struct MappingOptions {
   // Sketch unit s (L/300); must be > 0.
   double unit = 0;

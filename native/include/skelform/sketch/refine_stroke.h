@@ -18,6 +18,9 @@
 
 namespace skelform::sketch {
 
+// Stroke refinement (dissertation §5.2, Fig. 5.2): down-sampling, gap splitting, trimming, turning
+// points and rearrangement. Lengths are in sketch units s; a length of 0 is the default relative
+// to s given with the field.
 struct StrokeRefineOptions {
   // Sketch unit s. 0 = the stroke's own bounding-box diagonal / 300 (build_sketch always
   // passes the whole sketch's unit, so all strokes share one scale).
@@ -28,6 +31,7 @@ struct StrokeRefineOptions {
   double max_gap = 0;
   // Step 4: the split tolerance tau. 0 = max(2s, relative_tolerance x stroke diagonal).
   double tolerance = 0;
+  // Step 4: tau as a fraction of the stroke's bounding-box diagonal, used when tolerance is 0.
   double relative_tolerance = 0.02;
   // Step 3: trim an overshoot past the start (at its self-crossing or closest approach) and
   // ends that double back over the stroke.
@@ -37,8 +41,10 @@ struct StrokeRefineOptions {
   bool rearrange = true;
   // Knots: a small self-crossing loop (at most knot_ratio of the rest of the stroke by area on
   // closed strokes, by length on open ones, or at most 3 s across) is cut out at its crossing;
-  // larger crossings (a figure-eight) are left as drawn. See refine_stroke.cpp.
+  // larger crossings (a figure-eight) are left as drawn.
   bool cut_knots = true;
+  // Knots: the largest loop cut out, as a fraction of the rest of the stroke (by area when
+  // closed, by length when open).
   double knot_ratio = 0.25;
 };
 
