@@ -209,13 +209,19 @@ void expect_bystanders(const MappingResult& r) {
   EXPECT_EQ(prisms, 1);
 }
 
+// The bystanders mapped, and exactly one diagnostic: on `stroke`, with `text` in its message
+// (any message when text is empty).
+void expect_one_diagnostic(const MappingResult& r, int stroke, const std::string& text = {}) {
+  expect_bystanders(r);
+  ASSERT_EQ(r.diagnostics.size(), 1u);
+  EXPECT_EQ(r.diagnostics[0].stroke, stroke);
+  EXPECT_NE(r.diagnostics[0].message.find(text), std::string::npos) << r.diagnostics[0].message;
+}
+
 TEST(SketchMapStrokes, SkeletonOutsideEveryContour) {
   int k = 0;
   const MappingResult r = with_bystanders({skeleton(line_points(Vec2(-200, -200), Vec2(-100, -150), 100))}, k);
-  expect_bystanders(r);
-  ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_EQ(r.diagnostics[0].stroke, k);
-  EXPECT_NE(r.diagnostics[0].message.find("outside every contour"), std::string::npos);
+  expect_one_diagnostic(r, k, "outside every contour");
 }
 
 TEST(SketchMapStrokes, TwoSkeletonsInOneContour) {
@@ -224,10 +230,7 @@ TEST(SketchMapStrokes, TwoSkeletonsInOneContour) {
                                            skeleton(line_points(Vec2(-190, -40), Vec2(-60, -40), 100)),
                                            skeleton(line_points(Vec2(-190, -80), Vec2(-100, -80), 100))},
                                           k);
-  expect_bystanders(r);
-  ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_EQ(r.diagnostics[0].stroke, k + 2);  // the shorter one is ignored
-  EXPECT_NE(r.diagnostics[0].message.find("only one"), std::string::npos);
+  expect_one_diagnostic(r, k + 2, "only one");  // the shorter one is ignored
   int tubes = 0;
   for (const auto& e : r.elements) tubes += (e.outer == k && e.kind == ElementKind::OpenTube && e.skeleton == k + 1);
   EXPECT_EQ(tubes, 1);
@@ -239,10 +242,7 @@ TEST(SketchMapStrokes, TwoHolesInOneContour) {
                                            contour(sample_polygon(rectangle(-280, -80, -200, -20), 0.5)),
                                            contour(sample_polygon(rectangle(-150, -80, -100, -20), 0.5))},
                                           k);
-  expect_bystanders(r);
-  ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_EQ(r.diagnostics[0].stroke, k + 2);  // the smaller hole is ignored
-  EXPECT_NE(r.diagnostics[0].message.find("hole"), std::string::npos);
+  expect_one_diagnostic(r, k + 2, "hole");  // the smaller hole is ignored
 }
 
 TEST(SketchMapStrokes, SelfIntersectingContour) {
@@ -250,10 +250,7 @@ TEST(SketchMapStrokes, SelfIntersectingContour) {
   int k = 0;
   const MappingResult r = with_bystanders(
       {contour(sample_polygon({Vec2(-200, -100), Vec2(-100, 0), Vec2(-100, -100), Vec2(-200, 0)}, 0.5))}, k);
-  expect_bystanders(r);
-  ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_EQ(r.diagnostics[0].stroke, k);
-  EXPECT_NE(r.diagnostics[0].message.find("crosses itself"), std::string::npos);
+  expect_one_diagnostic(r, k, "crosses itself");
 }
 
 TEST(SketchMapStrokes, ContourTooSmallToBuild) {
@@ -275,16 +272,12 @@ TEST(SketchMapStrokes, SkeletonInsideAHoleAndSkeletonNotAroundTheHole) {
                                            contour(sample_polygon(rectangle(-280, -80, -200, -20), 0.5)),
                                            skeleton(line_points(Vec2(-270, -50), Vec2(-210, -50), 50))},
                                           k);
-  expect_bystanders(r);
-  ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_EQ(r.diagnostics[0].stroke, k + 2);
+  expect_one_diagnostic(r, k + 2);
   const MappingResult q = with_bystanders({contour(sample_polygon(rectangle(-300, -100, -50, 0), 0.5)),
                                            contour(sample_polygon(rectangle(-280, -80, -200, -20), 0.5)),
                                            skeleton(line_points(Vec2(-180, -50), Vec2(-60, -50), 50))},
                                           k);
-  expect_bystanders(q);
-  ASSERT_EQ(q.diagnostics.size(), 1u);
-  EXPECT_EQ(q.diagnostics[0].stroke, k + 2);
+  expect_one_diagnostic(q, k + 2);
   int complex = 0;
   for (const auto& e : q.elements) complex += e.outer == k && e.kind == ElementKind::ComplexPrism;
   EXPECT_EQ(complex, 1);
