@@ -4,6 +4,8 @@ import importlib.util
 import os
 import sys
 
+import bpy
+import numpy as np
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -13,6 +15,26 @@ ADDON_DIR = os.environ.get("SKELFORM_ADDON_DIR") or os.path.join(ROOT, "addon")
 if ADDON_DIR not in sys.path:
     sys.path.insert(0, ADDON_DIR)
 BATCH_SCRIPT = os.path.join(ROOT, "scripts", "batch_thumbnails.py")
+
+import skelform  # noqa: E402 - from ADDON_DIR
+from skelform.blender import mesh_io  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def registered():
+    """The add-on registered for the test module (unregistered after it)."""
+    skelform.register()
+    yield
+    skelform.unregister()
+
+
+def new_object(name, verts, faces):
+    """A mesh object `name` of (V, 3) vertices and (F, k) faces, linked to the scene."""
+    faces = np.asarray(faces)
+    offsets = np.arange(0, faces.size + 1, faces.shape[1], dtype=np.int32)
+    ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, verts, offsets, faces.ravel()))
+    bpy.context.scene.collection.objects.link(ob)
+    return ob
 
 
 def recording_layout(calls):

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import BATCH_SCRIPT
+from conftest import BATCH_SCRIPT, new_object
 from fixture_meshes import triangles_of, write_obj, write_off, write_ply, write_stl, write_x3d
 from skelform.blender import mesh_io
 
@@ -44,10 +44,8 @@ def read_seg(path):
 def _export_with_blender(d, verts, faces):
     """glTF binary (and Collada, where this Blender has it) copies written by Blender's own
     exporters (the glTF importer needs the numpy.bool workaround in skelform.blender.mesh_io)."""
-    offsets = np.arange(0, faces.size + 1, faces.shape[1], dtype=np.int32)
-    me = mesh_io.new_mesh("legbox_export", verts, offsets, faces.ravel())
-    ob = bpy.data.objects.new("legbox_export", me)
-    bpy.context.scene.collection.objects.link(ob)
+    ob = new_object("legbox_export", verts, faces)
+    me = ob.data
     from skelform.blender import compat
 
     for o in compat.view_layer_objects(bpy.context.view_layer):  # re-synced: `ob` is listed

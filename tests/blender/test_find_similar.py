@@ -11,7 +11,6 @@ import bpy
 import numpy as np
 import pytest
 
-import skelform
 from conftest import ROOT, recording_layout
 from skelform import api, thumbnail
 from skelform.blender import mesh_io
@@ -21,13 +20,6 @@ import similarity_shapes as shapes  # noqa: E402
 
 SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
 RES = 40
-
-
-@pytest.fixture(scope="module")
-def registered():
-    skelform.register()
-    yield
-    skelform.unregister()
 
 
 @pytest.fixture

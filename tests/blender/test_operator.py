@@ -2,25 +2,9 @@
 
 import bpy
 import numpy as np
-import pytest
 
-import skelform
-from skelform.blender import compat, mesh_io
-
-
-@pytest.fixture(scope="module")
-def registered():
-    skelform.register()
-    yield
-    skelform.unregister()
-
-
-def _new_object(name, verts, faces):
-    offsets = np.arange(0, faces.size + 1, faces.shape[1], dtype=np.int32)
-    me = mesh_io.new_mesh(name, verts, offsets, faces.ravel())
-    ob = bpy.data.objects.new(name, me)
-    bpy.context.scene.collection.objects.link(ob)
-    return ob
+from conftest import new_object
+from skelform.blender import compat
 
 
 def _snapshot(ob):
@@ -55,7 +39,7 @@ def _select_only(obs):
 
 def test_operator_leaves_source_unchanged(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("LegBox", verts, faces)
+    ob = new_object("LegBox", verts, faces)
     ob.location = (1.0, 2.0, 0.5)
     ob.rotation_euler = (0.3, 0.0, 0.7)
     ob.scale = (2.0, 2.0, 2.0)
@@ -88,7 +72,7 @@ def test_operator_leaves_source_unchanged(registered, quad_mesh):
 
 def test_operator_rerun_replaces_its_result(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("LegBox2", verts, faces)
+    ob = new_object("LegBox2", verts, faces)
     _select_only([ob])
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
     # The source is hidden and its parts copy selected: running again acts on the source.
@@ -132,7 +116,7 @@ def test_modal_path_finishes_like_execute(registered, quad_mesh):
     from skelform.blender.operators import decompose_parts as operators
 
     verts, faces = quad_mesh
-    ob = _new_object("LegBoxModal", verts, faces)
+    ob = new_object("LegBoxModal", verts, faces)
     _select_only([ob])
     before = _snapshot(ob)
     copy, mesh = operators.prepare_source(bpy.context, ob)
@@ -151,7 +135,7 @@ def test_modal_path_cancel_leaves_nothing_behind(registered, quad_mesh):
     from skelform.blender.operators import decompose_parts as operators
 
     verts, faces = quad_mesh
-    ob = _new_object("LegBoxCancel", verts, faces)
+    ob = new_object("LegBoxCancel", verts, faces)
     meshes_before = len(bpy.data.meshes)
     copy, mesh = operators.prepare_source(bpy.context, ob)
     job = jobs.BackgroundJob(lambda p, c: [batch.default_decompose(mesh, 512, p, c)])
@@ -167,7 +151,7 @@ def test_modal_path_cancel_leaves_nothing_behind(registered, quad_mesh):
 
 def test_modifiers_are_applied_to_the_copy_only(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("LegBoxSubsurf", verts, faces)
+    ob = new_object("LegBoxSubsurf", verts, faces)
     mod = ob.modifiers.new("Subdivision", "SUBSURF")
     mod.levels = 1
     _select_only([ob])
@@ -182,7 +166,7 @@ def test_modifiers_are_applied_to_the_copy_only(registered, quad_mesh):
 
 def test_source_with_its_own_part_id_attribute(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("LegBoxAttr", verts, faces)
+    ob = new_object("LegBoxAttr", verts, faces)
     ob.data.attributes.new("part_id", "INT", "FACE").data.foreach_set("value", np.full(len(faces), 99, np.int32))
     _select_only([ob])
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
@@ -248,7 +232,7 @@ def test_modal_job_mixin_start_progress_finish(registered, quad_mesh):
     from skelform.core.pipeline import decompose
 
     verts, faces = quad_mesh
-    ob = _new_object("LegBoxMixin", verts, faces)
+    ob = new_object("LegBoxMixin", verts, faces)
     fake, ctx, reports, calls = _mixin_operator(decompose_parts.SKELFORM_OT_decompose_parts, resolution=32,
                                                 show_skeleton=False)
     items = fake.prepare_items([ob], lambda s: (s, s.name, *decompose_parts.prepare_source(bpy.context, s)))
@@ -270,7 +254,7 @@ def test_modal_job_mixin_esc_cancels_and_discards(registered, quad_mesh):
     from skelform.core.pipeline import decompose
 
     verts, faces = quad_mesh
-    ob = _new_object("LegBoxEsc", verts, faces)
+    ob = new_object("LegBoxEsc", verts, faces)
     meshes_before = len(bpy.data.meshes)
     fake, ctx, reports, calls = _mixin_operator(decompose_parts.SKELFORM_OT_decompose_parts, resolution=512,
                                                 show_skeleton=False)

@@ -6,6 +6,7 @@ import bpy
 
 import skelform
 import sketch_support as sup
+from conftest import recording_layout
 
 OPERATORS = ("setup_sketch_layers", "build_elements", "attach_part", "detach_part", "switch_root", "duplicate_part",
              "delete_part", "part_color")
@@ -18,17 +19,6 @@ def _registered():
         "settings": hasattr(bpy.types.Scene, "skelform") and hasattr(bpy.context.scene.skelform, "sketch"),
         **{op: op in dir(bpy.ops.skelform) for op in OPERATORS},
     }
-
-
-class Layout:
-    def __init__(self, calls):
-        self.calls = calls
-
-    def __getattr__(self, name):
-        def record(*args, **kwargs):
-            self.calls.append((name, args, kwargs))
-            return types.SimpleNamespace() if name == "operator" else Layout(self.calls)
-        return record
 
 
 def test_register_draw_unregister():
@@ -47,12 +37,12 @@ def test_register_draw_unregister():
         for active in (ob, None):
             calls = []
             bpy.context.view_layer.objects.active = active
-            bpy.types.SKELFORM_PT_sketch.draw(types.SimpleNamespace(layout=Layout(calls)), bpy.context)
+            bpy.types.SKELFORM_PT_sketch.draw(types.SimpleNamespace(layout=recording_layout(calls)()), bpy.context)
             ops = [c[1][0] for c in calls if c[0] == "operator"]
             assert "skelform.build_elements" in ops and "skelform.attach_part" in ops
             assert any(c[0] == "label" and "Front view" in c[2].get("text", "") for c in calls)
         calls = []
-        bpy.types.SKELFORM_MT_sketch.draw(types.SimpleNamespace(layout=Layout(calls)), bpy.context)
+        bpy.types.SKELFORM_MT_sketch.draw(types.SimpleNamespace(layout=recording_layout(calls)()), bpy.context)
         assert sorted(c[1][0] for c in calls if c[0] == "operator") == sorted("skelform." + o for o in OPERATORS)
     finally:
         from skelform.blender.sketch import build as sketch_build

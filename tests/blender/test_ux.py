@@ -11,26 +11,10 @@ import bpy
 import numpy as np
 import pytest
 
-import skelform
-from skelform.blender import common, compat, handlers, mesh_io
+from conftest import new_object, recording_layout
+from skelform.blender import common, compat, handlers
 from skelform.blender.operators import decompose_parts, thumbnail_proxy
 from skelform.core import progress_words
-
-
-@pytest.fixture(scope="module")
-def registered():
-    skelform.register()
-    yield
-    skelform.unregister()
-
-
-def _new_object(name, verts, faces):
-    faces = np.asarray(faces)
-    offsets = np.arange(0, faces.size + 1, faces.shape[1], dtype=np.int32)
-    me = mesh_io.new_mesh(name, verts, offsets, faces.ravel())
-    ob = bpy.data.objects.new(name, me)
-    bpy.context.scene.collection.objects.link(ob)
-    return ob
 
 
 def _select_only(obs):
@@ -50,22 +34,9 @@ def _remove(prefix):
     bpy.context.view_layer.update()
 
 
-class _Layout:
-    """Stand-in UILayout recording every call (Panel.draw needs a real region otherwise)."""
-
-    def __init__(self, calls):
-        self.calls = calls
-
-    def __getattr__(self, name):
-        def record(*args, **kwargs):
-            self.calls.append((name, args, kwargs))
-            return types.SimpleNamespace() if name == "operator" else _Layout(self.calls)
-        return record
-
-
 def _draw(panel_cls):
     calls = []
-    panel_cls.draw(types.SimpleNamespace(layout=_Layout(calls)), bpy.context)
+    panel_cls.draw(types.SimpleNamespace(layout=recording_layout(calls)()), bpy.context)
     return calls
 
 
@@ -75,7 +46,7 @@ def _labels(calls):
 
 def test_decompose_shows_parts_and_hides_source(registered, quad_mesh, capsys):
     verts, faces = quad_mesh
-    ob = _new_object("UxBox", verts, faces)
+    ob = new_object("UxBox", verts, faces)
     _select_only([ob])
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
     parts, skel = bpy.data.objects["UxBox.parts"], bpy.data.objects["UxBox.skeleton"]
@@ -101,7 +72,7 @@ def test_decompose_shows_parts_and_hides_source(registered, quad_mesh, capsys):
 
 def test_selected_result_stands_for_its_source(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("UxSel", verts, faces)
+    ob = new_object("UxSel", verts, faces)
     _select_only([ob])
     assert bpy.ops.skelform.generate_proxy(budget=5, resolution=32) == {"FINISHED"}
     px = bpy.data.objects["UxSel.proxy"]
@@ -127,7 +98,7 @@ def test_exec_twice_with_new_values_replaces_the_result(registered, quad_mesh):
     """What F9 / the redo panel do after undoing: execute() again with the new values, with the
     result (what the first run left selected) selected. One result, the new values."""
     verts, faces = quad_mesh
-    ob = _new_object("UxRedo", verts, faces)
+    ob = new_object("UxRedo", verts, faces)
     _select_only([ob])
     assert bpy.ops.skelform.generate_proxy("EXEC_DEFAULT", budget=5, resolution=32) == {"FINISHED"}
     assert bpy.ops.skelform.generate_proxy("EXEC_DEFAULT", budget=9, resolution=40) == {"FINISHED"}
@@ -183,7 +154,7 @@ def test_progress_is_one_growing_percent_in_words(registered, quad_mesh):
     from skelform.core.pipeline import compute_proxy
 
     verts, faces = quad_mesh
-    ob = _new_object("UxProg", verts, faces)
+    ob = new_object("UxProg", verts, faces)
     _select_only([ob])
     fake, ctx, reports, status = _fake_operator(thumbnail_proxy.SKELFORM_OT_generate_proxy, resolution=160,
                                                 budget=7, _weights=(1 / 3, 1 / 3, 1 / 3))
@@ -209,7 +180,7 @@ def test_second_run_on_a_busy_object_is_refused(registered, quad_mesh, capsys):
     from skelform.core.pipeline import decompose
 
     verts, faces = quad_mesh
-    ob = _new_object("UxBusy", verts, faces)
+    ob = new_object("UxBusy", verts, faces)
     _select_only([ob])
     fake, ctx, reports, _ = _fake_operator(decompose_parts.SKELFORM_OT_decompose_parts, resolution=512,
                                            show_skeleton=False)
@@ -234,7 +205,7 @@ def test_second_run_on_a_busy_object_is_refused(registered, quad_mesh, capsys):
 
 def test_weights_labelled_normalised_and_refit_on_change(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("UxW", verts, faces)
+    ob = new_object("UxW", verts, faces)
     _select_only([ob])
     settings = bpy.context.scene.skelform.proxy
     settings.auto_refit = True
@@ -266,7 +237,7 @@ def test_weights_labelled_normalised_and_refit_on_change(registered, quad_mesh):
 
 def test_dropped_parts_in_words_and_the_active_proxys_own_settings(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("UxDrop", verts, faces)
+    ob = new_object("UxDrop", verts, faces)
     _select_only([ob])
     scene = bpy.context.scene
     scene.skelform.resolution = 80
@@ -297,7 +268,7 @@ def test_one_part_is_singular(registered, capsys):
     from conftest import _load_make_samples
 
     verts, faces = _load_make_samples().box_union_mesh([((-0.5, -0.3, -0.3), (0.5, 0.3, 0.3))])
-    ob = _new_object("UxOne", verts, faces)
+    ob = new_object("UxOne", verts, faces)
     _select_only([ob])
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
     parts = bpy.data.objects["UxOne.parts"]
@@ -314,7 +285,7 @@ def test_open_plane_is_reported(registered, capsys):
     verts = np.array([(x, y, 0.0) for y in xs for x in xs])
     faces = [(j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i)
              for j in range(n) for i in range(n)]
-    ob = _new_object("UxPlane", verts, faces)
+    ob = new_object("UxPlane", verts, faces)
     _select_only([ob])
     try:
         bpy.ops.skelform.generate_proxy(budget=3, resolution=32)
@@ -327,7 +298,7 @@ def test_open_plane_is_reported(registered, capsys):
     # A closed mesh gets no such warning.
     from conftest import BOX_WITH_LEGS, _load_make_samples
     v2, f2 = _load_make_samples().box_union_mesh(BOX_WITH_LEGS)
-    box = _new_object("UxClosed", v2, f2)
+    box = new_object("UxClosed", v2, f2)
     _select_only([box])
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
     assert "not a closed surface" not in capsys.readouterr().out
@@ -337,7 +308,7 @@ def test_open_plane_is_reported(registered, capsys):
 
 def test_skeleton_follows_its_parts_visibility(registered, quad_mesh):
     verts, faces = quad_mesh
-    ob = _new_object("UxSkel", verts, faces)
+    ob = new_object("UxSkel", verts, faces)
     _select_only([ob])
     assert bpy.ops.skelform.decompose_parts(resolution=32) == {"FINISHED"}
     parts, skel = bpy.data.objects["UxSkel.parts"], bpy.data.objects["UxSkel.skeleton"]
@@ -359,7 +330,7 @@ def test_object_menu_group_starts_with_a_separator(registered):
     from skelform.blender.ui import menu
 
     calls = []
-    menu.object_menu(types.SimpleNamespace(layout=_Layout(calls)), bpy.context)
+    menu.object_menu(types.SimpleNamespace(layout=recording_layout(calls)()), bpy.context)
     assert calls[0][0] == "separator"
     assert [c[1][0] for c in calls if c[0] == "operator"] == ["skelform.decompose_parts", "skelform.generate_proxy",
                                                              "skelform.refit_proxy", "skelform.export_collision"]

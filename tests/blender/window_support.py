@@ -90,19 +90,13 @@ def redo_last(**values):
 def legs_source():
     """Register the add-on, empty the scene and add the mesh "Legs" (a box with legs), selected
     and active, with an undo step: the source every window script starts from."""
-    import numpy as np  # noqa: PLC0415
-
     import skelform  # noqa: PLC0415 - from the add-on folder the script put on sys.path
-    from conftest import BOX_WITH_LEGS, _load_make_samples  # noqa: PLC0415
-    from skelform.blender import mesh_io  # noqa: PLC0415
+    from conftest import BOX_WITH_LEGS, _load_make_samples, new_object  # noqa: PLC0415
 
     skelform.register()
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
-    verts, faces = _load_make_samples().box_union_mesh(BOX_WITH_LEGS)
-    me = mesh_io.new_mesh("Legs", verts, np.arange(0, faces.size + 1, 4, dtype=np.int32), faces.ravel())
-    ob = bpy.data.objects.new("Legs", me)
-    bpy.context.scene.collection.objects.link(ob)
+    ob = new_object("Legs", *_load_make_samples().box_union_mesh(BOX_WITH_LEGS))
     ob.select_set(True)
     bpy.context.view_layer.objects.active = ob
     return ob
