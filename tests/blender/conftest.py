@@ -2,6 +2,7 @@
 
 import importlib.util
 import os
+import subprocess
 import sys
 
 import bpy
@@ -35,6 +36,14 @@ def new_object(name, verts, faces):
     ob = bpy.data.objects.new(name, mesh_io.new_mesh(name, verts, offsets, faces.ravel()))
     bpy.context.scene.collection.objects.link(ob)
     return ob
+
+
+def run_batch(*args, timeout=600):
+    """scripts/batch_thumbnails.py in a background Blender of its own: (exit code, output)."""
+    cmd = [bpy.app.binary_path, "--background", "--factory-startup", "--python-exit-code", "1",
+           "--python", BATCH_SCRIPT, "--"] + [str(a) for a in args]
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
+    return proc.returncode, proc.stdout.decode("utf-8", "replace")
 
 
 def recording_layout(calls):

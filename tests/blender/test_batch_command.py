@@ -5,13 +5,12 @@ up-to-date skipping, worker isolation."""
 
 import json
 import os
-import subprocess
 
 import bpy
 import numpy as np
 import pytest
 
-from conftest import BATCH_SCRIPT, new_object
+from conftest import BATCH_SCRIPT, new_object, run_batch
 from fixture_meshes import triangles_of, write_obj, write_off, write_ply, write_stl, write_x3d
 from skelform.blender import mesh_io
 
@@ -20,13 +19,6 @@ from skelform.blender import mesh_io
 # enable or convert to, as the batch's error, not a traceback.
 HAS_X3D_IMPORTER = mesh_io._operator("import_scene.x3d") is not None
 HAS_COLLADA = mesh_io._operator("wm.collada_import") is not None and mesh_io._operator("wm.collada_export") is not None
-
-
-def run_batch(*args, timeout=600):
-    cmd = [bpy.app.binary_path, "--background", "--factory-startup", "--python-exit-code", "1",
-           "--python", BATCH_SCRIPT, "--"] + [str(a) for a in args]
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
-    return proc.returncode, proc.stdout.decode("utf-8", "replace")
 
 
 def read_report(out):

@@ -4,22 +4,13 @@ timing, and a .glb that does not depend on what the process rendered before."""
 
 import os
 import struct
-import subprocess
 import zlib
 
-import bpy
 import numpy as np
 import pytest
 
-from conftest import BATCH_SCRIPT
+from conftest import BATCH_SCRIPT, run_batch
 from fixture_meshes import write_obj
-
-
-def run_batch(*args, timeout=600):
-    cmd = [bpy.app.binary_path, "--background", "--factory-startup", "--python-exit-code", "1",
-           "--python", BATCH_SCRIPT, "--"] + [str(a) for a in args]
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
-    return proc.returncode, proc.stdout.decode("utf-8", "replace")
 
 
 def png_chunk_types(path):

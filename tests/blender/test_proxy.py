@@ -5,27 +5,19 @@ framed like parts.png), and the Generate Thumbnail Proxy / Re-fit Thumbnail oper
 import json
 import os
 import struct
-import subprocess
 
 import bpy
 import numpy as np
 import pytest
 
 import proxy_support
-from conftest import BATCH_SCRIPT, ROOT, recording_layout
+from conftest import ROOT, recording_layout, run_batch
 from proxy_support import sample_object
 from skelform import api, thumbnail
 from skelform.blender.operators import thumbnail_proxy as proxy_operators
 
 SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
 BUDGETS = (7, 20, 50)
-
-
-def run_batch(*args, timeout=600):
-    cmd = [bpy.app.binary_path, "--background", "--factory-startup", "--python-exit-code", "1",
-           "--python", BATCH_SCRIPT, "--"] + [str(a) for a in args]
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
-    return proc.returncode, proc.stdout.decode("utf-8", "replace")
 
 
 @pytest.fixture(scope="module")
