@@ -12,23 +12,25 @@ def write_obj(path, verts, faces):
             f.write("f " + " ".join(str(i + 1) for i in face) + "\n")
 
 
-def write_off(path, verts, faces):
+def _write_counted(path, header, verts, faces):
+    """`header`, then one "x y z" line per vertex and one "k i1 .. ik" line per face: the body
+    OFF and ASCII PLY share."""
     with open(path, "w") as f:
-        f.write("OFF\n%d %d 0\n" % (len(verts), len(faces)))
+        f.write(header)
         for v in verts:
             f.write("%.6f %.6f %.6f\n" % tuple(v))
         for face in faces:
             f.write("%d %s\n" % (len(face), " ".join(str(i) for i in face)))
+
+
+def write_off(path, verts, faces):
+    _write_counted(path, "OFF\n%d %d 0\n" % (len(verts), len(faces)), verts, faces)
 
 
 def write_ply(path, verts, faces):
-    with open(path, "w") as f:
-        f.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
-                "element face %d\nproperty list uchar int vertex_indices\nend_header\n" % (len(verts), len(faces)))
-        for v in verts:
-            f.write("%.6f %.6f %.6f\n" % tuple(v))
-        for face in faces:
-            f.write("%d %s\n" % (len(face), " ".join(str(i) for i in face)))
+    _write_counted(path, "ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n"
+                   % (len(verts), len(faces)), verts, faces)
 
 
 def write_stl(path, verts, faces):
