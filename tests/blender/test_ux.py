@@ -111,6 +111,9 @@ def test_exec_twice_with_new_values_replaces_the_result(registered, quad_mesh):
     names = sorted(o.name for o in bpy.data.objects if o.name.startswith("UxRedo."))
     assert names == ["UxRedo.parts", "UxRedo.proxy", "UxRedo.skeleton"], names
     assert first == 32 and bpy.data.objects["UxRedo.parts"]["skelform_resolution"] == 40
+    # The replaced results took their meshes with them (common.remove_object): no orphan data.
+    orphans = [m.name for m in bpy.data.meshes if m.users == 0 and m.name.startswith("UxRedo")]
+    assert orphans == [] and len([m for m in bpy.data.meshes if m.name.startswith("UxRedo")]) == 4
     # Both keep REGISTER + UNDO (the redo panel needs both) and an execute() that runs to the end.
     for op in (decompose_parts.SKELFORM_OT_decompose_parts, thumbnail_proxy.SKELFORM_OT_generate_proxy):
         assert {"REGISTER", "UNDO"} <= set(op.bl_options)

@@ -18,7 +18,7 @@ from .. import thumbnail
 from ..core import hulls
 from ..core.errors import BatchError
 from . import compat, mesh_io, proxy_link
-from .common import result_source
+from .common import remove_object, result_source
 
 SHAPE_PROPERTY = "skelform_shape"
 DEFAULT_SEGMENTS = 12
@@ -62,10 +62,7 @@ def _is_hull_of(ob, source_name):
 def remove_hulls(source_name):
     """Delete the collision hulls made earlier for `source_name` (and their unused meshes)."""
     for ob in [o for o in bpy.data.objects if _is_hull_of(o, source_name)]:
-        data = ob.data
-        bpy.data.objects.remove(ob)
-        if data is not None and data.users == 0:
-            bpy.data.meshes.remove(data)
+        remove_object(ob)
 
 
 def build_hulls(context, proxy_ob, segments=DEFAULT_SEGMENTS):

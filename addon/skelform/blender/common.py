@@ -87,6 +87,23 @@ def results_of(context, source):
 _RUNNING = {}
 
 
+def remove_object(ob, materials=False):
+    """Delete `ob`, then its mesh or armature once nothing else uses it, so a re-run that replaces
+    a result leaves no orphan data; materials=True: its materials too once unused (a sketch
+    part's material is its own, a proxy's or parts object's are shared)."""
+    data = ob.data
+    mats = list(data.materials) if materials and ob.type == "MESH" else []
+    bpy.data.objects.remove(ob)
+    if data is not None and data.users == 0:
+        if isinstance(data, bpy.types.Mesh):
+            bpy.data.meshes.remove(data)
+        elif isinstance(data, bpy.types.Armature):
+            bpy.data.armatures.remove(data)
+    for m in mats:
+        if m is not None and m.users == 0:
+            bpy.data.materials.remove(m)
+
+
 def link_like(new_ob, source):
     """Link `new_ob` into the collections of `source` (the scene collection if it has none)."""
     collections = list(source.users_collection) or [bpy.context.scene.collection]

@@ -13,8 +13,8 @@ from ...core.mesh import MeshData, face_labels_of
 from ...core.pipeline import decompose
 from ...core.skeleton_document import skeleton_document
 from .. import materials, mesh_io, properties, redo_memory
-from ..common import (ModalJobMixin, link_like, no_source_message, poll_objects, resolution_property, source_meshes,
-                      warn_open_surface)
+from ..common import (ModalJobMixin, link_like, no_source_message, poll_objects, remove_object, resolution_property,
+                      source_meshes, warn_open_surface)
 
 PARTS_SUFFIX = ".parts"
 SKELETON_SUFFIX = ".skeleton"
@@ -25,14 +25,8 @@ def _remove_previous(name, source_name):
     if ob is not None and ob.get("skelform_source") == source_name:
         for child in list(ob.children):
             if child.get("skelform_source") == source_name:
-                data = child.data
-                bpy.data.objects.remove(child)
-                if data is not None and data.users == 0:
-                    bpy.data.meshes.remove(data)
-        data = ob.data
-        bpy.data.objects.remove(ob)
-        if data is not None and data.users == 0:
-            bpy.data.meshes.remove(data)
+                remove_object(child)
+        remove_object(ob)
 
 
 def prepare_source(context, source):

@@ -25,7 +25,7 @@ from ...core.pipeline import N_SEG, compute_proxy  # noqa: F401 - compute_proxy:
 from .. import mesh_io, properties, proxy, redo_memory, refit
 # The proxy object's fit (blender/refit.py), used here and imported from here by the panels.
 from ..refit import SHAPE_PROPERTY, fitted_with, is_proxy, parse_weights, refit_proxy, selected_proxies  # noqa: F401
-from ..common import (ModalJobMixin, budget_property, draw_weights, no_source_message, poll_objects,
+from ..common import (ModalJobMixin, budget_property, draw_weights, no_source_message, poll_objects, remove_object,
                       resolution_property, source_meshes, take_panel_settings, warn_open_surface, weights_property)
 
 PROXY_SUFFIX = ".proxy"
@@ -34,10 +34,7 @@ PROXY_SUFFIX = ".proxy"
 def _remove_previous(name, source_name):
     ob = bpy.data.objects.get(name)
     if ob is not None and ob.get("skelform_result") == "proxy" and ob.get("skelform_source") == source_name:
-        data = ob.data
-        bpy.data.objects.remove(ob)
-        if data is not None and data.users == 0:
-            bpy.data.meshes.remove(data)
+        remove_object(ob)
 
 
 def prepare_source(context, source):

@@ -13,6 +13,7 @@ import bpy
 import numpy as np
 
 from ...core import sketch_bones, sketch_infer, sketch_tree
+from ..common import remove_object
 from . import rig as sketch_rig
 from . import strokes as sketch_strokes
 from .parts import element_color
@@ -70,7 +71,7 @@ def clear_previous(gp_ob):
     removed = 0
     for coll in result_collections(gp_ob):
         for ob in list(coll.objects):
-            sketch_rig.remove_object(ob)
+            remove_object(ob, materials=True)
             removed += 1
     return removed
 

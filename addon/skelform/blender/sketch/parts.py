@@ -7,6 +7,7 @@ import numpy as np
 
 from ...core import palette, sketch_bones, sketch_tree
 from .. import materials
+from ..common import remove_object
 from . import rig as sketch_rig
 from .rig import SketchError, bone_names, joints_of, part_objects, rig_of, set_joints, sync_rig, tree_of, write_tree
 
@@ -34,7 +35,7 @@ def delete(context, part):
     """Removes the part and its bones; its children are detached, not deleted."""
     rig = rig_of(part)
     tree = sketch_tree.delete(tree_of(rig), part["skelform_part"])
-    sketch_rig.remove_object(part)
+    remove_object(part, materials=True)
     write_tree(rig, tree)
     sync_rig(context, rig)
 

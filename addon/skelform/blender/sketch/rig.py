@@ -114,18 +114,6 @@ def make_part(rig, collection, name, part_id, kind, vertices, faces, joints, wei
     return ob
 
 
-def remove_object(ob):
-    """Removes `ob`, then its mesh/armature and materials once nothing else uses them."""
-    data = ob.data
-    mats = list(data.materials) if ob.type == "MESH" else []
-    bpy.data.objects.remove(ob)
-    if data is not None and data.users == 0:
-        (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.armatures).remove(data)
-    for m in mats:
-        if m is not None and m.users == 0:
-            bpy.data.materials.remove(m)
-
-
 def set_weights(ob, weights):
     """Replaces the part's vertex groups by one per bone (column) of `weights` (V, S)."""
     for vg in list(ob.vertex_groups):
