@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Score the part labels on made-up kinds of model with exact parts (tests/python/part_kinds.py:
-a vase, a cup with a handle, a bust, a flanged shaft, a fish, a mushroom, a wing nut).
+a vase, a cup with a handle, a bust, a flanged shaft, a fish, a mushroom, a wing nut, a shoe).
 
     /usr/bin/python3 scripts/eval_part_kinds.py [--resolution 128] [--option name=value ...]
         [--kinds vase cup] [--save-labels DIR]

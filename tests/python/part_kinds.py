@@ -1,6 +1,6 @@
 """Kinds of model whose parts meet along concave creases across one skeleton line, or hang on
-at two ends: a vase, a cup with a handle, a bust, a flanged shaft, a fish, a mushroom and a wing
-nut, each with its exact parts.
+at two ends: a vase, a cup with a handle, a bust, a flanged shaft, a fish, a mushroom, a wing
+nut and a shoe (a sole under an open shell), each with its exact parts.
 
 Every shape is a union of primitives, each an approximate signed distance f_i (positive inside,
 in lattice units). The surface is marching cubes of max_i f_i on an N^3 lattice, and a
@@ -154,8 +154,23 @@ def wing_nut():
     return [hub] + wings, ["hub", "wing", "wing"]
 
 
+def shoe():
+    """A flat sole under an upper: a thin, open shell (half an ellipsoidal shell, its top cut off
+    over the heel for the ankle opening)."""
+    x, y, z = _lattice()
+    # Sole: a rounded slab 5 thick, its outline an ellipse 70 x 26.
+    outline = (1.0 - np.sqrt(((x - 48) / 35) ** 2 + ((y - 48) / 13) ** 2)) * 13
+    sole = _plate_z(x, y, z, 8, 13, outline)
+    # Upper: an ellipsoidal shell 3 thick standing on the sole, open over the heel.
+    q = np.sqrt(((x - 50) / 31) ** 2 + ((y - 48) / 11.5) ** 2 + ((z - 12) / 24) ** 2)
+    shell = np.minimum((1.0 - q) * 11.5, 3.0 - (1.0 - q) * 11.5)
+    opening = np.minimum(26 - z, x - 42)  # positive inside the region cut away
+    upper = np.minimum(np.minimum(shell, z - 12.0), -opening)
+    return [sole, upper], ["sole", "upper"]
+
+
 KINDS = {"vase": vase, "cup": cup, "bust": bust, "flanged_shaft": flanged_shaft, "fish": fish,
-         "mushroom": mushroom, "wing_nut": wing_nut}
+         "mushroom": mushroom, "wing_nut": wing_nut, "shoe": shoe}
 
 
 def mesh(kind):

@@ -123,3 +123,11 @@ def test_exact_parts_are_what_the_primitives_say():
 def test_bad_options_are_refused_with_their_range(option, value, words):
     with pytest.raises(ValueError, match=re.escape(words)):
         Labels("cup", **{option: value})
+
+
+@pytest.mark.xfail(strict=True, reason="known limit (docs/algorithms.md, 'Own kinds with exact parts'): the "
+                                       "curved-plate rule joins a shoe's upper to its sole")
+def test_a_shoe_s_sole_and_upper_are_two_parts(labels):
+    s = labels("shoe")
+    (sole, sole_share), (upper, upper_share) = s.part_of(0), s.part_of(1)
+    assert sole != upper and sole_share > 0.7 and upper_share > 0.7
