@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <deque>
 #include <string>
 #include <vector>
 
@@ -189,48 +188,11 @@ ThumbnailPart thumbnail_part(const PartState& st) {
 FitResult fit_thumbnail(const ShapeDescriptor& shape, const ThumbnailFitOptions& options) {
   const std::array<double, 3> w = validate_fit_options(options);
   FitResult result;
-  std::deque<PartShape> merged_store;  // stable addresses for `measurable`
-  std::vector<const PartShape*> measurable;
-  std::vector<int> left_out;
-  // A limb fitted whole keeps all its pieces, small ones too: when a part over twice the area
-  // of one of those pieces would be dropped, that limb is fitted piece by piece instead (its
-  // small piece then competes on its own), and the selection runs again (docs/thumbnails.md,
-  // "What a budget keeps").
-  std::vector<int> refused_limbs;
-  for (;;) {
-    measurable = measurable_parts(shape);
-    use_limbs(shape, options, measurable, refused_limbs);
-    merged_store.clear();
-    left_out.clear();
-    result.merged_parts = leave_out_least_visible(shape, options, measurable, merged_store, left_out);
-    double largest_dropped = 0.0;
-    for (int id : left_out)
-      for (const auto& p : shape.parts)
-        if (p.id == id) largest_dropped = std::max(largest_dropped, p.area);
-    // A limb is fitted whole when one kept unit holds all its members: the limb itself, or a
-    // unit it was merged or shared into (a sibling share hides the limb behind a merged shape).
-    int refuse = -1;
-    for (const auto& limb : shape.limbs) {
-      if (limb.members.empty() ||
-          std::find(refused_limbs.begin(), refused_limbs.end(), limb.id) != refused_limbs.end())
-        continue;
-      bool whole = false;
-      for (const PartShape* u : measurable) {
-        bool all = true;
-        for (int m : limb.members)
-          all = all && std::find(u->members.begin(), u->members.end(), m) != u->members.end();
-        whole = whole || (all && !u->members.empty());
-      }
-      if (!whole) continue;
-      for (const auto& p : shape.parts)
-        if (std::find(limb.members.begin(), limb.members.end(), p.id) != limb.members.end() &&
-            largest_dropped > 2.0 * p.area)
-          refuse = limb.id;
-      if (refuse >= 0) break;
-    }
-    if (refuse < 0) break;
-    refused_limbs.push_back(refuse);
-  }
+  BudgetUnits chosen;  // the units' merged shapes live in it until the fit is done
+  choose_budget_units(shape, options, chosen);
+  const std::vector<const PartShape*>& measurable = chosen.units;
+  const std::vector<int>& left_out = chosen.dropped;
+  result.merged_parts = chosen.merged_parts;
 
   FitStart start = start_fit(measurable, shape.voxel_size);
   result.thumbnail.budget = options.budget;

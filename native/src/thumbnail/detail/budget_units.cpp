@@ -1,6 +1,6 @@
 // Stage 8 (§3.2.3.3 and beyond the text): the units the fit starts from under a budget below
 // the number of parts: whole limbs (ShapeDescriptor::limbs), then the least visible units merged
-// into their parent or dropped.
+// into their parent, shared with a sibling or dropped.
 #include "budget_units.h"
 
 #include <algorithm>
@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstddef>
 #include <deque>
-#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,7 +22,7 @@ namespace detail {
 // Below-budget handling (fit_thumbnail): which units the fit starts from.
 constexpr double kMaxLimbVolumeRatio = 1.5;
 constexpr double kMaxMergeVolumeRatio = 1.25;
-constexpr double kMaxShareVolumeRatio = 2.0;  // a sibling share (leave_out_least_visible)
+constexpr double kMaxShareVolumeRatio = 2.0;  // a sibling share (share_with_sibling)
 
 double slice_volume(const PartShape& p) {
   const int n = int(p.slices.size());
@@ -37,8 +36,12 @@ double slice_volume(const PartShape& p) {
   return v;
 }
 
+namespace {
+
 // The part ids a unit stands for: a limb's or a merge's members, else its own id.
 std::vector<int> ids_of(const PartShape* p) { return p->members.empty() ? std::vector<int>{p->id} : p->members; }
+
+bool contains(const std::vector<int>& ids, int id) { return std::find(ids.begin(), ids.end(), id) != ids.end(); }
 
 // Budget below the number of parts: every limb cut at turning points (ShapeDescriptor::limbs)
 // is fitted as one part instead of its pieces, so the budget goes to whole limbs rather than
@@ -48,144 +51,205 @@ std::vector<int> ids_of(const PartShape* p) { return p->members.empty() ? std::v
 // times its pieces' together. Pieces that meet at a sharp angle, or a flat piece with a leg
 // (a table-top quarter whose leg Step 2.C cut off), measured as one part give one fat
 // diagonal d-cylinder far outside the model (the sample table at 7); such limbs keep their
-// pieces.
-void use_limbs(const ShapeDescriptor& shape, const ThumbnailFitOptions& options,
-               std::vector<const PartShape*>& measurable, const std::vector<int>& refused_limbs) {
-  if (std::size_t(options.budget) >= measurable.size() || shape.limbs.empty()) return;
+// pieces (refused_limbs: limb ids fitted piece by piece in any case). Each unit records the
+// limb it holds.
+void use_limbs(const ShapeDescriptor& shape, const ThumbnailFitOptions& options, const std::vector<int>& refused_limbs,
+               BudgetUnits& out) {
+  out.limbs.assign(out.units.size(), {});
+  if (std::size_t(options.budget) >= out.units.size() || shape.limbs.empty()) return;
   std::vector<int> covered;
   std::vector<const PartShape*> units;
   for (const auto& limb : shape.limbs) {
     if (limb.slices.empty() || limb.members.size() < 2) continue;
-    if (std::find(refused_limbs.begin(), refused_limbs.end(), limb.id) != refused_limbs.end()) continue;
+    if (contains(refused_limbs, limb.id)) continue;
     double pieces = 0;
-    for (const PartShape* p : measurable)
-      if (std::find(limb.members.begin(), limb.members.end(), p->id) != limb.members.end()) pieces += slice_volume(*p);
+    for (const PartShape* p : out.units)
+      if (contains(limb.members, p->id)) pieces += slice_volume(*p);
     if (!(slice_volume(limb) <= kMaxLimbVolumeRatio * pieces)) continue;
     for (const auto& sl : limb.slices)
       if (sl.profile.size() > 64)
         throw InvalidInputError("limb " + std::to_string(limb.id) + ": a slice profile has more than 64 sectors");
     bool overlaps = false;
-    for (int m : limb.members) overlaps = overlaps || std::find(covered.begin(), covered.end(), m) != covered.end();
+    for (int m : limb.members) overlaps = overlaps || contains(covered, m);
     if (overlaps) continue;  // a malformed descriptor: each part in one limb at most
     covered.insert(covered.end(), limb.members.begin(), limb.members.end());
     units.push_back(&limb);
   }
-  for (const PartShape* p : measurable)
-    if (std::find(covered.begin(), covered.end(), p->id) == covered.end()) units.push_back(p);
+  for (const PartShape* p : out.units)
+    if (!contains(covered, p->id)) units.push_back(p);
   std::stable_sort(units.begin(), units.end(), [](const PartShape* a, const PartShape* b) { return a->id < b->id; });
-  measurable = units;
+  out.units = units;
+  out.limbs.assign(out.units.size(), {});
+  for (std::size_t u = 0; u < out.units.size(); ++u)
+    if (!out.units[u]->members.empty()) out.limbs[u] = {out.units[u]->id};
 }
 
-// Still more parts than d-cylinders: the least visible unit goes first (docs/thumbnails.md,
+// The least visible unit: smallest surface area, ties to the lower id.
+std::size_t least_visible(const std::vector<const PartShape*>& units) {
+  std::size_t least = 0;
+  for (std::size_t u = 1; u < units.size(); ++u) {
+    const PartShape* a = units[u];
+    const PartShape* b = units[least];
+    if (a->area < b->area || (a->area == b->area && a->id < b->id)) least = u;
+  }
+  return least;
+}
+
+// The unit that holds unit `u`'s parent (units.size() when none does).
+std::size_t host_of(const std::vector<const PartShape*>& units, std::size_t u) {
+  const int par = units[u]->parent;
+  if (par < 0) return units.size();
+  for (std::size_t q = 0; q < units.size(); ++q)
+    if (q != u && contains(ids_of(units[q]), par)) return q;
+  return units.size();
+}
+
+// The state of leave_out_least_visible: the units and the volume of the parts each was made
+// of (their own slices): the guards compare a merge with it, so a head that swallows its ears
+// and horns one by one cannot grow step by step into a cone far bigger than all of them
+// (classic cow at 7: a head of radius 41 on a body of 36).
+struct Selection {
+  BudgetUnits& out;
+  std::vector<double> own_volume;  // per unit
+};
+
+// Unit `least` folded into unit `into` as the merged shape `m`: `into` becomes the merge, with
+// both units' limbs and parts; `least` is erased by the caller.
+void absorb(Selection& sel, std::size_t into, std::size_t least, PartShape m) {
+  BudgetUnits& out = sel.out;
+  m.parent = out.units[into]->parent;
+  for (int id : ids_of(out.units[least])) out.merged_parts.push_back({id, m.id});
+  out.merged_store.push_back(std::move(m));
+  out.units[into] = &out.merged_store.back();
+  sel.own_volume[into] += sel.own_volume[least];
+  out.limbs[into].insert(out.limbs[into].end(), out.limbs[least].begin(), out.limbs[least].end());
+}
+
+// Unit `least` merged into the unit that holds its parent, when that is not a body (a part
+// without a parent: the base part of a component) and the merge stays tube-like. One
+// d-cylinder through a body and a limb hanging from it is neither (an octopus head with two
+// tentacles became a frustum four times the head's volume); a merge far fatter than its two
+// parts (a tentacle merged into the head turns the head's axis along the tentacle) covers
+// little of either and fills the space between them.
+bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+  const std::vector<const PartShape*>& units = sel.out.units;
+  const std::size_t into = host_of(units, least);
+  if (into == units.size() || units[into]->parent < 0) return false;
+  PartShape m = merge_part_shapes(*units[into], *units[least], shape);
+  if (!(slice_volume(m) <= kMaxMergeVolumeRatio * (sel.own_volume[into] + sel.own_volume[least]))) return false;
+  absorb(sel, into, least, std::move(m));
+  return true;
+}
+
+// No parent to join: share a d-cylinder with a neighbour instead of vanishing -- the budget
+// counts d-cylinders, not parts (§3.3). The neighbour is a sibling (a unit hanging from the
+// same parent: two legs of a body, two tentacles of a head), the one whose merge stays the most
+// tube-like, and only within kMaxShareVolumeRatio: looser than a merge into the parent, since
+// the alternative is no coverage at all (docs/thumbnails.md, "What a budget keeps").
+bool share_with_sibling(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+  const std::vector<const PartShape*>& units = sel.out.units;
+  const PartShape* me = units[least];
+  if (me->parent < 0) return false;
+  std::size_t best = units.size();
+  double best_ratio = kMaxShareVolumeRatio;
+  PartShape best_merge;
+  for (std::size_t q = 0; q < units.size(); ++q) {
+    if (q == least || units[q]->parent != me->parent) continue;
+    PartShape m = merge_part_shapes(*units[q], *me, shape);
+    const double ratio = slice_volume(m) / (sel.own_volume[q] + sel.own_volume[least]);
+    if (ratio <= best_ratio) {
+      best_ratio = ratio;
+      best = q;
+      best_merge = std::move(m);
+    }
+  }
+  if (best == units.size()) return false;
+  absorb(sel, best, least, std::move(best_merge));
+  return true;
+}
+
+// Nothing covers unit `least`: its parts are dropped, with whatever was merged into it.
+void drop(BudgetUnits& out, std::size_t least) {
+  const std::vector<int> ids = ids_of(out.units[least]);
+  out.dropped.insert(out.dropped.end(), ids.begin(), ids.end());
+  out.merged_parts.erase(std::remove_if(out.merged_parts.begin(), out.merged_parts.end(),
+                                        [&](const std::array<int, 2>& mp) { return contains(ids, mp[0]); }),
+                         out.merged_parts.end());
+}
+
+// Merges into a unit that was merged itself later name the final host, once each, sorted.
+void name_final_hosts(BudgetUnits& out) {
+  for (auto& m : out.merged_parts)
+    for (const PartShape* p : out.units)
+      if (contains(ids_of(p), m[0])) m[1] = p->id;
+  std::sort(out.merged_parts.begin(), out.merged_parts.end());
+  out.merged_parts.erase(std::unique(out.merged_parts.begin(), out.merged_parts.end()), out.merged_parts.end());
+}
+
+// Still more units than d-cylinders: the least visible unit goes first (docs/thumbnails.md,
 // "What a budget keeps"). Visibility is surface area (PartShape::area; a limb's or a merge's
 // covers all its members): what a viewer sees of a part, and what the area-weighted
 // segmentation scores count. Ordering by slice volume instead let thin wide parts go before
 // small round ones (a scorpion dropped a tail piece of area 6.1 and kept one of 1.1; flat ears
-// and fins outlived heads). One unit at a time, the smallest (ties: the lower id): merged into
-// the unit its parent is in when that unit is not a body and the merge stays tube-like,
-// otherwise dropped. So every unit left out is no larger than any unit kept at the time it went,
-// and units only grow: nothing left out is larger than what stays, and a head (larger than its
-// ears) outlives them.
-// merged_store keeps the merged shapes (stable addresses for `measurable`); merges come back
-// as (part id, id of the unit now covering it), drops as part ids in `dropped`.
-std::vector<std::array<int, 2>> leave_out_least_visible(const ShapeDescriptor& shape,
-                                                        const ThumbnailFitOptions& options,
-                                                        std::vector<const PartShape*>& measurable,
-                                                        std::deque<PartShape>& merged_store,
-                                                        std::vector<int>& dropped) {
-  std::vector<std::array<int, 2>> merged_parts;
-  // Volume of the parts a unit was made of (their own slices): the guard compares a merge with
-  // it, so a head that swallows its ears and horns one by one cannot grow step by step into a
-  // cone far bigger than all of them (classic cow at 7: a head of radius 41 on a body of 36).
-  std::map<const PartShape*, double> own_volume;
-  for (const PartShape* p : measurable) own_volume[p] = slice_volume(*p);
-  while (std::size_t(options.budget) < measurable.size()) {
-    std::size_t least = 0;
-    for (std::size_t u = 1; u < measurable.size(); ++u) {
-      const PartShape* a = measurable[u];
-      const PartShape* b = measurable[least];
-      if (a->area < b->area || (a->area == b->area && a->id < b->id)) least = u;
-    }
-    // Its host: the unit that holds its parent.
-    std::size_t into = measurable.size();
-    const int par = measurable[least]->parent;
-    if (options.merge_into_parents && par >= 0)
-      for (std::size_t q = 0; q < measurable.size() && into == measurable.size(); ++q) {
-        if (q == least) continue;
-        const std::vector<int> ids = ids_of(measurable[q]);
-        if (std::find(ids.begin(), ids.end(), par) != ids.end()) into = q;
-      }
-    // Never into a body (a part without a parent: the base part of a component): one
-    // d-cylinder through a body and a limb hanging from it is neither (an octopus head with
-    // two tentacles became a frustum four times the head's volume).
-    bool merged = false;
-    if (into != measurable.size() && measurable[into]->parent >= 0) {
-      PartShape m = merge_part_shapes(*measurable[into], *measurable[least], shape);
-      // Guard, as for limbs: a merge that is far fatter than its two parts (a tentacle merged
-      // into the head turns the head's axis along the tentacle) covers little of either and
-      // fills the space between them; then the part is dropped instead.
-      const double parts_volume = own_volume[measurable[into]] + own_volume[measurable[least]];
-      if (slice_volume(m) <= kMaxMergeVolumeRatio * parts_volume) {
-        m.parent = measurable[into]->parent;
-        for (int id : ids_of(measurable[least])) merged_parts.push_back({id, m.id});
-        merged_store.push_back(std::move(m));
-        measurable[into] = &merged_store.back();
-        own_volume[measurable[into]] = parts_volume;
-        merged = true;
-      }
-    }
-    if (!merged && options.merge_into_parents && measurable[least]->parent >= 0) {
-      // No parent to join (it is a body, or the merge is not tube-like): share a d-cylinder
-      // with a neighbour instead of vanishing -- the budget counts d-cylinders, not parts
-      // (§3.3). The neighbour is a sibling (a unit hanging from the same parent: two legs of
-      // a body, two tentacles of a head), the one whose merge stays the most tube-like, and
-      // only within kMaxShareVolumeRatio: looser than a merge into the parent, since the
-      // alternative is no coverage at all (docs/thumbnails.md, "What a budget keeps").
-      const PartShape* me = measurable[least];
-      std::size_t best = measurable.size();
-      double best_ratio = kMaxShareVolumeRatio;
-      PartShape best_merge;
-      for (std::size_t q = 0; q < measurable.size(); ++q) {
-        if (q == least || measurable[q]->parent != me->parent) continue;
-        PartShape m = merge_part_shapes(*measurable[q], *me, shape);
-        const double ratio = slice_volume(m) / (own_volume[measurable[q]] + own_volume[me]);
-        if (ratio <= best_ratio) {
-          best_ratio = ratio;
-          best = q;
-          best_merge = std::move(m);
-        }
-      }
-      if (best != measurable.size()) {
-        const double parts_volume = own_volume[measurable[best]] + own_volume[me];
-        best_merge.parent = measurable[best]->parent;
-        for (int id : ids_of(me)) merged_parts.push_back({id, best_merge.id});
-        merged_store.push_back(std::move(best_merge));
-        measurable[best] = &merged_store.back();
-        own_volume[measurable[best]] = parts_volume;
-        merged = true;
-      }
-    }
-    if (!merged) {
-      // A dropped unit takes whatever was merged into it along.
-      const std::vector<int> ids = ids_of(measurable[least]);
-      dropped.insert(dropped.end(), ids.begin(), ids.end());
-      merged_parts.erase(std::remove_if(merged_parts.begin(), merged_parts.end(),
-                                        [&](const std::array<int, 2>& mp) {
-                                          return std::find(ids.begin(), ids.end(), mp[0]) != ids.end();
-                                        }),
-                         merged_parts.end());
-    }
-    measurable.erase(measurable.begin() + std::ptrdiff_t(least));
+// and fins outlived heads). One unit at a time, the smallest: merged into its parent's unit,
+// else shared with a sibling, else dropped. So every unit left out is no larger than any unit
+// kept at the time it went, and units only grow: nothing left out is larger than what stays,
+// and a head (larger than its ears) outlives them.
+void leave_out_least_visible(const ShapeDescriptor& shape, const ThumbnailFitOptions& options, BudgetUnits& out) {
+  Selection sel{out, {}};
+  for (const PartShape* p : out.units) sel.own_volume.push_back(slice_volume(*p));
+  while (std::size_t(options.budget) < out.units.size()) {
+    const std::size_t least = least_visible(out.units);
+    const bool covered = options.merge_into_parents &&
+                         (merge_into_parent(shape, sel, least) || share_with_sibling(shape, sel, least));
+    if (!covered) drop(out, least);
+    out.units.erase(out.units.begin() + std::ptrdiff_t(least));
+    out.limbs.erase(out.limbs.begin() + std::ptrdiff_t(least));
+    sel.own_volume.erase(sel.own_volume.begin() + std::ptrdiff_t(least));
   }
-  // Merges into a part that was merged itself later name the final host.
-  for (auto& m : merged_parts)
-    for (const PartShape* p : measurable) {
-      const std::vector<int> ids = ids_of(p);
-      if (std::find(ids.begin(), ids.end(), m[0]) != ids.end()) m[1] = p->id;
-    }
-  std::sort(merged_parts.begin(), merged_parts.end());
-  merged_parts.erase(std::unique(merged_parts.begin(), merged_parts.end()), merged_parts.end());
-  return merged_parts;
+  name_final_hosts(out);
+}
+
+// The largest surface area among the dropped parts (0 when none is).
+double largest_dropped_area(const ShapeDescriptor& shape, const std::vector<int>& dropped) {
+  double largest = 0.0;
+  for (const auto& p : shape.parts)
+    if (contains(dropped, p.id)) largest = std::max(largest, p.area);
+  return largest;
+}
+
+// A limb fitted whole keeps all its pieces, small ones too, so it would break the budget's
+// order when a part over twice the area of one of its pieces is dropped: the first such limb
+// a kept unit holds (-1 when none). Read from the units' limbs: a sibling share can hide a limb
+// inside a merged unit (the classic cow at 7 dropped a part of area 2159 while a limb shared
+// with a sibling kept a piece of 526).
+int limb_breaking_the_order(const ShapeDescriptor& shape, const BudgetUnits& units) {
+  const double largest_dropped = largest_dropped_area(shape, units.dropped);
+  for (const auto& limb : shape.limbs) {
+    bool held = false;
+    for (const auto& ids : units.limbs) held = held || contains(ids, limb.id);
+    if (!held) continue;
+    for (const auto& p : shape.parts)
+      if (contains(limb.members, p.id) && largest_dropped > 2.0 * p.area) return limb.id;
+  }
+  return -1;
+}
+
+}  // namespace
+
+void choose_budget_units(const ShapeDescriptor& shape, const ThumbnailFitOptions& options, BudgetUnits& out) {
+  // A refused limb is fitted piece by piece (its small piece then competes on its own), and
+  // the selection runs again (docs/thumbnails.md, "What a budget keeps").
+  std::vector<int> refused_limbs;
+  for (;;) {
+    out = BudgetUnits{};
+    out.units = measurable_parts(shape);
+    use_limbs(shape, options, refused_limbs, out);
+    leave_out_least_visible(shape, options, out);
+    const int refuse = limb_breaking_the_order(shape, out);
+    if (refuse < 0) return;
+    refused_limbs.push_back(refuse);
+  }
 }
 
 std::vector<const PartShape*> measurable_parts(const ShapeDescriptor& shape) {

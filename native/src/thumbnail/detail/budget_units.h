@@ -10,6 +10,16 @@
 namespace skelform {
 namespace detail {
 
+// What the fit starts from: one d-cylinder at least per unit (a part, a limb fitted whole, or
+// a merge of either), and what the budget left out.
+struct BudgetUnits {
+  std::vector<const PartShape*> units;          // ascending id before leave_out_least_visible
+  std::vector<std::vector<int>> limbs;          // per unit: the ids of the limbs it holds whole
+  std::deque<PartShape> merged_store;           // the merged shapes (stable addresses for `units`)
+  std::vector<std::array<int, 2>> merged_parts;  // (part id, id of the unit now covering it)
+  std::vector<int> dropped;                      // part ids nothing covers
+};
+
 // Volume of a part's slices as elliptic discs (slice thickness = extent / slices).
 double slice_volume(const PartShape& p);
 
@@ -17,17 +27,11 @@ double slice_volume(const PartShape& p);
 // a profile is too long.
 std::vector<const PartShape*> measurable_parts(const ShapeDescriptor& shape);
 
-// Whole limbs in place of their pieces when they are tube-like (refused_limbs: limb ids fitted
-// piece by piece).
-void use_limbs(const ShapeDescriptor& shape, const ThumbnailFitOptions& options,
-               std::vector<const PartShape*>& measurable, const std::vector<int>& refused_limbs = {});
-
-// The least visible units merged into their parent's unit or dropped until the budget is met;
-// returns the merges as (part id, id of the unit covering it), drops into `dropped`.
-std::vector<std::array<int, 2>> leave_out_least_visible(const ShapeDescriptor& shape,
-                                                        const ThumbnailFitOptions& options,
-                                                        std::vector<const PartShape*>& measurable,
-                                                        std::deque<PartShape>& merged_store, std::vector<int>& dropped);
+// The units of a fit at options.budget: whole limbs where they are tube-like, then the least
+// visible units merged, shared or dropped until the budget is met, and a limb fitted whole
+// refused (fitted piece by piece) while a part over twice the area of one of its pieces is
+// dropped. Fills `out` (owned by the caller: `units` points into its merged_store).
+void choose_budget_units(const ShapeDescriptor& shape, const ThumbnailFitOptions& options, BudgetUnits& out);
 
 }  // namespace detail
 }  // namespace skelform
