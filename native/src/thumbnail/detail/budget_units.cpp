@@ -23,6 +23,11 @@ namespace detail {
 constexpr double kMaxLimbVolumeRatio = 1.5;
 constexpr double kMaxMergeVolumeRatio = 1.25;
 constexpr double kMaxShareVolumeRatio = 2.0;  // a sibling share (share_with_sibling)
+// A shared d-cylinder's least share of its volume inside the source (share_with_sibling): with
+// 0.6 a PSB ant at 7 still had a bar across two legs; with 0.8 more parts are dropped (PSB
+// Armadillo 285 at 7: smallest-part coverage 0.31 -> 0.23; docs/thumbnails.md, "What a budget
+// keeps").
+constexpr double kMinShareInside = 0.7;
 
 double slice_volume(const PartShape& p) {
   const int n = int(p.slices.size());
@@ -42,6 +47,116 @@ namespace {
 std::vector<int> ids_of(const PartShape* p) { return p->members.empty() ? std::vector<int>{p->id} : p->members; }
 
 bool contains(const std::vector<int>& ids, int id) { return std::find(ids.begin(), ids.end(), id) != ids.end(); }
+
+// World point p in the coordinates of frame f (the transpose of its rotation).
+std::array<double, 3> in_frame(const std::array<double, 3>& p, const PartFrame& f) {
+  std::array<double, 3> q{};
+  for (std::size_t c = 0; c < 3; ++c)
+    for (std::size_t r = 0; r < 3; ++r) q[c] += f.rotation[r][c] * (p[r] - f.origin[r]);
+  return q;
+}
+
+// Whether world point p lies in part `part`'s slices as elliptic discs (slice i spans
+// [x_min + i h, x_min + (i + 1) h], h = extent / slices), each widened by `margin`.
+bool in_slice_discs(const std::array<double, 3>& p, const PartShape& part, double margin) {
+  const std::size_t n = part.slices.size();
+  if (n == 0 || !(part.x_max > part.x_min)) return false;
+  const std::array<double, 3> q = in_frame(p, part.frame);
+  if (q[0] < part.x_min - margin || q[0] > part.x_max + margin) return false;
+  const double h = (part.x_max - part.x_min) / double(n);
+  const std::size_t i = std::size_t(std::clamp((q[0] - part.x_min) / h, 0.0, double(n - 1)));
+  const BodySlice& sl = part.slices[i];
+  const auto ab = ellipse_radii_from_measurements(sl.rw, sl.rh);
+  const double u = (q[1] - sl.cy) / (ab[0] + margin), v = (q[2] - sl.cz) / (ab[1] + margin);
+  return u * u + v * v <= 1.0;
+}
+
+// The one d-cylinder a unit gets when the budget is below the number of parts: per ring
+// component (semi-axes, centre), the least-squares line over the unit's slices, evaluated at
+// both ends of its extent (as the least-squares ring fit places two rings, §3.2.3.3).
+struct Frustum {
+  double x0 = 0.0, x1 = 0.0;
+  std::array<double, 4> lo{}, hi{};  // a, b, cy, cz at x0 and x1
+};
+
+Frustum least_squares_frustum(const PartShape& unit) {
+  Frustum f;
+  f.x0 = unit.x_min;
+  f.x1 = unit.x_max;
+  const double n = double(unit.slices.size());
+  double sx = 0, sxx = 0;
+  std::array<double, 4> sv{}, sxv{};
+  for (const BodySlice& sl : unit.slices) {
+    const auto ab = ellipse_radii_from_measurements(sl.rw, sl.rh);
+    const std::array<double, 4> v{ab[0], ab[1], sl.cy, sl.cz};
+    sx += sl.x;
+    sxx += sl.x * sl.x;
+    for (std::size_t c = 0; c < 4; ++c) {
+      sv[c] += v[c];
+      sxv[c] += sl.x * v[c];
+    }
+  }
+  const double den = n * sxx - sx * sx;
+  for (std::size_t c = 0; c < 4; ++c) {
+    const double slope = den > 0.0 ? (n * sxv[c] - sx * sv[c]) / den : 0.0;
+    const double mean = sv[c] / n, xm = sx / n;
+    f.lo[c] = mean + slope * (f.x0 - xm);
+    f.hi[c] = mean + slope * (f.x1 - xm);
+    if (c < 2) {
+      f.lo[c] = std::max(f.lo[c], 0.0);
+      f.hi[c] = std::max(f.hi[c], 0.0);
+    }
+  }
+  return f;
+}
+
+// Visits kRadial x kAngular points of equal area on the elliptic disc at local x of `frame`
+// (semi-axes a, b about (cy, cz)), each with its share of the disc's area (up to pi): f(world
+// point, weight).
+template <class Visit>
+void visit_disc_points(const PartFrame& frame, double x, const std::array<double, 4>& abc, Visit f) {
+  constexpr int kRadial = 3, kAngular = 8;
+  const double w = abc[0] * abc[1] / (kRadial * kAngular);
+  for (int i = 0; i < kRadial; ++i) {
+    const double rho = std::sqrt((i + 0.5) / kRadial);
+    for (int j = 0; j < kAngular; ++j) {
+      const double phi = 2.0 * M_PI * (j + 0.5) / kAngular;
+      f(frame.to_world(x, abc[2] + abc[0] * rho * std::cos(phi), abc[3] + abc[1] * rho * std::sin(phi)), w);
+    }
+  }
+}
+
+// The frustum's cross-section (a, b, cy, cz) at t in [0, 1] along it.
+std::array<double, 4> frustum_section(const Frustum& f, double t) {
+  std::array<double, 4> v{};
+  for (std::size_t c = 0; c < 4; ++c) v[c] = (1 - t) * f.lo[c] + t * f.hi[c];
+  return v;
+}
+
+// The share of a unit's d-cylinder (least_squares_frustum) inside the source as the
+// descriptor knows it: the union of all parts' slice discs, widened by a voxel, sampled in as
+// many cross-sections as the unit has slices. A d-cylinder shared by two siblings far apart
+// spans the empty space between them (two legs side by side: a bar across both; two antennae
+// in a V: a blade between them); through a third part (a neck on one side of the thorax, the
+// abdomen on the other) it stays inside. From the descriptor alone, so a re-fit needs no mesh.
+double share_inside_source(const PartShape& unit, const ShapeDescriptor& shape) {
+  if (unit.slices.empty()) return 0.0;
+  const Frustum f = least_squares_frustum(unit);
+  const double margin = std::max(shape.voxel_size, 0.0);
+  const int steps = int(unit.slices.size());
+  double inside = 0.0, total = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const double t = (k + 0.5) / steps;
+    visit_disc_points(unit.frame, (1 - t) * f.x0 + t * f.x1, frustum_section(f, t),
+                      [&](const std::array<double, 3>& p, double w) {
+                        bool in = false;
+                        for (const PartShape& part : shape.parts) in = in || in_slice_discs(p, part, margin);
+                        total += w;
+                        if (in) inside += w;
+                      });
+  }
+  return total > 0.0 ? inside / total : 0.0;
+}
 
 // Budget below the number of parts: every limb cut at turning points (ShapeDescriptor::limbs)
 // is fitted as one part instead of its pieces, so the budget goes to whole limbs rather than
@@ -143,22 +258,26 @@ bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t
 
 // No parent to join: share a d-cylinder with a neighbour instead of vanishing -- the budget
 // counts d-cylinders, not parts (§3.3). The neighbour is a sibling (a unit hanging from the
-// same parent: two legs of a body, two tentacles of a head), the one whose merge stays the most
-// tube-like, and only within kMaxShareVolumeRatio: looser than a merge into the parent, since
-// the alternative is no coverage at all (docs/thumbnails.md, "What a budget keeps").
+// same parent: two legs of a body, two tentacles of a head) whose merge stays within
+// kMaxShareVolumeRatio of the two (looser than a merge into the parent, since the alternative
+// is no coverage at all) and whose one d-cylinder keeps at least kMinShareInside of its volume
+// inside the source (share_inside_source): two siblings far apart are not drawn as one bar
+// across the space between them. Of those, the one whose d-cylinder is the most inside
+// (docs/thumbnails.md, "What a budget keeps").
 bool share_with_sibling(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
   const std::vector<const PartShape*>& units = sel.out.units;
   const PartShape* me = units[least];
   if (me->parent < 0) return false;
   std::size_t best = units.size();
-  double best_ratio = kMaxShareVolumeRatio;
+  double best_inside = 0.0;
   PartShape best_merge;
   for (std::size_t q = 0; q < units.size(); ++q) {
     if (q == least || units[q]->parent != me->parent) continue;
     PartShape m = merge_part_shapes(*units[q], *me, shape);
-    const double ratio = slice_volume(m) / (sel.own_volume[q] + sel.own_volume[least]);
-    if (ratio <= best_ratio) {
-      best_ratio = ratio;
+    if (!(slice_volume(m) <= kMaxShareVolumeRatio * (sel.own_volume[q] + sel.own_volume[least]))) continue;
+    const double inside = share_inside_source(m, shape);
+    if (inside >= kMinShareInside && (best == units.size() || inside > best_inside)) {
+      best_inside = inside;
       best = q;
       best_merge = std::move(m);
     }

@@ -1,0 +1,117 @@
+// Stage 8 below the part count (docs/thumbnails.md, "What a budget keeps"): which siblings may
+// share a d-cylinder, and the budget order a limb fitted whole must not break.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "skelform/thumbnail/fit_thumbnail.h"
+#include "skelform/thumbnail/measure_parts.h"
+#include "thumbnail_test_util.h"
+
+using namespace skelform;
+using namespace skelform::test;
+
+namespace {
+
+FitResult fit(const ShapeDescriptor& s, int budget) {
+  ThumbnailFitOptions o;
+  o.budget = budget;
+  return fit_thumbnail(s, o);
+}
+
+// A body and two equal collinear siblings along x, [0, 20] and [20 + gap, 40 + gap], hanging
+// from it (parents set by hand: the body lies apart, 30 away in y, so nothing but the
+// siblings' own space is between them).
+ShapeDescriptor collinear_siblings(double gap) {
+  TestMesh m;
+  add_frustum(m, {0, 30, 0}, {70, 30, 0}, 8, 8, 0);
+  add_frustum(m, {0, 0, 0}, {20, 0, 0}, 2, 2, 1);
+  add_frustum(m, {20 + gap, 0, 0}, {40 + gap, 0, 0}, 2, 2, 2);
+  ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+  s.parts[1].parent = 0;
+  s.parts[2].parent = 0;
+  return s;
+}
+
+// World x range of a thumbnail part's rings.
+std::array<double, 2> ring_x_range(const ThumbnailPart& p) {
+  std::array<double, 2> r{1e300, -1e300};
+  for (const Ring& ring : p.rings) {
+    const double x = p.frame.to_world(ring.x, ring.cy, ring.cz)[0];
+    r = {std::min(r[0], x), std::max(r[1], x)};
+  }
+  return r;
+}
+
+}  // namespace
+
+// Far apart (a gap of 25, more than the siblings' own length): one frustum for both would run
+// through the empty space between them, most of it outside the source, though the merge's
+// volume stays within the share's 2x (its slices in the gap are interpolated from the two
+// tubes). The smaller sibling is dropped instead, and the other keeps its own extent.
+TEST(BudgetUnits, FarApartSiblingsDoNotShareOneDCylinder) {
+  const ShapeDescriptor s = collinear_siblings(25.0);
+  const FitResult r = fit(s, 2);
+  EXPECT_TRUE(r.merged_parts.empty());
+  EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{1}));
+  ASSERT_EQ(r.thumbnail.parts.size(), 2u);
+  ASSERT_EQ(r.thumbnail.parts[1].id, 2);
+  const auto range = ring_x_range(r.thumbnail.parts[1]);
+  EXPECT_GT(range[0], 40.0);  // no ring in the gap [20, 45]
+  EXPECT_LT(range[1], 70.0);
+}
+
+// Counter-test: the same siblings 2 apart share one d-cylinder, which covers both.
+TEST(BudgetUnits, NearSiblingsStillShareOneDCylinder) {
+  const ShapeDescriptor s = collinear_siblings(2.0);
+  const FitResult r = fit(s, 2);
+  EXPECT_TRUE(r.thumbnail.dropped_parts.empty());
+  EXPECT_EQ(r.merged_parts, (std::vector<std::array<int, 2>>{{1, 2}}));
+  ASSERT_EQ(r.thumbnail.parts.size(), 2u);
+  ASSERT_EQ(r.thumbnail.parts[1].id, 2);
+  const auto range = ring_x_range(r.thumbnail.parts[1]);
+  EXPECT_LT(range[0], 3.0);
+  EXPECT_GT(range[1], 39.0);
+}
+
+// A limb (upper piece 1, small tip 2) measured whole, and a loose part 3 (no parent: nothing to
+// share with) that budget 2 must drop. When part 3 is over twice the tip's area, keeping the
+// limb whole would keep the tip while a part over twice its size goes: the limb is refused,
+// fitted piece by piece (the tip then merges into the upper piece). When part 3 is smaller,
+// the limb stays whole.
+TEST(BudgetUnits, LimbFittedWholeNeverKeepsAPieceUnderHalfADroppedPart) {
+  auto shape = [](double loose_radius, double loose_length) {
+    TestMesh pieces;
+    add_frustum(pieces, {0, 0, 0}, {40, 0, 0}, 8, 8, 0);                // body
+    add_frustum(pieces, {40, 0, 0}, {60, 0, 0}, 3, 3, 1);               // upper piece
+    add_frustum(pieces, {60, 0, 0}, {64, 0, 0}, 2, 2, 2);               // tip
+    add_frustum(pieces, {0, 0, -20}, {0, 0, -20 - loose_length}, loose_radius, loose_radius, 3);  // loose
+    ShapeDescriptor s = measure_parts(pieces.view(), pieces.labels, 1.0);
+    s.parts[1].parent = 0;
+    s.parts[2].parent = 1;
+    TestMesh whole = pieces;
+    for (auto& l : whole.labels) l = l == 2 ? 1 : l;
+    PartShape limb = measure_parts(whole.view(), whole.labels, 1.0).parts[1];
+    limb.members = {1, 2};
+    limb.parent = 0;
+    s.limbs.push_back(limb);
+    quantize_shape(s);
+    return s;
+  };
+  const ShapeDescriptor big_loose = shape(2.0, 15.0);
+  ASSERT_GT(big_loose.parts[3].area, 2.0 * big_loose.parts[2].area);
+  ASSERT_LT(big_loose.parts[3].area, big_loose.parts[1].area);
+  const FitResult refused = fit(big_loose, 2);
+  EXPECT_EQ(refused.thumbnail.dropped_parts, (std::vector<int>{3}));
+  EXPECT_EQ(refused.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}}));
+
+  const ShapeDescriptor small_loose = shape(1.0, 8.0);
+  ASSERT_LT(small_loose.parts[3].area, 2.0 * small_loose.parts[2].area);
+  const FitResult whole = fit(small_loose, 2);
+  EXPECT_EQ(whole.thumbnail.dropped_parts, (std::vector<int>{3}));
+  EXPECT_TRUE(whole.merged_parts.empty());  // the limb's pieces are its members, not merges
+  ASSERT_EQ(whole.thumbnail.parts.size(), 2u);
+  EXPECT_EQ(whole.thumbnail.parts[1].id, 1);
+}
