@@ -97,7 +97,7 @@ FitStart start_fit(const std::vector<const PartShape*>& measurable, double voxel
   return out;
 }
 
-// Every unit's fit state; leave_out_least_visible has already brought the units within the
+// Every unit's fit state; choose_budget_units has already brought the units within the
 // budget. The descriptor's parts without slices go to `dropped` (part ids).
 std::vector<PartState*> fit_states(FitStart& start, const ShapeDescriptor& shape, std::vector<int>& dropped) {
   for (const auto& p : shape.parts)

@@ -3,6 +3,8 @@
 // into their parent, shared with a sibling or dropped.
 #include "budget_units.h"
 
+#include "rounded_ends.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -48,20 +50,12 @@ std::vector<int> ids_of(const PartShape* p) { return p->members.empty() ? std::v
 
 bool contains(const std::vector<int>& ids, int id) { return std::find(ids.begin(), ids.end(), id) != ids.end(); }
 
-// World point p in the coordinates of frame f (the transpose of its rotation).
-std::array<double, 3> in_frame(const std::array<double, 3>& p, const PartFrame& f) {
-  std::array<double, 3> q{};
-  for (std::size_t c = 0; c < 3; ++c)
-    for (std::size_t r = 0; r < 3; ++r) q[c] += f.rotation[r][c] * (p[r] - f.origin[r]);
-  return q;
-}
-
 // Whether world point p lies in part `part`'s slices as elliptic discs (slice i spans
 // [x_min + i h, x_min + (i + 1) h], h = extent / slices), each widened by `margin`.
 bool in_slice_discs(const std::array<double, 3>& p, const PartShape& part, double margin) {
   const std::size_t n = part.slices.size();
   if (n == 0 || !(part.x_max > part.x_min)) return false;
-  const std::array<double, 3> q = in_frame(p, part.frame);
+  const std::array<double, 3> q = to_part_frame(p, part.frame);
   if (q[0] < part.x_min - margin || q[0] > part.x_max + margin) return false;
   const double h = (part.x_max - part.x_min) / double(n);
   const std::size_t i = std::size_t(std::clamp((q[0] - part.x_min) / h, 0.0, double(n - 1)));

@@ -1,12 +1,16 @@
 // Private to the thumbnail family: the ends of a part's d-cylinder chain (docs/thumbnails.md,
 // "Rounded free ends", "Proxies inside their source"). Not installed.
 #pragma once
+#include <array>
 #include <vector>
 
 #include "fit_state.h"
 
 namespace skelform {
 namespace detail {
+
+// World point p in the coordinates of frame f (the transpose of its rotation).
+std::array<double, 3> to_part_frame(const std::array<double, 3>& p, const PartFrame& f);
 
 // Caps on the free ends whose slices round off; sets every part's starting rings (Fig. 3.6a).
 void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_size);
