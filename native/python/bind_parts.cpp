@@ -218,7 +218,8 @@ void bind_parts(py::module_& m) {
                           thickness_ratio, ratio, min_side_fraction, min_voxels)
       .finish();
   SKELFORM_BIND_OPTIONS(m, DecomposeOptions, decompose_options, voxelize, thinning, graph, refine, radii,
-                        decomposition, scale_thresholds_with_resolution, align_to_shape, frame_votes);
+                        decomposition, scale_thresholds_with_resolution, align_to_shape, frame_votes,
+                        vote_resolution, vote_threads);
 
   auto result = py::class_<PyDecomposeResult>(m, "DecomposeResult", doc::parts::kDecomposeResult);
   py::list names;

@@ -215,6 +215,14 @@ constexpr const char* frame_votes =
     "With align_to_shape: how many orderings of the principal axes (1..6) to decompose in; the labelling that agrees "
     "best with the others is kept (docs/algorithms.md, \"Rotation invariance\"). 1 = the principal frame alone (a "
     "sixth of the work).";
+constexpr const char* vote_resolution =
+    "With frame_votes > 1: the votes decompose at min(resolution, vote_resolution) (16..512) and the chosen ordering "
+    "then runs at the requested resolution; the choice depends on the shape alone, so a turned copy still picks the "
+    "same one. When the votes ran at the requested resolution the winner's result is kept (no extra run). 512: "
+    "always vote at the resolution.";
+constexpr const char* vote_threads =
+    "With frame_votes > 1: how many votes run at once (1..6; the calling thread is one of them). The result does not "
+    "depend on it; each vote running at once holds its own grids.";
 constexpr const char* kClass =
     "All options of the decomposition pipeline (stages 1-6).";
 }  // namespace decompose_options

@@ -4,12 +4,19 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstddef>
 #include <deque>
+#include <exception>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <utility>
 
 #include "skelform/core/errors.h"
@@ -378,6 +385,134 @@ double rand_index_error(const std::vector<int32_t>& a, const std::vector<int32_t
   return std::max(0.0, s / (total * total));
 }
 
+
+// The decompositions of the vote: per ordering its triangle labels, and its whole result when
+// it is kept (the votes ran at the requested resolution and their grids are small).
+struct VoteResults {
+  std::vector<std::vector<int32_t>> labels;
+  std::vector<std::unique_ptr<DecomposeResult>> kept;
+};
+
+// Runs the votes, up to `threads` at once (the calling thread is one of them; a vote's result
+// is stored by its index, so the outcome does not depend on the threads). Progress of stage
+// "orient" is reported from the calling thread only (the Python callback takes the GIL there):
+// every vote records its fraction in an atomic and the calling thread sums them, during its own
+// votes' callbacks and, once it has none left, every few milliseconds until the others end.
+// A cancel (the caller's token, or an error in any vote) stops every vote at its next check.
+VoteResults run_votes(const MeshView& mesh, const std::vector<ShapeFrame>& frames, const DecomposeOptions& o,
+                      bool keep, int threads, const Progress& progress) {
+  const std::size_t n = frames.size();
+  VoteResults out;
+  out.labels.resize(n);
+  out.kept.resize(n);
+  std::vector<std::atomic<double>> done(n);  // per vote: its share of the stage, 0..1
+  for (auto& d : done) d.store(0.0);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> running{0};
+  CancelToken stop;  // the other threads' cancel: set when the caller cancels or any vote fails
+  std::mutex wake_mutex;
+  std::condition_variable wake;
+  double reported = 0.0;
+  const auto report = [&] {  // calling thread only
+    double sum = 0.0;
+    for (const auto& d : done) sum += d.load();
+    reported = std::max(reported, sum / double(n));
+    progress.update("orient", reported);
+  };
+  const auto work = [&](bool caller) {
+    for (;;) {
+      if (stop.is_cancelled()) return;
+      const std::size_t k = next.fetch_add(1);
+      if (k >= n) return;
+      try {
+        Progress quiet;
+        quiet.cancel = caller ? progress.cancel : &stop;
+        double last = 0.0;
+        quiet.callback = [&, k, caller](const std::string&, double f) {
+          // A vote's stages each run 0 -> 1: its share grows with the furthest fraction seen.
+          last = std::max(last, std::min(1.0, f));
+          done[k].store(0.9 * last);
+          if (!caller) {
+            if (progress.is_cancelled()) throw CancelledError();
+            return;
+          }
+          if (stop.is_cancelled()) throw CancelledError();
+          report();
+        };
+        auto vote = std::make_unique<DecomposeResult>();
+        StageClock vote_clock(&vote->timings);
+        run_in_frame(mesh, frames[k], o, quiet, *vote, vote_clock);
+        out.labels[k] = keep ? vote->triangle_labels : std::move(vote->triangle_labels);
+        if (keep) out.kept[k] = std::move(vote);
+        done[k].store(1.0);
+        if (caller) report();
+      } catch (...) {
+        errors[k] = std::current_exception();
+        stop.cancel();
+        return;
+      }
+    }
+  };
+  const int helpers = std::max(0, std::min(threads, int(n)) - 1);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < helpers; ++t) {
+    running.fetch_add(1);
+    try {
+      pool.emplace_back([&] {
+        work(false);
+        {
+          std::lock_guard<std::mutex> lock(wake_mutex);
+          running.fetch_sub(1);
+        }
+        wake.notify_all();
+      });
+    } catch (const std::system_error&) {
+      running.fetch_sub(1);  // no thread to spare: the threads there are (at least the caller's) do every vote
+      break;
+    }
+  }
+  work(true);
+  // The calling thread has no vote left: report the others' progress and pass a cancel on
+  // until they end.
+  std::exception_ptr caller_error;
+  while (running.load() > 0) {
+    {
+      std::unique_lock<std::mutex> lock(wake_mutex);
+      wake.wait_for(lock, std::chrono::milliseconds(20), [&] { return running.load() == 0; });
+    }
+    if (caller_error) continue;
+    try {
+      if (progress.is_cancelled()) throw CancelledError();
+      if (!stop.is_cancelled()) report();
+    } catch (...) {
+      caller_error = std::current_exception();
+      stop.cancel();
+    }
+  }
+  for (std::thread& t : pool) t.join();
+  // One error for the caller: the first (by vote) that is not a cancel, else the first cancel.
+  std::exception_ptr first_cancel = caller_error;
+  for (const std::exception_ptr& e : errors) {
+    if (!e) continue;
+    try {
+      std::rethrow_exception(e);
+    } catch (const CancelledError&) {
+      if (!first_cancel) first_cancel = e;
+    } catch (...) {
+      throw;
+    }
+  }
+  if (first_cancel) std::rethrow_exception(first_cancel);
+  return out;
+}
+
+// Keeping every vote's whole result (to hand the winner on without running it again) holds
+// about this much per grid cell: the solid (1 byte), the part labels (4) and the surface lists.
+constexpr std::size_t kKeptBytesPerCell = 6;
+// ... and is done only when the votes' results together stay below this.
+constexpr std::size_t kKeptBytesLimit = std::size_t(96) << 20;
+
 }  // namespace
 
 DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& options, const Progress& progress) {
@@ -387,6 +522,12 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
   if (o.frame_votes < 1 || o.frame_votes > 6)
     throw InvalidInputError("frame_votes must be 1..6 (orderings of the principal axes to decompose in), got " +
                             std::to_string(o.frame_votes));
+  if (o.vote_resolution < 16 || o.vote_resolution > 512)
+    throw InvalidInputError("vote_resolution must be 16..512 (the resolution the frame votes decompose at), got " +
+                            std::to_string(o.vote_resolution));
+  if (o.vote_threads < 1 || o.vote_threads > 6)
+    throw InvalidInputError("vote_threads must be 1..6 (frame votes running at once), got " +
+                            std::to_string(o.vote_threads));
 
   // Everything after validation runs on the mesh expressed in its own frame (§4.2;
   // docs/algorithms.md, *Rotation invariance*): same triangles, so the labels map back to the
@@ -405,29 +546,32 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     // 0.143 to 0.156 between orderings). Every ordering is decomposed and the labelling that
     // agrees best with the others (the medoid under the area-weighted Rand-index error; ties:
     // the first) is kept: the same choice for a turned copy, and less dependence on the
-    // thinning's directions (docs/algorithms.md, "Rotation invariance").
+    // thinning's directions (docs/algorithms.md, "Rotation invariance"). The votes run at
+    // min(resolution, vote_resolution): which ordering wins is a question about the shape's
+    // large parts, which a coarse grid answers for a fraction of the cost.
     const std::vector<ShapeFrame> frames = vote_frames(frame, o.frame_votes);
-    std::vector<std::vector<int32_t>> labels;
-    clock.run("orient", [&] {
+    const int vote_resolution = std::min(options.voxelize.resolution, options.vote_resolution);
+    DecomposeOptions vote_options = options;
+    vote_options.voxelize.resolution = vote_resolution;
+    const DecomposeOptions vo = scaled_options(vote_options);
+    bool keep = vote_resolution == options.voxelize.resolution;
+    if (keep) {
+      MeshView local = mesh;
+      const std::vector<double> local_vertices = vertices_in_frame(mesh, frames[0]);
+      local.vertices = local_vertices.data();
+      // Every ordering's box is the same box with its sides permuted: the same number of cells.
+      const std::size_t cells = voxel_grid_geometry(local, vo.voxelize).size();
+      keep = cells <= kKeptBytesLimit / (kKeptBytesPerCell * frames.size());
+    }
+    VoteResults votes = clock.run("orient", [&] {
       progress.update("orient", 0.0);
-      for (std::size_t k = 0; k < frames.size(); ++k) {
-        Progress quiet;
-        quiet.cancel = progress.cancel;
-        double last = 0.0;
-        quiet.callback = [&](const std::string&, double f) {
-          last = std::max(last, std::min(1.0, f));
-          progress.update("orient", (double(k) + 0.9 * last) / double(frames.size()));
-        };
-        DecomposeResult vote;
-        std::vector<StageTiming> ignored;
-        StageClock vote_clock(&ignored);
-        run_in_frame(mesh, frames[k], o, quiet, vote, vote_clock);
-        labels.push_back(std::move(vote.triangle_labels));
-      }
+      VoteResults v = run_votes(mesh, frames, vo, keep, o.vote_threads, progress);
       progress.update("orient", 1.0);
+      return v;
     });
     std::vector<double> area(mesh.num_triangles);
     for (std::size_t t = 0; t < mesh.num_triangles; ++t) area[t] = triangle_area(mesh, t);
+    const std::vector<std::vector<int32_t>>& labels = votes.labels;
     std::size_t best = 0;
     double best_sum = -1.0;
     for (std::size_t k = 0; k < labels.size(); ++k) {
@@ -440,6 +584,15 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
       }
     }
     frame = frames[best];
+    if (keep) {
+      // The winner ran with exactly the options of the final run: its result is the result.
+      // Its stage timings (measured inside "orient") follow validate and orient.
+      std::vector<StageTiming> timings = std::move(r.timings);
+      r = std::move(*votes.kept[best]);
+      timings.insert(timings.end(), r.timings.begin(), r.timings.end());
+      r.timings = std::move(timings);
+      return r;
+    }
   }
   run_in_frame(mesh, frame, o, progress, r, clock);
   return r;

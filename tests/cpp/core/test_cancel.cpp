@@ -187,8 +187,11 @@ TEST(Cancel, InsideEveryStageAtResolution512) {
     // The frame votes (stage "orient") run the same stages once per ordering of the shape's
     // axes; past "orient", one frame reaches every stage's own cancel points without paying
     // for six decompositions at 512 first (under ASan that alone outlasts the test's time).
+    // In "orient" the votes run at 256 (not the default coarse vote_resolution), two at once:
+    // the cancel must reach the vote on the other thread too.
     DecomposeOptions o = options_512();
     if (stage != "orient") o.frame_votes = 1;
+    if (stage == "orient") o.vote_resolution = 256;
     const CancelRun run = cancel_during(stage, std::chrono::milliseconds(20), 600.0, o);
     std::printf("[cancel] in stage %-14s reached %d: latency %.3f s CPU (%.3f s wall), cancelled %d, finished %d\n",
                 stage.c_str(), int(run.reached), run.latency_s, run.wall_s, int(run.cancelled), int(run.finished));

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "skelform/parts/pipeline.h"
@@ -124,8 +125,9 @@ TEST(Pipeline, StickQuadrupedEndToEnd) {
   }
   EXPECT_GE(r.parts.num_parts, 4);
   EXPECT_LE(r.parts.num_parts, 9);
-  // "orient": the decompositions in the orderings of the shape's axes (frame_votes), before
-  // the chosen one runs its stages again.
+  // "orient": the decompositions in the orderings of the shape's axes (frame_votes). At 64
+  // (below vote_resolution) they ran at the requested resolution, so the winner's own stages
+  // are the result's and nothing runs after the vote: progress names validate and orient only.
   const std::vector<std::string> expect = {"validate", "orient", "voxelize", "thin", "graph",
                                            "refine", "radii", "decompose", "label"};
   ASSERT_EQ(r.timings.size(), expect.size());
@@ -133,6 +135,12 @@ TEST(Pipeline, StickQuadrupedEndToEnd) {
     EXPECT_EQ(r.timings[i].stage, expect[i]);
     EXPECT_GE(r.timings[i].ms, 0.0);
   }
+  EXPECT_EQ(stages, (std::vector<std::string>{"validate", "orient"}));
+  // Votes at a coarser resolution: the chosen ordering runs again, reporting its stages.
+  stages.clear();
+  DecomposeOptions coarse = o;
+  coarse.vote_resolution = 32;
+  decompose_mesh(mesh.view(), coarse, p);
   for (const std::string& s : expect) EXPECT_NE(std::find(stages.begin(), stages.end(), s), stages.end()) << s;
   // Deterministic.
   const DecomposeResult r2 = decompose_mesh(mesh.view(), o);
@@ -145,6 +153,138 @@ TEST(Pipeline, StickQuadrupedEndToEnd) {
   for (const StageTiming& t : one.timings) EXPECT_NE(t.stage, "orient");
   o.frame_votes = 7;
   EXPECT_THROW(decompose_mesh(mesh.view(), o), InvalidInputError);
+}
+
+// The mesh's vertices in `frame` (a copy): decomposed with align_to_shape off (the identity
+// frame), it gives exactly the grid the pipeline builds in that frame.
+TriangleMesh in_frame(const TriangleMesh& mesh, const ShapeFrame& frame) {
+  TriangleMesh local = mesh;
+  local.vertices = vertices_in_frame(mesh.view(), frame);
+  return local;
+}
+
+void expect_same_decomposition(const DecomposeResult& a, const DecomposeResult& b) {
+  EXPECT_EQ(a.voxels.solid.geometry.dims, b.voxels.solid.geometry.dims);
+  EXPECT_EQ(a.voxels.solid.cells, b.voxels.solid.cells);
+  EXPECT_EQ(a.skeleton.positions, b.skeleton.positions);
+  EXPECT_EQ(a.surface.sv_radius, b.surface.sv_radius);
+  EXPECT_EQ(a.parts.num_parts, b.parts.num_parts);
+  EXPECT_EQ(a.parts.voxel_labels, b.parts.voxel_labels);
+  EXPECT_EQ(a.parts.part_parent, b.parts.part_parent);
+  EXPECT_EQ(a.triangle_labels, b.triangle_labels);
+}
+
+TEST(FrameVote, KeptWinnerIsTheRunInItsFrame) {
+  // Votes at the requested resolution: the winner's result is handed on, not computed again.
+  // It must be exactly what one run in the chosen frame gives.
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 64;
+  const DecomposeResult r = decompose_mesh(mesh.view(), o);
+  DecomposeOptions world = o;
+  world.align_to_shape = false;
+  const TriangleMesh local = in_frame(mesh, r.frame);
+  expect_same_decomposition(r, decompose_mesh(local.view(), world));
+  // Any vote_resolution at or above the resolution is the same vote; so are the thread counts.
+  for (int vr : {64, 200, 512}) {
+    SCOPED_TRACE("vote_resolution " + std::to_string(vr));
+    DecomposeOptions v = o;
+    v.vote_resolution = vr;
+    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
+  }
+  for (int threads : {1, 3, 6}) {
+    SCOPED_TRACE("vote_threads " + std::to_string(threads));
+    DecomposeOptions v = o;
+    v.vote_threads = threads;
+    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
+  }
+}
+
+TEST(FrameVote, CoarseVoteThenFinalRunAtTheRequestedResolution) {
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 72;
+  o.vote_resolution = 24;
+  const DecomposeResult r = decompose_mesh(mesh.view(), o);
+  // The chosen frame is one of the six orderings of the principal frame.
+  const ShapeFrame principal = mesh_shape_frame(mesh.view());
+  int matches = 0;
+  for (int a = 0; a < 3; ++a) {
+    const auto& row = r.frame.axes[a];
+    for (int b = 0; b < 3; ++b) {
+      const auto& p = principal.axes[b];
+      const double dot = row[0] * p[0] + row[1] * p[1] + row[2] * p[2];
+      if (std::abs(std::abs(dot) - 1.0) < 1e-12) ++matches;
+    }
+  }
+  EXPECT_EQ(matches, 3);
+  // The grid and every label come from one run at 72 in that frame.
+  const GridGeometry expect = voxel_grid_geometry(in_frame(mesh, r.frame).view(), o.voxelize);
+  EXPECT_EQ(r.voxels.solid.geometry.dims, expect.dims);
+  EXPECT_EQ(*std::max_element(expect.dims.begin(), expect.dims.end()), 72 + 2 * o.voxelize.border);
+  DecomposeOptions world = o;
+  world.align_to_shape = false;
+  expect_same_decomposition(r, decompose_mesh(in_frame(mesh, r.frame).view(), world));
+  EXPECT_EQ(r.timings.size(), 9u);
+  EXPECT_EQ(r.timings[1].stage, "orient");
+  // The choice does not depend on how many votes run at once.
+  DecomposeOptions serial = o;
+  serial.vote_threads = 1;
+  expect_same_decomposition(r, decompose_mesh(mesh.view(), serial));
+}
+
+TEST(FrameVote, BadOptionsAreRejected) {
+  const TriangleMesh mesh = quadruped_mesh();
+  for (int vr : {0, 15, 513, -80}) {
+    DecomposeOptions o;
+    o.vote_resolution = vr;
+    EXPECT_THROW(decompose_mesh(mesh.view(), o), InvalidInputError) << vr;
+  }
+  for (int t : {0, 7, -1}) {
+    DecomposeOptions o;
+    o.vote_threads = t;
+    EXPECT_THROW(decompose_mesh(mesh.view(), o), InvalidInputError) << t;
+  }
+}
+
+TEST(FrameVote, ProgressGrowsAndComesFromTheCallingThread) {
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 64;
+  o.vote_threads = 2;
+  const std::thread::id caller = std::this_thread::get_id();
+  bool other_thread = false;
+  std::vector<double> orient;
+  Progress p;
+  p.callback = [&](const std::string& s, double f) {
+    if (std::this_thread::get_id() != caller) other_thread = true;
+    if (s == "orient") orient.push_back(f);
+  };
+  decompose_mesh(mesh.view(), o, p);
+  EXPECT_FALSE(other_thread);
+  ASSERT_GE(orient.size(), 3u);
+  EXPECT_EQ(orient.front(), 0.0);
+  EXPECT_EQ(orient.back(), 1.0);
+  for (std::size_t i = 1; i < orient.size(); ++i) EXPECT_GE(orient[i], orient[i - 1]);
+}
+
+TEST(FrameVote, CancelDuringTheVoteStopsEveryThread) {
+  // Cancelled from the callback once the vote is under way: every vote (also the one on the
+  // other thread) unwinds and the call throws CancelledError.
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 96;
+  CancelToken token;
+  Progress p;
+  p.cancel = &token;
+  int calls = 0;
+  p.callback = [&](const std::string& s, double f) {
+    if (s == "orient" && f > 0.0 && ++calls == 2) token.cancel();
+  };
+  EXPECT_THROW(decompose_mesh(mesh.view(), o, p), CancelledError);
+  // A failure in a vote (here the memory limit, the same in every ordering) comes back as itself.
+  o.voxelize.memory_limit_bytes = 1 << 20;
+  EXPECT_THROW(decompose_mesh(mesh.view(), o), ResourceLimitError);
 }
 
 TEST(Pipeline, CancelStopsIt) {
