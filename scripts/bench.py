@@ -41,7 +41,7 @@ def frame_ms(stages):
     return sum(v for k, v in stages.items() if k not in FRAME_EXCLUDES)
 
 
-def child(path, resolution, repeat, skimage_repeat, frame_votes=None):
+def child(path, resolution, repeat, skimage_repeat, frame_votes=None, options=()):
     """Measure one model at one resolution; print one JSON line."""
     import numpy as np
     from skelform import _native
@@ -52,6 +52,9 @@ def child(path, resolution, repeat, skimage_repeat, frame_votes=None):
     opts.voxelize.resolution = resolution
     if frame_votes is not None:
         opts.frame_votes = frame_votes
+    for item in options:
+        name, value = item.split("=", 1)
+        setattr(opts, name, {"true": True, "false": False}.get(value.lower(), None) if not value.isdigit() else int(value))
     stages = {}
     totals = []
     frames = []
@@ -105,11 +108,13 @@ def main():
     ap.add_argument("--skimage-repeat", type=int, default=1, help="skeletonize_3d runs per grid (0 = skip)")
     ap.add_argument("--frame-votes", type=int, default=None,
                     help="orderings of the shape's axes to decompose in (default: the engine's default)")
+    ap.add_argument("--option", action="append", default=[],
+                    help="name=value of a top-level DecomposeOptions field (repeatable), e.g. vote_threads=1")
     ap.add_argument("--json", default=os.path.join(ROOT, "out", "bench.json"))
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        child(args.child[0], int(args.child[1]), args.repeat, args.skimage_repeat, args.frame_votes)
+        child(args.child[0], int(args.child[1]), args.repeat, args.skimage_repeat, args.frame_votes, args.option)
         return 0
 
     models = args.models or sorted(glob.glob(os.path.join(DEFAULT_DATA, "*", "*.off")))
@@ -124,6 +129,8 @@ def main():
                    "--repeat", str(args.repeat), "--skimage-repeat", str(args.skimage_repeat)]
             if args.frame_votes is not None:
                 cmd += ["--frame-votes", str(args.frame_votes)]
+            for item in args.option:
+                cmd += ["--option", item]
             proc = subprocess.run(cmd, capture_output=True, text=True)
             if proc.returncode != 0:
                 print(f"FAILED {path} @ {res}: {proc.stderr.strip().splitlines()[-1:]}", file=sys.stderr)

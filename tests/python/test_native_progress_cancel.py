@@ -99,6 +99,50 @@ def test_progress_called_on_calling_thread(native, bar):
     assert threading.get_ident() in threads
 
 
+def test_frame_votes_on_two_threads_report_from_the_calling_thread(native, biped):
+    # The six frame votes run two at once (vote_threads); only the calling thread calls Python,
+    # "orient" never goes backwards, and the result is the one of the votes run one by one.
+    v, t, _, _ = biped
+    threads, orient = set(), []
+
+    def progress(stage, f):
+        threads.add(threading.get_ident())
+        if stage == "orient":
+            orient.append(f)
+
+    o = options(native, 48)
+    assert (o.vote_resolution, o.vote_threads) == (80, 2)
+    two = native.decompose(v, t, o, progress=progress)
+    assert threads == {threading.get_ident()}
+    assert orient[0] == 0.0 and orient[-1] == 1.0 and orient == sorted(orient) and len(orient) > 3
+    o.vote_threads = 1
+    one = native.decompose(v, t, o)
+    assert np.array_equal(one.triangle_labels, two.triangle_labels)
+    assert np.array_equal(one.voxel_labels, two.voxel_labels)
+    # Votes coarser than the resolution: the grid is still the requested one.
+    o.vote_resolution = 24
+    coarse = native.decompose(v, t, o)
+    assert max(coarse.dims) == 48 + 2 * o.voxelize.border
+    for bad in (8, 1000):
+        o.vote_resolution = bad
+        with pytest.raises(native.InvalidInputError, match="vote_resolution"):
+            native.decompose(v, t, o)
+
+
+def test_exception_in_progress_during_the_vote_stops_it(native, biped):
+    v, t, _, _ = biped
+    seen = []
+
+    def progress(stage, f):
+        seen.append(stage)
+        if stage == "orient" and f > 0.2:
+            raise Boom("stop the vote")
+
+    with pytest.raises(Boom, match="stop the vote"):
+        native.decompose(v, t, options(native, 64), progress=progress)
+    assert seen[-1] == "orient" and "voxelize" not in seen
+
+
 class Boom(Exception):
     pass
 
