@@ -11,9 +11,11 @@ the very same occupancy grids as Skelform's thinning in the same child.
     /usr/bin/python3 scripts/bench.py --resolutions 80 --models ../shared/data/psb/Human/1.off
 
 Columns: `pipeline` is one decompose() call with the default options, which decomposes in every
-ordering of the shape's axes (the "orient" stage, frame_votes) before the final run; `frame` is
-that final run alone (the sum of the stages after orient: validate .. label), the pipeline for
-one frame. The ratios divide by skimage's skeletonize_3d on the same grid: frame/sk and
+ordering of the shape's axes (the "orient" stage, frame_votes, at most at vote_resolution, two
+at once) before the final run; `frame` is that final run alone (the sum of the stages but
+orient: validate .. label), the pipeline for one frame. At or below vote_resolution the
+winner's own run is the result: its stages (timed inside orient, next to another vote) are
+the frame, and the pipeline is validate + orient. The ratios divide by skimage's skeletonize_3d on the same grid: frame/sk and
 pipe/sk (lower is better), and sk/thin, how much faster Skelform's thinning alone is.
 
 Prints a table and writes --json (default out/bench.json).

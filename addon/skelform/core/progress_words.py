@@ -16,9 +16,11 @@ wrong weight makes the bar move unevenly, never backwards.
 # (internal stage name, user words, weight). In pipeline order.
 DECOMPOSE_STAGES = (
     ("validate", "Checking the mesh", 1),
-    # The decomposition in the six orderings of the shape's axes (frame_votes), before the
-    # chosen one runs again with its own stages below: about six times their time.
-    ("orient", "Trying the shape's orientations", 300),
+    # The decomposition in the six orderings of the shape's axes (frame_votes), two at once, at
+    # most at vote_resolution (80). Up to 80 the winner's result is kept and the stages below
+    # do not run again; above it they run once at the full resolution and cost more than the
+    # coarse votes. About the weight of the stages below, half the bar.
+    ("orient", "Trying the shape's orientations", 80),
     ("voxelize", "Voxelizing", 8),
     ("thin", "Finding the skeleton", 12),
     ("graph", "Finding the skeleton", 2),
