@@ -60,10 +60,13 @@ def child(path, resolution, repeat, skimage_repeat, frame_votes=None, options=()
     stages = {}
     totals = []
     frames = []
+    cpus = []
     for _ in range(repeat):
+        c0 = time.process_time()
         t0 = time.perf_counter()
         res = _native.decompose(verts, tris, opts)
         totals.append((time.perf_counter() - t0) * 1000.0)
+        cpus.append((time.process_time() - c0) * 1000.0)
         for name, ms in res.timings.items():
             stages.setdefault(name, []).append(ms)
         frames.append(frame_ms(dict(res.timings)))
@@ -74,6 +77,8 @@ def child(path, resolution, repeat, skimage_repeat, frame_votes=None, options=()
         "parts": int(res.num_parts),
         "stages_ms": {k: statistics.median(v) for k, v in stages.items()},
         "pipeline_ms": statistics.median(totals),
+        # CPU time of all threads: on a loaded machine the wall time is mostly waiting.
+        "pipeline_cpu_ms": statistics.median(cpus),
         "frame_ms": statistics.median(frames),
         "frame_votes": int(opts.frame_votes),
     }
@@ -144,14 +149,15 @@ def main():
             ratio = f"{sk / max(st.get('thin', row['thin_only_ms']), 1e-3):.1f}x" if sk else "-"
             fr = f"{row['frame_over_skimage']:.2f}" if sk else "-"
             pr = f"{row['pipeline_over_skimage']:.2f}" if sk else "-"
-            print(f"{res:4d} {row['model']:40s} pipeline {row['pipeline_ms']:8.1f} ms  "
+            print(f"{res:4d} {row['model']:40s} pipeline {row['pipeline_ms']:8.1f} ms "
+                  f"(cpu {row['pipeline_cpu_ms']:8.1f} ms)  "
                   f"frame {row['frame_ms']:7.1f} ms  "
                   + " ".join(f"{k}={v:.1f}" for k, v in st.items())
                   + f"  skimage {sk if sk else 0:8.1f} ms (frame/sk {fr}, pipe/sk {pr}, sk/thin {ratio})"
                   + f"  peak {row['peak_rss_mb']:.0f} MB", flush=True)
 
     print("\nSummary (medians over models):")
-    print(f"{'res':>4} {'models':>6} {'pipeline ms':>12} {'max ms':>9} {'frame ms':>9} {'thin ms':>8}"
+    print(f"{'res':>4} {'models':>6} {'pipeline ms':>12} {'cpu ms':>9} {'max ms':>9} {'frame ms':>9} {'thin ms':>8}"
           f" {'skimage ms':>11}"
           f" {'frame/sk':>9} {'pipe/sk':>8} {'sk/thin':>8} {'peak MB':>8}")
     summary = []
@@ -160,6 +166,7 @@ def main():
         if not rr:
             continue
         pipe = statistics.median(r["pipeline_ms"] for r in rr)
+        cpu = statistics.median(r["pipeline_cpu_ms"] for r in rr)
         thin = statistics.median(r["stages_ms"].get("thin", r["thin_only_ms"]) for r in rr)
         sks = [r["skimage_skeletonize_3d_ms"] for r in rr if "skimage_skeletonize_3d_ms" in r]
         sk = statistics.median(sks) if sks else float("nan")
@@ -173,11 +180,11 @@ def main():
         frame_sk = statistics.median(r["frame_over_skimage"] for r in rr if "frame_over_skimage" in r) if sks else nan
         pipe_sk = (statistics.median(r["pipeline_over_skimage"] for r in rr if "pipeline_over_skimage" in r)
                    if sks else nan)
-        summary.append({"resolution": res, "models": len(rr), "median_pipeline_ms": pipe, "max_pipeline_ms": mx,
+        summary.append({"resolution": res, "models": len(rr), "median_pipeline_ms": pipe, "median_pipeline_cpu_ms": cpu, "max_pipeline_ms": mx,
                         "median_frame_ms": frame, "median_thin_ms": thin, "median_skimage_ms": sk,
                         "median_frame_over_skimage": frame_sk, "median_pipeline_over_skimage": pipe_sk,
                         "median_thinning_speedup": speed, "max_peak_rss_mb": peak})
-        print(f"{res:4d} {len(rr):6d} {pipe:12.1f} {mx:9.1f} {frame:9.1f} {thin:8.2f} {sk:11.1f}"
+        print(f"{res:4d} {len(rr):6d} {pipe:12.1f} {cpu:9.1f} {mx:9.1f} {frame:9.1f} {thin:8.2f} {sk:11.1f}"
               f" {frame_sk:9.2f} {pipe_sk:8.2f} {speed:7.1f}x {peak:8.0f}")
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
