@@ -510,8 +510,10 @@ VoteResults run_votes(const MeshView& mesh, const std::vector<ShapeFrame>& frame
 // Keeping every vote's whole result (to hand the winner on without running it again) holds
 // about this much per grid cell: the solid (1 byte), the part labels (4) and the surface lists.
 constexpr std::size_t kKeptBytesPerCell = 6;
-// ... and is done only when the votes' results together stay below this.
-constexpr std::size_t kKeptBytesLimit = std::size_t(96) << 20;
+// ... and is done only when the votes' results together stay below this: always at the default
+// 80, up to about 128 for most shapes. Above, the winner runs again: at 256 with 96 MB kept the
+// peak went from 88-154 MB to 160-247 MB (PSB, six models), for one frame's time saved.
+constexpr std::size_t kKeptBytesLimit = std::size_t(48) << 20;
 
 }  // namespace
 

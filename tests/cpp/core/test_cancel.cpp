@@ -177,8 +177,11 @@ TEST(Cancel, InsideEveryStageAtResolution512) {
       if (order.empty() || order.back() != stage)
         if (std::find(order.begin(), order.end(), stage) == order.end()) order.push_back(stage);
     };
+    // Votes coarser than the run, so that the chosen frame's own stages report after "orient"
+    // (at or below vote_resolution the winning vote is the result and only "orient" reports).
     DecomposeOptions o;
     o.voxelize.resolution = 48;
+    o.vote_resolution = 24;
     decompose_mesh(quadruped().view(), o, p);
   }
   ASSERT_GE(order.size(), 3u) << "the pipeline should report progress for each of its stages";
