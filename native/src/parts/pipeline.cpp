@@ -289,6 +289,12 @@ std::vector<int32_t> face_labels_from_triangles(const MeshView& mesh, const std:
 
 namespace {
 
+// The whole pipeline's peak, not only the voxelizer's: the grids alive at once (solid,
+// skeleton, the feature transform's distance + site, voxel -> SV field, part labels, the
+// labelling field) come to ~14 bytes a cell measured (quadruped at 512: 21 M cells, 342 MB
+// peak RSS with Python); 24 bytes a cell leaves headroom for the per-SV and per-voxel lists.
+constexpr std::size_t kPipelineBytesPerCell = 24;
+
 // Stages 1-6 on the mesh expressed in `frame` (validated by the caller): fills r.frame,
 // r.voxels .. r.triangle_labels and their timings.
 void run_in_frame(const MeshView& mesh, const ShapeFrame& frame, const DecomposeOptions& o, const Progress& progress,
@@ -300,12 +306,8 @@ void run_in_frame(const MeshView& mesh, const ShapeFrame& frame, const Decompose
     local_vertices = vertices_in_frame(mesh, frame);
     local.vertices = local_vertices.data();
   }
-  // The whole pipeline's peak, not only the voxelizer's: the grids alive at once (solid,
-  // skeleton, the feature transform's distance + site, voxel -> SV field, part labels, the
-  // labelling field) come to ~14 bytes a cell measured (quadruped at 512: 21 M cells, 342 MB
-  // peak RSS with Python); 24 bytes a cell leaves headroom for the per-SV and per-voxel lists.
+  // The memory limit covers the whole pipeline (kPipelineBytesPerCell).
   {
-    constexpr std::size_t kPipelineBytesPerCell = 24;
     const std::size_t cells = voxel_grid_geometry(local, o.voxelize).size();
     if (cells > o.voxelize.memory_limit_bytes / kPipelineBytesPerCell)
       throw ResourceLimitError("decomposing at resolution " + std::to_string(o.voxelize.resolution) + " needs about " +
@@ -556,18 +558,23 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     DecomposeOptions vote_options = options;
     vote_options.voxelize.resolution = vote_resolution;
     const DecomposeOptions vo = scaled_options(vote_options);
-    bool keep = vote_resolution == options.voxelize.resolution;
-    if (keep) {
+    std::size_t cells = 0;
+    {
       MeshView local = mesh;
       const std::vector<double> local_vertices = vertices_in_frame(mesh, frames[0]);
       local.vertices = local_vertices.data();
       // Every ordering's box is the same box with its sides permuted: the same number of cells.
-      const std::size_t cells = voxel_grid_geometry(local, vo.voxelize).size();
-      keep = cells <= kKeptBytesLimit / (kKeptBytesPerCell * frames.size());
+      cells = std::max<std::size_t>(1, voxel_grid_geometry(local, vo.voxelize).size());
     }
+    const bool keep = vote_resolution == options.voxelize.resolution &&
+                      cells <= kKeptBytesLimit / (kKeptBytesPerCell * frames.size());
+    // Votes running at once each hold a pipeline's grids: no more of them than the memory
+    // limit admits (one always runs; a single vote above the limit is refused by run_in_frame).
+    const std::size_t admitted = o.voxelize.memory_limit_bytes / (cells * kPipelineBytesPerCell);
+    const int threads = int(std::max<std::size_t>(1, std::min<std::size_t>(std::size_t(o.vote_threads), admitted)));
     VoteResults votes = clock.run("orient", [&] {
       progress.update("orient", 0.0);
-      VoteResults v = run_votes(mesh, frames, vo, keep, o.vote_threads, progress);
+      VoteResults v = run_votes(mesh, frames, vo, keep, threads, progress);
       progress.update("orient", 1.0);
       return v;
     });

@@ -310,8 +310,13 @@ TEST(Pipeline, MemoryLimitCoversTheWholePipeline) {
   } catch (const ResourceLimitError& e) {
     EXPECT_NE(std::string(e.what()).find("decomposing at resolution 64"), std::string::npos) << e.what();
   }
+  // Room for one pipeline but not two: the votes run one at a time, with the same result.
   o.voxelize.memory_limit_bytes = cells * 32;
-  EXPECT_NO_THROW(decompose_mesh(mesh.view(), o));
+  DecomposeResult limited;
+  EXPECT_NO_THROW(limited = decompose_mesh(mesh.view(), o));
+  DecomposeOptions roomy;
+  roomy.voxelize.resolution = 64;
+  EXPECT_EQ(limited.triangle_labels, decompose_mesh(mesh.view(), roomy).triangle_labels);
 }
 
 TEST(Pipeline, InvalidMeshIsRejected) {
