@@ -387,7 +387,6 @@ double rand_index_error(const std::vector<int32_t>& a, const std::vector<int32_t
   return std::max(0.0, s / (total * total));
 }
 
-
 // The decompositions of the vote: per ordering its triangle labels, and its whole result when
 // it is kept (the votes ran at the requested resolution and their grids are small).
 struct VoteResults {
@@ -513,8 +512,9 @@ VoteResults run_votes(const MeshView& mesh, const std::vector<ShapeFrame>& frame
 // about this much per grid cell: the solid (1 byte), the part labels (4) and the surface lists.
 constexpr std::size_t kKeptBytesPerCell = 6;
 // ... and is done only when the votes' results together stay below this: always at the default
-// 80, up to about 128 for most shapes. Above, the winner runs again: at 256 with 96 MB kept the
-// peak went from 88-154 MB to 160-247 MB (PSB, six models), for one frame's time saved.
+// 80, up to about 128 for most shapes. Above, the winner runs again: at 256, votes one at a time,
+// a 96 MB limit raised the peak from 88-154 MB to 130-210 MB (PSB, six models) for one frame of
+// seven saved.
 constexpr std::size_t kKeptBytesLimit = std::size_t(48) << 20;
 
 }  // namespace
@@ -551,8 +551,9 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     // agrees best with the others (the medoid under the area-weighted Rand-index error; ties:
     // the first) is kept: the same choice for a turned copy, and less dependence on the
     // thinning's directions (docs/algorithms.md, "Rotation invariance"). The votes run at
-    // min(resolution, vote_resolution): which ordering wins is a question about the shape's
-    // large parts, which a coarse grid answers for a fraction of the cost.
+    // min(resolution, vote_resolution): the choice is still the shape's alone (a turned copy
+    // picks the same), for a fraction of the cost; how much of the segmentation gain carries
+    // over to a finer final run is measured there ("the vote's cost").
     const std::vector<ShapeFrame> frames = vote_frames(frame, o.frame_votes);
     const int vote_resolution = std::min(options.voxelize.resolution, options.vote_resolution);
     DecomposeOptions vote_options = options;
