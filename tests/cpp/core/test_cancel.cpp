@@ -177,8 +177,11 @@ TEST(Cancel, InsideEveryStageAtResolution512) {
       if (order.empty() || order.back() != stage)
         if (std::find(order.begin(), order.end(), stage) == order.end()) order.push_back(stage);
     };
+    // Votes coarser than the run, so that the chosen frame's own stages report after "orient"
+    // (at or below vote_resolution the winning vote is the result and only "orient" reports).
     DecomposeOptions o;
     o.voxelize.resolution = 48;
+    o.vote_resolution = 24;
     decompose_mesh(quadruped().view(), o, p);
   }
   ASSERT_GE(order.size(), 3u) << "the pipeline should report progress for each of its stages";
@@ -187,8 +190,11 @@ TEST(Cancel, InsideEveryStageAtResolution512) {
     // The frame votes (stage "orient") run the same stages once per ordering of the shape's
     // axes; past "orient", one frame reaches every stage's own cancel points without paying
     // for six decompositions at 512 first (under ASan that alone outlasts the test's time).
+    // In "orient" the votes run at 256 (not the default coarse vote_resolution), two at once:
+    // the cancel must reach the vote on the other thread too.
     DecomposeOptions o = options_512();
     if (stage != "orient") o.frame_votes = 1;
+    if (stage == "orient") o.vote_resolution = 256;
     const CancelRun run = cancel_during(stage, std::chrono::milliseconds(20), 600.0, o);
     std::printf("[cancel] in stage %-14s reached %d: latency %.3f s CPU (%.3f s wall), cancelled %d, finished %d\n",
                 stage.c_str(), int(run.reached), run.latency_s, run.wall_s, int(run.cancelled), int(run.finished));
