@@ -111,7 +111,7 @@ def test_frame_votes_on_two_threads_report_from_the_calling_thread(native, biped
             orient.append(f)
 
     o = options(native, 48)
-    assert (o.vote_resolution, o.vote_threads) == (80, 2)
+    assert (o.vote_resolution, o.vote_threads) == (128, 2)
     two = native.decompose(v, t, o, progress=progress)
     assert threads == {threading.get_ident()}
     assert orient[0] == 0.0 and orient[-1] == 1.0 and orient == sorted(orient) and len(orient) > 3

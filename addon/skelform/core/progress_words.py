@@ -17,7 +17,7 @@ wrong weight makes the bar move unevenly, never backwards.
 DECOMPOSE_STAGES = (
     ("validate", "Checking the mesh", 1),
     # The decomposition in the six orderings of the shape's axes (frame_votes), two at once, at
-    # most at vote_resolution (80). Up to 80 the winner's result is kept and the stages below
+    # most at vote_resolution (128). Up to 128 the winner's result is kept and the stages below
     # do not run again; above it they run once at the full resolution and cost more than the
     # coarse votes. About the weight of the stages below, half the bar.
     ("orient", "Trying the shape's orientations", 80),

@@ -40,7 +40,9 @@ struct DecomposeOptions {
   // and the chosen ordering then runs at the requested resolution; the choice depends on the
   // shape alone, so a turned copy still picks the same one. When the votes ran at the requested
   // resolution the winner's result is kept (no extra run). 512: always vote at the resolution.
-  int vote_resolution = 80;
+  // 128: up to 128 (where the vote's gain was measured) nothing changes; above, the vote's
+  // ordering chosen on 128 did as well as on 256 at a fraction of the cost.
+  int vote_resolution = 128;
   // With frame_votes > 1: how many votes run at once (1..6; the calling thread is one of them).
   // The result does not depend on it; each vote running at once holds its own grids.
   int vote_threads = 2;
