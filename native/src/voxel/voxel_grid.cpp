@@ -30,8 +30,12 @@ const std::array<Voxel, 26>& neighbour_offsets_26() {
 
 bool is_surface_voxel(const VoxelGrid& grid, const Voxel& v) {
   if (!grid.at(v)) return false;
-  for (const Voxel& d : neighbour_offsets_26())
-    if (!grid.at(v[0] + d[0], v[1] + d[1], v[2] + d[2])) return true;
+  const auto& d = grid.geometry.dims;
+  // Away from the grid's outer layer every neighbour is in the grid: the linear-offset test.
+  if (v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < d[0] - 1 && v[1] < d[1] - 1 && v[2] < d[2] - 1)
+    return is_surface_cell(grid, grid.geometry.index(v), v);
+  for (const Voxel& o : neighbour_offsets_26())
+    if (!grid.at(v[0] + o[0], v[1] + o[1], v[2] + o[2])) return true;
   return false;
 }
 
