@@ -38,7 +38,9 @@ constexpr int kMaxFallbackTests = 96;
 // One line of the separable squared-EDT with feature propagation. f: squared distance so far
 // (kInf = no site), feat: the site index. Lower envelope of parabolas (Felzenszwalb &
 // Huttenlocher). Ties: the earlier parabola in the envelope wins, deterministic per line.
-void edt_line(const int32_t* f, const int32_t* feat, int n, int32_t* out_f, int32_t* out_feat, int* v, double* z) {
+// Only out_f/out_feat[lo..hi] are written (the cells a later pass or the caller reads).
+void edt_line(const int32_t* f, const int32_t* feat, int n, int lo, int hi, int32_t* out_f, int32_t* out_feat, int* v,
+              double* z) {
   int k = -1;
   for (int q = 0; q < n; ++q) {
     if (f[q] == kInf) continue;
@@ -65,14 +67,14 @@ void edt_line(const int32_t* f, const int32_t* feat, int n, int32_t* out_f, int3
     }
   }
   if (k < 0) {
-    for (int q = 0; q < n; ++q) {
+    for (int q = lo; q <= hi; ++q) {
       out_f[q] = kInf;
       out_feat[q] = -1;
     }
     return;
   }
-  int j = 0;
-  for (int q = 0; q < n; ++q) {
+  int j = 0;  // the envelope's parabola at q: the same found from q = lo as from q = 0
+  for (int q = lo; q <= hi; ++q) {
     while (z[j + 1] < q) ++j;
     const int p = v[j];
     const long long d = (long long)(q - p) * (q - p) + f[p];
@@ -81,9 +83,14 @@ void edt_line(const int32_t* f, const int32_t* feat, int n, int32_t* out_f, int3
   }
 }
 
-// Nearest SV of every grid cell (Euclidean, ignoring visibility). feat[cell] = SV index.
-void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std::vector<int32_t>& dist,
+// Nearest SV of every object cell (Euclidean, ignoring visibility). feat[cell] = SV index.
+// Only object cells are answered: the last pass (along z) runs only through the columns that
+// hold object voxels, between their lowest and highest one, and each earlier pass writes only
+// the cells the next one reads (Ant/85 at 256: 40% of the columns are occupied). Every line
+// that is computed is computed whole, as before, so the answers are the same.
+void feature_transform(const VoxelGrid& solid, const std::vector<Voxel>& svs, std::vector<int32_t>& dist,
                        std::vector<int32_t>& feat, const Progress& progress) {
+  const GridGeometry& g = solid.geometry;
   const std::size_t n = g.size();
   dist.assign(n, kInf);
   feat.assign(n, -1);
@@ -96,6 +103,31 @@ void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std
     feat[c] = s;
   }
   const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  // Per column (x, y): the z range of its object voxels (empty: lo > hi); per x: the y range of
+  // its occupied columns; over all: the x range of the occupied columns.
+  std::vector<int> col_lo(std::size_t(nx) * ny, nz), col_hi(std::size_t(nx) * ny, -1);
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y) {
+      const uint8_t* row = solid.cells.data() + g.index(0, y, z);
+      int* lo = col_lo.data() + std::size_t(y) * nx;
+      int* hi = col_hi.data() + std::size_t(y) * nx;
+      for (int x = 0; x < nx; ++x)
+        if (row[x]) {
+          lo[x] = std::min(lo[x], z);
+          hi[x] = z;
+        }
+    }
+  std::vector<int> y_lo(nx, ny), y_hi(nx, -1);
+  int x_lo = nx, x_hi = -1;
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x)
+      if (col_lo[std::size_t(y) * nx + x] <= col_hi[std::size_t(y) * nx + x]) {
+        y_lo[x] = std::min(y_lo[x], y);
+        y_hi[x] = y;
+        x_lo = std::min(x_lo, x);
+        x_hi = std::max(x_hi, x);
+      }
+  if (x_lo > x_hi) return;  // no object voxel
   // Pass along axis `axis`; lines enumerated by the two other coordinates.
   auto pass = [&](int axis) {
     const int len = g.dims[axis];
@@ -111,6 +143,11 @@ void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std
       std::vector<double> z(len + 2);
       for (int line = r.begin(); line != r.end(); ++line) {
         const int c1 = line % n1, c2 = line / n1;
+        // The cells of this line the next pass (or the caller) reads.
+        int lo = x_lo, hi = x_hi;  // axis 0: line (y, z)
+        if (axis == 1) lo = y_lo[c1], hi = y_hi[c1];  // line (x, z)
+        if (axis == 2) lo = col_lo[std::size_t(c2) * nx + c1], hi = col_hi[std::size_t(c2) * nx + c1];  // (x, y)
+        if (lo > hi) continue;
         const std::size_t base = c1 * stride[a1] + c2 * stride[a2];
         bool any = false;
         for (int q = 0; q < len; ++q) {
@@ -120,8 +157,8 @@ void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std
           any |= lf[q] != kInf;
         }
         if (!any) continue;
-        edt_line(lf.data(), lfeat.data(), len, of.data(), ofeat.data(), v.data(), z.data());
-        for (int q = 0; q < len; ++q) {
+        edt_line(lf.data(), lfeat.data(), len, lo, hi, of.data(), ofeat.data(), v.data(), z.data());
+        for (int q = lo; q <= hi; ++q) {
           const std::size_t c = base + q * stride[axis];
           dist[c] = of[q];
           feat[c] = ofeat[q];
@@ -129,7 +166,6 @@ void feature_transform(const GridGeometry& g, const std::vector<Voxel>& svs, std
       }
     });
   };
-  (void)nz;
   pass(0);
   pass(1);
   pass(2);
@@ -226,11 +262,12 @@ int nearest_visible_at(const VoxelGrid& solid, const std::vector<Voxel>& svs, co
 }
 
 // The feature transform of `sites` in `ft` unless it already holds it.
-void ensure_transform(const GridGeometry& g, const std::vector<Voxel>& sites, SvFeatureTransform& ft,
+void ensure_transform(const VoxelGrid& solid, const std::vector<Voxel>& sites, SvFeatureTransform& ft,
                       const Progress& progress) {
+  const GridGeometry& g = solid.geometry;
   if (ft.sites == sites && ft.sv.size() == g.size() && ft.dist2.size() == g.size()) return;
   ft.sites = sites;
-  feature_transform(g, sites, ft.dist2, ft.sv, progress);
+  feature_transform(solid, sites, ft.dist2, ft.sv, progress);
 }
 
 }  // namespace
@@ -256,7 +293,7 @@ NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vecto
   }
   // Every answered cell replaces the transform's entry by Eq. 4.2 in place (grid-sized
   // allocations dominate the cost at 256^3): the transform is used up.
-  ensure_transform(g, sv_positions, transform, progress);
+  ensure_transform(solid, sv_positions, transform, progress);
   out.dist2 = std::move(transform.dist2);
   out.sv = std::move(transform.sv);
   transform = SvFeatureTransform{};
@@ -319,7 +356,7 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
   } else if (!sv_positions.empty()) {
     // Surface voxels only: answered from the transform without changing it, so that a caller
     // asking again for the same SVs (stage 5 after the refinement's Radius(K)) reuses it.
-    ensure_transform(g, sv_positions, transform, progress);
+    ensure_transform(solid, sv_positions, transform, progress);
     progress.update("radii", 0.4);
     const long long max_d2 = max_search_d2(options);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ns, 1024), [&](const tbb::blocked_range<std::size_t>& r) {

@@ -31,11 +31,12 @@ struct SurfaceAssignment {
   std::vector<int32_t> voxel_sv;
 };
 
-// Eq. 4.2's search with visibility ignored: the nearest SV of every grid cell and its squared
-// distance (an exact Euclidean feature transform; ties between equally near SVs go to the one
-// of lowest z, then y, then x, then index), for the SVs `sites`. It is most of the cost of the
-// functions below; a caller asking twice for the same SVs (the refinement's Radius(K), then
-// stage 5) passes one transform to both, and it is computed once.
+// Eq. 4.2's search with visibility ignored: the nearest SV of every object voxel of one solid
+// and its squared distance (an exact Euclidean feature transform; ties between equally near SVs
+// go to the one of lowest z, then y, then x, then index), for the SVs `sites`; the entries of
+// background cells are unspecified. It is most of the cost of the functions below; a caller
+// asking twice for the same SVs in the same solid (the refinement's Radius(K), then stage 5)
+// passes one transform to both, and it is computed once.
 struct SvFeatureTransform {
   std::vector<Voxel> sites;
   std::vector<int32_t> sv;
