@@ -2,12 +2,18 @@
 // supports, and the merges that remove the others.
 #include "skelform/parts/cut_justification.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <map>
 #include <optional>
+#include <vector>
 
 #include "detail/voxel_moments.h"
 #include "skelform/core/errors.h"
@@ -193,8 +199,10 @@ class CutJustifier {
   // object voxels from per-row prefix counts (row_prefix_) instead of voxel by voxel.
   struct BallRow {
     int dy, dz, half;
+    std::ptrdiff_t offset;  // of the row's prefix counts from those of the centre's row
   };
   std::vector<BallRow> ball_rows_;
+  int ball_reach_ = 0;  // the largest |dx|, |dy| or |dz| of the ball
   std::size_t ball_size_ = 0;
   std::vector<uint16_t> row_prefix_;  // per grid row (y, z): nx + 1 running counts of object voxels
   double crease_threshold_ = 1.0;
@@ -207,6 +215,14 @@ double CutJustifier::concavity_at(const Voxel& v) const {
   const GridGeometry& g = in_.solid->geometry;
   const int nx = g.dims[0];
   int inside = 0;
+  const int e = ball_reach_;
+  if (v[0] >= e && v[1] >= e && v[2] >= e && v[0] + e < nx && v[1] + e < g.dims[1] && v[2] + e < g.dims[2]) {
+    // The whole ball in the grid: no clipping.
+    const uint16_t* centre =
+        row_prefix_.data() + (std::size_t(v[1]) + std::size_t(g.dims[1]) * v[2]) * std::size_t(nx + 1) + v[0];
+    for (const BallRow& r : ball_rows_) inside += int(centre[r.offset + r.half + 1]) - int(centre[r.offset - r.half]);
+    return double(inside) / double(ball_size_);
+  }
   for (const BallRow& r : ball_rows_) {
     const int y = v[1] + r.dy, z = v[2] + r.dz;
     if (y < 0 || z < 0 || y >= g.dims[1] || z >= g.dims[2]) continue;
@@ -234,7 +250,11 @@ void CutJustifier::measure() {
           hi = std::max(hi, x);
           ++ball_size_;
         }
-      if (lo <= hi) ball_rows_.push_back({y, z, hi});  // symmetric: lo == -hi
+      if (lo <= hi) {  // symmetric: lo == -hi
+        ball_rows_.push_back(
+            {y, z, hi, (std::ptrdiff_t(y) + std::ptrdiff_t(g.dims[1]) * z) * std::ptrdiff_t(g.dims[0] + 1)});
+        ball_reach_ = std::max({ball_reach_, hi, std::abs(y), std::abs(z)});
+      }
     }
   const int nx = g.dims[0];
   if (nx + 1 > 65535) throw InvalidInputError("plan_unjustified_cut_merges: grid rows longer than 65534 voxels");
@@ -243,51 +263,69 @@ void CutJustifier::measure() {
     uint16_t* p = row_prefix_.data() + row * std::size_t(nx + 1);
     for (int x = 0; x < nx; ++x, ++c) p[x + 1] = uint16_t(p[x] + (solid.cells[c] ? 1 : 0));
   }
-  // The surface test once per voxel: the median below and the cut rims both need it.
-  std::vector<char> on_surface(g.size(), 0);
-  std::vector<std::size_t> surface;
-  for (std::size_t c = 0; c < g.size(); ++c)
-    if (lab[c] >= 0 && is_surface_cell(solid, c, g.voxel(c))) {
-      on_surface[c] = 1;
-      surface.push_back(c);
-    }
+  // One sweep: every part's moments, the surface voxels (the median below samples them) and
+  // the voxels next to another part (the cuts), in linear order.
+  moments_.assign(np, detail::VoxelMoments{});
+  struct Contact {
+    Voxel v;
+    int part;
+    int others;  // how many of `other` are used
+    std::array<int, 6> other;
+    bool rim;  // a surface voxel
+    double concavity;
+  };
+  std::vector<Contact> contacts;
+  std::vector<Voxel> surface;
+  static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::size_t c = 0;
+  for (int z = 0; z < g.dims[2]; ++z)
+    for (int y = 0; y < g.dims[1]; ++y)
+      for (int x = 0; x < nx; ++x, ++c) {
+        const int a = lab[c];
+        if (a < 0) continue;
+        const Voxel v{x, y, z};
+        moments_[a].add(v);
+        const bool rim = is_surface_cell(solid, c, v);
+        if (rim) surface.push_back(v);
+        Contact k{v, a, 0, {}, rim, 0.0};
+        for (const Voxel& d : six) {
+          const int xx = x + d[0], yy = y + d[1], zz = z + d[2];
+          if (!g.contains(xx, yy, zz)) continue;
+          const int b = lab[g.index(xx, yy, zz)];
+          if (b < 0 || b == a || std::find(k.other.begin(), k.other.begin() + k.others, b) != k.other.begin() + k.others)
+            continue;
+          k.other[std::size_t(k.others++)] = b;
+        }
+        if (k.others > 0) contacts.push_back(k);
+      }
   // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
   // radius, where voxel centres sit): it is taken as the median over the model's surface
   // voxels (most of a surface is locally flat), sampled to at most 20000 voxels, and a crease
-  // is crease_concavity above it.
+  // is crease_concavity above it. The ball counts, the bulk of this measurement, are
+  // independent and written by index: in parallel, the same numbers as one by one.
   {
     const std::size_t stride = std::max<std::size_t>(1, surface.size() / 20000);
-    std::vector<double> fractions;
-    for (std::size_t i = 0; i < surface.size(); i += stride) fractions.push_back(concavity_at(g.voxel(surface[i])));
+    std::vector<double> fractions((surface.size() + stride - 1) / stride);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, fractions.size(), 256),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i)
+                          fractions[i] = concavity_at(surface[i * stride]);
+                      });
     crease_threshold_ = detail::median_of(fractions) + opt_.crease_concavity;
   }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, contacts.size(), 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        if (contacts[i].rim) contacts[i].concavity = concavity_at(contacts[i].v);
+                    });
   merged_into_.resize(np);
   for (int p = 0; p < np; ++p) merged_into_[p] = p;
-  moments_.assign(np, detail::VoxelMoments{});
-  static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (std::size_t c = 0; c < g.size(); ++c) {
-    const int a = lab[c];
-    if (a < 0) continue;
-    const Voxel v = g.voxel(c);
-    moments_[a].add(v);
-    int others[6];
-    int no = 0;
-    for (const Voxel& d : six) {
-      const int x = v[0] + d[0], y = v[1] + d[1], z = v[2] + d[2];
-      if (!g.contains(x, y, z)) continue;
-      const int b = lab[g.index(x, y, z)];
-      if (b < 0 || b == a || std::find(others, others + no, b) != others + no) continue;
-      others[no++] = b;
+  for (const Contact& k : contacts)
+    for (int i = 0; i < k.others; ++i) {
+      Cut& cut = cuts_[{std::min(k.part, k.other[std::size_t(i)]), std::max(k.part, k.other[std::size_t(i)])}];
+      cut.shape.add(k.v);
+      if (k.rim) cut.rim.push_back({k.v, k.concavity >= crease_threshold_});
     }
-    if (no == 0) continue;
-    const bool rim = on_surface[c] != 0;
-    const double conc = rim ? concavity_at(v) : 0.0;
-    for (int i = 0; i < no; ++i) {
-      Cut& cut = cuts_[{std::min(a, others[i]), std::max(a, others[i])}];
-      cut.shape.add(v);
-      if (rim) cut.rim.push_back({v, conc >= crease_threshold_});
-    }
-  }
   row_prefix_ = {};  // only the concavity measurements above read it
   svs_ = in_.part_svs;
   svs_.resize(np);

@@ -107,7 +107,7 @@ class Decomposer {
   int merge_target(int victim, PartMerges& merges, const std::vector<int64_t>& count) const;
   void merge_tiny_parts(PartMerges& merges, std::vector<int64_t>& count, std::vector<int64_t>& surface_count,
                         int64_t surface_total, int main_base) const;
-  void merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
+  void merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
   void merge_joint_stubs(PartMerges& merges, std::vector<int64_t>& count, int main_base) const;
   void split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges);
 

@@ -141,19 +141,20 @@ void Decomposer::merge_joint_stubs(PartMerges& merges, std::vector<int64_t>& cou
 }
 
 // Cuts the shape does not justify (parts/cut_justification.h) are removed by merging their two
-// sides, after the tiny parts are gone (their cuts are noise, not evidence).
-void Decomposer::merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell, PartMerges& merges,
-                                        int main_base) const {
+// sides, after the tiny parts are gone (their cuts are noise, not evidence). The cells are
+// relabelled to their part's current root in place (no grid-sized copy): every later step
+// reads them through merges.find(), which gives a root the same answer as any part merged
+// into it.
+void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const {
   if (!opt_.merge_unjustified_cuts) return;
   const int np = int(parts_.size());
   std::vector<int> root(np);
   for (int p = 0; p < np; ++p) root[p] = merges.find(p);
-  std::vector<int32_t> labels(part_of_cell.size(), -1);
-  for (std::size_t c = 0; c < labels.size(); ++c)
-    if (part_of_cell[c] >= 0) labels[c] = root[part_of_cell[c]];
+  for (int32_t& l : part_of_cell)
+    if (l >= 0) l = root[l];
   CutJustificationInput in;
   in.solid = &solid_;
-  in.part_of_cell = &labels;
+  in.part_of_cell = &part_of_cell;
   in.num_parts = np;
   in.part_svs.assign(np, {});
   for (int s = 0; s < n_; ++s)
