@@ -18,11 +18,16 @@
 // (black mask, white mask, x mask) triples on the 27-bit neighbourhood mask.
 #include "skelform/voxel/thinning.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace skelform {
 namespace {
@@ -251,6 +256,7 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
 
   const auto& dirs = directions();
   std::vector<int64_t> marked;
+  std::vector<uint8_t> hit;  // per border voxel: matched a template of this subiteration
   std::size_t deleted_total = 0;
   for (int pass = 0; pass < options.max_passes; ++pass) {
     std::size_t deleted_pass = 0;
@@ -258,22 +264,31 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
       const Direction& dir = dirs[d];
       const Template* tb = dir.templates.data();
       const std::size_t nt = dir.templates.size();
+      // Every border voxel is tested against the same image (nothing changes until all are
+      // marked): the tests run in parallel, each writing its own flag, and the marked voxels
+      // are collected in border order, as one by one.
+      hit.assign(border.size(), 0);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, border.size(), 8192),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          progress.check_cancel();
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                            const uint8_t* c = cell.data() + border[i];
+                            // Quick reject: no required-white face neighbour of this direction is background.
+                            if (!(face_free(c) & dir.face_white)) continue;
+                            const uint32_t mask = neighbourhood_mask(c);
+                            for (std::size_t t = 0; t < nt; ++t) {
+                              const Template& tp = tb[t];
+                              if ((mask & tp.black) == tp.black && (mask & tp.white) == 0 &&
+                                  (tp.x == 0 || (mask & tp.x) != 0)) {
+                                hit[i] = 1;
+                                break;
+                              }
+                            }
+                          }
+                        });
       marked.clear();
-      std::size_t n = 0;
-      for (int64_t idx : border) {
-        if ((++n & 0xffff) == 0) progress.check_cancel();
-        const uint8_t* c = cell.data() + idx;
-        // Quick reject: no required-white face neighbour of this direction is background.
-        if (!(face_free(c) & dir.face_white)) continue;
-        const uint32_t mask = neighbourhood_mask(c);
-        for (std::size_t t = 0; t < nt; ++t) {
-          const Template& tp = tb[t];
-          if ((mask & tp.black) == tp.black && (mask & tp.white) == 0 && (tp.x == 0 || (mask & tp.x) != 0)) {
-            marked.push_back(idx);
-            break;
-          }
-        }
-      }
+      for (std::size_t i = 0; i < border.size(); ++i)
+        if (hit[i]) marked.push_back(border[i]);
       if (marked.empty()) continue;
       // Delete together; object 6-neighbours of deleted voxels become border voxels.
       for (int64_t idx : marked) cell[idx] = 0;
