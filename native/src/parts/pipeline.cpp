@@ -2,6 +2,9 @@
 // refined skeleton -> radii -> parts -> a label per input triangle.
 #include "skelform/parts/pipeline.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -77,27 +80,30 @@ class VoxelLabelLookup {
     const GridGeometry& g = solid_.geometry;
     const auto& offs = neighbour_offsets_26();
     const std::array<std::ptrdiff_t, 26> lin = linear_offsets();
-    for (std::size_t c = 0; c < g.size(); ++c) {
-      if (field_[c] < 0) continue;
-      const Voxel v = g.voxel(c);
-      bool open = false;
-      if (interior(v)) {
-        for (std::ptrdiff_t o : lin)
-          if (field_[std::size_t(std::ptrdiff_t(c) + o)] < 0) {
-            open = true;
-            break;
+    std::size_t c = 0;
+    for (int z = 0; z < g.dims[2]; ++z)
+      for (int y = 0; y < g.dims[1]; ++y)
+        for (int x = 0; x < g.dims[0]; ++x, ++c) {
+          if (field_[c] < 0) continue;
+          const Voxel v{x, y, z};
+          bool open = false;
+          if (interior(v)) {
+            for (std::ptrdiff_t o : lin)
+              if (field_[std::size_t(std::ptrdiff_t(c) + o)] < 0) {
+                open = true;
+                break;
+              }
+          } else {
+            for (const Voxel& o : offs) {
+              const int nx = x + o[0], ny = y + o[1], nz = z + o[2];
+              if (g.contains(nx, ny, nz) && field_[g.index(nx, ny, nz)] < 0) {
+                open = true;
+                break;
+              }
+            }
           }
-      } else {
-        for (const Voxel& o : offs) {
-          const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
-          if (g.contains(x, y, z) && field_[g.index(x, y, z)] < 0) {
-            open = true;
-            break;
-          }
+          if (open) frontier_.push_back(c);
         }
-      }
-      if (open) frontier_.push_back(c);
-    }
     grow(kShell);
   }
   ~VoxelLabelLookup() {
@@ -106,13 +112,18 @@ class VoxelLabelLookup {
   VoxelLabelLookup(const VoxelLabelLookup&) = delete;
   VoxelLabelLookup& operator=(const VoxelLabelLookup&) = delete;
 
-  int at(Voxel v) {
+  // The label at v, or kGrowFirst when the field must first be grown over the whole grid
+  // (grow_all()): a read, safe from several threads at once.
+  static constexpr int kGrowFirst = -2;
+  int peek(Voxel v) const {
     const auto& d = solid_.geometry.dims;
     for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
     const std::size_t c = solid_.geometry.index(v);
-    if (field_[c] < 0 && !frontier_.empty()) grow(-1);
+    if (field_[c] < 0 && !frontier_.empty()) return kGrowFirst;
     return field_[c];
   }
+  // The growth from where the shell stopped: the same field whichever sample first needs it.
+  void grow_all() { grow(-1); }
 
  private:
   static constexpr int kShell = 3;
@@ -216,8 +227,9 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
   if (!any || mesh.num_triangles == 0) return out;
   VoxelLabelLookup lookup(solid, voxel_labels);
   const double inv = 1.0 / g.voxel_size;
-  std::vector<std::pair<int, double>> votes;
-  for (std::size_t t = 0; t < mesh.num_triangles; ++t) {
+  // The label of triangle t by its samples' vote; false when a sample needs the field grown
+  // over the whole grid first (a mesh part the voxelization dropped).
+  auto label_of = [&](std::size_t t, std::vector<std::pair<int, double>>& votes, int32_t& label) {
     const int32_t* tri = mesh.triangles + 3 * t;
     const double* a = mesh.vertices + 3 * tri[0];
     const double* b = mesh.vertices + 3 * tri[1];
@@ -240,15 +252,34 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
         const double p = w * a[k] + u * b[k] + v * c[k];
         vox[k] = int(std::floor((p - g.origin[k]) * inv + 0.5));
       }
-      const int l = lookup.at(vox);
+      const int l = lookup.peek(vox);
       if (l >= 0) add_vote(votes, l, 1.0);
+      return l != VoxelLabelLookup::kGrowFirst;
     };
     for (int i = 0; i < n; ++i)
       for (int j = 0; i + j < n; ++j) {
-        sample((i + 1.0 / 3.0) / n, (j + 1.0 / 3.0) / n);
-        if (i + j <= n - 2) sample((i + 2.0 / 3.0) / n, (j + 2.0 / 3.0) / n);
+        if (!sample((i + 1.0 / 3.0) / n, (j + 1.0 / 3.0) / n)) return false;
+        if (i + j <= n - 2 && !sample((i + 2.0 / 3.0) / n, (j + 2.0 / 3.0) / n)) return false;
       }
-    out[t] = majority(votes);
+    label = majority(votes);
+    return true;
+  };
+  // Triangles are independent once the field is grown: they vote in parallel, each writing its
+  // own label; the few that need the whole-grid growth vote after it (the growth gives every
+  // cell the same label whenever it runs, so the answers are those of one-by-one voting).
+  std::vector<char> later(mesh.num_triangles, 0);
+  auto vote_all = [&](bool only_later) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.num_triangles, 512),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        std::vector<std::pair<int, double>> votes;
+                        for (std::size_t t = r.begin(); t != r.end(); ++t)
+                          if (!only_later || later[t]) later[t] = !label_of(t, votes, out[t]);
+                      });
+  };
+  vote_all(false);
+  if (std::find(later.begin(), later.end(), 1) != later.end()) {
+    lookup.grow_all();
+    vote_all(true);
   }
   return out;
 }
