@@ -51,6 +51,16 @@ struct VoxelGrid {
   std::vector<Voxel> object_voxels() const;
 };
 
+// f(c, v) for every cell of the grid in linear order: its index c and its voxel v, counted
+// along instead of divided out of c (the sweeps over a 256^3 grid pay for a division per cell).
+template <typename F>
+void for_each_cell(const GridGeometry& g, F&& f) {
+  std::size_t c = 0;
+  for (int z = 0; z < g.dims[2]; ++z)
+    for (int y = 0; y < g.dims[1]; ++y)
+      for (int x = 0; x < g.dims[0]; ++x, ++c) f(c, Voxel{x, y, z});
+}
+
 // The 26 neighbour offsets in a fixed order (z-major, then y, then x), excluding (0,0,0).
 const std::array<Voxel, 26>& neighbour_offsets_26();
 

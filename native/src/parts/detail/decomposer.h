@@ -146,6 +146,7 @@ class Decomposer {
   std::vector<char> is_base_end_;              // per SV: an end of the base skeleton
   std::vector<std::array<double, 3>> base_end_dir_;
   mutable std::vector<int> joint_stubs_;  // parts merge_joint_stubs merged into their limb's next piece
+  mutable std::vector<detail::VoxelMoments> sv_moments_;  // sv_voxel_moments(), once computed
 };
 
 }  // namespace detail

@@ -89,9 +89,8 @@ void Decomposer::assign_voxels_to_svs() {
   // others would hand nothing on (missing voxels only become fewer), so the fill is the same as
   // from every labelled voxel, without queueing the whole solid.
   std::deque<std::size_t> q;
-  for (std::size_t c = 0; c < voxel_sv_.size(); ++c) {
-    if (!solid_.cells[c] || voxel_sv_[c] < 0) continue;
-    const Voxel v = g.voxel(c);
+  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+    if (!solid_.cells[c] || voxel_sv_[c] < 0) return;
     for (const Voxel& d : offs) {
       const int x = v[0] + d[0], y = v[1] + d[1], z = v[2] + d[2];
       if (!g.contains(x, y, z)) continue;
@@ -101,7 +100,7 @@ void Decomposer::assign_voxels_to_svs() {
         break;
       }
     }
-  }
+  });
   while (!q.empty()) {
     const std::size_t c = q.front();
     q.pop_front();
@@ -166,20 +165,19 @@ void Decomposer::measure_groups(int64_t total) {
     if (groups_of_sv_[s].size() == 1) single_group[s] = groups_of_sv_[s][0];
   double cx = 0, cy = 0, cz = 0;
   std::vector<std::array<double, 3>> acc(ng, {0, 0, 0});
-  for (std::size_t c = 0; c < g.size(); ++c) {
-    if (!solid_.cells[c]) continue;
-    const Voxel v = g.voxel(c);
+  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+    if (!solid_.cells[c]) return;
     cx += v[0];
     cy += v[1];
     cz += v[2];
     const int s = (*voxel_sv_ptr_)[c];
     const int gr = s >= 0 ? single_group[s] : -1;
-    if (gr < 0) continue;
+    if (gr < 0) return;
     ++group_size_[gr];
     acc[gr][0] += v[0];
     acc[gr][1] += v[1];
     acc[gr][2] += v[2];
-  }
+  });
   model_centre_ = {cx / double(total), cy / double(total), cz / double(total)};
   for (int gr = 0; gr < ng; ++gr) {
     if (group_size_[gr] > 0) {

@@ -187,8 +187,9 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
   std::vector<int> root(np);
   for (int p = 0; p < np; ++p) root[p] = merges.find(p);
   std::vector<detail::VoxelMoments> moments(np);
-  for (std::size_t c = 0; c < g.size(); ++c)
-    if (part_of_cell[c] >= 0) moments[root[part_of_cell[c]]].add(g.voxel(c));
+  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+    if (part_of_cell[c] >= 0) moments[root[part_of_cell[c]]].add(v);
+  });
   std::vector<char> plate(np, 0);
   bool any_plate = false;
   for (int r = 0; r < np; ++r) {
@@ -198,8 +199,9 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
   }
   if (!any_plate) return;
   std::vector<std::vector<Voxel>> voxels(np);
-  for (std::size_t c = 0; c < g.size(); ++c)
-    if (part_of_cell[c] >= 0 && plate[root[part_of_cell[c]]]) voxels[root[part_of_cell[c]]].push_back(g.voxel(c));
+  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+    if (part_of_cell[c] >= 0 && plate[root[part_of_cell[c]]]) voxels[root[part_of_cell[c]]].push_back(v);
+  });
   for (int r = 0; r < np; ++r) {
     if (voxels[r].empty()) continue;
     const PlateWaist waist = find_plate_waist(voxels[r], opt_.plate_waist);
@@ -212,11 +214,9 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
     parts_.push_back(Part{});
     parts_[q].parent = r;
     merges.add_part();
-    for (std::size_t c = 0; c < g.size(); ++c) {
-      if (part_of_cell[c] < 0 || merges.find(part_of_cell[c]) != r) continue;
-      const Voxel v = g.voxel(c);
-      if (far_side(v[0], v[1], v[2])) part_of_cell[c] = q;
-    }
+    for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+      if (part_of_cell[c] >= 0 && merges.find(part_of_cell[c]) == r && far_side(v[0], v[1], v[2])) part_of_cell[c] = q;
+    });
     for (int s = 0; s < n_; ++s) {
       if (owner_[s] < 0 || invalid_[s] || merges.find(owner_[s]) != r) continue;
       const auto& p = sk_.positions[s];

@@ -100,13 +100,15 @@ void Decomposer::split_radius_steps() {
 
 // Voxel moments per SV, of the voxels that see it.
 std::vector<detail::VoxelMoments> Decomposer::sv_voxel_moments() const {
-  std::vector<detail::VoxelMoments> sv_moments(n_);
-  const GridGeometry& g = solid_.geometry;
-  for (std::size_t c = 0; c < g.size(); ++c) {
-    const int s = solid_.cells[c] ? (*voxel_sv_ptr_)[c] : -1;
-    if (s >= 0) sv_moments[s].add(g.voxel(c));
+  // The voxel -> SV field does not change after Step 1: one sweep serves every caller.
+  if (sv_moments_.size() != std::size_t(n_)) {
+    sv_moments_.assign(n_, {});
+    for_each_cell(solid_.geometry, [&](std::size_t c, const Voxel& v) {
+      const int s = solid_.cells[c] ? (*voxel_sv_ptr_)[c] : -1;
+      if (s >= 0) sv_moments_[s].add(v);
+    });
   }
-  return sv_moments;
+  return sv_moments_;
 }
 
 // One cut of an open polyline at its strongest radius step; returns the new part or -1.
