@@ -300,24 +300,27 @@ NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vecto
   progress.update("radii", 0.4);
 
   const long long max_d2 = max_search_d2(options);
-  const std::size_t n = g.size();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+  // By z slices, each cell's voxel counted along (no index division per cell).
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.dims[2]), [&](const tbb::blocked_range<int>& r) {
     progress.check_cancel();
-    for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      const int s = out.sv[c];
-      const long long d2c = out.dist2[c];
-      out.sv[c] = -1;
-      out.dist2[c] = -1;
-      if (!solid.cells[c] || s < 0) continue;
-      const Voxel v = g.voxel(c);
-      if (!all_object_voxels && !is_surface_cell(solid, c, v)) continue;
-      long long d2 = 0;
-      const int f = nearest_visible_at(solid, sv_positions, v, s, d2c, max_d2, &d2);
-      if (f >= 0) {
-        out.sv[c] = f;
-        out.dist2[c] = int32_t(d2);
-      }
-    }
+    std::size_t c = g.index(0, 0, r.begin());
+    for (int z = r.begin(); z != r.end(); ++z)
+      for (int y = 0; y < g.dims[1]; ++y)
+        for (int x = 0; x < g.dims[0]; ++x, ++c) {
+          const int s = out.sv[c];
+          const long long d2c = out.dist2[c];
+          out.sv[c] = -1;
+          out.dist2[c] = -1;
+          if (!solid.cells[c] || s < 0) continue;
+          const Voxel v{x, y, z};
+          if (!all_object_voxels && !is_surface_cell(solid, c, v)) continue;
+          long long d2 = 0;
+          const int f = nearest_visible_at(solid, sv_positions, v, s, d2c, max_d2, &d2);
+          if (f >= 0) {
+            out.sv[c] = f;
+            out.dist2[c] = int32_t(d2);
+          }
+        }
   });
   progress.update("radii", 0.9);
   return out;
@@ -337,11 +340,9 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
   if (solid.cells.size() != g.size())
     throw InvalidInputError("voxel grid cells do not match its dimensions");
   SurfaceAssignment out;
-  for (std::size_t c = 0; c < solid.cells.size(); ++c) {
-    if (!solid.cells[c]) continue;
-    const Voxel v = g.voxel(c);
+  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
     if (is_surface_cell(solid, c, v)) out.surface_voxels.push_back(v);
-  }
+  });
   const std::size_t ns = out.surface_voxels.size();
   out.nearest_sv.assign(ns, -1);
   std::vector<long long> d2(ns, 0);
