@@ -82,6 +82,7 @@ Template transform(const Template& t, const int perm[3], const int mirror[3]) {
 struct Direction {
   std::vector<Template> templates;  // the 22 templates of this subiteration
   uint32_t face_white = 0;          // union over templates of required-white 6-neighbours (quick reject)
+  uint32_t all_white = 0;           // required white by every template (the octant's corner): quick reject
 };
 
 const std::array<Direction, 8>& directions() {
@@ -109,10 +110,12 @@ const std::array<Direction, 8>& directions() {
     const uint32_t faces = (1u << kBit(1, 1, 0)) | (1u << kBit(1, 0, 1)) | (1u << kBit(0, 1, 1)) |
                            (1u << kBit(1, 1, 2)) | (1u << kBit(1, 2, 1)) | (1u << kBit(2, 1, 1));
     for (int d = 0; d < 8; ++d) {
+      out[d].all_white = ~0u;
       for (const Template& t : set22) {
         Template m = transform(t, keep, kMirrors[d]);
         out[d].templates.push_back(m);
         out[d].face_white |= m.white & faces;
+        out[d].all_white &= m.white;
       }
     }
     return out;
@@ -275,6 +278,11 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
                             const uint8_t* c = cell.data() + border[i];
                             // Quick reject: no required-white face neighbour of this direction is background.
                             if (!(face_free(c) & dir.face_white)) continue;
+                            // ... or one that every template needs white is an object voxel.
+                            bool blocked = false;
+                            for (uint32_t w = dir.all_white; w && !blocked; w &= w - 1)
+                              blocked = (c[offset[__builtin_ctz(w)]] & kObject) != 0;
+                            if (blocked) continue;
                             const uint32_t mask = neighbourhood_mask(c);
                             for (std::size_t t = 0; t < nt; ++t) {
                               const Template& tp = tb[t];
