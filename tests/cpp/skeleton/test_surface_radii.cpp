@@ -230,5 +230,39 @@ TEST(AssignSurfaceVoxels, TransformTiesGoToLowestZThenYThenX) {
   }
 }
 
+TEST(AssignSurfaceVoxels, TransformOfAnObjectInPartOfTheGrid) {
+  // The transform answers object voxels only and skips the grid's empty columns: a box that
+  // leaves most columns (x, y) empty, with SVs in it (a box sees all of itself), still gets
+  // every object voxel's nearest SV by the tie rule (lowest z, then y, then x, then index).
+  VoxelGrid g = grid(14, 11, 13);
+  box(g, {3, 2, 1}, {7, 5, 11});
+  const std::vector<Voxel> svs = {{5, 3, 2}, {4, 4, 10}, {7, 2, 6}, {3, 5, 6}, {5, 3, 2}, {6, 4, 8}};
+  SurfaceRadiiOptions all;
+  all.assign_all_object_voxels = true;
+  const SurfaceAssignment a = assign_surface_voxels(g, svs, all);
+  int answered = 0;
+  for (std::size_t c = 0; c < g.cells.size(); ++c) {
+    if (!g.cells[c]) {
+      ASSERT_EQ(a.voxel_sv[c], -1);
+      continue;
+    }
+    const Voxel v = g.geometry.voxel(c);
+    int best = -1;
+    long long bd = 0;
+    for (int s = 0; s < int(svs.size()); ++s) {
+      const long long dx = v[0] - svs[s][0], dy = v[1] - svs[s][1], dz = v[2] - svs[s][2];
+      const long long d = dx * dx + dy * dy + dz * dz;
+      auto key = [&](int i) { return std::array<int, 3>{svs[i][2], svs[i][1], svs[i][0]}; };
+      if (best < 0 || d < bd || (d == bd && key(s) < key(best))) {
+        best = s;
+        bd = d;
+      }
+    }
+    ASSERT_EQ(a.voxel_sv[c], best) << v[0] << " " << v[1] << " " << v[2];
+    ++answered;
+  }
+  EXPECT_EQ(answered, 5 * 4 * 11);
+}
+
 }  // namespace
 }  // namespace skelform
