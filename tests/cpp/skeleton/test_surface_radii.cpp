@@ -203,6 +203,23 @@ TEST(AssignSurfaceVoxels, SharedTransformGivesTheSameAnswers) {
   expect_same(assign_surface_voxels(g, fewer, all, {}, stale), assign_surface_voxels(g, fewer, all));
 }
 
+// The SV nearest to v by brute force, ties by the transform's documented rule: the lowest z,
+// then y, then x, then index.
+int nearest_by_tie_rule(const std::vector<Voxel>& svs, const Voxel& v) {
+  int best = -1;
+  long long bd = 0;
+  for (int s = 0; s < int(svs.size()); ++s) {
+    const long long dx = v[0] - svs[s][0], dy = v[1] - svs[s][1], dz = v[2] - svs[s][2];
+    const long long d = dx * dx + dy * dy + dz * dz;
+    auto key = [&](int i) { return std::array<int, 3>{svs[i][2], svs[i][1], svs[i][0]}; };
+    if (best < 0 || d < bd || (d == bd && key(s) < key(best))) {
+      best = s;
+      bd = d;
+    }
+  }
+  return best;
+}
+
 TEST(AssignSurfaceVoxels, TransformTiesGoToLowestZThenYThenX) {
   // The documented tie rule of SvFeatureTransform, checked through a grid whose every cell is
   // an object voxel (every nearest SV visible): among equally near SVs the lowest z, then y,
@@ -215,18 +232,7 @@ TEST(AssignSurfaceVoxels, TransformTiesGoToLowestZThenYThenX) {
   const SurfaceAssignment a = assign_surface_voxels(g, svs, all);
   for (std::size_t c = 0; c < g.cells.size(); ++c) {
     const Voxel v = g.geometry.voxel(c);
-    int best = -1;
-    long long bd = 0;
-    for (int s = 0; s < int(svs.size()); ++s) {
-      const long long dx = v[0] - svs[s][0], dy = v[1] - svs[s][1], dz = v[2] - svs[s][2];
-      const long long d = dx * dx + dy * dy + dz * dz;
-      auto key = [&](int i) { return std::array<int, 3>{svs[i][2], svs[i][1], svs[i][0]}; };
-      if (best < 0 || d < bd || (d == bd && key(s) < key(best))) {
-        best = s;
-        bd = d;
-      }
-    }
-    ASSERT_EQ(a.voxel_sv[c], best) << v[0] << " " << v[1] << " " << v[2];
+    ASSERT_EQ(a.voxel_sv[c], nearest_by_tie_rule(svs, v)) << v[0] << " " << v[1] << " " << v[2];
   }
 }
 
@@ -247,18 +253,7 @@ TEST(AssignSurfaceVoxels, TransformOfAnObjectInPartOfTheGrid) {
       continue;
     }
     const Voxel v = g.geometry.voxel(c);
-    int best = -1;
-    long long bd = 0;
-    for (int s = 0; s < int(svs.size()); ++s) {
-      const long long dx = v[0] - svs[s][0], dy = v[1] - svs[s][1], dz = v[2] - svs[s][2];
-      const long long d = dx * dx + dy * dy + dz * dz;
-      auto key = [&](int i) { return std::array<int, 3>{svs[i][2], svs[i][1], svs[i][0]}; };
-      if (best < 0 || d < bd || (d == bd && key(s) < key(best))) {
-        best = s;
-        bd = d;
-      }
-    }
-    ASSERT_EQ(a.voxel_sv[c], best) << v[0] << " " << v[1] << " " << v[2];
+    ASSERT_EQ(a.voxel_sv[c], nearest_by_tie_rule(svs, v)) << v[0] << " " << v[1] << " " << v[2];
     ++answered;
   }
   EXPECT_EQ(answered, 5 * 4 * 11);
