@@ -107,7 +107,7 @@ class Decomposer {
   int merge_target(int victim, PartMerges& merges, const std::vector<int64_t>& count) const;
   void merge_tiny_parts(PartMerges& merges, std::vector<int64_t>& count, std::vector<int64_t>& surface_count,
                         int64_t surface_total, int main_base) const;
-  void merge_unjustified_cuts(const std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
+  void merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
   void merge_joint_stubs(PartMerges& merges, std::vector<int64_t>& count, int main_base) const;
   void split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges);
 
@@ -146,6 +146,7 @@ class Decomposer {
   std::vector<char> is_base_end_;              // per SV: an end of the base skeleton
   std::vector<std::array<double, 3>> base_end_dir_;
   mutable std::vector<int> joint_stubs_;  // parts merge_joint_stubs merged into their limb's next piece
+  mutable std::vector<detail::VoxelMoments> sv_moments_;  // sv_voxel_moments(), once computed
 };
 
 }  // namespace detail
