@@ -40,6 +40,10 @@ struct ThumbnailFitOptions {
   // wider than the source's cross-section there is moved in along its d-cylinder and then
   // shrunk until it lies inside (docs/thumbnails.md, "Proxies inside their source").
   bool pull_flat_ends = true;
+  // Least-squares rings only: at the end where a part meets its parent, the slices inside the
+  // parent continue the part's first slice outside it, and the end ring is moved (and shrunk)
+  // into the parent's d-cylinders (docs/thumbnails.md, "Proxies inside their source").
+  bool joint_ends = true;
 };
 
 // The distortion terms of one slice against the d-cylinder that covers it (Eq. 3.1-3.5).

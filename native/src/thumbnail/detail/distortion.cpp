@@ -33,13 +33,17 @@ SliceDistortion slice_distortion(const PartState& st, int j, double cy, double c
   const SliceGeom& S = st.slices[std::size_t(j)];
   // psi1 from the sector profile.
   const std::vector<double>& prof = st.shape->slices[std::size_t(j)].profile;
+  // A slice continued into the parent (continue_joint_ends_into_parents) is its new ellipse.
+  const bool continued = std::size_t(j) < st.continued.size() && st.continued[std::size_t(j)];
   double psi1 = 0;
   if (!prof.empty()) {
     const int K = int(prof.size());
     const std::vector<std::array<double, 2>>& dirs = sector_directions(K);
     for (int k = 0; k < K; ++k) {
-      const double py = S.cy + prof[std::size_t(k)] * dirs[std::size_t(k)][0];
-      const double pz = S.cz + prof[std::size_t(k)] * dirs[std::size_t(k)][1];
+      const double dk0 = dirs[std::size_t(k)][0], dk1 = dirs[std::size_t(k)][1];
+      const double rk = continued ? ellipse_radius(S.a, S.b, dk0, dk1, 1.0) : prof[std::size_t(k)];
+      const double py = S.cy + rk * dk0;
+      const double pz = S.cz + rk * dk1;
       const double dy = py - cy, dz = pz - cz;
       const double rho = std::sqrt(dy * dy + dz * dz);
       psi1 += std::abs(rho - ellipse_radius(ca, cb, dy, dz, rho));

@@ -64,6 +64,10 @@ struct PartState {
   std::array<std::array<double, 3>, 2> box{};
   // Per end (0 = x_min, 1 = x_max): a capped free end (find_rounded_free_ends).
   std::array<RoundedEnd, 2> ends{};
+  // Per slice: inside the parent at the joint end, its ellipse replaced by the part's first
+  // slice outside (continue_joint_ends_into_parents); psi1 then measures that ellipse, not the
+  // slice's sector profile. Empty = none.
+  std::vector<bool> continued;
 };
 
 // The dome's cross-section at x as a fraction of its ring's: sqrt(1 - ((x - x_ring) / depth)^2)

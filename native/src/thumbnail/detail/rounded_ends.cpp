@@ -157,6 +157,61 @@ const PartState* parent_state(const PartState& st, const std::vector<PartState*>
   return nullptr;
 }
 
+// Joint ends continued into the parent (docs/thumbnails.md, "Proxies inside their source"). A
+// part's slices at the end that meets its parent (end_at_parent) can hold some of the parent's
+// surface: the sample table's front legs took a piece of the top's corner, so their end
+// d-cylinders flared into it and the flared rings stood out of the top's rounded edge, at any
+// place along the leg. The run of slices at that end whose centres lie inside the parent's
+// slices (widened by a voxel) are covered by the parent: each takes the ellipse of the first
+// slice outside it (the part continues as itself into the parent, as drop_partial_end_slices
+// continues a partial end), at most half the part's slices. The fit then spends no d-cylinder on
+// the flare, and keep_joint_ends_inside_parents tucks the continued end ring in.
+constexpr double kPlateFlatness = 1.0 / 3.0;  // a parent whose median slice is flatter is a plate
+
+void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, double voxel_size) {
+  const double margin = std::max(voxel_size, 0.0);
+  for (PartState* st : parts) {
+    const std::size_t n = st->slices.size();
+    const PartState* par = parent_state(*st, parts);
+    if (n < 4 || par == nullptr) continue;
+    const int end = end_at_parent(*st, parts);
+    if (end < 0) continue;
+    const PartFrame& f = st->shape->frame;
+    // A plate's (a table top's) slice ellipses do not reach its corners, where such legs join:
+    // there the plate's box in its own frame (every slice's cy +- a, cz +- b) is its body.
+    std::vector<double> flatness;
+    std::array<double, 4> box{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (const SliceGeom& g : par->slices) {
+      if (std::max(g.a, g.b) > 0.0) flatness.push_back(std::min(g.a, g.b) / std::max(g.a, g.b));
+      box = {std::min(box[0], g.cy - g.a), std::max(box[1], g.cy + g.a), std::min(box[2], g.cz - g.b),
+             std::max(box[3], g.cz + g.b)};
+    }
+    std::nth_element(flatness.begin(), flatness.begin() + std::ptrdiff_t(flatness.size() / 2), flatness.end());
+    const bool plate = !flatness.empty() && flatness[flatness.size() / 2] < kPlateFlatness;
+    auto in_parent = [&](const std::array<double, 3>& w) {
+      if (end_point_joined(w, *par, margin)) return true;
+      if (!plate) return false;
+      const std::array<double, 3> q = to_part_frame(w, par->shape->frame);
+      return q[0] >= par->ring_x.front() - margin && q[0] <= par->ring_x.back() + margin && q[1] >= box[0] - margin &&
+             q[1] <= box[1] + margin && q[2] >= box[2] - margin && q[2] <= box[3] + margin;
+    };
+    std::size_t inside = 0;  // slices from the joint end whose centre is in the parent
+    for (; inside < n / 2; ++inside) {
+      const SliceGeom& g = st->slices[end == 0 ? inside : n - 1 - inside];
+      if (!in_parent(f.to_world(g.x, g.cy, g.cz))) break;
+    }
+    if (inside == 0 || inside >= n / 2) continue;
+    const SliceGeom out = st->slices[end == 0 ? inside : n - 1 - inside];
+    st->continued.assign(n, false);
+    for (std::size_t k = 0; k < inside; ++k) {
+      SliceGeom& g = st->slices[end == 0 ? k : n - 1 - k];
+      g = {g.x, out.cy, out.cz, out.a, out.b};
+      st->continued[end == 0 ? k : n - 1 - k] = true;
+    }
+  }
+}
+
 // World point p inside the fitted d-cylinders of `other` (its rings, linear between them, the
 // surface the proxy draws without caps), each ellipse widened by `margin`.
 bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, double margin) {

@@ -8,6 +8,9 @@
 namespace skelform {
 namespace detail {
 
+// Slices inside the parent at a part's joint end continue the part's first slice outside it.
+void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, double voxel_size);
+
 // Caps on the free ends whose slices round off; sets every part's starting rings (Fig. 3.6a).
 void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_size);
 
