@@ -191,7 +191,7 @@ void bind_thumbnail(py::module_& m) {
   SKELFORM_BIND_OPTIONS(m, MeasureOptions, measure_options, slice_spacing, sample_density, min_samples_per_part,
                         max_samples, profile_sectors, seed);
   SKELFORM_BIND_OPTIONS(m, ThumbnailFitOptions, thumbnail_fit_options, budget, weights, tolerance, ring_radii,
-                        merge_into_parents, pull_flat_ends, joint_ends);
+                        merge_into_parents, pull_flat_ends, continue_joint_ends);
 
   py::class_<ShapeDescriptor> shape_class(m, "ShapeDescriptor", doc::thumbnail::kShapeDescriptor);
   shape_class.def_readonly("voxel_size", &ShapeDescriptor::voxel_size)
@@ -294,14 +294,14 @@ void bind_thumbnail(py::module_& m) {
       "fit_thumbnail",
       [](const ShapeDescriptor& shape, int budget, std::array<double, 3> weights, double tolerance,
          const std::string& ring_radii, bool merge_into_parents, bool pull_flat_ends,
-         bool joint_ends) {
+         bool continue_joint_ends) {
         ThumbnailFitOptions o;
         o.budget = budget;
         o.weights = weights;
         o.tolerance = tolerance;
         o.merge_into_parents = merge_into_parents;
         o.pull_flat_ends = pull_flat_ends;
-        o.joint_ends = joint_ends;
+        o.continue_joint_ends = continue_joint_ends;
         if (ring_radii == "least_squares") {
           o.ring_radii = RingRadii::LeastSquares;
         } else if (ring_radii == "measured") {
@@ -316,7 +316,7 @@ void bind_thumbnail(py::module_& m) {
       py::arg("shape"), py::arg("budget"), py::arg("weights") = fd.weights, py::arg("tolerance") = fd.tolerance,
       py::arg("ring_radii") = std::string("least_squares"), py::kw_only(),
       py::arg("merge_into_parents") = fd.merge_into_parents, py::arg("pull_flat_ends") = fd.pull_flat_ends,
-      py::arg("joint_ends") = fd.joint_ends,
+      py::arg("continue_joint_ends") = fd.continue_joint_ends,
       doc::thumbnail::kFitThumbnail);
 
   m.def(

@@ -257,9 +257,9 @@ constexpr const char* pull_flat_ends =
     "Least-squares rings only: a flat end ring (not capped, not at the joint with the parent) wider than the "
     "source's cross-section there is moved in along its d-cylinder and then shrunk until it lies inside "
     "(docs/thumbnails.md, \"Proxies inside their source\").";
-constexpr const char* joint_ends =
-    "Least-squares rings only: at the end where a part meets its parent, the slices inside the parent continue the "
-    "part's first slice outside it, and the end ring is moved (and shrunk) into the parent's d-cylinders "
+constexpr const char* continue_joint_ends =
+    "Least-squares rings only: at the end where a part meets its parent, the slices inside the parent (a plate's box "
+    "for a flat parent) continue the part's first slice outside it, so no d-cylinder flares into the parent "
     "(docs/thumbnails.md, \"Proxies inside their source\").";
 constexpr const char* kClass =
     "Stage 8 (the d-cylinder fit under a budget, §3.2.3, §3.3).";

@@ -246,7 +246,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const ThumbnailFitOptions&
   // rings instead concentrates E at the two tip slices of every rounded part, so the budget went
   // to splits one slice from the tips (docs/thumbnails.md).
   const RingRadii select_mode = RingRadii::Measured;
-  if (options.ring_radii == RingRadii::LeastSquares && options.joint_ends)
+  if (options.ring_radii == RingRadii::LeastSquares && options.continue_joint_ends)
     continue_joint_ends_into_parents(parts, shape.voxel_size);
   set_box_margins(parts);
   // Rounded free ends only with least-squares rings: ring_radii = Measured stays the
@@ -264,8 +264,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const ThumbnailFitOptions&
   // After the error: it measures the fit to the part's own slices, this only tucks a joint end in.
   if (options.ring_radii == RingRadii::LeastSquares && options.pull_flat_ends)
     pull_flat_ends_inside(parts, shape, shape.voxel_size);
-  if (options.ring_radii == RingRadii::LeastSquares && options.joint_ends)
-    keep_joint_ends_inside_parents(parts, shape.voxel_size);
+  if (options.ring_radii == RingRadii::LeastSquares) keep_joint_ends_inside_parents(parts, shape.voxel_size);
   for (PartState* st : parts) {
     for (const auto& e : st->err) result.max_error = std::max(result.max_error, e.error);
     result.slice_errors.push_back(st->err);

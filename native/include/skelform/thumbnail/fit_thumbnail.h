@@ -41,9 +41,9 @@ struct ThumbnailFitOptions {
   // shrunk until it lies inside (docs/thumbnails.md, "Proxies inside their source").
   bool pull_flat_ends = true;
   // Least-squares rings only: at the end where a part meets its parent, the slices inside the
-  // parent continue the part's first slice outside it, and the end ring is moved (and shrunk)
-  // into the parent's d-cylinders (docs/thumbnails.md, "Proxies inside their source").
-  bool joint_ends = true;
+  // parent (a plate's box for a flat parent) continue the part's first slice outside it, so no
+  // d-cylinder flares into the parent (docs/thumbnails.md, "Proxies inside their source").
+  bool continue_joint_ends = true;
 };
 
 // The distortion terms of one slice against the d-cylinder that covers it (Eq. 3.1-3.5).
