@@ -261,6 +261,10 @@ constexpr const char* continue_joint_ends =
     "Least-squares rings only: at the end where a part meets its parent, the slices inside the parent (a plate's box "
     "for a flat parent) continue the part's first slice outside it, so no d-cylinder flares into the parent "
     "(docs/thumbnails.md, \"Proxies inside their source\").";
+constexpr const char* close_joint_gaps =
+    "Least-squares rings only: an end ring at the joint with its parent that lies wholly outside the parent's "
+    "d-cylinders, a gap of at most its own radius away, is moved onto the parent (docs/thumbnails.md, \"Proxies "
+    "inside their source\").";
 constexpr const char* kClass =
     "Stage 8 (the d-cylinder fit under a budget, §3.2.3, §3.3).";
 }  // namespace thumbnail_fit_options

@@ -264,7 +264,8 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const ThumbnailFitOptions&
   // After the error: it measures the fit to the part's own slices, this only tucks a joint end in.
   if (options.ring_radii == RingRadii::LeastSquares && options.pull_flat_ends)
     pull_flat_ends_inside(parts, shape, shape.voxel_size);
-  if (options.ring_radii == RingRadii::LeastSquares) keep_joint_ends_inside_parents(parts, shape.voxel_size);
+  if (options.ring_radii == RingRadii::LeastSquares)
+    keep_joint_ends_inside_parents(parts, shape.voxel_size, options.close_joint_gaps);
   for (PartState* st : parts) {
     for (const auto& e : st->err) result.max_error = std::max(result.max_error, e.error);
     result.slice_errors.push_back(st->err);

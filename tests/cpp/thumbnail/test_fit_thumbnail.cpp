@@ -536,3 +536,113 @@ TEST(FitThumbnail, FlatEndRingPulledInsideTheSource) {
   EXPECT_NEAR(on.rings.front().ry, off.rings.front().ry, 1e-9);
   EXPECT_NEAR(on.rings.front().x, off.rings.front().x, 1e-9);
 }
+
+namespace {
+
+// Closed axis-aligned box [lo, hi] (12 triangles, outward), label `label`.
+void add_box(TestMesh& m, P3 lo, P3 hi, int label) {
+  const int32_t base = int32_t(m.vertices.size() / 3);
+  for (int k = 0; k < 8; ++k) {
+    m.vertices.push_back(k & 1 ? hi[0] : lo[0]);
+    m.vertices.push_back(k & 2 ? hi[1] : lo[1]);
+    m.vertices.push_back(k & 4 ? hi[2] : lo[2]);
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads)
+    for (const auto& t : {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {
+      for (int v : t) m.triangles.push_back(base + v);
+      m.labels.push_back(label);
+    }
+}
+
+// Largest semi-axis over a part's rings.
+double widest_ring(const ThumbnailPart& p) {
+  double w = 0.0;
+  for (const Ring& r : p.rings) w = std::max({w, r.ry, r.rz});
+  return w;
+}
+
+}  // namespace
+
+// A leg whose top holds a piece of the plate it joins (the sample table's front legs took the
+// top's corners): its slices inside the plate flare to twice its radius, and the fit spent its
+// d-cylinders on that flare, whose rings stood out of the plate's rounded edge. Those slices
+// continue the leg's first slice below the plate (docs/thumbnails.md, "Proxies inside their
+// source"); with the rule off the leg keeps a flared ring.
+TEST(FitThumbnail, JointEndSlicesInsideAPlateContinueThePart) {
+  TestMesh m;
+  add_box(m, {-20, -15, 0}, {20, 15, 2}, 0);  // the plate (body), 2 thick
+  std::vector<std::array<double, 2>> profile;
+  for (int k = 0; k <= 30; ++k) profile.push_back({-30.0 + k, 2.5});
+  for (int k = 1; k <= 4; ++k) profile.push_back({0.5 * k, 5.0});  // the flare inside the plate
+  add_lathe(m, profile, 1);
+  for (std::size_t v = std::size_t(8 * 3); v < m.vertices.size(); v += 3) {  // the leg near a corner
+    m.vertices[v] += 14.0;
+    m.vertices[v + 1] += 9.0;
+  }
+  ShapeDescriptor s = measure(m);
+  ASSERT_EQ(s.parts.size(), 2u);
+  s.parts[1].parent = 0;
+  ThumbnailFitOptions o;
+  o.budget = 5;
+  o.tolerance = 0.0;
+  o.continue_joint_ends = false;
+  const FitResult off = fit_thumbnail(s, o);
+  o.continue_joint_ends = true;
+  const FitResult on = fit_thumbnail(s, o);
+  ASSERT_EQ(on.thumbnail.parts.size(), 2u);
+  ASSERT_EQ(off.thumbnail.parts.size(), 2u);
+  EXPECT_GT(widest_ring(off.thumbnail.parts[1]), 2.5 + 1.0) << "without the rule the leg flares into the plate";
+  EXPECT_LE(widest_ring(on.thumbnail.parts[1]), 2.5 + 1.0) << "the leg continues as itself";
+  // Its top ring still reaches the plate (no gap below it) and its foot stays where it was.
+  double top = -1e300, foot = 1e300;
+  for (const Ring& r : on.thumbnail.parts[1].rings) {
+    top = std::max(top, ring_world(on.thumbnail.parts[1], r)[2]);
+    foot = std::min(foot, ring_world(on.thumbnail.parts[1], r)[2]);
+  }
+  EXPECT_GE(top, 0.0 - 1.0);
+  EXPECT_LE(top, 2.0 + 1.0);
+  EXPECT_NEAR(foot, -30.0, 1.5);
+}
+
+// An ear a small gap beside its parent (a teddy's ear above the head's one frustum): its joint
+// ring alone moves onto the parent's fitted surface, so the ear touches it; the free end stays.
+// With the rule off no point of that ring reaches the parent.
+TEST(FitThumbnail, SmallJointGapClosed) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {0, 0, 40}, 10, 10, 0);   // body along z, radius 10
+  add_frustum(m, {12, 0, 20}, {24, 0, 20}, 2.5, 2.5, 1);  // ear along x, 2 from the body
+  ShapeDescriptor s = measure(m);
+  ASSERT_EQ(s.parts.size(), 2u);
+  s.parts[1].parent = 0;
+  // Least distance of the ear's ring nearer the body to the body's axis, and its far ring's x.
+  auto ear_rings = [](const ThumbnailPart& p) {
+    const Ring& a = p.rings.front();
+    const Ring& b = p.rings.back();
+    const bool a_near = std::hypot(ring_world(p, a)[0], ring_world(p, a)[1]) <
+                        std::hypot(ring_world(p, b)[0], ring_world(p, b)[1]);
+    const Ring& near = a_near ? a : b;
+    double closest = 1e300;
+    for (int k = 0; k < 32; ++k) {
+      const double t = 2.0 * M_PI * k / 32;
+      const auto w = p.frame.to_world(near.x, near.cy + near.ry * std::cos(t), near.cz + near.rz * std::sin(t));
+      closest = std::min(closest, std::hypot(w[0], w[1]));
+    }
+    return std::array<double, 2>{closest, ring_world(p, a_near ? b : a)[0]};
+  };
+  ThumbnailFitOptions o;
+  o.budget = 2;
+  o.tolerance = 0.0;
+  o.close_joint_gaps = false;
+  const FitResult off = fit_thumbnail(s, o);
+  o.close_joint_gaps = true;
+  const FitResult on = fit_thumbnail(s, o);
+  ASSERT_EQ(off.thumbnail.parts.size(), 2u);
+  ASSERT_EQ(on.thumbnail.parts.size(), 2u);
+  const double body_r = widest_ring(on.thumbnail.parts[0]);
+  const auto [off_gap, off_far] = ear_rings(off.thumbnail.parts[1]);
+  const auto [on_gap, on_far] = ear_rings(on.thumbnail.parts[1]);
+  EXPECT_GT(off_gap, body_r + 1.0) << "without the rule the ear floats beside the body";
+  EXPECT_LE(on_gap, body_r + 0.5) << "the ear's joint ring touches the body";
+  EXPECT_NEAR(on_far, off_far, 1e-9) << "only the joint ring moves";
+}

@@ -44,6 +44,10 @@ struct ThumbnailFitOptions {
   // parent (a plate's box for a flat parent) continue the part's first slice outside it, so no
   // d-cylinder flares into the parent (docs/thumbnails.md, "Proxies inside their source").
   bool continue_joint_ends = true;
+  // Least-squares rings only: an end ring at the joint with its parent that lies wholly outside
+  // the parent's d-cylinders, a gap of at most its own radius away, is moved onto the parent
+  // (docs/thumbnails.md, "Proxies inside their source").
+  bool close_joint_gaps = true;
 };
 
 // The distortion terms of one slice against the d-cylinder that covers it (Eq. 3.1-3.5).

@@ -245,7 +245,64 @@ constexpr double kJointMinScale = 0.5;
 constexpr int kJointSamples = 16;
 constexpr int kJointSteps = 16;
 
-void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size) {
+// Joint gaps closed (docs/thumbnails.md, "Proxies inside their source"): an end ring at the
+// joint with its parent of which no point lies in the parent's fitted d-cylinders floats beside
+// it (a teddy's ear above the head's one frustum, which does not reach the crown the ear sits
+// on). When the gap (the least distance from the ring's points to the parent's fitted surface,
+// sampled) is at most kJointGapMax of the ring's mean radius, the ring alone — not its whole
+// d-cylinder — moves by the vector between the two nearest points, so it touches the parent;
+// its d-cylinder leans by at most that much. Wider gaps are left: the part's parent in the
+// descriptor is not always what it stands beside (a human's arm hanging from the hips' part),
+// and bridging those sheared whole limbs off their source.
+constexpr double kJointGapMax = 1.0;
+constexpr int kGapSurfaceSteps = 8;  // interpolated rings per parent d-cylinder
+
+bool close_joint_gap(PartState& st, std::size_t k, std::size_t nb, const PartState& par) {
+  const std::size_t PR = par.ring_pos.size();
+  if (PR < 2 || par.ring_shapes.size() != PR) return false;
+  const PartFrame& f = st.shape->frame;
+  const PartFrame& pf = par.shape->frame;
+  RingShape& r = st.ring_shapes[k];
+  const double x = st.ring_pos[k];
+  std::vector<std::array<double, 3>> ring;
+  for (const auto& d : sector_directions(kJointSamples))
+    ring.push_back(f.to_world(x, r.cy + r.alpha * d[0], r.cz + r.beta * d[1]));
+  double best = std::numeric_limits<double>::infinity();
+  std::array<double, 3> from{}, to{};
+  for (std::size_t s = 0; s + 1 < PR; ++s)
+    for (int i = 0; i <= kGapSurfaceSteps; ++i) {
+      const double t = double(i) / kGapSurfaceSteps;
+      const RingShape& a = par.ring_shapes[s];
+      const RingShape& b = par.ring_shapes[s + 1];
+      const double px = par.ring_pos[s] + t * (par.ring_pos[s + 1] - par.ring_pos[s]);
+      const double al = a.alpha + t * (b.alpha - a.alpha), be = a.beta + t * (b.beta - a.beta);
+      const double cy = a.cy + t * (b.cy - a.cy), cz = a.cz + t * (b.cz - a.cz);
+      for (const auto& d : sector_directions(2 * kJointSamples)) {
+        const auto q = pf.to_world(px, cy + al * d[0], cz + be * d[1]);
+        for (const auto& p : ring) {
+          const double dist = std::hypot(q[0] - p[0], q[1] - p[1], q[2] - p[2]);
+          if (dist < best) {
+            best = dist;
+            from = p;
+            to = q;
+          }
+        }
+      }
+    }
+  if (!(best <= kJointGapMax * 0.5 * (r.alpha + r.beta))) return false;
+  // The move in the part's frame: along its axis and in the ring's plane.
+  std::array<double, 3> v{};
+  for (std::size_t c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < 3; ++i) v[c] += f.rotation[i][c] * (to[i] - from[i]);
+  const double nx = x + v[0];
+  if (k < nb ? nx > st.ring_pos[nb] : nx < st.ring_pos[nb]) return false;  // rings stay in order
+  st.ring_pos[k] = nx;
+  r.cy += v[1];
+  r.cz += v[2];
+  return true;
+}
+
+void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size, bool close_gaps) {
   for (PartState* st : parts) {
     const std::size_t R = st->rings.size();
     if (R < 2 || st->ring_shapes.size() != R || st->ring_pos.size() != R) continue;
@@ -264,7 +321,10 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     };
     const RingShape r0 = st->ring_shapes[k], rn = st->ring_shapes[nb];
     const double x0 = st->ring_pos[k], xn = st->ring_pos[nb];
-    if (outside(x0, r0, 1.0) == 0) continue;
+    const int out0 = outside(x0, r0, 1.0);
+    if (out0 == 0) continue;
+    // No point in the parent: a gap, closed when it is small.
+    if (out0 == kJointSamples && close_gaps && close_joint_gap(*st, k, nb, *par)) continue;
     auto at = [&](double t) {
       RingShape r = r0;
       r.cy += t * (rn.cy - r0.cy);
