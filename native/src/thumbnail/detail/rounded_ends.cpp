@@ -213,8 +213,11 @@ void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, doub
 }
 
 // World point p inside the fitted d-cylinders of `other` (its rings, linear between them, the
-// surface the proxy draws without caps), each ellipse widened by `margin`.
-bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, double margin) {
+// surface the proxy draws without caps), each ellipse widened by `margin`, or by `thin_share` of
+// its smaller semi-axis where that is less (a voxel is most of a thin plate's thickness: a leg's
+// top ring a voxel above a table top's surface shows as a disc on it).
+bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, double margin,
+                        double thin_share = std::numeric_limits<double>::infinity()) {
   const std::size_t R = other.ring_pos.size();
   if (R == 0 || other.ring_shapes.size() != R) return false;
   const std::array<double, 3> q = to_part_frame(p, other.shape->frame);
@@ -227,6 +230,7 @@ bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, 
   const double t = x1 > x0 ? std::clamp((q[0] - x0) / (x1 - x0), 0.0, 1.0) : 0.0;
   const double al = a.alpha + t * (b.alpha - a.alpha), be = a.beta + t * (b.beta - a.beta);
   const double cy = a.cy + t * (b.cy - a.cy), cz = a.cz + t * (b.cz - a.cz);
+  if (std::min(al, be) > 0.0) margin = std::min(margin, thin_share * std::min(al, be));
   if (!(al + margin > 0.0 && be + margin > 0.0)) return false;
   return std::hypot((q[1] - cy) / (al + margin), (q[2] - cz) / (be + margin)) <= 1.0;
 }
@@ -244,6 +248,11 @@ constexpr double kJointPullBack = 0.5;
 constexpr double kJointMinScale = 0.5;
 constexpr int kJointSamples = 16;
 constexpr int kJointSteps = 16;
+// Positions tried along the end d-cylinder: fine enough to find a thin plate's few voxels.
+constexpr int kJointPullSteps = 64;
+// The ring's points count as in a thin parent within this share of its smaller semi-axis
+// (inside_fitted_part), not a whole voxel.
+constexpr double kJointThinShare = 0.25;
 
 // Joint gaps closed (docs/thumbnails.md, "Proxies inside their source"): an end ring at the
 // joint with its parent of which no point lies in the parent's fitted d-cylinders floats beside
@@ -316,15 +325,15 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     auto outside = [&](double x, const RingShape& r, double s) {
       int n = 0;
       for (const auto& d : sector_directions(kJointSamples))
-        if (!inside_fitted_part(f.to_world(x, r.cy + s * r.alpha * d[0], r.cz + s * r.beta * d[1]), *par, margin)) ++n;
+        if (!inside_fitted_part(f.to_world(x, r.cy + s * r.alpha * d[0], r.cz + s * r.beta * d[1]), *par, margin,
+                                kJointThinShare))
+          ++n;
       return n;
     };
     const RingShape r0 = st->ring_shapes[k], rn = st->ring_shapes[nb];
     const double x0 = st->ring_pos[k], xn = st->ring_pos[nb];
     const int out0 = outside(x0, r0, 1.0);
     if (out0 == 0) continue;
-    // No point in the parent: a gap, closed when it is small.
-    if (out0 == kJointSamples && close_gaps && close_joint_gap(*st, k, nb, *par)) continue;
     auto at = [&](double t) {
       RingShape r = r0;
       r.cy += t * (rn.cy - r0.cy);
@@ -335,8 +344,8 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     };
     double best_t = 0.0;
     int best_out = outside(x0, r0, 1.0);
-    for (int i = 1; i <= kJointSteps && best_out > 0; ++i) {
-      const double t = kJointPullBack * double(i) / kJointSteps;
+    for (int i = 1; i <= kJointPullSteps && best_out > 0; ++i) {
+      const double t = kJointPullBack * double(i) / kJointPullSteps;
       const RingShape r = at(t);
       const double x = x0 + t * (xn - x0);
       if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) continue;
@@ -348,8 +357,12 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     }
     RingShape r = at(best_t);
     const double x = x0 + best_t * (xn - x0);
-    // Only a ring whose centre gets into the parent is tucked in: an end beside it is left.
-    if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) continue;
+    // Only a ring whose centre gets into the parent is tucked in. An end beside it with no
+    // point in it is a gap, closed when it is small; other ends beside it are left.
+    if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) {
+      if (out0 == kJointSamples && close_gaps) close_joint_gap(*st, k, nb, *par);
+      continue;
+    }
     double s = 1.0;
     if (best_out > 0) {
       if (outside(x, r, kJointMinScale) > 0) continue;  // cannot get inside: keep its place
