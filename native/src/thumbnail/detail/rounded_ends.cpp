@@ -212,16 +212,18 @@ void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, doub
   }
 }
 
-// World point p inside the fitted d-cylinders of `other` (its rings, linear between them, the
-// surface the proxy draws without caps), each ellipse widened by `margin`, or by `thin_share` of
+// Where world point p lies against the fitted d-cylinders of `other` (its rings, linear between
+// them, the surface the proxy draws without caps): its ellipse radius ratio at p's place (<= 1:
+// inside; infinite beyond the ends), each ellipse widened by `margin`, or by `thin_share` of
 // its smaller semi-axis where that is less (a voxel is most of a thin plate's thickness: a leg's
 // top ring a voxel above a table top's surface shows as a disc on it).
-bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, double margin,
-                        double thin_share = std::numeric_limits<double>::infinity()) {
+double fitted_part_level(const std::array<double, 3>& p, const PartState& other, double margin,
+                         double thin_share = std::numeric_limits<double>::infinity()) {
+  constexpr double kOut = std::numeric_limits<double>::infinity();
   const std::size_t R = other.ring_pos.size();
-  if (R == 0 || other.ring_shapes.size() != R) return false;
+  if (R == 0 || other.ring_shapes.size() != R) return kOut;
   const std::array<double, 3> q = to_part_frame(p, other.shape->frame);
-  if (q[0] < other.ring_pos.front() - margin || q[0] > other.ring_pos.back() + margin) return false;
+  if (q[0] < other.ring_pos.front() - margin || q[0] > other.ring_pos.back() + margin) return kOut;
   std::size_t k = 0;
   while (k + 2 < R && q[0] > other.ring_pos[k + 1]) ++k;
   const RingShape& a = other.ring_shapes[k];
@@ -231,8 +233,13 @@ bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, 
   const double al = a.alpha + t * (b.alpha - a.alpha), be = a.beta + t * (b.beta - a.beta);
   const double cy = a.cy + t * (b.cy - a.cy), cz = a.cz + t * (b.cz - a.cz);
   if (std::min(al, be) > 0.0) margin = std::min(margin, thin_share * std::min(al, be));
-  if (!(al + margin > 0.0 && be + margin > 0.0)) return false;
-  return std::hypot((q[1] - cy) / (al + margin), (q[2] - cz) / (be + margin)) <= 1.0;
+  if (!(al + margin > 0.0 && be + margin > 0.0)) return kOut;
+  return std::hypot((q[1] - cy) / (al + margin), (q[2] - cz) / (be + margin));
+}
+
+bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, double margin,
+                        double thin_share = std::numeric_limits<double>::infinity()) {
+  return fitted_part_level(p, other, margin, thin_share) <= 1.0;
 }
 
 // Joint ends inside their parent (docs/thumbnails.md, "Proxies inside their source"): the end
@@ -342,17 +349,22 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
       r.beta += t * (rn.beta - r0.beta);
       return r;
     };
-    double best_t = 0.0;
-    int best_out = outside(x0, r0, 1.0);
+    // The first position with the fewest points out; among equals (none gets all in: a leg at
+    // a plate's corner, which the plate's ellipse does not reach), the one whose centre is
+    // deepest in the parent — inside the plate, not a disc on its surface.
+    double best_t = 0.0, best_level = std::numeric_limits<double>::infinity();
+    int best_out = out0;
     for (int i = 1; i <= kJointPullSteps && best_out > 0; ++i) {
       const double t = kJointPullBack * double(i) / kJointPullSteps;
       const RingShape r = at(t);
       const double x = x0 + t * (xn - x0);
-      if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) continue;
+      const double level = fitted_part_level(f.to_world(x, r.cy, r.cz), *par, margin);
+      if (!(level <= 1.0)) continue;
       const int n = outside(x, r, 1.0);
-      if (n < best_out) {
+      if (n < best_out || (n == best_out && level < best_level)) {
         best_out = n;
         best_t = t;
+        best_level = level;
       }
     }
     RingShape r = at(best_t);
@@ -365,7 +377,11 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     }
     double s = 1.0;
     if (best_out > 0) {
-      if (outside(x, r, kJointMinScale) > 0) continue;  // cannot get inside: keep its place
+      if (outside(x, r, kJointMinScale) > 0) {  // cannot get inside: its centre deepest in it
+        st->ring_shapes[k] = r;
+        st->ring_pos[k] = x;
+        continue;
+      }
       double lo = kJointMinScale, hi = 1.0;  // bisection: lo inside, hi outside
       for (int it = 0; it < 20; ++it) {
         const double m = 0.5 * (lo + hi);
