@@ -157,15 +157,19 @@ const PartState* parent_state(const PartState& st, const std::vector<PartState*>
   return nullptr;
 }
 
-// Joint ends continued into the parent (docs/thumbnails.md, "Proxies inside their source"). A
+// Joint ends continued into a plate (docs/thumbnails.md, "Proxies inside their source"). A
 // part's slices at the end that meets its parent (end_at_parent) can hold some of the parent's
-// surface: the sample table's front legs took a piece of the top's corner, so their end
-// d-cylinders flared into it and the flared rings stood out of the top's rounded edge, at any
-// place along the leg. The run of slices at that end whose centres lie inside the parent's
-// slices (widened by a voxel) are covered by the parent: each takes the ellipse of the first
-// slice outside it (the part continues as itself into the parent, as drop_partial_end_slices
-// continues a partial end), at most half the part's slices. The fit then spends no d-cylinder on
-// the flare, and keep_joint_ends_inside_parents tucks the continued end ring in.
+// surface: the sample table's legs took a piece of the top's corner, so their end d-cylinders
+// flared into it and the flared rings stood out of the top's rounded edge. When the parent is a
+// plate (its median slice flatter than kPlateFlatness), the run of slices at that end whose
+// centres lie inside the plate (its slices widened by a voxel, or its box in its own frame: its
+// ellipses do not reach its corners) are covered by it: each takes the centre of the first slice
+// outside and its semi-axes where they are smaller (the part continues as itself into the plate,
+// as drop_partial_end_slices continues a partial end; never wider), at most half the part's
+// slices. The fit then spends no d-cylinder on the flare, and keep_joint_ends_inside_parents
+// tucks the continued end ring in. Not for round parents: there an end that tapers and bends
+// into its parent grew out of it (PSB Chair 105 at 20: 0.020 -> 0.036 of the diagonal beyond
+// the model), and no flare was seen.
 constexpr double kPlateFlatness = 1.0 / 3.0;  // a parent whose median slice is flatter is a plate
 
 void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, double voxel_size) {
@@ -189,9 +193,9 @@ void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, doub
     }
     std::nth_element(flatness.begin(), flatness.begin() + std::ptrdiff_t(flatness.size() / 2), flatness.end());
     const bool plate = !flatness.empty() && flatness[flatness.size() / 2] < kPlateFlatness;
+    if (!plate) continue;
     auto in_parent = [&](const std::array<double, 3>& w) {
       if (end_point_joined(w, *par, margin)) return true;
-      if (!plate) return false;
       const std::array<double, 3> q = to_part_frame(w, par->shape->frame);
       return q[0] >= par->ring_x.front() - margin && q[0] <= par->ring_x.back() + margin && q[1] >= box[0] - margin &&
              q[1] <= box[1] + margin && q[2] >= box[2] - margin && q[2] <= box[3] + margin;
@@ -206,7 +210,7 @@ void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, doub
     st->continued.assign(n, false);
     for (std::size_t k = 0; k < inside; ++k) {
       SliceGeom& g = st->slices[end == 0 ? k : n - 1 - k];
-      g = {g.x, out.cy, out.cz, out.a, out.b};
+      g = {g.x, out.cy, out.cz, std::min(g.a, out.a), std::min(g.b, out.b)};  // never wider than it was
       st->continued[end == 0 ? k : n - 1 - k] = true;
     }
   }
