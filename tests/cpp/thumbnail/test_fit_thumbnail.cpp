@@ -555,6 +555,21 @@ void add_box(TestMesh& m, P3 lo, P3 hi, int label) {
     }
 }
 
+// The fit at `budget` (tolerance 0) with a rule's option off and on; both keep `parts` parts.
+std::array<FitResult, 2> fit_rule_off_on(const ShapeDescriptor& s, int budget, bool ThumbnailFitOptions::*rule,
+                                         std::size_t parts) {
+  ThumbnailFitOptions o;
+  o.budget = budget;
+  o.tolerance = 0.0;
+  std::array<FitResult, 2> out;
+  for (int on = 0; on < 2; ++on) {
+    o.*rule = on == 1;
+    out[std::size_t(on)] = fit_thumbnail(s, o);
+    EXPECT_EQ(out[std::size_t(on)].thumbnail.parts.size(), parts);
+  }
+  return out;
+}
+
 // Largest semi-axis over a part's rings.
 double widest_ring(const ThumbnailPart& p) {
   double w = 0.0;
@@ -583,13 +598,7 @@ TEST(FitThumbnail, JointEndSlicesInsideAPlateContinueThePart) {
   ShapeDescriptor s = measure(m);
   ASSERT_EQ(s.parts.size(), 2u);
   s.parts[1].parent = 0;
-  ThumbnailFitOptions o;
-  o.budget = 5;
-  o.tolerance = 0.0;
-  o.continue_joint_ends = false;
-  const FitResult off = fit_thumbnail(s, o);
-  o.continue_joint_ends = true;
-  const FitResult on = fit_thumbnail(s, o);
+  const auto [off, on] = fit_rule_off_on(s, 5, &ThumbnailFitOptions::continue_joint_ends, 2);
   ASSERT_EQ(on.thumbnail.parts.size(), 2u);
   ASSERT_EQ(off.thumbnail.parts.size(), 2u);
   EXPECT_GT(widest_ring(off.thumbnail.parts[1]), 2.5 + 1.0) << "without the rule the leg flares into the plate";
@@ -630,13 +639,7 @@ TEST(FitThumbnail, SmallJointGapClosed) {
     }
     return std::array<double, 2>{closest, ring_world(p, a_near ? b : a)[0]};
   };
-  ThumbnailFitOptions o;
-  o.budget = 2;
-  o.tolerance = 0.0;
-  o.close_joint_gaps = false;
-  const FitResult off = fit_thumbnail(s, o);
-  o.close_joint_gaps = true;
-  const FitResult on = fit_thumbnail(s, o);
+  const auto [off, on] = fit_rule_off_on(s, 2, &ThumbnailFitOptions::close_joint_gaps, 2);
   ASSERT_EQ(off.thumbnail.parts.size(), 2u);
   ASSERT_EQ(on.thumbnail.parts.size(), 2u);
   const double body_r = widest_ring(on.thumbnail.parts[0]);
