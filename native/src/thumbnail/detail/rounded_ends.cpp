@@ -172,6 +172,15 @@ const PartState* parent_state(const PartState& st, const std::vector<PartState*>
 // the model), and no flare was seen.
 constexpr double kPlateFlatness = 1.0 / 3.0;  // a parent whose median slice is flatter is a plate
 
+bool is_plate(const PartState& st) {
+  std::vector<double> flatness;
+  for (const SliceGeom& g : st.slices)
+    if (std::max(g.a, g.b) > 0.0) flatness.push_back(std::min(g.a, g.b) / std::max(g.a, g.b));
+  if (flatness.empty()) return false;
+  std::nth_element(flatness.begin(), flatness.begin() + std::ptrdiff_t(flatness.size() / 2), flatness.end());
+  return flatness[flatness.size() / 2] < kPlateFlatness;
+}
+
 void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, double voxel_size) {
   const double margin = std::max(voxel_size, 0.0);
   for (PartState* st : parts) {
@@ -183,17 +192,12 @@ void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, doub
     const PartFrame& f = st->shape->frame;
     // A plate's (a table top's) slice ellipses do not reach its corners, where such legs join:
     // there the plate's box in its own frame (every slice's cy +- a, cz +- b) is its body.
-    std::vector<double> flatness;
+    if (!is_plate(*par)) continue;
     std::array<double, 4> box{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
                               std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-    for (const SliceGeom& g : par->slices) {
-      if (std::max(g.a, g.b) > 0.0) flatness.push_back(std::min(g.a, g.b) / std::max(g.a, g.b));
+    for (const SliceGeom& g : par->slices)
       box = {std::min(box[0], g.cy - g.a), std::max(box[1], g.cy + g.a), std::min(box[2], g.cz - g.b),
              std::max(box[3], g.cz + g.b)};
-    }
-    std::nth_element(flatness.begin(), flatness.begin() + std::ptrdiff_t(flatness.size() / 2), flatness.end());
-    const bool plate = !flatness.empty() && flatness[flatness.size() / 2] < kPlateFlatness;
-    if (!plate) continue;
     auto in_parent = [&](const std::array<double, 3>& w) {
       if (end_point_joined(w, *par, margin)) return true;
       const std::array<double, 3> q = to_part_frame(w, par->shape->frame);
@@ -355,7 +359,10 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     };
     // The first position with the fewest points out; among equals (none gets all in: a leg at
     // a plate's corner, which the plate's ellipse does not reach), the one whose centre is
-    // deepest in the parent — inside the plate, not a disc on its surface.
+    // deepest in the parent — inside the plate, not a disc on its surface. Only a plate moves
+    // such a ring there: a limb at 7 d-cylinders whose joint ring went half its length into a
+    // round parent lost its smallest part's coverage (PSB Bird 245 at 7: 0.51 -> 0.26).
+    const bool plate = is_plate(*par);
     double best_t = 0.0, best_level = std::numeric_limits<double>::infinity();
     int best_out = out0;
     for (int i = 1; i <= kJointPullSteps && best_out > 0; ++i) {
@@ -365,7 +372,7 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
       const double level = fitted_part_level(f.to_world(x, r.cy, r.cz), *par, margin);
       if (!(level <= 1.0)) continue;
       const int n = outside(x, r, 1.0);
-      if (n < best_out || (n == best_out && level < best_level)) {
+      if (n < best_out || (n == best_out && plate && level < best_level)) {
         best_out = n;
         best_t = t;
         best_level = level;
@@ -381,9 +388,11 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     }
     double s = 1.0;
     if (best_out > 0) {
-      if (outside(x, r, kJointMinScale) > 0) {  // cannot get inside: its centre deepest in it
-        st->ring_shapes[k] = r;
-        st->ring_pos[k] = x;
+      if (outside(x, r, kJointMinScale) > 0) {  // cannot get inside: keep its place, or in a plate
+        if (plate) {                              // its centre deepest in it, not a disc on it
+          st->ring_shapes[k] = r;
+          st->ring_pos[k] = x;
+        }
         continue;
       }
       double lo = kJointMinScale, hi = 1.0;  // bisection: lo inside, hi outside
