@@ -263,9 +263,9 @@ constexpr double kJointPullBack = 0.5;
 constexpr double kJointMinScale = 0.5;
 constexpr int kJointSamples = 16;
 constexpr int kJointSteps = 16;
-// Positions tried along the end d-cylinder: fine enough to find a thin plate's few voxels.
+// Positions tried along the end d-cylinder into a plate: fine enough to find its few voxels.
 constexpr int kJointPullSteps = 64;
-// The ring's points count as in a thin parent within this share of its smaller semi-axis
+// The ring's points count as in a plate within this share of its smaller semi-axis
 // (inside_fitted_part), not a whole voxel.
 constexpr double kJointThinShare = 0.25;
 
@@ -336,12 +336,16 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
     const PartFrame& f = st->shape->frame;
     const double margin = std::max(voxel_size, 0.0);
+    // A plate is thin where legs join it: its ring points count within kJointThinShare of its
+    // smaller semi-axis, over kJointPullSteps positions (round parents: a voxel, kJointSteps).
+    const bool plate = is_plate(*par);
+    const double thin = plate ? kJointThinShare : std::numeric_limits<double>::infinity();
+    const int steps = plate ? kJointPullSteps : kJointSteps;
     // Points of ring r at x, semi-axes scaled by s, outside the parent.
     auto outside = [&](double x, const RingShape& r, double s) {
       int n = 0;
       for (const auto& d : sector_directions(kJointSamples))
-        if (!inside_fitted_part(f.to_world(x, r.cy + s * r.alpha * d[0], r.cz + s * r.beta * d[1]), *par, margin,
-                                kJointThinShare))
+        if (!inside_fitted_part(f.to_world(x, r.cy + s * r.alpha * d[0], r.cz + s * r.beta * d[1]), *par, margin, thin))
           ++n;
       return n;
     };
@@ -362,11 +366,10 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     // deepest in the parent — inside the plate, not a disc on its surface. Only a plate moves
     // such a ring there: a limb at 7 d-cylinders whose joint ring went half its length into a
     // round parent lost its smallest part's coverage (PSB Bird 245 at 7: 0.51 -> 0.26).
-    const bool plate = is_plate(*par);
     double best_t = 0.0, best_level = std::numeric_limits<double>::infinity();
     int best_out = out0;
-    for (int i = 1; i <= kJointPullSteps && best_out > 0; ++i) {
-      const double t = kJointPullBack * double(i) / kJointPullSteps;
+    for (int i = 1; i <= steps && best_out > 0; ++i) {
+      const double t = kJointPullBack * double(i) / steps;
       const RingShape r = at(t);
       const double x = x0 + t * (xn - x0);
       const double level = fitted_part_level(f.to_world(x, r.cy, r.cz), *par, margin);
