@@ -40,6 +40,15 @@ struct ThumbnailFitOptions {
   // wider than the source's cross-section there is moved in along its d-cylinder and then
   // shrunk until it lies inside (docs/thumbnails.md, "Proxies inside their source").
   bool pull_flat_ends = true;
+  // Least-squares rings only: at the end where a part meets its parent, the slices inside the
+  // parent (a plate's box for a flat parent) continue the part's first slice outside it, so no
+  // d-cylinder flares into the parent (docs/thumbnails.md, "Proxies inside their source").
+  bool continue_joint_ends = true;
+  // Least-squares rings only: an end ring at the joint with its parent that lies wholly outside
+  // the parent's d-cylinders, a gap of at most its own radius away, is moved onto the parent
+  // (docs/thumbnails.md, "Proxies inside their source"). Off by default: it closes a teddy's
+  // floating ear but costs a little IoU and coverage over the 28 evaluation models.
+  bool close_joint_gaps = false;
 };
 
 // The distortion terms of one slice against the d-cylinder that covers it (Eq. 3.1-3.5).

@@ -157,13 +157,81 @@ const PartState* parent_state(const PartState& st, const std::vector<PartState*>
   return nullptr;
 }
 
-// World point p inside the fitted d-cylinders of `other` (its rings, linear between them, the
-// surface the proxy draws without caps), each ellipse widened by `margin`.
-bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, double margin) {
+// Joint ends continued into a plate (docs/thumbnails.md, "Proxies inside their source"). A
+// part's slices at the end that meets its parent (end_at_parent) can hold some of the parent's
+// surface: the sample table's legs took a piece of the top's corner, so their end d-cylinders
+// flared into it and the flared rings stood out of the top's rounded edge. When the parent is a
+// plate (its median slice flatter than kPlateFlatness), the run of slices at that end whose
+// centres lie inside the plate (its slices widened by a voxel, or its box in its own frame: its
+// ellipses do not reach its corners) are covered by it: each takes the centre of the first slice
+// outside and its semi-axes where they are smaller (the part continues as itself into the plate,
+// as drop_partial_end_slices continues a partial end; never wider), at most half the part's
+// slices. The fit then spends no d-cylinder on the flare, and keep_joint_ends_inside_parents
+// tucks the continued end ring in. Not for round parents: there an end that tapers and bends
+// into its parent grew out of it (PSB Chair 105 at 20: 0.020 -> 0.036 of the diagonal beyond
+// the model), and no flare was seen.
+constexpr double kPlateFlatness = 1.0 / 3.0;  // a parent whose median slice is flatter is a plate
+
+bool is_plate(const PartState& st) {
+  std::vector<double> flatness;
+  for (const SliceGeom& g : st.slices)
+    if (std::max(g.a, g.b) > 0.0) flatness.push_back(std::min(g.a, g.b) / std::max(g.a, g.b));
+  if (flatness.empty()) return false;
+  std::nth_element(flatness.begin(), flatness.begin() + std::ptrdiff_t(flatness.size() / 2), flatness.end());
+  return flatness[flatness.size() / 2] < kPlateFlatness;
+}
+
+void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, double voxel_size) {
+  const double margin = std::max(voxel_size, 0.0);
+  for (PartState* st : parts) {
+    const std::size_t n = st->slices.size();
+    const PartState* par = parent_state(*st, parts);
+    if (n < 4 || par == nullptr) continue;
+    const int end = end_at_parent(*st, parts);
+    if (end < 0) continue;
+    const PartFrame& f = st->shape->frame;
+    // A plate's (a table top's) slice ellipses do not reach its corners, where such legs join:
+    // there the plate's box in its own frame (every slice's cy +- a, cz +- b) is its body.
+    if (!is_plate(*par)) continue;
+    std::array<double, 4> box{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (const SliceGeom& g : par->slices)
+      box = {std::min(box[0], g.cy - g.a), std::max(box[1], g.cy + g.a), std::min(box[2], g.cz - g.b),
+             std::max(box[3], g.cz + g.b)};
+    auto in_parent = [&](const std::array<double, 3>& w) {
+      if (end_point_joined(w, *par, margin)) return true;
+      const std::array<double, 3> q = to_part_frame(w, par->shape->frame);
+      return q[0] >= par->ring_x.front() - margin && q[0] <= par->ring_x.back() + margin && q[1] >= box[0] - margin &&
+             q[1] <= box[1] + margin && q[2] >= box[2] - margin && q[2] <= box[3] + margin;
+    };
+    std::size_t inside = 0;  // slices from the joint end whose centre is in the parent
+    for (; inside < n / 2; ++inside) {
+      const SliceGeom& g = st->slices[end == 0 ? inside : n - 1 - inside];
+      if (!in_parent(f.to_world(g.x, g.cy, g.cz))) break;
+    }
+    if (inside == 0 || inside >= n / 2) continue;
+    const SliceGeom out = st->slices[end == 0 ? inside : n - 1 - inside];
+    st->continued.assign(n, false);
+    for (std::size_t k = 0; k < inside; ++k) {
+      SliceGeom& g = st->slices[end == 0 ? k : n - 1 - k];
+      g = {g.x, out.cy, out.cz, std::min(g.a, out.a), std::min(g.b, out.b)};  // never wider than it was
+      st->continued[end == 0 ? k : n - 1 - k] = true;
+    }
+  }
+}
+
+// Where world point p lies against the fitted d-cylinders of `other` (its rings, linear between
+// them, the surface the proxy draws without caps): its ellipse radius ratio at p's place (<= 1:
+// inside; infinite beyond the ends), each ellipse widened by `margin`, or by `thin_share` of
+// its smaller semi-axis where that is less (a voxel is most of a thin plate's thickness: a leg's
+// top ring a voxel above a table top's surface shows as a disc on it).
+double fitted_part_level(const std::array<double, 3>& p, const PartState& other, double margin,
+                         double thin_share = std::numeric_limits<double>::infinity()) {
+  constexpr double kOut = std::numeric_limits<double>::infinity();
   const std::size_t R = other.ring_pos.size();
-  if (R == 0 || other.ring_shapes.size() != R) return false;
+  if (R == 0 || other.ring_shapes.size() != R) return kOut;
   const std::array<double, 3> q = to_part_frame(p, other.shape->frame);
-  if (q[0] < other.ring_pos.front() - margin || q[0] > other.ring_pos.back() + margin) return false;
+  if (q[0] < other.ring_pos.front() - margin || q[0] > other.ring_pos.back() + margin) return kOut;
   std::size_t k = 0;
   while (k + 2 < R && q[0] > other.ring_pos[k + 1]) ++k;
   const RingShape& a = other.ring_shapes[k];
@@ -172,8 +240,14 @@ bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, 
   const double t = x1 > x0 ? std::clamp((q[0] - x0) / (x1 - x0), 0.0, 1.0) : 0.0;
   const double al = a.alpha + t * (b.alpha - a.alpha), be = a.beta + t * (b.beta - a.beta);
   const double cy = a.cy + t * (b.cy - a.cy), cz = a.cz + t * (b.cz - a.cz);
-  if (!(al + margin > 0.0 && be + margin > 0.0)) return false;
-  return std::hypot((q[1] - cy) / (al + margin), (q[2] - cz) / (be + margin)) <= 1.0;
+  if (std::min(al, be) > 0.0) margin = std::min(margin, thin_share * std::min(al, be));
+  if (!(al + margin > 0.0 && be + margin > 0.0)) return kOut;
+  return std::hypot((q[1] - cy) / (al + margin), (q[2] - cz) / (be + margin));
+}
+
+bool inside_fitted_part(const std::array<double, 3>& p, const PartState& other, double margin,
+                        double thin_share = std::numeric_limits<double>::infinity()) {
+  return fitted_part_level(p, other, margin, thin_share) <= 1.0;
 }
 
 // Joint ends inside their parent (docs/thumbnails.md, "Proxies inside their source"): the end
@@ -189,8 +263,70 @@ constexpr double kJointPullBack = 0.5;
 constexpr double kJointMinScale = 0.5;
 constexpr int kJointSamples = 16;
 constexpr int kJointSteps = 16;
+// Positions tried along the end d-cylinder into a plate: fine enough to find its few voxels.
+constexpr int kJointPullSteps = 64;
+// The ring's points count as in a plate within this share of its smaller semi-axis
+// (inside_fitted_part), not a whole voxel.
+constexpr double kJointThinShare = 0.25;
 
-void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size) {
+// Joint gaps closed (docs/thumbnails.md, "Proxies inside their source"): an end ring at the
+// joint with its parent of which no point lies in the parent's fitted d-cylinders floats beside
+// it (a teddy's ear above the head's one frustum, which does not reach the crown the ear sits
+// on). When the gap (the least distance from the ring's points to the parent's fitted surface,
+// sampled) is at most kJointGapMax of the ring's mean radius, the ring alone — not its whole
+// d-cylinder — moves by the vector between the two nearest points, so it touches the parent;
+// its d-cylinder leans by at most that much. Wider gaps are left: the part's parent in the
+// descriptor is not always what it stands beside (a human's arm hanging from the hips' part),
+// and bridging those sheared whole limbs off their source.
+constexpr double kJointGapMax = 1.0;
+constexpr int kGapSurfaceSteps = 8;  // interpolated rings per parent d-cylinder
+
+bool close_joint_gap(PartState& st, std::size_t k, std::size_t nb, const PartState& par) {
+  const std::size_t PR = par.ring_pos.size();
+  if (PR < 2 || par.ring_shapes.size() != PR) return false;
+  const PartFrame& f = st.shape->frame;
+  const PartFrame& pf = par.shape->frame;
+  RingShape& r = st.ring_shapes[k];
+  const double x = st.ring_pos[k];
+  std::vector<std::array<double, 3>> ring;
+  for (const auto& d : sector_directions(kJointSamples))
+    ring.push_back(f.to_world(x, r.cy + r.alpha * d[0], r.cz + r.beta * d[1]));
+  double best = std::numeric_limits<double>::infinity();
+  std::array<double, 3> from{}, to{};
+  for (std::size_t s = 0; s + 1 < PR; ++s)
+    for (int i = 0; i <= kGapSurfaceSteps; ++i) {
+      const double t = double(i) / kGapSurfaceSteps;
+      const RingShape& a = par.ring_shapes[s];
+      const RingShape& b = par.ring_shapes[s + 1];
+      const double px = par.ring_pos[s] + t * (par.ring_pos[s + 1] - par.ring_pos[s]);
+      const double al = a.alpha + t * (b.alpha - a.alpha), be = a.beta + t * (b.beta - a.beta);
+      const double cy = a.cy + t * (b.cy - a.cy), cz = a.cz + t * (b.cz - a.cz);
+      for (const auto& d : sector_directions(2 * kJointSamples)) {
+        const auto q = pf.to_world(px, cy + al * d[0], cz + be * d[1]);
+        for (const auto& p : ring) {
+          const double dist = std::hypot(q[0] - p[0], q[1] - p[1], q[2] - p[2]);
+          if (dist < best) {
+            best = dist;
+            from = p;
+            to = q;
+          }
+        }
+      }
+    }
+  if (!(best <= kJointGapMax * 0.5 * (r.alpha + r.beta))) return false;
+  // The move in the part's frame: along its axis and in the ring's plane.
+  std::array<double, 3> v{};
+  for (std::size_t c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < 3; ++i) v[c] += f.rotation[i][c] * (to[i] - from[i]);
+  const double nx = x + v[0];
+  if (k < nb ? nx > st.ring_pos[nb] : nx < st.ring_pos[nb]) return false;  // rings stay in order
+  st.ring_pos[k] = nx;
+  r.cy += v[1];
+  r.cz += v[2];
+  return true;
+}
+
+void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size, bool close_gaps) {
   for (PartState* st : parts) {
     const std::size_t R = st->rings.size();
     if (R < 2 || st->ring_shapes.size() != R || st->ring_pos.size() != R) continue;
@@ -200,16 +336,23 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     const std::size_t k = end == 0 ? 0 : R - 1, nb = end == 0 ? 1 : R - 2;
     const PartFrame& f = st->shape->frame;
     const double margin = std::max(voxel_size, 0.0);
+    // A plate is thin where legs join it: its ring points count within kJointThinShare of its
+    // smaller semi-axis, over kJointPullSteps positions (round parents: a voxel, kJointSteps).
+    const bool plate = is_plate(*par);
+    const double thin = plate ? kJointThinShare : std::numeric_limits<double>::infinity();
+    const int steps = plate ? kJointPullSteps : kJointSteps;
     // Points of ring r at x, semi-axes scaled by s, outside the parent.
     auto outside = [&](double x, const RingShape& r, double s) {
       int n = 0;
       for (const auto& d : sector_directions(kJointSamples))
-        if (!inside_fitted_part(f.to_world(x, r.cy + s * r.alpha * d[0], r.cz + s * r.beta * d[1]), *par, margin)) ++n;
+        if (!inside_fitted_part(f.to_world(x, r.cy + s * r.alpha * d[0], r.cz + s * r.beta * d[1]), *par, margin, thin))
+          ++n;
       return n;
     };
     const RingShape r0 = st->ring_shapes[k], rn = st->ring_shapes[nb];
     const double x0 = st->ring_pos[k], xn = st->ring_pos[nb];
-    if (outside(x0, r0, 1.0) == 0) continue;
+    const int out0 = outside(x0, r0, 1.0);
+    if (out0 == 0) continue;
     auto at = [&](double t) {
       RingShape r = r0;
       r.cy += t * (rn.cy - r0.cy);
@@ -218,26 +361,43 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
       r.beta += t * (rn.beta - r0.beta);
       return r;
     };
-    double best_t = 0.0;
-    int best_out = outside(x0, r0, 1.0);
-    for (int i = 1; i <= kJointSteps && best_out > 0; ++i) {
-      const double t = kJointPullBack * double(i) / kJointSteps;
+    // The first position with the fewest points out; among equals (none gets all in: a leg at
+    // a plate's corner, which the plate's ellipse does not reach), the one whose centre is
+    // deepest in the parent — inside the plate, not a disc on its surface. Only a plate moves
+    // such a ring there: a limb at 7 d-cylinders whose joint ring went half its length into a
+    // round parent lost its smallest part's coverage (PSB Bird 245 at 7: 0.51 -> 0.26).
+    double best_t = 0.0, best_level = std::numeric_limits<double>::infinity();
+    int best_out = out0;
+    for (int i = 1; i <= steps && best_out > 0; ++i) {
+      const double t = kJointPullBack * double(i) / steps;
       const RingShape r = at(t);
       const double x = x0 + t * (xn - x0);
-      if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) continue;
+      const double level = fitted_part_level(f.to_world(x, r.cy, r.cz), *par, margin);
+      if (!(level <= 1.0)) continue;
       const int n = outside(x, r, 1.0);
-      if (n < best_out) {
+      if (n < best_out || (n == best_out && plate && level < best_level)) {
         best_out = n;
         best_t = t;
+        best_level = level;
       }
     }
     RingShape r = at(best_t);
     const double x = x0 + best_t * (xn - x0);
-    // Only a ring whose centre gets into the parent is tucked in: an end beside it is left.
-    if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) continue;
+    // Only a ring whose centre gets into the parent is tucked in. An end beside it with no
+    // point in it is a gap, closed when it is small; other ends beside it are left.
+    if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) {
+      if (out0 == kJointSamples && close_gaps) close_joint_gap(*st, k, nb, *par);
+      continue;
+    }
     double s = 1.0;
     if (best_out > 0) {
-      if (outside(x, r, kJointMinScale) > 0) continue;  // cannot get inside: keep its place
+      if (outside(x, r, kJointMinScale) > 0) {  // cannot get inside: keep its place, or in a plate
+        if (plate) {                              // its centre deepest in it, not a disc on it
+          st->ring_shapes[k] = r;
+          st->ring_pos[k] = x;
+        }
+        continue;
+      }
       double lo = kJointMinScale, hi = 1.0;  // bisection: lo inside, hi outside
       for (int it = 0; it < 20; ++it) {
         const double m = 0.5 * (lo + hi);
