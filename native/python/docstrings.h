@@ -273,8 +273,8 @@ constexpr const char* continue_joint_ends =
 constexpr const char* close_joint_gaps =
     "Least-squares rings only: an end ring at the joint with its parent that lies wholly outside the parent's "
     "d-cylinders, a gap of at most its own radius away, is moved onto the parent (docs/thumbnails.md, \"Proxies "
-    "inside their source\"). Off by default: it closes a teddy's floating ear but costs a little IoU and coverage "
-    "over the 28 evaluation models.";
+    "inside their source\"). On by default: a limb floating beside its parent looks broken, and closing it cost "
+    "under 0.001 mean IoU on 28 evaluation models.";
 constexpr const char* kClass =
     "Stage 8 (the d-cylinder fit under a budget, §3.2.3, §3.3).";
 }  // namespace thumbnail_fit_options

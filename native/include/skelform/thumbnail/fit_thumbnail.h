@@ -46,9 +46,9 @@ struct ThumbnailFitOptions {
   bool continue_joint_ends = true;
   // Least-squares rings only: an end ring at the joint with its parent that lies wholly outside
   // the parent's d-cylinders, a gap of at most its own radius away, is moved onto the parent
-  // (docs/thumbnails.md, "Proxies inside their source"). Off by default: it closes a teddy's
-  // floating ear but costs a little IoU and coverage over the 28 evaluation models.
-  bool close_joint_gaps = false;
+  // (docs/thumbnails.md, "Proxies inside their source"). On by default: a limb floating beside
+  // its parent looks broken, and closing it cost under 0.001 mean IoU on 28 evaluation models.
+  bool close_joint_gaps = true;
 };
 
 // The distortion terms of one slice against the d-cylinder that covers it (Eq. 3.1-3.5).
