@@ -15,8 +15,9 @@ ordering of the shape's axes (the "orient" stage, frame_votes, at most at vote_r
 at once) before the final run; `frame` is that final run alone (the sum of the stages but
 orient: validate .. label), the pipeline for one frame. At or below vote_resolution the
 winner's own run is the result: its stages (timed inside orient, next to another vote) are
-the frame, and the pipeline is validate + orient. The ratios divide by skimage's skeletonize_3d on the same grid: frame/sk and
-pipe/sk (lower is better), and sk/thin, how much faster Skelform's thinning alone is.
+the frame, and the pipeline is validate + orient. The ratios divide by skimage's
+skeletonize_3d on the same grid: frame/sk and pipe/sk (lower is better), and sk/thin, how
+much faster Skelform's thinning alone is.
 
 Prints a table and writes --json (default out/bench.json).
 """
@@ -38,6 +39,16 @@ DEFAULT_DATA = os.path.join(os.environ.get("SKELFORM_SHARED_DATA") or os.path.jo
 FRAME_EXCLUDES = ("orient",)
 
 
+def option_value(text):
+    """A --option value: true/false, an integer or a number (as DecomposeOptions takes it)."""
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
+
+
 def frame_ms(stages):
     """The final frame's pipeline: every stage but the orientation vote."""
     return sum(v for k, v in stages.items() if k not in FRAME_EXCLUDES)
@@ -56,7 +67,7 @@ def child(path, resolution, repeat, skimage_repeat, frame_votes=None, options=()
         opts.frame_votes = frame_votes
     for item in options:
         name, value = item.split("=", 1)
-        setattr(opts, name, {"true": True, "false": False}.get(value.lower(), None) if not value.isdigit() else int(value))
+        setattr(opts, name, option_value(value))
     stages = {}
     totals = []
     frames = []
@@ -180,7 +191,8 @@ def main():
         frame_sk = statistics.median(r["frame_over_skimage"] for r in rr if "frame_over_skimage" in r) if sks else nan
         pipe_sk = (statistics.median(r["pipeline_over_skimage"] for r in rr if "pipeline_over_skimage" in r)
                    if sks else nan)
-        summary.append({"resolution": res, "models": len(rr), "median_pipeline_ms": pipe, "median_pipeline_cpu_ms": cpu, "max_pipeline_ms": mx,
+        summary.append({"resolution": res, "models": len(rr), "median_pipeline_ms": pipe,
+                        "median_pipeline_cpu_ms": cpu, "max_pipeline_ms": mx,
                         "median_frame_ms": frame, "median_thin_ms": thin, "median_skimage_ms": sk,
                         "median_frame_over_skimage": frame_sk, "median_pipeline_over_skimage": pipe_sk,
                         "median_thinning_speedup": speed, "max_peak_rss_mb": peak})
