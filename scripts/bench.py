@@ -15,7 +15,7 @@ ordering of the shape's axes (the "orient" stage, frame_votes, at most at vote_r
 at once) before the final run; `frame` is that final run alone (the sum of the stages but
 orient: validate .. label), the pipeline for one frame. At or below vote_resolution the
 winner's own run is the result: its stages (timed inside orient, next to another vote) are
-the frame, and the pipeline is validate + orient. The ratios divide by skimage's
+the frame, and orient holds what the vote cost beyond them. The ratios divide by skimage's
 skeletonize_3d on the same grid: frame/sk and pipe/sk (lower is better), and sk/thin, how
 much faster Skelform's thinning alone is.
 

@@ -627,9 +627,15 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     frame = frames[best];
     if (keep) {
       // The winner ran with exactly the options of the final run: its result is the result.
-      // Its stage timings (measured inside "orient") follow validate and orient.
+      // Its stage timings (measured inside "orient") follow validate and orient, and "orient"
+      // keeps only what the vote cost beyond them, so the stages stay disjoint and sum to the
+      // call's time (a report's per-stage figures add up; the frame is the winner's stages).
       std::vector<StageTiming> timings = std::move(r.timings);
       r = std::move(*votes.kept[best]);
+      double winner_ms = 0.0;
+      for (const StageTiming& t : r.timings) winner_ms += t.ms;
+      for (StageTiming& t : timings)
+        if (t.stage == "orient") t.ms = std::max(0.0, t.ms - winner_ms);
       timings.insert(timings.end(), r.timings.begin(), r.timings.end());
       r.timings = std::move(timings);
       return r;

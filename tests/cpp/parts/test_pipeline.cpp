@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <set>
@@ -180,7 +181,16 @@ TEST(FrameVote, KeptWinnerIsTheRunInItsFrame) {
   const TriangleMesh mesh = quadruped_mesh();
   DecomposeOptions o;
   o.voxelize.resolution = 64;
+  const auto start = std::chrono::steady_clock::now();
   const DecomposeResult r = decompose_mesh(mesh.view(), o);
+  const double call_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  // The stages stay disjoint: "orient" holds what the vote cost beyond the winner's own stages,
+  // so they add up to no more than the call (the winner's stages ran inside the vote).
+  double stages_ms = 0.0;
+  for (const StageTiming& t : r.timings) stages_ms += t.ms;
+  EXPECT_LE(stages_ms, call_ms + 1.0);
+  ASSERT_GE(r.timings.size(), 3u);
+  EXPECT_EQ(r.timings[1].stage, "orient");
   DecomposeOptions world = o;
   world.align_to_shape = false;
   const TriangleMesh local = in_frame(mesh, r.frame);
