@@ -326,6 +326,16 @@ namespace {
 // peak RSS with Python); 24 bytes a cell leaves headroom for the per-SV and per-voxel lists.
 constexpr std::size_t kPipelineBytesPerCell = 24;
 
+// The memory limit covers the whole pipeline (kPipelineBytesPerCell): refused before any work.
+void refuse_over_memory_limit(const MeshView& local, const DecomposeOptions& o) {
+  const std::size_t cells = voxel_grid_geometry(local, o.voxelize).size();
+  if (cells > o.voxelize.memory_limit_bytes / kPipelineBytesPerCell)
+    throw ResourceLimitError("decomposing at resolution " + std::to_string(o.voxelize.resolution) + " needs about " +
+                             std::to_string((cells * kPipelineBytesPerCell) >> 20) + " MB, above the limit of " +
+                             std::to_string(o.voxelize.memory_limit_bytes >> 20) +
+                             " MB: lower the resolution or raise memory_limit_bytes");
+}
+
 // Stages 1-6 on the mesh expressed in `frame` (validated by the caller): fills r.frame,
 // r.voxels .. r.triangle_labels and their timings.
 void run_in_frame(const MeshView& mesh, const ShapeFrame& frame, const DecomposeOptions& o, const Progress& progress,
@@ -337,15 +347,7 @@ void run_in_frame(const MeshView& mesh, const ShapeFrame& frame, const Decompose
     local_vertices = vertices_in_frame(mesh, frame);
     local.vertices = local_vertices.data();
   }
-  // The memory limit covers the whole pipeline (kPipelineBytesPerCell).
-  {
-    const std::size_t cells = voxel_grid_geometry(local, o.voxelize).size();
-    if (cells > o.voxelize.memory_limit_bytes / kPipelineBytesPerCell)
-      throw ResourceLimitError("decomposing at resolution " + std::to_string(o.voxelize.resolution) + " needs about " +
-                               std::to_string((cells * kPipelineBytesPerCell) >> 20) + " MB, above the limit of " +
-                               std::to_string(o.voxelize.memory_limit_bytes >> 20) +
-                               " MB: lower the resolution or raise memory_limit_bytes");
-  }
+  refuse_over_memory_limit(local, o);
   r.voxels = clock.run("voxelize", [&] { return voxelize_mesh(local, o.voxelize, progress); });
   const VoxelGrid& solid = r.voxels.solid;
   ThinningResult thin = clock.run("thin", [&] { return thin_curve_skeleton(solid, o.thinning, progress); });
@@ -595,7 +597,9 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
       MeshView local = mesh;
       const std::vector<double> local_vertices = vertices_in_frame(mesh, frames[0]);
       local.vertices = local_vertices.data();
-      // Every ordering's box is the same box with its sides permuted: the same number of cells.
+      // Every ordering's box is the same box with its sides permuted: the same number of cells,
+      // so a final run over the limit is refused here, before the votes do any work.
+      refuse_over_memory_limit(local, o);
       cells = std::max<std::size_t>(1, voxel_grid_geometry(local, vo.voxelize).size());
     }
     const bool keep = vote_resolution == options.voxelize.resolution &&
