@@ -1,27 +1,19 @@
-"""What the proxy-object tests share (test_proxy_objects.py, test_collision_hulls.py): the add-on
-registered for a module, objects removed after each test, the sample source placed in the
+"""What the proxy-object tests share (test_proxy_objects.py, test_collision_hulls.py): objects
+removed after each test, the sample source placed in the
 world, and Generate Thumbnail Proxy on it. The fixtures are plain functions here, made fixtures
-by each test module (registered = pytest.fixture(scope="module")(proxy_support.registered))."""
+by each test module; the add-on's registration is conftest's `registered` fixture."""
 
 import os
 
 import bpy
 import numpy as np
 
-import skelform
 from conftest import ROOT
 from skelform import api
 from skelform.blender import compat, mesh_io
 
 SAMPLE = os.path.join(ROOT, "samples", "quadruped.obj")
 RES = 40  # voxels: enough for the quadruped's legs, quick
-
-
-def registered():
-    """Module fixture (the test modules wrap it): the add-on registered."""
-    skelform.register()
-    yield
-    skelform.unregister()
 
 
 def remove(obs):

@@ -11,7 +11,6 @@ import proxy_support
 from proxy_support import generate, placed, remove, sample_object, select_only, world_vertices
 from skelform.blender import common, proxy_link
 
-registered = pytest.fixture(scope="module")(proxy_support.registered)
 clean = pytest.fixture(proxy_support.clean)
 
 

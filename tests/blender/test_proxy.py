@@ -10,7 +10,6 @@ import bpy
 import numpy as np
 import pytest
 
-import proxy_support
 from conftest import ROOT, recording_layout, run_batch
 from proxy_support import sample_object
 from skelform import api, thumbnail
@@ -165,7 +164,6 @@ def test_png_framed_like_parts_still(runs):
 # Operators
 
 
-registered = pytest.fixture(scope="module")(proxy_support.registered)
 
 
 def _snapshot(ob):

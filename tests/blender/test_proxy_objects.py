@@ -13,7 +13,6 @@ from proxy_support import RES, SAMPLE, generate, placed, sample_object, select_o
 from skelform import api
 from skelform.blender import proxy_link
 
-registered = pytest.fixture(scope="module")(proxy_support.registered)
 clean = pytest.fixture(proxy_support.clean)
 
 
