@@ -5,7 +5,8 @@
 // |surface| x |SV| distance evaluations plus line tests. Instead:
 //   1. An exact Euclidean feature transform (nearest SV of every grid cell, visibility
 //      ignored) by three separable lower-envelope passes (Felzenszwalb & Huttenlocher 2012,
-//      carrying the site index along). O(grid), row-parallel, deterministic.
+//      carrying the site index along), computed only on the rows, planes and columns that
+//      hold SVs or object voxels: it grows with the object, not the grid. Deterministic.
 //   2. Each queried voxel tests the line of sight to that SV. Almost always it is visible,
 //      and then it is the answer of Eq. 4.2 (no closer SV exists at all).
 //   3. Otherwise (concave regions: between fingers, armpits) a fallback enumerates the SVs in
@@ -35,140 +36,202 @@ constexpr int32_t kInf = std::numeric_limits<int32_t>::max();
 // Fallback bound: candidates tried per voxel whose feature-transform SV is hidden.
 constexpr int kMaxFallbackTests = 96;
 
-// One line of the separable squared-EDT with feature propagation. f: squared distance so far
-// (kInf = no site), feat: the site index. Lower envelope of parabolas (Felzenszwalb &
-// Huttenlocher). Ties: the earlier parabola in the envelope wins, deterministic per line.
-// Only out_f/out_feat[lo..hi] are written (the cells a later pass or the caller reads).
-void edt_line(const int32_t* f, const int32_t* feat, int n, int lo, int hi, int32_t* out_f, int32_t* out_feat, int* v,
-              double* z) {
+// Lower envelope of the parabolas f[i] + (x - q[i])^2, q increasing (Felzenszwalb &
+// Huttenlocher): the parabolas v[0..k) of the envelope and their boundaries z[0..k]; returns k.
+// Only a line's sites are given (the cells with a finite distance; all others are kInf and
+// take no part), so a pass costs its sites and the cells it answers, not its length.
+int lower_envelope(const int* q, const int32_t* f, int m, int* v, double* z) {
   int k = -1;
-  for (int q = 0; q < n; ++q) {
-    if (f[q] == kInf) continue;
-    const double fq = double(f[q]) + double(q) * q;
+  for (int i = 0; i < m; ++i) {
+    const double fi = double(f[i]) + double(q[i]) * q[i];
     for (;;) {
       if (k < 0) {
         k = 0;
-        v[0] = q;
+        v[0] = i;
         z[0] = -std::numeric_limits<double>::infinity();
         z[1] = std::numeric_limits<double>::infinity();
         break;
       }
       const int p = v[k];
-      const double s = (fq - (double(f[p]) + double(p) * p)) / (2.0 * (q - p));
+      const double s = (fi - (double(f[p]) + double(q[p]) * q[p])) / (2.0 * (q[i] - q[p]));
       if (s <= z[k]) {
         --k;
         continue;
       }
       ++k;
-      v[k] = q;
+      v[k] = i;
       z[k] = s;
       z[k + 1] = std::numeric_limits<double>::infinity();
       break;
     }
   }
-  if (k < 0) {
-    for (int q = lo; q <= hi; ++q) {
-      out_f[q] = kInf;
-      out_feat[q] = -1;
-    }
-    return;
-  }
-  int j = 0;  // the envelope's parabola at q: the same found from q = lo as from q = 0
-  for (int q = lo; q <= hi; ++q) {
-    while (z[j + 1] < q) ++j;
-    const int p = v[j];
-    const long long d = (long long)(q - p) * (q - p) + f[p];
-    out_f[q] = d >= kInf ? kInf - 1 : int32_t(d);
-    out_feat[q] = feat[p];
-  }
+  return k + 1;
 }
 
+// Reads an envelope at increasing positions. Ties: at a boundary the earlier parabola (the
+// lower coordinate) wins, deterministic per line.
+struct EnvelopeReader {
+  const int* q;
+  const int32_t* f;
+  const int32_t* feat;
+  const int* v;
+  const double* z;
+  int j = 0;
+  // Squared distance (clamped below kInf) and site at position x.
+  void at(int x, int32_t* out_f, int32_t* out_feat) {
+    while (z[j + 1] < x) ++j;
+    const int p = v[j];
+    const long long d = (long long)(x - q[p]) * (x - q[p]) + f[p];
+    *out_f = d >= kInf ? kInf - 1 : int32_t(d);
+    *out_feat = feat[p];
+  }
+};
+
 // Nearest SV of every object cell (Euclidean, ignoring visibility). feat[cell] = SV index.
-// Only object cells are answered: the last pass (along z) runs only through the columns that
-// hold object voxels, between their lowest and highest one, and each earlier pass writes only
-// the cells the next one reads (Ant/85 at 256: 40% of the columns are occupied). Every line
-// that is computed is computed whole, as before, so the answers are the same.
+// The separable transform (passes along x, then y, then z) computed on what is not background
+// of it: along x only the rows holding an SV; along y only the planes holding one, answering the
+// occupied columns (x, y); along z only the occupied columns, between their lowest and highest
+// object voxel, from the planes that hold SVs. Every other cell of the dense passes is kInf
+// and takes no part in an envelope, so the answers are those of the dense passes, and the cost
+// follows the SVs and the object, not the grid. Entries of other cells are unspecified.
 void feature_transform(const VoxelGrid& solid, const std::vector<Voxel>& svs, std::vector<int32_t>& dist,
                        std::vector<int32_t>& feat, const Progress& progress) {
   const GridGeometry& g = solid.geometry;
   const std::size_t n = g.size();
   dist.assign(n, kInf);
   feat.assign(n, -1);
-  // Sites: ties between SVs at the same cell go to the lowest index.
-  for (int s = int(svs.size()) - 1; s >= 0; --s) {
-    const Voxel& p = svs[s];
-    if (!g.contains(p[0], p[1], p[2])) continue;
-    const std::size_t c = g.index(p);
-    dist[c] = 0;
-    feat[c] = s;
-  }
   const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  // Sites by cell in linear order (z, then y, then x); two SVs in one cell: the lowest index.
+  std::vector<std::pair<std::size_t, int>> sites;
+  sites.reserve(svs.size());
+  for (int s = 0; s < int(svs.size()); ++s) {
+    const Voxel& p = svs[s];
+    if (g.contains(p[0], p[1], p[2])) sites.emplace_back(g.index(p), s);
+  }
+  std::sort(sites.begin(), sites.end());
+  sites.erase(std::unique(sites.begin(), sites.end(),
+                          [](const std::pair<std::size_t, int>& a, const std::pair<std::size_t, int>& b) {
+                            return a.first == b.first;
+                          }),
+              sites.end());
+  for (const auto& st : sites) {
+    dist[st.first] = 0;
+    feat[st.first] = st.second;
+  }
   // Per column (x, y): the z range of its object voxels (empty: lo > hi); per x: the y range of
   // its occupied columns; over all: the x range of the occupied columns.
   std::vector<int> col_lo(std::size_t(nx) * ny, nz), col_hi(std::size_t(nx) * ny, -1);
-  for (int z = 0; z < nz; ++z)
-    for (int y = 0; y < ny; ++y) {
-      const uint8_t* row = solid.cells.data() + g.index(0, y, z);
-      int* lo = col_lo.data() + std::size_t(y) * nx;
-      int* hi = col_hi.data() + std::size_t(y) * nx;
-      for (int x = 0; x < nx; ++x)
-        if (row[x]) {
-          lo[x] = std::min(lo[x], z);
-          hi[x] = z;
-        }
-    }
+  for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
+    const std::size_t col = c - std::size_t(v[2]) * nx * ny;
+    col_lo[col] = std::min(col_lo[col], v[2]);
+    col_hi[col] = v[2];
+  });
   std::vector<int> y_lo(nx, ny), y_hi(nx, -1);
+  std::vector<int> columns;  // occupied columns, linear (x + nx y), increasing
   int x_lo = nx, x_hi = -1;
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x)
       if (col_lo[std::size_t(y) * nx + x] <= col_hi[std::size_t(y) * nx + x]) {
+        columns.push_back(y * nx + x);
         y_lo[x] = std::min(y_lo[x], y);
         y_hi[x] = y;
         x_lo = std::min(x_lo, x);
         x_hi = std::max(x_hi, x);
       }
-  if (x_lo > x_hi) return;  // no object voxel
-  // Pass along axis `axis`; lines enumerated by the two other coordinates.
-  auto pass = [&](int axis) {
-    const int len = g.dims[axis];
-    const int a1 = axis == 0 ? 1 : 0, a2 = axis == 2 ? 1 : 2;
-    const int n1 = g.dims[a1], n2 = g.dims[a2];
-    std::size_t stride[3] = {1, std::size_t(nx), std::size_t(nx) * ny};
-    tbb::parallel_for(tbb::blocked_range<int>(0, n1 * n2), [&](const tbb::blocked_range<int>& r) {
-      // The three passes are most of this stage at 512^3: poll the token per chunk so a cancel
-      // returns within 1 s (tests/cpp/test_cancel.cpp).
-      progress.check_cancel();
-      std::vector<int32_t> lf(len), lfeat(len), of(len), ofeat(len);
-      std::vector<int> v(len + 1);
-      std::vector<double> z(len + 2);
-      for (int line = r.begin(); line != r.end(); ++line) {
-        const int c1 = line % n1, c2 = line / n1;
-        // The cells of this line the next pass (or the caller) reads.
-        int lo = x_lo, hi = x_hi;  // axis 0: line (y, z)
-        if (axis == 1) lo = y_lo[c1], hi = y_hi[c1];  // line (x, z)
-        if (axis == 2) lo = col_lo[std::size_t(c2) * nx + c1], hi = col_hi[std::size_t(c2) * nx + c1];  // (x, y)
-        if (lo > hi) continue;
-        const std::size_t base = c1 * stride[a1] + c2 * stride[a2];
-        bool any = false;
-        for (int q = 0; q < len; ++q) {
-          const std::size_t c = base + q * stride[axis];
-          lf[q] = dist[c];
-          lfeat[q] = feat[c];
-          any |= lf[q] != kInf;
+  if (x_lo > x_hi || sites.empty()) return;  // no object voxel, or no SV in the grid
+
+  // Pass along x: per row (y, z) holding sites, its answers over [x_lo, x_hi] (what pass y reads).
+  const int width = x_hi - x_lo + 1;
+  std::vector<std::size_t> row_begin;  // into sites: the first site of each row, and the end
+  for (std::size_t i = 0; i < sites.size(); ++i)
+    if (i == 0 || sites[i].first / nx != sites[i - 1].first / nx) row_begin.push_back(i);
+  row_begin.push_back(sites.size());
+  const std::size_t rows = row_begin.size() - 1;
+  std::vector<int32_t> row_f(rows * width), row_feat(rows * width);
+  std::vector<int> row_y(rows), row_z(rows);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    progress.check_cancel();
+    std::vector<int> q(nx), v(nx + 1);
+    std::vector<int32_t> f(nx), ft(nx);
+    std::vector<double> z(nx + 2);
+    for (std::size_t row = r.begin(); row != r.end(); ++row) {
+      const int m = int(row_begin[row + 1] - row_begin[row]);
+      const std::size_t line = sites[row_begin[row]].first / nx;
+      row_y[row] = int(line % ny);
+      row_z[row] = int(line / ny);
+      for (int i = 0; i < m; ++i) {
+        const auto& st = sites[row_begin[row] + i];
+        q[i] = int(st.first % nx);
+        f[i] = 0;
+        ft[i] = st.second;
+      }
+      lower_envelope(q.data(), f.data(), m, v.data(), z.data());
+      EnvelopeReader e{q.data(), f.data(), ft.data(), v.data(), z.data()};
+      for (int x = x_lo; x <= x_hi; ++x)
+        e.at(x, &row_f[row * width + (x - x_lo)], &row_feat[row * width + (x - x_lo)]);
+    }
+  });
+
+  // Pass along y: per plane holding sites, the lines (x, z) answered at the occupied columns.
+  std::vector<std::size_t> plane_begin;  // into the rows: the first row of each plane, and the end
+  for (std::size_t row = 0; row < rows; ++row)
+    if (row == 0 || row_z[row] != row_z[row - 1]) plane_begin.push_back(row);
+  plane_begin.push_back(rows);
+  const std::size_t planes = plane_begin.size() - 1;
+  const std::size_t sxy = std::size_t(nx) * ny;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, planes), [&](const tbb::blocked_range<std::size_t>& r) {
+    progress.check_cancel();
+    std::vector<int> q(ny), v(ny + 1);
+    std::vector<int32_t> f(ny), ft(ny);
+    std::vector<double> z(ny + 2);
+    for (std::size_t pl = r.begin(); pl != r.end(); ++pl) {
+      const std::size_t r0 = plane_begin[pl];
+      const int m = int(plane_begin[pl + 1] - r0);
+      const std::size_t base = std::size_t(row_z[r0]) * sxy;
+      for (int x = x_lo; x <= x_hi; ++x) {
+        if (y_lo[x] > y_hi[x]) continue;
+        for (int i = 0; i < m; ++i) {
+          q[i] = row_y[r0 + i];
+          f[i] = row_f[(r0 + i) * width + (x - x_lo)];
+          ft[i] = row_feat[(r0 + i) * width + (x - x_lo)];
         }
-        if (!any) continue;
-        edt_line(lf.data(), lfeat.data(), len, lo, hi, of.data(), ofeat.data(), v.data(), z.data());
-        for (int q = lo; q <= hi; ++q) {
-          const std::size_t c = base + q * stride[axis];
-          dist[c] = of[q];
-          feat[c] = ofeat[q];
+        lower_envelope(q.data(), f.data(), m, v.data(), z.data());
+        EnvelopeReader e{q.data(), f.data(), ft.data(), v.data(), z.data()};
+        for (int y = y_lo[x]; y <= y_hi[x]; ++y) {
+          const std::size_t col = std::size_t(y) * nx + x;
+          if (col_lo[col] > col_hi[col]) continue;
+          e.at(y, &dist[base + col], &feat[base + col]);
         }
       }
-    });
-  };
-  pass(0);
-  pass(1);
-  pass(2);
+    }
+  });
+
+  // Pass along z: per occupied column, from the planes holding sites, over its object range.
+  std::vector<int> plane_z(planes);
+  for (std::size_t pl = 0; pl < planes; ++pl) plane_z[pl] = row_z[plane_begin[pl]];
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, columns.size(), 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      // Most of this stage at 512^3: poll the token per chunk so a cancel returns
+                      // within 1 s (tests/cpp/test_cancel.cpp).
+                      progress.check_cancel();
+                      std::vector<int32_t> f(planes), ft(planes);
+                      std::vector<int> v(planes + 1);
+                      std::vector<double> z(planes + 2);
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const std::size_t col = std::size_t(columns[i]);
+                        for (std::size_t pl = 0; pl < planes; ++pl) {
+                          const std::size_t c = col + std::size_t(plane_z[pl]) * sxy;
+                          f[pl] = dist[c];
+                          ft[pl] = feat[c];
+                        }
+                        lower_envelope(plane_z.data(), f.data(), int(planes), v.data(), z.data());
+                        EnvelopeReader e{plane_z.data(), f.data(), ft.data(), v.data(), z.data()};
+                        for (int zz = col_lo[col]; zz <= col_hi[col]; ++zz) {
+                          const std::size_t c = col + std::size_t(zz) * sxy;
+                          e.at(zz, &dist[c], &feat[c]);
+                        }
+                      }
+                    });
 }
 
 inline long long dist2(const Voxel& a, const Voxel& b) {
@@ -300,27 +363,29 @@ NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vecto
   progress.update("radii", 0.4);
 
   const long long max_d2 = max_search_d2(options);
-  // By z slices, each cell's voxel counted along (no index division per cell).
+  // Background cells: -1 (a branch-free sweep); then the object cells alone, by z slices.
+  const std::size_t n = g.size();
+  for (std::size_t c = 0; c < n; ++c) {
+    const int32_t keep = -int32_t(solid.cells[c] != 0);
+    out.sv[c] = (out.sv[c] & keep) | ~keep;
+    out.dist2[c] = (out.dist2[c] & keep) | ~keep;
+  }
   tbb::parallel_for(tbb::blocked_range<int>(0, g.dims[2]), [&](const tbb::blocked_range<int>& r) {
     progress.check_cancel();
-    std::size_t c = g.index(0, 0, r.begin());
-    for (int z = r.begin(); z != r.end(); ++z)
-      for (int y = 0; y < g.dims[1]; ++y)
-        for (int x = 0; x < g.dims[0]; ++x, ++c) {
-          const int s = out.sv[c];
-          const long long d2c = out.dist2[c];
-          out.sv[c] = -1;
-          out.dist2[c] = -1;
-          if (!solid.cells[c] || s < 0) continue;
-          const Voxel v{x, y, z};
-          if (!all_object_voxels && !is_surface_cell(solid, c, v)) continue;
-          long long d2 = 0;
-          const int f = nearest_visible_at(solid, sv_positions, v, s, d2c, max_d2, &d2);
-          if (f >= 0) {
-            out.sv[c] = f;
-            out.dist2[c] = int32_t(d2);
-          }
-        }
+    for_each_object_cell(solid, r.begin(), r.end(), [&](std::size_t c, const Voxel& v) {
+      const int s = out.sv[c];
+      const long long d2c = out.dist2[c];
+      out.sv[c] = -1;
+      out.dist2[c] = -1;
+      if (s < 0) return;
+      if (!all_object_voxels && !is_surface_cell(solid, c, v)) return;
+      long long d2 = 0;
+      const int f = nearest_visible_at(solid, sv_positions, v, s, d2c, max_d2, &d2);
+      if (f >= 0) {
+        out.sv[c] = f;
+        out.dist2[c] = int32_t(d2);
+      }
+    });
   });
   progress.update("radii", 0.9);
   return out;
@@ -340,7 +405,7 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
   if (solid.cells.size() != g.size())
     throw InvalidInputError("voxel grid cells do not match its dimensions");
   SurfaceAssignment out;
-  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+  for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
     if (is_surface_cell(solid, c, v)) out.surface_voxels.push_back(v);
   });
   const std::size_t ns = out.surface_voxels.size();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -257,6 +258,51 @@ TEST(AssignSurfaceVoxels, TransformOfAnObjectInPartOfTheGrid) {
     ++answered;
   }
   EXPECT_EQ(answered, 5 * 4 * 11);
+}
+
+TEST(AssignSurfaceVoxels, TransformOfARandomSolidMatchesBruteForce) {
+  // The transform is computed only on the rows, planes and columns holding SVs or object
+  // voxels: on a scattered solid (widths not a multiple of 8, empty rows and planes) with SVs
+  // in object and background cells, repeated, and outside the grid, every object voxel whose
+  // nearest SV (tie rule) is visible gets it, and background cells get -1.
+  VoxelGrid g = grid(19, 13, 11);
+  uint32_t seed = 12345u;
+  auto next = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return seed >> 8;
+  };
+  for (std::size_t c = 0; c < g.cells.size(); ++c) {
+    const Voxel v = g.geometry.voxel(c);
+    if (v[2] != 4 && v[1] != 7) g.cells[c] = next() % 4 != 0;  // plane z = 4 and rows y = 7 stay empty
+  }
+  std::vector<Voxel> svs;
+  for (int i = 0; i < 25; ++i) svs.push_back({int(next() % 19), int(next() % 13), int(next() % 11)});
+  svs.push_back(svs[3]);
+  svs.push_back({-2, 5, 5});
+  svs.push_back({4, 20, 5});
+  SurfaceRadiiOptions all;
+  all.assign_all_object_voxels = true;
+  const SurfaceAssignment a = assign_surface_voxels(g, svs, all);
+  std::vector<Voxel> in_grid;
+  std::vector<int> in_index;
+  for (int s = 0; s < int(svs.size()); ++s)
+    if (g.geometry.contains(svs[s][0], svs[s][1], svs[s][2])) {
+      in_grid.push_back(svs[s]);
+      in_index.push_back(s);
+    }
+  int checked = 0;
+  for (std::size_t c = 0; c < g.cells.size(); ++c) {
+    if (!g.cells[c]) {
+      ASSERT_EQ(a.voxel_sv[c], -1);
+      continue;
+    }
+    const Voxel v = g.geometry.voxel(c);
+    const int s = in_index[std::size_t(nearest_by_tie_rule(in_grid, v))];
+    if (!straight_object_path(g, v, svs[std::size_t(s)])) continue;  // the fallback's case
+    ASSERT_EQ(a.voxel_sv[c], s) << v[0] << " " << v[1] << " " << v[2];
+    ++checked;
+  }
+  EXPECT_GT(checked, 500);
 }
 
 }  // namespace

@@ -440,4 +440,26 @@ TEST(Voxelize, ClosedPsbMeshesTakeTheExactPath) {
   }
 }
 
+TEST(VoxelGridSweep, ObjectCellsInLinearOrderWithTheirVoxels) {
+  // for_each_object_cell skips background eight cells at a time: it must still visit exactly
+  // the object cells, in linear order, with their voxels, for rows whose width is not a
+  // multiple of 8, and only the z slices asked for.
+  GridGeometry geo;
+  geo.dims = {21, 5, 4};
+  VoxelGrid g(geo);
+  for (std::size_t c = 0; c < g.cells.size(); ++c) g.cells[c] = (c * 7 + c / 13) % 11 == 0 || c % 21 == 20;
+  std::vector<std::size_t> expected, visited;
+  for_each_cell(geo, [&](std::size_t c, const Voxel& v) {
+    if (g.cells[c] && v[2] >= 1 && v[2] < 3) expected.push_back(c);
+  });
+  for_each_object_cell(g, 1, 3, [&](std::size_t c, const Voxel& v) {
+    EXPECT_EQ(geo.index(v), c);
+    visited.push_back(c);
+  });
+  EXPECT_EQ(visited, expected);
+  std::size_t all = 0;
+  for_each_object_cell(g, [&](std::size_t, const Voxel&) { ++all; });
+  EXPECT_EQ(all, g.count());
+}
+
 }  // namespace

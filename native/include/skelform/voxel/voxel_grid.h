@@ -6,6 +6,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <utility>
 #include <vector>
 
 namespace skelform {
@@ -59,6 +61,36 @@ void for_each_cell(const GridGeometry& g, F&& f) {
   for (int z = 0; z < g.dims[2]; ++z)
     for (int y = 0; y < g.dims[1]; ++y)
       for (int x = 0; x < g.dims[0]; ++x, ++c) f(c, Voxel{x, y, z});
+}
+
+// f(c, v) for every object cell of `grid` whose z lies in [z_begin, z_end), in linear order.
+// Runs of eight background cells are skipped by one 8-byte load, so a sweep costs about the
+// object's cells plus an eighth of the grid, not a test per cell.
+template <typename F>
+void for_each_object_cell(const VoxelGrid& grid, int z_begin, int z_end, F&& f) {
+  const GridGeometry& g = grid.geometry;
+  const int nx = g.dims[0];
+  const uint8_t* cells = grid.cells.data();
+  for (int z = z_begin; z < z_end; ++z)
+    for (int y = 0; y < g.dims[1]; ++y) {
+      const std::size_t row = g.index(0, y, z);
+      const uint8_t* p = cells + row;
+      int x = 0;
+      for (; x + 8 <= nx; x += 8) {
+        uint64_t w;
+        std::memcpy(&w, p + x, 8);
+        if (!w) continue;
+        for (int i = x; i < x + 8; ++i)
+          if (p[i]) f(row + i, Voxel{i, y, z});
+      }
+      for (; x < nx; ++x)
+        if (p[x]) f(row + x, Voxel{x, y, z});
+    }
+}
+
+template <typename F>
+void for_each_object_cell(const VoxelGrid& grid, F&& f) {
+  for_each_object_cell(grid, 0, grid.geometry.dims[2], std::forward<F>(f));
 }
 
 // The 26 neighbour offsets in a fixed order (z-major, then y, then x), excluding (0,0,0).
