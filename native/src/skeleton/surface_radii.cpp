@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <queue>
@@ -268,36 +269,32 @@ bool straight_object_path(const VoxelGrid& solid, const Voxel& a, const Voxel& b
   // Eq. 4.2: the voxels of segment ab "derived by interpolation": one sample per unit step of
   // the dominant axis (a 26-connected digital line), each coordinate a + round-half-up(d s /
   // steps). Evaluated incrementally (quotient and remainder of 2 d s + steps over 2 steps), so
-  // it is exact integer arithmetic without a division per step.
+  // it is exact integer arithmetic without a division or an index product per step.
   const GridGeometry& g = solid.geometry;
   if (!solid.at(a) || !solid.at(b)) return false;
   const int d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const int steps = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
   if (steps == 0) return true;
   const long long den = 2LL * steps;
-  long long q[3], r[3];
-  for (int k = 0; k < 3; ++k) {
-    // s = 0: num = steps -> q = 0, r = steps (0 <= steps < den).
-    q[k] = 0;
-    r[k] = steps;
-  }
-  const std::size_t stride[3] = {1, std::size_t(g.dims[0]), std::size_t(g.dims[0]) * std::size_t(g.dims[1])};
-  const uint8_t* cells = solid.cells.data();
+  // Per axis: the remainder (s = 0: num = steps -> q = 0, r = steps, 0 <= steps < den) and the
+  // linear index carried along, one stride per unit change of the quotient.
+  const std::ptrdiff_t stride[3] = {1, std::ptrdiff_t(g.dims[0]), std::ptrdiff_t(g.dims[0]) * g.dims[1]};
+  const long long step2[3] = {2LL * d[0], 2LL * d[1], 2LL * d[2]};
+  long long r[3] = {steps, steps, steps};
+  const uint8_t* cell = solid.cells.data() + g.index(a);
   // Every sample lies in the box spanned by a and b, both inside the grid: no bounds checks.
   for (int s = 1; s < steps; ++s) {
-    std::size_t idx = 0;
     for (int k = 0; k < 3; ++k) {
-      r[k] += 2LL * d[k];
+      r[k] += step2[k];
       if (r[k] >= den) {
         r[k] -= den;
-        ++q[k];
+        cell += stride[k];
       } else if (r[k] < 0) {
         r[k] += den;
-        --q[k];
+        cell -= stride[k];
       }
-      idx += std::size_t(a[k] + q[k]) * stride[k];
     }
-    if (!cells[idx]) return false;
+    if (!*cell) return false;
   }
   return true;
 }
