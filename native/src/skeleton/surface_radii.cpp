@@ -277,22 +277,34 @@ bool straight_object_path(const VoxelGrid& solid, const Voxel& a, const Voxel& b
   if (steps == 0) return true;
   const long long den = 2LL * steps;
   // Per axis: the remainder (s = 0: num = steps -> q = 0, r = steps, 0 <= steps < den) and the
-  // linear index carried along, one stride per unit change of the quotient.
+  // linear index carried along, one stride per unit change of the quotient. Along the dominant
+  // axis (|d| = steps) the remainder returns to `steps` at every sample and the quotient moves by
+  // one: that axis is a fixed stride, the two others are followed.
   const std::ptrdiff_t stride[3] = {1, std::ptrdiff_t(g.dims[0]), std::ptrdiff_t(g.dims[0]) * g.dims[1]};
-  const long long step2[3] = {2LL * d[0], 2LL * d[1], 2LL * d[2]};
-  long long r[3] = {steps, steps, steps};
+  const int k0 = std::abs(d[0]) == steps ? 0 : std::abs(d[1]) == steps ? 1 : 2;
+  const int k1 = k0 == 0 ? 1 : 0, k2 = k0 == 2 ? 1 : 2;
+  const std::ptrdiff_t s0 = d[k0] > 0 ? stride[k0] : -stride[k0], s1 = stride[k1], s2 = stride[k2];
+  const long long step1 = 2LL * d[k1], step2 = 2LL * d[k2];
+  long long r1 = steps, r2 = steps;
   const uint8_t* cell = solid.cells.data() + g.index(a);
   // Every sample lies in the box spanned by a and b, both inside the grid: no bounds checks.
   for (int s = 1; s < steps; ++s) {
-    for (int k = 0; k < 3; ++k) {
-      r[k] += step2[k];
-      if (r[k] >= den) {
-        r[k] -= den;
-        cell += stride[k];
-      } else if (r[k] < 0) {
-        r[k] += den;
-        cell -= stride[k];
-      }
+    cell += s0;
+    r1 += step1;
+    if (r1 >= den) {
+      r1 -= den;
+      cell += s1;
+    } else if (r1 < 0) {
+      r1 += den;
+      cell -= s1;
+    }
+    r2 += step2;
+    if (r2 >= den) {
+      r2 -= den;
+      cell += s2;
+    } else if (r2 < 0) {
+      r2 += den;
+      cell -= s2;
     }
     if (!*cell) return false;
   }
