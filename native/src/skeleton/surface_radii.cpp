@@ -88,20 +88,48 @@ struct EnvelopeReader {
   }
 };
 
-// Nearest SV of every object cell (Euclidean, ignoring visibility). feat[cell] = SV index.
+// Nearest SV of every object cell (Euclidean, ignoring visibility), into ft's columns.
 // The separable transform (passes along x, then y, then z) computed on what is not background
 // of it: along x only the rows holding an SV; along y only the planes holding one, answering the
 // occupied columns (x, y); along z only the occupied columns, between their lowest and highest
-// object voxel, from the planes that hold SVs. Every other cell of the dense passes is kInf
-// and takes no part in an envelope, so the answers are those of the dense passes, and the cost
-// follows the SVs and the object, not the grid. Entries of other cells are unspecified.
-void feature_transform(const VoxelGrid& solid, const std::vector<Voxel>& svs, std::vector<int32_t>& dist,
-                       std::vector<int32_t>& feat, const Progress& progress) {
+// object voxel, from the planes that hold SVs. Every other cell of the dense passes is kInf and
+// takes no part in an envelope, so the answers are those of the dense passes. The passes along
+// y and z run together per x (the slab of one x is small), so no grid-sized array is made: the
+// cost follows the SVs and the object, not the grid.
+void feature_transform(const VoxelGrid& solid, const std::vector<Voxel>& svs, SvFeatureTransform& ft,
+                       const Progress& progress) {
   const GridGeometry& g = solid.geometry;
-  const std::size_t n = g.size();
-  dist.assign(n, kInf);
-  feat.assign(n, -1);
   const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  const std::size_t sxy = std::size_t(nx) * ny;
+  // Per column (x, y): the z range of its object voxels (empty: lo > hi); per x: the y range of
+  // its occupied columns; over all: the x range of the occupied columns.
+  std::vector<int> col_lo(sxy, nz), col_hi(sxy, -1);
+  for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
+    const std::size_t col = c - std::size_t(v[2]) * sxy;
+    col_lo[col] = std::min(col_lo[col], v[2]);
+    col_hi[col] = v[2];
+  });
+  ft.column_start.assign(sxy, -1);
+  ft.column_lo.assign(sxy, 0);
+  ft.column_hi.assign(sxy, -1);
+  std::vector<int> y_lo(nx, ny), y_hi(nx, -1);
+  int x_lo = nx, x_hi = -1;
+  std::size_t entries = 0;
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      const std::size_t col = std::size_t(y) * nx + x;
+      if (col_lo[col] > col_hi[col]) continue;
+      ft.column_start[col] = int32_t(entries);
+      ft.column_lo[col] = col_lo[col];
+      ft.column_hi[col] = col_hi[col];
+      entries += std::size_t(col_hi[col] - col_lo[col] + 1);
+      y_lo[x] = std::min(y_lo[x], y);
+      y_hi[x] = y;
+      x_lo = std::min(x_lo, x);
+      x_hi = std::max(x_hi, x);
+    }
+  ft.dist2.assign(entries, kInf);
+  ft.sv.assign(entries, -1);
   // Sites by cell in linear order (z, then y, then x); two SVs in one cell: the lowest index.
   std::vector<std::pair<std::size_t, int>> sites;
   sites.reserve(svs.size());
@@ -115,30 +143,6 @@ void feature_transform(const VoxelGrid& solid, const std::vector<Voxel>& svs, st
                             return a.first == b.first;
                           }),
               sites.end());
-  for (const auto& st : sites) {
-    dist[st.first] = 0;
-    feat[st.first] = st.second;
-  }
-  // Per column (x, y): the z range of its object voxels (empty: lo > hi); per x: the y range of
-  // its occupied columns; over all: the x range of the occupied columns.
-  std::vector<int> col_lo(std::size_t(nx) * ny, nz), col_hi(std::size_t(nx) * ny, -1);
-  for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
-    const std::size_t col = c - std::size_t(v[2]) * nx * ny;
-    col_lo[col] = std::min(col_lo[col], v[2]);
-    col_hi[col] = v[2];
-  });
-  std::vector<int> y_lo(nx, ny), y_hi(nx, -1);
-  std::vector<int> columns;  // occupied columns, linear (x + nx y), increasing
-  int x_lo = nx, x_hi = -1;
-  for (int y = 0; y < ny; ++y)
-    for (int x = 0; x < nx; ++x)
-      if (col_lo[std::size_t(y) * nx + x] <= col_hi[std::size_t(y) * nx + x]) {
-        columns.push_back(y * nx + x);
-        y_lo[x] = std::min(y_lo[x], y);
-        y_hi[x] = y;
-        x_lo = std::min(x_lo, x);
-        x_hi = std::max(x_hi, x);
-      }
   if (x_lo > x_hi || sites.empty()) return;  // no object voxel, or no SV in the grid
 
   // Pass along x: per row (y, z) holding sites, its answers over [x_lo, x_hi] (what pass y reads).
@@ -153,7 +157,7 @@ void feature_transform(const VoxelGrid& solid, const std::vector<Voxel>& svs, st
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 16), [&](const tbb::blocked_range<std::size_t>& r) {
     progress.check_cancel();
     std::vector<int> q(nx), v(nx + 1);
-    std::vector<int32_t> f(nx), ft(nx);
+    std::vector<int32_t> f(nx), fs(nx);
     std::vector<double> z(nx + 2);
     for (std::size_t row = r.begin(); row != r.end(); ++row) {
       const int m = int(row_begin[row + 1] - row_begin[row]);
@@ -164,75 +168,69 @@ void feature_transform(const VoxelGrid& solid, const std::vector<Voxel>& svs, st
         const auto& st = sites[row_begin[row] + i];
         q[i] = int(st.first % nx);
         f[i] = 0;
-        ft[i] = st.second;
+        fs[i] = st.second;
       }
       lower_envelope(q.data(), f.data(), m, v.data(), z.data());
-      EnvelopeReader e{q.data(), f.data(), ft.data(), v.data(), z.data()};
+      EnvelopeReader e{q.data(), f.data(), fs.data(), v.data(), z.data()};
       for (int x = x_lo; x <= x_hi; ++x)
         e.at(x, &row_f[row * width + (x - x_lo)], &row_feat[row * width + (x - x_lo)]);
     }
   });
 
-  // Pass along y: per plane holding sites, the lines (x, z) answered at the occupied columns.
-  std::vector<std::size_t> plane_begin;  // into the rows: the first row of each plane, and the end
+  // The planes holding sites: their first row, and their z.
+  std::vector<std::size_t> plane_begin;
   for (std::size_t row = 0; row < rows; ++row)
     if (row == 0 || row_z[row] != row_z[row - 1]) plane_begin.push_back(row);
   plane_begin.push_back(rows);
-  const std::size_t planes = plane_begin.size() - 1;
-  const std::size_t sxy = std::size_t(nx) * ny;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, planes), [&](const tbb::blocked_range<std::size_t>& r) {
+  const int planes = int(plane_begin.size()) - 1;
+  std::vector<int> plane_z(planes);
+  for (int pl = 0; pl < planes; ++pl) plane_z[pl] = row_z[plane_begin[pl]];
+
+  // Passes along y and z, per x: the lines (x, z) of the planes holding sites, answered at the
+  // occupied columns of x (a slab: column by column, plane by plane), then those columns along z.
+  tbb::parallel_for(tbb::blocked_range<int>(x_lo, x_hi + 1), [&](const tbb::blocked_range<int>& r) {
+    // Most of this stage at 512^3: poll the token per chunk so a cancel returns within 1 s
+    // (tests/cpp/test_cancel.cpp).
     progress.check_cancel();
-    std::vector<int> q(ny), v(ny + 1);
-    std::vector<int32_t> f(ny), ft(ny);
-    std::vector<double> z(ny + 2);
-    for (std::size_t pl = r.begin(); pl != r.end(); ++pl) {
-      const std::size_t r0 = plane_begin[pl];
-      const int m = int(plane_begin[pl + 1] - r0);
-      const std::size_t base = std::size_t(row_z[r0]) * sxy;
-      for (int x = x_lo; x <= x_hi; ++x) {
-        if (y_lo[x] > y_hi[x]) continue;
+    const int len = std::max(ny, planes);
+    std::vector<int> q(len), v(len + 1);
+    std::vector<int32_t> f(len), fs(len);
+    std::vector<double> z(len + 2);
+    std::vector<int32_t> slab_f, slab_feat;
+    for (int x = r.begin(); x != r.end(); ++x) {
+      if (y_lo[x] > y_hi[x]) continue;
+      const int ylo = y_lo[x], yhi = y_hi[x];
+      slab_f.resize(std::size_t(yhi - ylo + 1) * planes);
+      slab_feat.resize(slab_f.size());
+      for (int pl = 0; pl < planes; ++pl) {
+        const std::size_t r0 = plane_begin[pl];
+        const int m = int(plane_begin[pl + 1] - r0);
         for (int i = 0; i < m; ++i) {
           q[i] = row_y[r0 + i];
           f[i] = row_f[(r0 + i) * width + (x - x_lo)];
-          ft[i] = row_feat[(r0 + i) * width + (x - x_lo)];
+          fs[i] = row_feat[(r0 + i) * width + (x - x_lo)];
         }
         lower_envelope(q.data(), f.data(), m, v.data(), z.data());
-        EnvelopeReader e{q.data(), f.data(), ft.data(), v.data(), z.data()};
-        for (int y = y_lo[x]; y <= y_hi[x]; ++y) {
+        EnvelopeReader e{q.data(), f.data(), fs.data(), v.data(), z.data()};
+        for (int y = ylo; y <= yhi; ++y) {
           const std::size_t col = std::size_t(y) * nx + x;
           if (col_lo[col] > col_hi[col]) continue;
-          e.at(y, &dist[base + col], &feat[base + col]);
+          const std::size_t k = std::size_t(y - ylo) * planes + pl;
+          e.at(y, &slab_f[k], &slab_feat[k]);
         }
+      }
+      for (int y = ylo; y <= yhi; ++y) {
+        const std::size_t col = std::size_t(y) * nx + x;
+        if (col_lo[col] > col_hi[col]) continue;
+        const int32_t* cf = slab_f.data() + std::size_t(y - ylo) * planes;
+        const int32_t* cfeat = slab_feat.data() + std::size_t(y - ylo) * planes;
+        lower_envelope(plane_z.data(), cf, planes, v.data(), z.data());
+        EnvelopeReader e{plane_z.data(), cf, cfeat, v.data(), z.data()};
+        const std::size_t base = std::size_t(ft.column_start[col]) - std::size_t(col_lo[col]);
+        for (int zz = col_lo[col]; zz <= col_hi[col]; ++zz) e.at(zz, &ft.dist2[base + zz], &ft.sv[base + zz]);
       }
     }
   });
-
-  // Pass along z: per occupied column, from the planes holding sites, over its object range.
-  std::vector<int> plane_z(planes);
-  for (std::size_t pl = 0; pl < planes; ++pl) plane_z[pl] = row_z[plane_begin[pl]];
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, columns.size(), 256),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      // Most of this stage at 512^3: poll the token per chunk so a cancel returns
-                      // within 1 s (tests/cpp/test_cancel.cpp).
-                      progress.check_cancel();
-                      std::vector<int32_t> f(planes), ft(planes);
-                      std::vector<int> v(planes + 1);
-                      std::vector<double> z(planes + 2);
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        const std::size_t col = std::size_t(columns[i]);
-                        for (std::size_t pl = 0; pl < planes; ++pl) {
-                          const std::size_t c = col + std::size_t(plane_z[pl]) * sxy;
-                          f[pl] = dist[c];
-                          ft[pl] = feat[c];
-                        }
-                        lower_envelope(plane_z.data(), f.data(), int(planes), v.data(), z.data());
-                        EnvelopeReader e{plane_z.data(), f.data(), ft.data(), v.data(), z.data()};
-                        for (int zz = col_lo[col]; zz <= col_hi[col]; ++zz) {
-                          const std::size_t c = col + std::size_t(zz) * sxy;
-                          e.at(zz, &dist[c], &feat[c]);
-                        }
-                      }
-                    });
 }
 
 inline long long dist2(const Voxel& a, const Voxel& b) {
@@ -337,9 +335,52 @@ int nearest_visible_at(const VoxelGrid& solid, const std::vector<Voxel>& svs, co
 void ensure_transform(const VoxelGrid& solid, const std::vector<Voxel>& sites, SvFeatureTransform& ft,
                       const Progress& progress) {
   const GridGeometry& g = solid.geometry;
-  if (ft.sites == sites && ft.sv.size() == g.size() && ft.dist2.size() == g.size()) return;
+  const std::size_t columns = std::size_t(g.dims[0]) * g.dims[1];
+  if (ft.sites == sites && ft.column_start.size() == columns && ft.column_lo.size() == columns &&
+      ft.column_hi.size() == columns && ft.sv.size() == ft.dist2.size())
+    return;
   ft.sites = sites;
-  feature_transform(solid, sites, ft.dist2, ft.sv, progress);
+  feature_transform(solid, sites, ft, progress);
+}
+
+// Eq. 4.2 in place of the transform's entries: every object voxel asked (surface voxels, or all
+// with all_object_voxels) gets its nearest visible SV and squared distance, every other object
+// voxel (-1, -1); the entries of background cells are left as they are (nobody reads them). By
+// z slices in linear order; each voxel is independent, so the result does not depend on the
+// threads.
+void answer_entries(const VoxelGrid& solid, const std::vector<Voxel>& svs, bool all_object_voxels,
+                    const SurfaceRadiiOptions& options, const Progress& progress, SvFeatureTransform& ft) {
+  const GridGeometry& g = solid.geometry;
+  const long long max_d2 = max_search_d2(options);
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.dims[2]), [&](const tbb::blocked_range<int>& r) {
+    progress.check_cancel();
+    for_each_object_cell(solid, r.begin(), r.end(), [&](std::size_t c, const Voxel& v) {
+      const std::size_t e = ft.entry(g, v);
+      const int s = ft.sv[e];
+      const long long d2c = ft.dist2[e];
+      ft.sv[e] = -1;
+      ft.dist2[e] = -1;
+      if (s < 0 || !(all_object_voxels || is_surface_cell(solid, c, v))) return;
+      long long d2 = 0;
+      const int f = nearest_visible_at(solid, svs, v, s, d2c, max_d2, &d2);
+      if (f >= 0) {
+        ft.sv[e] = f;
+        ft.dist2[e] = int32_t(d2);
+      }
+    });
+  });
+}
+
+// Per grid cell: the entries of the object voxels, -1 elsewhere.
+std::vector<int32_t> entries_to_grid(const VoxelGrid& solid, const SvFeatureTransform& ft,
+                                     const std::vector<int32_t>& entries) {
+  const GridGeometry& g = solid.geometry;
+  std::vector<int32_t> out(g.size(), -1);
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.dims[2]), [&](const tbb::blocked_range<int>& r) {
+    for_each_object_cell(solid, r.begin(), r.end(),
+                         [&](std::size_t c, const Voxel& v) { out[c] = entries[ft.entry(g, v)]; });
+  });
+  return out;
 }
 
 }  // namespace
@@ -363,39 +404,12 @@ NearestSvField nearest_visible_sv_field(const VoxelGrid& solid, const std::vecto
     out.dist2.assign(g.size(), -1);
     return out;
   }
-  // Every answered cell replaces the transform's entry by Eq. 4.2 in place (grid-sized
-  // allocations dominate the cost at 256^3): the transform is used up.
   ensure_transform(solid, sv_positions, transform, progress);
-  out.dist2 = std::move(transform.dist2);
-  out.sv = std::move(transform.sv);
-  transform = SvFeatureTransform{};
   progress.update("radii", 0.4);
-
-  const long long max_d2 = max_search_d2(options);
-  // Background cells: -1 (a branch-free sweep); then the object cells alone, by z slices.
-  const std::size_t n = g.size();
-  for (std::size_t c = 0; c < n; ++c) {
-    const int32_t keep = -int32_t(solid.cells[c] != 0);
-    out.sv[c] = (out.sv[c] & keep) | ~keep;
-    out.dist2[c] = (out.dist2[c] & keep) | ~keep;
-  }
-  tbb::parallel_for(tbb::blocked_range<int>(0, g.dims[2]), [&](const tbb::blocked_range<int>& r) {
-    progress.check_cancel();
-    for_each_object_cell(solid, r.begin(), r.end(), [&](std::size_t c, const Voxel& v) {
-      const int s = out.sv[c];
-      const long long d2c = out.dist2[c];
-      out.sv[c] = -1;
-      out.dist2[c] = -1;
-      if (s < 0) return;
-      if (!all_object_voxels && !is_surface_cell(solid, c, v)) return;
-      long long d2 = 0;
-      const int f = nearest_visible_at(solid, sv_positions, v, s, d2c, max_d2, &d2);
-      if (f >= 0) {
-        out.sv[c] = f;
-        out.dist2[c] = int32_t(d2);
-      }
-    });
-  });
+  answer_entries(solid, sv_positions, all_object_voxels, options, progress, transform);
+  out.sv = entries_to_grid(solid, transform, transform.sv);
+  out.dist2 = entries_to_grid(solid, transform, transform.dist2);
+  transform = SvFeatureTransform{};  // its entries now hold the answers: used up
   progress.update("radii", 0.9);
   return out;
 }
@@ -420,15 +434,23 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
   const std::size_t ns = out.surface_voxels.size();
   out.nearest_sv.assign(ns, -1);
   std::vector<long long> d2(ns, 0);
-  if (options.assign_all_object_voxels) {
-    NearestSvField field = nearest_visible_sv_field(solid, sv_positions, true, options, progress, transform);
-    for (std::size_t i = 0; i < ns && !sv_positions.empty(); ++i) {
-      const std::size_t c = g.index(out.surface_voxels[i]);
-      out.nearest_sv[i] = field.sv[c];
-      d2[i] = field.dist2[c];
+  if (sv_positions.empty()) {
+    if (options.assign_all_object_voxels) out.voxel_sv.assign(g.size(), -1);
+  } else if (options.assign_all_object_voxels) {
+    // Every object voxel: answered in the transform's entries (which are used up), then spread
+    // over the grid; the surface voxels read theirs.
+    ensure_transform(solid, sv_positions, transform, progress);
+    progress.update("radii", 0.4);
+    answer_entries(solid, sv_positions, true, options, progress, transform);
+    for (std::size_t i = 0; i < ns; ++i) {
+      const std::size_t e = transform.entry(g, out.surface_voxels[i]);
+      out.nearest_sv[i] = transform.sv[e];
+      d2[i] = transform.dist2[e];
     }
-    out.voxel_sv = std::move(field.sv);
-  } else if (!sv_positions.empty()) {
+    out.voxel_sv = entries_to_grid(solid, transform, transform.sv);
+    transform = SvFeatureTransform{};
+    progress.update("radii", 0.9);
+  } else {
     // Surface voxels only: answered from the transform without changing it, so that a caller
     // asking again for the same SVs (stage 5 after the refinement's Radius(K)) reuses it.
     ensure_transform(solid, sv_positions, transform, progress);
@@ -438,9 +460,9 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
       progress.check_cancel();
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
         const Voxel& v = out.surface_voxels[i];
-        const std::size_t c = g.index(v);
+        const std::size_t e = transform.entry(g, v);
         out.nearest_sv[i] =
-            nearest_visible_at(solid, sv_positions, v, transform.sv[c], transform.dist2[c], max_d2, &d2[i]);
+            nearest_visible_at(solid, sv_positions, v, transform.sv[e], transform.dist2[e], max_d2, &d2[i]);
       }
     });
     progress.update("radii", 0.9);

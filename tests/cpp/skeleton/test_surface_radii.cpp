@@ -194,7 +194,11 @@ TEST(AssignSurfaceVoxels, SharedTransformGivesTheSameAnswers) {
   SvFeatureTransform t;
   expect_same(assign_surface_voxels(g, svs, {}, {}, t), surface_alone);
   EXPECT_EQ(t.sites, svs);
-  EXPECT_EQ(t.sv.size(), g.cells.size());
+  // Held by the solid's columns: one entry per cell between a column's lowest and highest
+  // object voxel, not one per grid cell.
+  EXPECT_EQ(t.column_start.size(), std::size_t(g.geometry.dims[0] * g.geometry.dims[1]));
+  EXPECT_GE(t.sv.size(), g.count());
+  EXPECT_LT(t.sv.size(), g.cells.size());
   expect_same(assign_surface_voxels(g, svs, {}, {}, t), surface_alone);  // reused as it is
   expect_same(assign_surface_voxels(g, svs, all, {}, t), all_alone);
   EXPECT_TRUE(t.sv.empty());

@@ -2,6 +2,7 @@
 // path made only of object voxels; Radius(K) is the mean distance of K's surface voxels.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -33,14 +34,24 @@ struct SurfaceAssignment {
 
 // Eq. 4.2's search with visibility ignored: the nearest SV of every object voxel of one solid
 // and its squared distance (an exact Euclidean feature transform; ties between equally near SVs
-// go to the one of lowest z, then y, then x, then index), for the SVs `sites`; the entries of
-// background cells are unspecified. It is most of the cost of the functions below; a caller
-// asking twice for the same SVs in the same solid (the refinement's Radius(K), then stage 5)
-// passes one transform to both, and it is computed once.
+// go to the one of lowest z, then y, then x, then index), for the SVs `sites`. It is most of the
+// cost of the functions below; a caller asking twice for the same SVs in the same solid (the
+// refinement's Radius(K), then stage 5) passes one transform to both, and it is computed once.
+// Stored by the solid's columns, not per grid cell (no grid-sized arrays): the cells of column
+// (x, y) from its lowest to its highest object voxel (column_lo .. column_hi) are the entries
+// from column_start[x + nx y], in increasing z; column_start is -1 for a column without object voxels.
 struct SvFeatureTransform {
   std::vector<Voxel> sites;
-  std::vector<int32_t> sv;
-  std::vector<int32_t> dist2;
+  std::vector<int32_t> column_start;  // per column (x + nx y): its first entry, or -1
+  std::vector<int32_t> column_lo;     // per column: z of its first entry
+  std::vector<int32_t> column_hi;     // per column: z of its last entry
+  std::vector<int32_t> sv;            // per entry: nearest SV (-1: none)
+  std::vector<int32_t> dist2;         // per entry: its squared distance
+  // The entry of object voxel v.
+  std::size_t entry(const GridGeometry& g, const Voxel& v) const {
+    const std::size_t col = std::size_t(v[0]) + std::size_t(g.dims[0]) * std::size_t(v[1]);
+    return std::size_t(column_start[col]) + std::size_t(v[2] - column_lo[col]);
+  }
 };
 
 // Per grid cell (linear index): nearest SV with a straight all-object path (Eq. 4.2) and its
