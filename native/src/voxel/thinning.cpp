@@ -26,6 +26,7 @@
 #include <cstdlib>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -207,7 +208,8 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
   const int px = g.dims[0] + 2, py = g.dims[1] + 2, pz = g.dims[2] + 2;
   const std::ptrdiff_t sx = 1, sy = px, sz = std::ptrdiff_t(px) * py;
   constexpr uint8_t kObject = 1, kListed = 2;
-  std::vector<uint8_t> cell(std::size_t(px) * py * pz, 0);
+  // Three bytes past the end: the neighbourhood mask reads each row of three as four bytes.
+  std::vector<uint8_t> cell(std::size_t(px) * py * pz + 3, 0);
   std::vector<int64_t> border;
   std::size_t total = 0;
   for (int k = 0; k < g.dims[2]; ++k) {
@@ -227,10 +229,19 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
     for (int y = 0; y < 3; ++y)
       for (int x = 0; x < 3; ++x) offset[kBit(x, y, z)] = (x - 1) * sx + (y - 1) * sy + (z - 1) * sz;
 
-  // 27-bit neighbourhood mask, branch-free (random-looking data defeats branch prediction).
-  auto neighbourhood_mask = [&offset](const uint8_t* c) {
+  // 27-bit neighbourhood mask, branch-free (random-looking data defeats branch prediction): the
+  // nine rows (x - 1 .. x + 1) of the 3x3x3 block each read as one 4-byte word, whose three
+  // object bits (bit 0 of bytes 0, 1, 2) one multiplication gathers into bits 14..16.
+  std::array<std::ptrdiff_t, 9> row_offset{};
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 3; ++y) row_offset[y + 3 * z] = offset[kBit(0, y, z)];
+  auto neighbourhood_mask = [&row_offset](const uint8_t* c) {
     uint32_t m = 0;
-    for (int b = 0; b < 27; ++b) m |= uint32_t(c[offset[b]] & kObject) << b;
+    for (int r = 0; r < 9; ++r) {
+      uint32_t w;
+      std::memcpy(&w, c + row_offset[r], 4);
+      m |= (((w & 0x010101u) * 0x4081u) >> 14 & 7u) << (3 * r);
+    }
     return m & ~(1u << 13);
   };
   // Bits of the six face neighbours that are background.
