@@ -428,9 +428,14 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
   if (solid.cells.size() != g.size())
     throw InvalidInputError("voxel grid cells do not match its dimensions");
   SurfaceAssignment out;
-  for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
-    if (is_surface_cell(solid, c, v)) out.surface_voxels.push_back(v);
-  });
+  if (!transform.surface_known) {
+    transform.surface_voxels.clear();
+    for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
+      if (is_surface_cell(solid, c, v)) transform.surface_voxels.push_back(v);
+    });
+    transform.surface_known = true;
+  }
+  out.surface_voxels = transform.surface_voxels;
   const std::size_t ns = out.surface_voxels.size();
   out.nearest_sv.assign(ns, -1);
   std::vector<long long> d2(ns, 0);

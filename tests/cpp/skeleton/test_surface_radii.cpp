@@ -199,6 +199,8 @@ TEST(AssignSurfaceVoxels, SharedTransformGivesTheSameAnswers) {
   EXPECT_EQ(t.column_start.size(), std::size_t(g.geometry.dims[0] * g.geometry.dims[1]));
   EXPECT_GE(t.sv.size(), g.count());
   EXPECT_LT(t.sv.size(), g.cells.size());
+  EXPECT_TRUE(t.surface_known);  // kept for the next call, with the transform
+  EXPECT_EQ(t.surface_voxels, surface_alone.surface_voxels);
   expect_same(assign_surface_voxels(g, svs, {}, {}, t), surface_alone);  // reused as it is
   expect_same(assign_surface_voxels(g, svs, all, {}, t), all_alone);
   EXPECT_TRUE(t.sv.empty());

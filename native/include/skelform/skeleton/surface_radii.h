@@ -47,6 +47,10 @@ struct SvFeatureTransform {
   std::vector<int32_t> column_hi;     // per column: z of its last entry
   std::vector<int32_t> sv;            // per entry: nearest SV (-1: none)
   std::vector<int32_t> dist2;         // per entry: its squared distance
+  // The solid's surface voxels (increasing linear index), found by the first call that needs
+  // them and reused by the next (they depend on the solid alone).
+  std::vector<Voxel> surface_voxels;
+  bool surface_known = false;
   // The entry of object voxel v.
   std::size_t entry(const GridGeometry& g, const Voxel& v) const {
     const std::size_t col = std::size_t(v[0]) + std::size_t(g.dims[0]) * std::size_t(v[1]);
