@@ -375,7 +375,7 @@ void answer_entries(const VoxelGrid& solid, const std::vector<Voxel>& svs, bool 
 std::vector<int32_t> entries_to_grid(const VoxelGrid& solid, const SvFeatureTransform& ft,
                                      const std::vector<int32_t>& entries) {
   const GridGeometry& g = solid.geometry;
-  std::vector<int32_t> out(g.size(), -1);
+  std::vector<int32_t> out = grid_buffer<int32_t>(g.size(), -1);
   tbb::parallel_for(tbb::blocked_range<int>(0, g.dims[2]), [&](const tbb::blocked_range<int>& r) {
     for_each_object_cell(solid, r.begin(), r.end(),
                          [&](std::size_t c, const Voxel& v) { out[c] = entries[ft.entry(g, v)]; });

@@ -1,5 +1,11 @@
 #include "skelform/voxel/voxel_grid.h"
 
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace skelform {
 
 std::size_t VoxelGrid::count() const {
@@ -13,6 +19,18 @@ std::vector<Voxel> VoxelGrid::object_voxels() const {
   for (std::size_t i = 0; i < cells.size(); ++i)
     if (cells[i]) out.push_back(geometry.voxel(i));
   return out;
+}
+
+void advise_huge_pages(void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (data && end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
 }
 
 const std::array<Voxel, 26>& neighbour_offsets_26() {

@@ -37,6 +37,21 @@ struct GridGeometry {
   }
 };
 
+// Asks the kernel to back [data, data + bytes) with huge pages where it can (Linux, before the
+// memory is first touched; a hint, ignored elsewhere): a grid-sized buffer then costs a few
+// page faults instead of one per 4 KB page, which on a virtual machine cost more than filling it.
+void advise_huge_pages(void* data, std::size_t bytes);
+
+// A grid-sized buffer of n copies of `value`, allocated with advise_huge_pages.
+template <typename T>
+std::vector<T> grid_buffer(std::size_t n, const T& value) {
+  std::vector<T> out;
+  out.reserve(n);
+  advise_huge_pages(out.data(), n * sizeof(T));
+  out.assign(n, value);
+  return out;
+}
+
 // Binary occupancy (1 = object voxel). Out-of-range reads are background.
 struct VoxelGrid {
   GridGeometry geometry;
