@@ -209,7 +209,7 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
   const std::ptrdiff_t sx = 1, sy = px, sz = std::ptrdiff_t(px) * py;
   constexpr uint8_t kObject = 1, kListed = 2;
   // Three bytes past the end: the neighbourhood mask reads each row of three as four bytes.
-  std::vector<uint8_t> cell(std::size_t(px) * py * pz + 3, 0);
+  std::vector<uint8_t> cell = grid_buffer<uint8_t>(std::size_t(px) * py * pz + 3, 0);
   std::vector<int64_t> border;
   std::size_t total = 0;
   for (int k = 0; k < g.dims[2]; ++k) {

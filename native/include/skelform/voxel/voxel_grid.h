@@ -58,7 +58,7 @@ struct VoxelGrid {
   std::vector<uint8_t> cells;
 
   VoxelGrid() = default;
-  explicit VoxelGrid(const GridGeometry& g) : geometry(g), cells(g.size(), 0) {}
+  explicit VoxelGrid(const GridGeometry& g) : geometry(g), cells(grid_buffer<uint8_t>(g.size(), 0)) {}
 
   bool at(int i, int j, int k) const { return geometry.contains(i, j, k) && cells[geometry.index(i, j, k)] != 0; }
   bool at(const Voxel& v) const { return at(v[0], v[1], v[2]); }
