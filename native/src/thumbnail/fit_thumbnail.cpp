@@ -227,7 +227,7 @@ FitResult fit_thumbnail(const ShapeDescriptor& shape, const ThumbnailFitOptions&
   if (options.ring_radii == RingRadii::LeastSquares && options.pull_flat_ends)
     pull_flat_ends_inside(parts, shape, shape.voxel_size);
   if (options.ring_radii == RingRadii::LeastSquares)
-    keep_joint_ends_inside_parents(parts, shape.voxel_size, options.close_joint_gaps);
+    keep_joint_ends_inside_parents(parts, shape.voxel_size, options);
   for (PartState* st : parts) {
     for (const auto& e : st->err) result.max_error = std::max(result.max_error, e.error);
     result.slice_errors.push_back(st->err);

@@ -326,7 +326,8 @@ bool close_joint_gap(PartState& st, std::size_t k, std::size_t nb, const PartSta
   return true;
 }
 
-void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size, bool close_gaps) {
+void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size,
+                                    const ThumbnailFitOptions& options) {
   for (PartState* st : parts) {
     const std::size_t R = st->rings.size();
     if (R < 2 || st->ring_shapes.size() != R || st->ring_pos.size() != R) continue;
@@ -386,7 +387,7 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     // Only a ring whose centre gets into the parent is tucked in. An end beside it with no
     // point in it is a gap, closed when it is small; other ends beside it are left.
     if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) {
-      if (out0 == kJointSamples && close_gaps) close_joint_gap(*st, k, nb, *par);
+      if (out0 == kJointSamples && options.close_joint_gaps) close_joint_gap(*st, k, nb, *par);
       continue;
     }
     double s = 1.0;

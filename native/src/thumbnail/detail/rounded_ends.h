@@ -19,8 +19,9 @@ void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, doub
 void find_rounded_free_ends(const std::vector<PartState*>& parts, double voxel_size);
 
 // End rings at a part's parent moved (and shrunk) into the parent's fitted d-cylinders; with
-// close_gaps, an end ring a small gap beside the parent is moved onto it.
-void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size, bool close_gaps);
+// options.close_joint_gaps, an end ring a small gap beside the parent is moved onto it.
+void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size,
+                                    const ThumbnailFitOptions& options);
 
 // Other flat end rings shrunk (then moved in) into the measured slice ellipse at their place.
 void pull_flat_ends_inside(const std::vector<PartState*>& parts, const ShapeDescriptor& shape, double voxel_size);
