@@ -115,3 +115,41 @@ TEST(BudgetUnits, LimbFittedWholeNeverKeepsAPieceUnderHalfADroppedPart) {
   ASSERT_EQ(whole.thumbnail.parts.size(), 2u);
   EXPECT_EQ(whole.thumbnail.parts[1].id, 1);
 }
+
+// A leg (part 1) hanging from a body (part 0) can neither merge (its parent is a body) nor share
+// (its one sibling, part 2, stands up at the body's other end: one d-cylinder for both would
+// run diagonally out of the source), so budget 3 of 4 parts would drop it,
+// while part 3, a little larger than the leg but under twice its area, continues its parent
+// (part 2) straight on and merges into it. Merging part 3 leaves nothing out: it is merged in
+// the leg's place and the leg keeps its d-cylinder (PSB Chair 105 at 7 dropped a front leg that
+// way). When part 3 is over twice the leg's area, the leg goes as before.
+TEST(BudgetUnits, MergesASlightlyLargerPartRatherThanDropOne) {
+  auto shape = [](double tip_length) {
+    TestMesh m;
+    add_frustum(m, {0, 0, 0}, {40, 0, 0}, 8, 8, 0);              // body
+    add_frustum(m, {4, 0, -8}, {4, 0, -22}, 2, 2, 1);                // leg, down at one end
+    add_frustum(m, {36, 0, 8}, {36, 0, 28}, 3, 3, 2);                // neck, up at the other
+    add_frustum(m, {36, 0, 28}, {36, 0, 28 + tip_length}, 2.5, 2.5, 3);  // head, on the neck's line
+    ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+    s.parts[1].parent = 0;
+    s.parts[2].parent = 0;
+    s.parts[3].parent = 2;
+    quantize_shape(s);
+    return s;
+  };
+  const ShapeDescriptor near_size = shape(15.0);
+  ASSERT_GT(near_size.parts[3].area, near_size.parts[1].area);
+  ASSERT_LT(near_size.parts[3].area, 2.0 * near_size.parts[1].area);
+  ASSERT_LT(near_size.parts[1].area, near_size.parts[2].area);
+  const FitResult kept = fit(near_size, 3);
+  EXPECT_TRUE(kept.thumbnail.dropped_parts.empty());
+  EXPECT_EQ(kept.merged_parts, (std::vector<std::array<int, 2>>{{3, 2}}));
+  ASSERT_EQ(kept.thumbnail.parts.size(), 3u);
+  EXPECT_EQ(kept.thumbnail.parts[1].id, 1);
+
+  const ShapeDescriptor much_larger = shape(40.0);
+  ASSERT_GT(much_larger.parts[3].area, 2.0 * much_larger.parts[1].area);
+  const FitResult dropped = fit(much_larger, 3);
+  EXPECT_EQ(dropped.thumbnail.dropped_parts, (std::vector<int>{1}));
+  EXPECT_TRUE(dropped.merged_parts.empty());
+}

@@ -30,6 +30,10 @@ constexpr double kMaxShareVolumeRatio = 2.0;  // a sibling share (share_with_sib
 // Armadillo 285 at 7: smallest-part coverage 0.31 -> 0.23; docs/thumbnails.md, "What a budget
 // keeps").
 constexpr double kMinShareInside = 0.7;
+// A unit that nothing can cover is dropped only when no unit of up to this many times its area
+// can be merged into its parent instead (merge_instead_of_drop): the documented order never
+// leaves out a part over twice the area of one kept, and a merge leaves nothing out.
+constexpr double kMergeInsteadAreaRatio = 2.0;
 
 double slice_volume(const PartShape& p) {
   const int n = int(p.slices.size());
@@ -299,13 +303,35 @@ void name_final_hosts(BudgetUnits& out) {
   out.merged_parts.erase(std::unique(out.merged_parts.begin(), out.merged_parts.end()), out.merged_parts.end());
 }
 
+// The least visible unit `least` can be neither merged nor shared, so it would be dropped: the
+// smallest other unit of at most kMergeInsteadAreaRatio times its area that can be merged into
+// its parent's unit is merged instead, and `least` stays (docs/thumbnails.md, "What a budget
+// keeps"). The budget counts d-cylinders: merging a part loses none of the source, dropping one
+// loses it all. PSB Chair 105 at 7 dropped a front leg (area 0.156, its parent the seat, a body)
+// while a back leg of 0.166 kept a d-cylinder of its own beside the back post it continues. Only
+// merges into the parent, not sibling shares: those are looser (kMaxShareVolumeRatio) and meant
+// for what would otherwise vanish. Returns the unit merged (units.size() when none was).
+std::size_t merge_instead_of_drop(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+  const std::vector<const PartShape*>& units = sel.out.units;
+  std::vector<std::size_t> order;
+  for (std::size_t u = 0; u < units.size(); ++u)
+    if (u != least && units[u]->area <= kMergeInsteadAreaRatio * units[least]->area) order.push_back(u);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return units[a]->area < units[b]->area || (units[a]->area == units[b]->area && units[a]->id < units[b]->id);
+  });
+  for (std::size_t q : order)
+    if (merge_into_parent(shape, sel, q)) return q;
+  return units.size();
+}
+
 // Still more units than d-cylinders: the least visible unit goes first (docs/thumbnails.md,
 // "What a budget keeps"). Visibility is surface area (PartShape::area; a limb's or a merge's
 // covers all its members): what a viewer sees of a part, and what the area-weighted
 // segmentation scores count. Ordering by slice volume instead let thin wide parts go before
 // small round ones (a scorpion dropped a tail piece of area 6.1 and kept one of 1.1; flat ears
 // and fins outlived heads). One unit at a time, the smallest: merged into its parent's unit,
-// else shared with a sibling, else dropped. So every unit left out is no larger than any unit
+// else shared with a sibling, else a unit of at most twice its area merged into its parent in
+// its place (merge_instead_of_drop), else dropped. So every unit left out is no larger than any unit
 // kept at the time it went, and units only grow: nothing left out is larger than what stays,
 // and a head (larger than its ears) outlives them.
 void leave_out_least_visible(const ShapeDescriptor& shape, const ThumbnailFitOptions& options, BudgetUnits& out) {
@@ -313,12 +339,21 @@ void leave_out_least_visible(const ShapeDescriptor& shape, const ThumbnailFitOpt
   for (const PartShape* p : out.units) sel.own_volume.push_back(slice_volume(*p));
   while (std::size_t(options.budget) < out.units.size()) {
     const std::size_t least = least_visible(out.units);
-    const bool covered = options.merge_into_parents &&
-                         (merge_into_parent(shape, sel, least) || share_with_sibling(shape, sel, least));
-    if (!covered) drop(out, least);
-    out.units.erase(out.units.begin() + std::ptrdiff_t(least));
-    out.limbs.erase(out.limbs.begin() + std::ptrdiff_t(least));
-    sel.own_volume.erase(sel.own_volume.begin() + std::ptrdiff_t(least));
+    std::size_t gone = least;  // the unit that no longer has a d-cylinder of its own
+    if (options.merge_into_parents) {
+      if (!merge_into_parent(shape, sel, least) && !share_with_sibling(shape, sel, least)) {
+        gone = merge_instead_of_drop(shape, sel, least);
+        if (gone == out.units.size()) {
+          gone = least;
+          drop(out, least);
+        }
+      }
+    } else {
+      drop(out, least);
+    }
+    out.units.erase(out.units.begin() + std::ptrdiff_t(gone));
+    out.limbs.erase(out.limbs.begin() + std::ptrdiff_t(gone));
+    sel.own_volume.erase(sel.own_volume.begin() + std::ptrdiff_t(gone));
   }
   name_final_hosts(out);
 }
