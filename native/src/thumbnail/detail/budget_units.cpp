@@ -34,6 +34,11 @@ constexpr double kMinShareInside = 0.7;
 // can be merged into its parent instead (merge_instead_of_drop): the documented order never
 // leaves out a part over twice the area of one kept, and a merge leaves nothing out.
 constexpr double kMergeInsteadAreaRatio = 2.0;
+// ... and only when the merge's one d-cylinder keeps this share of its volume inside the source
+// (share_inside_source): PSB Chair 105's back leg merged into the back post it continues keeps
+// 0.68 (the sibling shares' 0.7 would refuse it), PSB Ant 85's antenna merged into the round
+// head 0.57 (the head became a tube: IoU at 7 0.58 -> 0.49 without this bound).
+constexpr double kMinMergeInsteadInside = 0.6;
 
 double slice_volume(const PartShape& p) {
   const int n = int(p.slices.size());
@@ -243,13 +248,15 @@ void absorb(Selection& sel, std::size_t into, std::size_t least, PartShape m) {
 // d-cylinder through a body and a limb hanging from it is neither (an octopus head with two
 // tentacles became a frustum four times the head's volume); a merge far fatter than its two
 // parts (a tentacle merged into the head turns the head's axis along the tentacle) covers
-// little of either and fills the space between them.
-bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+// little of either and fills the space between them. With min_inside > 0 the merge's
+// d-cylinder must also keep that share of its volume inside the source (share_inside_source).
+bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t least, double min_inside = 0.0) {
   const std::vector<const PartShape*>& units = sel.out.units;
   const std::size_t into = host_of(units, least);
   if (into == units.size() || units[into]->parent < 0) return false;
   PartShape m = merge_part_shapes(*units[into], *units[least], shape);
   if (!(slice_volume(m) <= kMaxMergeVolumeRatio * (sel.own_volume[into] + sel.own_volume[least]))) return false;
+  if (min_inside > 0.0 && share_inside_source(m, shape) < min_inside) return false;
   absorb(sel, into, least, std::move(m));
   return true;
 }
@@ -305,7 +312,8 @@ void name_final_hosts(BudgetUnits& out) {
 
 // The least visible unit `least` can be neither merged nor shared, so it would be dropped: the
 // smallest other unit of at most kMergeInsteadAreaRatio times its area that can be merged into
-// its parent's unit is merged instead, and `least` stays (docs/thumbnails.md, "What a budget
+// its parent's unit, the merge staying inside the source (kMinMergeInsteadInside), is merged
+// instead, and `least` stays (docs/thumbnails.md, "What a budget
 // keeps"). The budget counts d-cylinders: merging a part loses none of the source, dropping one
 // loses it all. PSB Chair 105 at 7 dropped a front leg (area 0.156, its parent the seat, a body)
 // while a back leg of 0.166 kept a d-cylinder of its own beside the back post it continues. Only
@@ -320,7 +328,7 @@ std::size_t merge_instead_of_drop(const ShapeDescriptor& shape, Selection& sel, 
     return units[a]->area < units[b]->area || (units[a]->area == units[b]->area && units[a]->id < units[b]->id);
   });
   for (std::size_t q : order)
-    if (merge_into_parent(shape, sel, q)) return q;
+    if (merge_into_parent(shape, sel, q, kMinMergeInsteadInside)) return q;
   return units.size();
 }
 
