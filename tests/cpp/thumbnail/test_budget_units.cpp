@@ -153,3 +153,30 @@ TEST(BudgetUnits, MergesASlightlyLargerPartRatherThanDropOne) {
   EXPECT_EQ(dropped.thumbnail.dropped_parts, (std::vector<int>{1}));
   EXPECT_TRUE(dropped.merged_parts.empty());
 }
+
+// The merge in the small part's place must stay inside the source: a thin bent antenna (part 3)
+// on a fat, short head (part 2) merged into it turns the head's one d-cylinder across the bend,
+// mostly outside both (its volume stays tube-like; PSB Ant 85 at 7: its round head became a
+// tube). A leg (part 1) on a
+// second body (part 4) that nothing can cover is dropped instead, and the head and the antenna
+// keep their own d-cylinders.
+TEST(BudgetUnits, MergeInAPartsPlaceStaysInsideTheSource) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {40, 0, 0}, 8, 8, 0);            // body
+  add_frustum(m, {0, 80, 0}, {0, 80, -16}, 2, 2, 1);         // leg of the second body
+  add_frustum(m, {36, 0, 8}, {36, 0, 18}, 4.5, 4.5, 2);      // head
+  add_frustum(m, {36, 0, 18}, {36, 0, 40}, 1.2, 1.2, 3);     // antenna, up from the head
+  add_frustum(m, {36, 0, 40}, {66, 0, 40}, 1.2, 1.2, 3);     // and bent at a right angle
+  add_frustum(m, {-20, 80, 8}, {20, 80, 8}, 8, 8, 4);        // second body, 80 away
+  ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+  s.parts[1].parent = 4;
+  s.parts[2].parent = 0;
+  s.parts[3].parent = 2;
+  quantize_shape(s);
+  ASSERT_GT(s.parts[3].area, s.parts[1].area);
+  ASSERT_LT(s.parts[3].area, 2.0 * s.parts[1].area);
+  ASSERT_LT(s.parts[1].area, s.parts[2].area);
+  const FitResult r = fit(s, 4);
+  EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{1}));
+  EXPECT_EQ(r.merged_parts, (std::vector<std::array<int, 2>>{}));
+}
