@@ -210,7 +210,7 @@ void bind_parts(py::module_& m) {
                         merge_below_base, split_max_radius_ratio, min_split_svs, min_part_fraction,
                         split_at_radius_steps, radius_step_ratio, step_plate_ratio, merge_unjustified_cuts,
                         joint_stub_ratio, profile_kink_deg, profile_slope_svs, shell_thickness_ratio,
-                        shell_normal_angle_deg)
+                        shell_normal_angle_deg, shell_bend_deg)
   SKELFORM_OPTION_SECTION(DecompositionOptions, cut_justification, CutJustificationOptions, cut_justification_options,
                           "", cut_radius_ratio, crease_concavity, crease_share, crease_ball_radius,
                           crease_min_sectors, plate_thickness_ratio, plate_union_thickness, min_cycle_svs)

@@ -183,6 +183,9 @@ constexpr const char* shell_thickness_ratio =
     "parts/shell_merge.h; 0: off).";
 constexpr const char* shell_normal_angle_deg =
     "... and when their thin directions differ by at most this many degrees (a seat and its back stay apart).";
+constexpr const char* shell_bend_deg =
+    "... and when the surface bends along their contact by at most this many degrees, the angle between the two "
+    "pieces' local thin directions near it (a shoe's upper on its sole stays apart, a dome's pieces join; 90: off).";
 constexpr const char* cut_justification =
     "When a cut is justified. Python: its fields under their own names.";
 constexpr const char* plate_waist =

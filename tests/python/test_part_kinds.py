@@ -94,10 +94,13 @@ def test_a_cup_s_handle_attached_at_both_ends_is_one_part(labels):
 def test_a_wing_nut_s_wings_are_two_parts(labels):
     # Not yet asserted: that the hub is a part of its own (its ring comes in pieces, one of them
     # with a wing; docs/algorithms.md "Curved plates", what remains).
+    # A wing's root piece goes to the hub: 0.83 and 0.87 of the wings' area at resolution 80
+    # (0.94 each before the curved-plate rule's bend, which keeps root pieces that meet the wing
+    # at an angle apart from it; docs/algorithms.md "Curved plates").
     s = labels("wing_nut")
     wings = {s.part_of(1)[0], s.part_of(2)[0]}
     assert len(wings) == 2
-    assert min(s.part_of(1)[1], s.part_of(2)[1]) > 0.9
+    assert min(s.part_of(1)[1], s.part_of(2)[1]) > 0.8
 
 
 def test_a_flanged_shaft_s_flanges_and_bosses_are_parts(labels):
@@ -119,15 +122,20 @@ def test_exact_parts_are_what_the_primitives_say():
     ("profile_slope_svs", 0, "profile_slope_svs must be in [1, 1000]"),
     ("shell_thickness_ratio", float("nan"), "shell_thickness_ratio must be in [0, 10]"),
     ("shell_normal_angle_deg", 91.0, "shell_normal_angle_deg must be in [0, 90]"),
+    ("shell_bend_deg", -1.0, "shell_bend_deg must be in [0, 90]"),
 ])
 def test_bad_options_are_refused_with_their_range(option, value, words):
     with pytest.raises(ValueError, match=re.escape(words)):
         Labels("cup", **{option: value})
 
 
-@pytest.mark.xfail(strict=True, reason="known limit (docs/algorithms.md, 'Own kinds with exact parts'): the "
-                                       "curved-plate rule joins a shoe's upper to its sole")
 def test_a_shoe_s_sole_and_upper_are_two_parts(labels):
+    # The curved-plate rule's bend: the upper meets the sole at a crease along their contact.
     s = labels("shoe")
     (sole, sole_share), (upper, upper_share) = s.part_of(0), s.part_of(1)
     assert sole != upper and sole_share > 0.7 and upper_share > 0.7
+
+
+def test_without_the_bend_rule_the_upper_joins_the_sole():
+    s = Labels("shoe", shell_bend_deg=90.0)
+    assert s.part_of(0)[0] == s.part_of(1)[0]

@@ -98,6 +98,7 @@ void check_options(const DecompositionOptions& o) {
   in_range("profile_slope_svs", o.profile_slope_svs, 1, 1000);
   in_range("shell_thickness_ratio", o.shell_thickness_ratio, 0.0, 10.0);
   in_range("shell_normal_angle_deg", o.shell_normal_angle_deg, 0.0, 90.0);
+  in_range("shell_bend_deg", o.shell_bend_deg, 0.0, 90.0);
 }
 
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <numeric>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,6 +43,57 @@ void check(const ShellMergeOptions& o) {
     fail("max_normal_angle_deg must be in [0, 90]");
   if (o.min_contact < 0) fail("min_contact must be at least 0");
   if (!(o.similar_thickness >= 0.0 && o.similar_thickness <= 1.0)) fail("similar_thickness must be in [0, 1]");
+  if (!(o.max_bend_deg >= 0.0 && o.max_bend_deg <= 90.0)) fail("max_bend_deg must be in [0, 90]");
+  // The ball is enumerated voxel by voxel at every sample: 10 x a shell's thickness is already
+  // wider than the shell.
+  if (!(o.bend_radius >= 0.5 && o.bend_radius <= 10.0)) fail("bend_radius must be in [0.5, 10]");
+}
+
+// Voxel faces shared by two parts, the cells on one side of them (either side, in index order),
+// and the contact's bend once measured (reset when either side changes).
+struct Contact {
+  int64_t faces = 0;
+  std::vector<std::size_t> cells;
+  std::optional<double> bend;
+};
+
+// Points of a contact at which its bend is read (evenly spaced over its cells in index order).
+constexpr int kBendSamples = 32;
+
+// Whether the surface bends along the contact between parts a and b (header: the bend): at up
+// to kBendSamples of its cells, the angle between the smallest principal axes of a's and of b's
+// voxels within `radius`; the median. A ball holding fewer than 8 voxels of either side gives
+// no sample; no sample: 0.
+double contact_bend_deg(const VoxelGrid& solid, const std::vector<int32_t>& part_of_cell, const std::vector<int>& root,
+                        int a, int b, const std::vector<std::size_t>& cells, double radius) {
+  const GridGeometry& g = solid.geometry;
+  if (cells.empty()) return 0.0;
+  const std::size_t step = std::max<std::size_t>(1, cells.size() / std::size_t(kBendSamples));
+  const int r = int(std::ceil(radius));
+  const double r2 = radius * radius;
+  std::vector<double> angles;
+  for (std::size_t i = step / 2; i < cells.size(); i += step) {
+    const Voxel v = g.voxel(cells[i]);
+    detail::VoxelMoments ma, mb;
+    for (int dz = -r; dz <= r; ++dz)
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          if (double(dx * dx + dy * dy + dz * dz) > r2) continue;
+          const int x = v[0] + dx, y = v[1] + dy, z = v[2] + dz;
+          if (!g.contains(x, y, z)) continue;
+          const int q = part_of_cell[g.index(x, y, z)];
+          if (q < 0) continue;
+          const int rq = root[std::size_t(q)];
+          if (rq == a)
+            ma.add(Voxel{x, y, z});
+          else if (rq == b)
+            mb.add(Voxel{x, y, z});
+        }
+    if (ma.n < 8 || mb.n < 8) continue;
+    const double cosine = std::min(1.0, std::fabs(ma.principal_axes().col(2).dot(mb.principal_axes().col(2))));
+    angles.push_back(std::acos(cosine) * 180.0 / M_PI);
+  }
+  return detail::median_of(angles);
 }
 
 }  // namespace
@@ -54,7 +107,7 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
   std::vector<PartMerge> out;
   if (!(o.shell_thickness_ratio > 0.0) || num_parts < 2) return out;
   std::vector<ShellStats> stats(num_parts);
-  std::map<std::pair<int, int>, int64_t> contact;  // (lower id, higher id) -> shared voxel faces
+  std::map<std::pair<int, int>, Contact> contact;  // (lower id, higher id)
   for (std::size_t c = 0; c < g.size(); ++c) {
     const int p = part_of_cell[c];
     if (p < 0 || p >= num_parts || !solid.cells[c]) continue;
@@ -66,17 +119,23 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
       ++w[a];
       if (w[a] >= g.dims[a]) continue;
       const int q = part_of_cell[g.index(w)];
-      if (q >= 0 && q < num_parts && q != p) ++contact[{std::min(p, q), std::max(p, q)}];
+      if (q < 0 || q >= num_parts || q == p) continue;
+      Contact& k = contact[{std::min(p, q), std::max(p, q)}];
+      ++k.faces;
+      if (k.cells.empty() || k.cells.back() != c) k.cells.push_back(c);
     }
   }
+  const bool bend_rule = o.max_bend_deg < 90.0;
+  std::vector<int> root(static_cast<std::size_t>(num_parts));
+  std::iota(root.begin(), root.end(), 0);
   std::vector<char> alive(num_parts, 1);
   for (;;) {
     // The most nearly parallel pair of touching shells whose union is a shell (ties: lower ids).
     double best_angle = o.max_normal_angle_deg + 1e-9;
     std::pair<int, int> best{-1, -1};
-    for (const auto& [pair, faces] : contact) {
+    for (auto& [pair, k] : contact) {
       const auto [a, b] = pair;
-      if (faces < o.min_contact || !alive[a] || !alive[b]) continue;
+      if (k.faces < o.min_contact || !alive[a] || !alive[b]) continue;
       if (!stats[a].is_shell(o.shell_thickness_ratio) || !stats[b].is_shell(o.shell_thickness_ratio)) continue;
       ShellStats u = stats[a];
       u.add(stats[b]);
@@ -87,7 +146,15 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
         continue;
       const double cosine = std::min(1.0, std::fabs(stats[a].normal().dot(stats[b].normal())));
       const double angle = std::acos(cosine) * 180.0 / M_PI;
-      if (angle < best_angle) best_angle = angle, best = pair;
+      if (!(angle < best_angle)) continue;
+      // Measured only for a pair that would otherwise win, once per change of its sides.
+      if (bend_rule) {
+        if (!k.bend)
+          k.bend = contact_bend_deg(solid, part_of_cell, root, a, b, k.cells,
+                                    std::max(3.0, o.bend_radius * std::max(ta, tb)));
+        if (*k.bend > o.max_bend_deg) continue;
+      }
+      best_angle = angle, best = pair;
     }
     if (best.first < 0) break;
     auto [target, victim] = best;
@@ -96,12 +163,29 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
     out.push_back({victim, target});
     stats[target].add(stats[victim]);
     alive[victim] = 0;
-    std::map<std::pair<int, int>, int64_t> next;
-    for (const auto& [pair, faces] : contact) {
-      int a = pair.first == victim ? target : pair.first, b = pair.second == victim ? target : pair.second;
+    for (int& r : root)
+      if (r == victim) r = target;
+    // The victim's contacts move to the target (joining the target's own with that part); the
+    // target's contacts are measured again, as its side of them has grown.
+    std::map<std::pair<int, int>, Contact> next;
+    for (auto& [pair, k] : contact) {
+      const int a = pair.first == victim ? target : pair.first, b = pair.second == victim ? target : pair.second;
       if (a == b) continue;
-      next[{std::min(a, b), std::max(a, b)}] += faces;
+      Contact& n = next[{std::min(a, b), std::max(a, b)}];
+      const bool changed = a == target || b == target;
+      if (n.cells.empty() && !changed) {
+        n = std::move(k);
+        continue;
+      }
+      n.faces += k.faces;
+      n.cells.insert(n.cells.end(), k.cells.begin(), k.cells.end());
+      n.bend.reset();
     }
+    for (auto& [pair, k] : next)
+      if (!k.bend) {
+        std::sort(k.cells.begin(), k.cells.end());
+        k.cells.erase(std::unique(k.cells.begin(), k.cells.end()), k.cells.end());
+      }
     contact.swap(next);
   }
   return out;

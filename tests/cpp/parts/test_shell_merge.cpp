@@ -1,5 +1,6 @@
 // Curved plates (skelform/parts/shell_merge.h): the pieces of a dome join into one part; two
-// plates at a right angle, and pieces of a rod, do not.
+// plates at a right angle, a dome standing on a slab (a shoe's upper on its sole), and pieces of
+// a rod, do not.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,6 +88,31 @@ TEST(ShellMerge, ASeatAndItsBackStayApart) {
   EXPECT_TRUE(plan_shell_merges(chair.solid, chair.label, 2, -1).empty());
 }
 
+// A slab 4 thick (z 10..13) under a hemispherical shell (radii 15.5..20 round (32, 32, 14), z >= 14)
+// standing on it: both shells, their overall thin directions both vertical, but the shell's wall
+// meets the slab at a right angle along its rim.
+Labelled dome_on_a_slab() {
+  return labelled([](int x, int y, int z) {
+    if (z >= 10 && z < 14 && x >= 6 && x < 58 && y >= 6 && y < 58) return 0;
+    const double r = std::sqrt((x - 32.0) * (x - 32.0) + (y - 32.0) * (y - 32.0) + (z - 14.0) * (z - 14.0));
+    if (z >= 14 && r >= 15.5 && r <= 20) return 1;
+    return -1;
+  });
+}
+
+TEST(ShellMerge, ADomeStandingOnASlabStaysApart) {
+  const Labelled shoe = dome_on_a_slab();
+  EXPECT_TRUE(plan_shell_merges(shoe.solid, shoe.label, 2, -1).empty());
+}
+
+TEST(ShellMerge, WithoutTheBendRuleTheDomeJoinsTheSlab) {
+  // The counter-test: only the bend keeps them apart.
+  const Labelled shoe = dome_on_a_slab();
+  ShellMergeOptions off;
+  off.max_bend_deg = 90.0;
+  EXPECT_EQ(distinct_after(shoe, 2, plan_shell_merges(shoe.solid, shoe.label, 2, -1, off)), 1);
+}
+
 TEST(ShellMerge, PiecesOfARodAreNoShells) {
   const Labelled rod = labelled([](int x, int y, int z) {
     if (std::hypot(y - 32.0, z - 32.0) > 5 || x < 4 || x >= 60) return -1;
@@ -109,6 +135,12 @@ TEST(ShellMerge, DegenerateAndBadInput) {
   ShellMergeOptions bad;
   bad.max_normal_angle_deg = std::nan("");
   EXPECT_THROW(plan_shell_merges(empty.solid, empty.label, 1, -1, bad), InvalidInputError);
+  ShellMergeOptions bad_bend;
+  bad_bend.max_bend_deg = 91.0;
+  EXPECT_THROW(plan_shell_merges(empty.solid, empty.label, 1, -1, bad_bend), InvalidInputError);
+  ShellMergeOptions bad_radius;
+  bad_radius.bend_radius = 0.0;
+  EXPECT_THROW(plan_shell_merges(empty.solid, empty.label, 1, -1, bad_radius), InvalidInputError);
 }
 
 }  // namespace

@@ -72,6 +72,10 @@ struct DecompositionOptions {
   // ... and when their thin directions differ by at most this many degrees (a seat and its back
   // stay apart).
   double shell_normal_angle_deg = 65.0;
+  // ... and when the surface bends along their contact by at most this many degrees, the angle
+  // between the two pieces' local thin directions near it (a shoe's upper on its sole stays
+  // apart, a dome's pieces join; 90: off).
+  double shell_bend_deg = 50.0;
   // When a cut is justified. Python: its fields under their own names.
   CutJustificationOptions cut_justification;
   // Plates cut in two across a waist after cut justification (plate_waist.ratio = 0: off).

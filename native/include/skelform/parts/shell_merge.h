@@ -11,9 +11,15 @@
 // union_thickness x the thicker of the two, the thinner at least similar_thickness x as thick
 // as the other, and their thin directions (the smallest principal
 // axes: the normals of flat pieces) differ by at most max_normal_angle_deg, so a seat and its
-// back, plates meeting at a right angle, stay apart. Pairs are joined most nearly parallel
-// first, the statistics summed after each join. docs/algorithms.md "Curved plates" has the
-// measurements.
+// back, plates meeting at a right angle, stay apart. Nor do they join where the surface bends
+// along their contact (the bend): two pieces of a smooth dome continue each other there, while
+// a shoe's upper standing on its sole meets it at a crease, though the pieces' overall thin
+// directions, averaged over a curved upper, differ by less than a seat's and its back's. The
+// bend is read at points of the contact: per point the angle between the two pieces' local thin
+// directions (the smallest principal axes of each piece's voxels within bend_radius x the
+// thicker piece's thickness), the median over the points; a bend over max_bend_deg keeps the
+// pieces apart. Pairs are joined most nearly parallel first, the statistics summed after each
+// join. docs/algorithms.md "Curved plates" has the measurements.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +39,14 @@ struct ShellMergeOptions {
   double similar_thickness = 0.7;
   double max_normal_angle_deg = 65.0;   // the pieces' thin directions at most this far apart
   int min_contact = 8;                  // voxel faces shared by the two pieces, at least
+  // The contact's bend at most this (90: off). Measured at resolutions 80 and 128: a shoe's sole
+  // and upper 54-76 degrees, a mushroom cap's pieces 22-31 (the cap's own curvature over the ball).
+  double max_bend_deg = 50.0;
+  // The ball of the local thin directions: this x the thicker piece's thickness (2 V / S), at
+  // least 3 voxels. At 2 the ball is hardly wider than the cap is thick (2 V / S reads 0.6 x
+  // the true thickness there), and a half-ball on either side of the contact has no clear thin
+  // direction (the cap's pieces read 45-67 degrees).
+  double bend_radius = 3.0;
 };
 
 // The joins, in the order made (victim into target; a target may have absorbed earlier victims,

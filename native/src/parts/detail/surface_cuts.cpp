@@ -101,6 +101,7 @@ void Decomposer::merge_curved_plates(const std::vector<int32_t>& part_of_cell, P
   ShellMergeOptions so;
   so.shell_thickness_ratio = opt_.shell_thickness_ratio;
   so.max_normal_angle_deg = opt_.shell_normal_angle_deg;
+  so.max_bend_deg = opt_.shell_bend_deg;
   const int keep = main_base >= 0 ? merges.find(main_base) : -1;
   for (const PartMerge& m : plan_shell_merges(solid_, labels, int(parts_.size()), keep, so))
     merges.merge_into(m.victim, m.target);
