@@ -115,3 +115,68 @@ TEST(BudgetUnits, LimbFittedWholeNeverKeepsAPieceUnderHalfADroppedPart) {
   ASSERT_EQ(whole.thumbnail.parts.size(), 2u);
   EXPECT_EQ(whole.thumbnail.parts[1].id, 1);
 }
+
+// A leg (part 1) hanging from a body (part 0) can neither merge (its parent is a body) nor share
+// (its one sibling, part 2, stands up at the body's other end: one d-cylinder for both would
+// run diagonally out of the source), so budget 3 of 4 parts would drop it,
+// while part 3, a little larger than the leg but under twice its area, continues its parent
+// (part 2) straight on and merges into it. Merging part 3 leaves nothing out: it is merged in
+// the leg's place and the leg keeps its d-cylinder (PSB Chair 105 at 7 dropped a front leg that
+// way). When part 3 is over twice the leg's area, the leg goes as before.
+TEST(BudgetUnits, MergesASlightlyLargerPartRatherThanDropOne) {
+  auto shape = [](double tip_length) {
+    TestMesh m;
+    add_frustum(m, {0, 0, 0}, {40, 0, 0}, 8, 8, 0);              // body
+    add_frustum(m, {4, 0, -8}, {4, 0, -22}, 2, 2, 1);                // leg, down at one end
+    add_frustum(m, {36, 0, 8}, {36, 0, 28}, 3, 3, 2);                // neck, up at the other
+    add_frustum(m, {36, 0, 28}, {36, 0, 28 + tip_length}, 2.5, 2.5, 3);  // head, on the neck's line
+    ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+    s.parts[1].parent = 0;
+    s.parts[2].parent = 0;
+    s.parts[3].parent = 2;
+    quantize_shape(s);
+    return s;
+  };
+  const ShapeDescriptor near_size = shape(15.0);
+  ASSERT_GT(near_size.parts[3].area, near_size.parts[1].area);
+  ASSERT_LT(near_size.parts[3].area, 2.0 * near_size.parts[1].area);
+  ASSERT_LT(near_size.parts[1].area, near_size.parts[2].area);
+  const FitResult kept = fit(near_size, 3);
+  EXPECT_TRUE(kept.thumbnail.dropped_parts.empty());
+  EXPECT_EQ(kept.merged_parts, (std::vector<std::array<int, 2>>{{3, 2}}));
+  ASSERT_EQ(kept.thumbnail.parts.size(), 3u);
+  EXPECT_EQ(kept.thumbnail.parts[1].id, 1);
+
+  const ShapeDescriptor much_larger = shape(40.0);
+  ASSERT_GT(much_larger.parts[3].area, 2.0 * much_larger.parts[1].area);
+  const FitResult dropped = fit(much_larger, 3);
+  EXPECT_EQ(dropped.thumbnail.dropped_parts, (std::vector<int>{1}));
+  EXPECT_TRUE(dropped.merged_parts.empty());
+}
+
+// The merge in the small part's place must stay inside the source: a thin bent antenna (part 3)
+// on a fat, short head (part 2) merged into it turns the head's one d-cylinder across the bend,
+// mostly outside both (its volume stays tube-like; PSB Ant 85 at 7: its round head became a
+// tube). A leg (part 1) on a
+// second body (part 4) that nothing can cover is dropped instead, and the head and the antenna
+// keep their own d-cylinders.
+TEST(BudgetUnits, MergeInAPartsPlaceStaysInsideTheSource) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {40, 0, 0}, 8, 8, 0);            // body
+  add_frustum(m, {0, 80, 0}, {0, 80, -16}, 2, 2, 1);         // leg of the second body
+  add_frustum(m, {36, 0, 8}, {36, 0, 18}, 4.5, 4.5, 2);      // head
+  add_frustum(m, {36, 0, 18}, {36, 0, 40}, 1.2, 1.2, 3);     // antenna, up from the head
+  add_frustum(m, {36, 0, 40}, {66, 0, 40}, 1.2, 1.2, 3);     // and bent at a right angle
+  add_frustum(m, {-20, 80, 8}, {20, 80, 8}, 8, 8, 4);        // second body, 80 away
+  ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+  s.parts[1].parent = 4;
+  s.parts[2].parent = 0;
+  s.parts[3].parent = 2;
+  quantize_shape(s);
+  ASSERT_GT(s.parts[3].area, s.parts[1].area);
+  ASSERT_LT(s.parts[3].area, 2.0 * s.parts[1].area);
+  ASSERT_LT(s.parts[1].area, s.parts[2].area);
+  const FitResult r = fit(s, 4);
+  EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{1}));
+  EXPECT_EQ(r.merged_parts, (std::vector<std::array<int, 2>>{}));
+}

@@ -30,6 +30,15 @@ constexpr double kMaxShareVolumeRatio = 2.0;  // a sibling share (share_with_sib
 // Armadillo 285 at 7: smallest-part coverage 0.31 -> 0.23; docs/thumbnails.md, "What a budget
 // keeps").
 constexpr double kMinShareInside = 0.7;
+// A unit that nothing can cover is dropped only when no unit of up to this many times its area
+// can be merged into its parent instead (merge_instead_of_drop): the documented order never
+// leaves out a part over twice the area of one kept, and a merge leaves nothing out.
+constexpr double kMergeInsteadAreaRatio = 2.0;
+// ... and only when the merge's one d-cylinder keeps this share of its volume inside the source
+// (share_inside_source): PSB Chair 105's back leg merged into the back post it continues keeps
+// 0.68 (the sibling shares' 0.7 would refuse it), PSB Ant 85's antenna merged into the round
+// head 0.57 (the head became a tube: IoU at 7 0.58 -> 0.49 without this bound).
+constexpr double kMinMergeInsteadInside = 0.6;
 
 double slice_volume(const PartShape& p) {
   const int n = int(p.slices.size());
@@ -239,13 +248,15 @@ void absorb(Selection& sel, std::size_t into, std::size_t least, PartShape m) {
 // d-cylinder through a body and a limb hanging from it is neither (an octopus head with two
 // tentacles became a frustum four times the head's volume); a merge far fatter than its two
 // parts (a tentacle merged into the head turns the head's axis along the tentacle) covers
-// little of either and fills the space between them.
-bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+// little of either and fills the space between them. With min_inside > 0 the merge's
+// d-cylinder must also keep that share of its volume inside the source (share_inside_source).
+bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t least, double min_inside = 0.0) {
   const std::vector<const PartShape*>& units = sel.out.units;
   const std::size_t into = host_of(units, least);
   if (into == units.size() || units[into]->parent < 0) return false;
   PartShape m = merge_part_shapes(*units[into], *units[least], shape);
   if (!(slice_volume(m) <= kMaxMergeVolumeRatio * (sel.own_volume[into] + sel.own_volume[least]))) return false;
+  if (min_inside > 0.0 && share_inside_source(m, shape) < min_inside) return false;
   absorb(sel, into, least, std::move(m));
   return true;
 }
@@ -299,13 +310,36 @@ void name_final_hosts(BudgetUnits& out) {
   out.merged_parts.erase(std::unique(out.merged_parts.begin(), out.merged_parts.end()), out.merged_parts.end());
 }
 
+// The least visible unit `least` can be neither merged nor shared, so it would be dropped: the
+// smallest other unit of at most kMergeInsteadAreaRatio times its area that can be merged into
+// its parent's unit, the merge staying inside the source (kMinMergeInsteadInside), is merged
+// instead, and `least` stays (docs/thumbnails.md, "What a budget
+// keeps"). The budget counts d-cylinders: merging a part loses none of the source, dropping one
+// loses it all. PSB Chair 105 at 7 dropped a front leg (area 0.156, its parent the seat, a body)
+// while a back leg of 0.166 kept a d-cylinder of its own beside the back post it continues. Only
+// merges into the parent, not sibling shares: those are looser (kMaxShareVolumeRatio) and meant
+// for what would otherwise vanish. Returns the unit merged (units.size() when none was).
+std::size_t merge_instead_of_drop(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+  const std::vector<const PartShape*>& units = sel.out.units;
+  std::vector<std::size_t> order;
+  for (std::size_t u = 0; u < units.size(); ++u)
+    if (u != least && units[u]->area <= kMergeInsteadAreaRatio * units[least]->area) order.push_back(u);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return units[a]->area < units[b]->area || (units[a]->area == units[b]->area && units[a]->id < units[b]->id);
+  });
+  for (std::size_t q : order)
+    if (merge_into_parent(shape, sel, q, kMinMergeInsteadInside)) return q;
+  return units.size();
+}
+
 // Still more units than d-cylinders: the least visible unit goes first (docs/thumbnails.md,
 // "What a budget keeps"). Visibility is surface area (PartShape::area; a limb's or a merge's
 // covers all its members): what a viewer sees of a part, and what the area-weighted
 // segmentation scores count. Ordering by slice volume instead let thin wide parts go before
 // small round ones (a scorpion dropped a tail piece of area 6.1 and kept one of 1.1; flat ears
 // and fins outlived heads). One unit at a time, the smallest: merged into its parent's unit,
-// else shared with a sibling, else dropped. So every unit left out is no larger than any unit
+// else shared with a sibling, else a unit of at most twice its area merged into its parent in
+// its place (merge_instead_of_drop), else dropped. So every unit left out is no larger than any unit
 // kept at the time it went, and units only grow: nothing left out is larger than what stays,
 // and a head (larger than its ears) outlives them.
 void leave_out_least_visible(const ShapeDescriptor& shape, const ThumbnailFitOptions& options, BudgetUnits& out) {
@@ -313,12 +347,21 @@ void leave_out_least_visible(const ShapeDescriptor& shape, const ThumbnailFitOpt
   for (const PartShape* p : out.units) sel.own_volume.push_back(slice_volume(*p));
   while (std::size_t(options.budget) < out.units.size()) {
     const std::size_t least = least_visible(out.units);
-    const bool covered = options.merge_into_parents &&
-                         (merge_into_parent(shape, sel, least) || share_with_sibling(shape, sel, least));
-    if (!covered) drop(out, least);
-    out.units.erase(out.units.begin() + std::ptrdiff_t(least));
-    out.limbs.erase(out.limbs.begin() + std::ptrdiff_t(least));
-    sel.own_volume.erase(sel.own_volume.begin() + std::ptrdiff_t(least));
+    std::size_t gone = least;  // the unit that no longer has a d-cylinder of its own
+    if (options.merge_into_parents) {
+      if (!merge_into_parent(shape, sel, least) && !share_with_sibling(shape, sel, least)) {
+        gone = merge_instead_of_drop(shape, sel, least);
+        if (gone == out.units.size()) {
+          gone = least;
+          drop(out, least);
+        }
+      }
+    } else {
+      drop(out, least);
+    }
+    out.units.erase(out.units.begin() + std::ptrdiff_t(gone));
+    out.limbs.erase(out.limbs.begin() + std::ptrdiff_t(gone));
+    sel.own_volume.erase(sel.own_volume.begin() + std::ptrdiff_t(gone));
   }
   name_final_hosts(out);
 }
