@@ -286,24 +286,21 @@ bool straight_object_path(const VoxelGrid& solid, const Voxel& a, const Voxel& b
   long long r1 = steps, r2 = steps;
   const uint8_t* cell = solid.cells.data() + g.index(a);
   // Every sample lies in the box spanned by a and b, both inside the grid: no bounds checks.
+  // One sample further along a followed axis: its remainder, and a stride when the quotient moves.
+  auto follow = [den, &cell](long long& r, long long step, std::ptrdiff_t stride) {
+    r += step;
+    if (r >= den) {
+      r -= den;
+      cell += stride;
+    } else if (r < 0) {
+      r += den;
+      cell -= stride;
+    }
+  };
   for (int s = 1; s < steps; ++s) {
     cell += s0;
-    r1 += step1;
-    if (r1 >= den) {
-      r1 -= den;
-      cell += s1;
-    } else if (r1 < 0) {
-      r1 += den;
-      cell -= s1;
-    }
-    r2 += step2;
-    if (r2 >= den) {
-      r2 -= den;
-      cell += s2;
-    } else if (r2 < 0) {
-      r2 += den;
-      cell -= s2;
-    }
+    follow(r1, step1, s1);
+    follow(r2, step2, s2);
     if (!*cell) return false;
   }
   return true;
