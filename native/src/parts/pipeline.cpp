@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <deque>
 #include <exception>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -77,41 +78,41 @@ class StageClock {
 // Label of the object voxel nearest to an arbitrary cell. Surface samples land in object
 // voxels or at most a couple of cells outside them, so a breadth-first field (26-neighbour
 // steps, labels copied from the first labelled cell reaching a cell, in linear order) is
-// grown a few cells deep around the solid once; a sample outside it (a mesh part the
-// voxelization dropped) grows the field over the whole grid. The field is grown in the labels
-// themselves (a grid-sized copy costs more than the lookups at 256^3) and every cell it labelled
-// is set back to -1 when the lookup ends.
+// grown around the labelled cells one layer at a time, as far as a sample needs it: most
+// samples are answered after one layer, a few need up to kShell, and a sample further out (a
+// mesh part the voxelization dropped) grows the field over the whole grid. Layers grown later
+// are those a single growth would have made, so the answers do not depend on when a sample
+// asked. The field is grown in the labels themselves (a grid-sized copy costs more than the
+// lookups at 256^3) and every cell it labelled is set back to -1 when the lookup ends.
 class VoxelLabelLookup {
  public:
-  VoxelLabelLookup(const VoxelGrid& solid, std::vector<int32_t>& labels) : solid_(solid), field_(labels) {
-    const GridGeometry& g = solid_.geometry;
-    const auto& offs = neighbour_offsets_26();
-    const std::array<std::ptrdiff_t, 26> lin = linear_offsets();
-    std::size_t c = 0;
-    for (int z = 0; z < g.dims[2]; ++z)
-      for (int y = 0; y < g.dims[1]; ++y)
-        for (int x = 0; x < g.dims[0]; ++x, ++c) {
-          if (field_[c] < 0) continue;
-          const Voxel v{x, y, z};
-          bool open = false;
-          if (interior(v)) {
-            for (std::ptrdiff_t o : lin)
-              if (field_[std::size_t(std::ptrdiff_t(c) + o)] < 0) {
-                open = true;
-                break;
-              }
-          } else {
-            for (const Voxel& o : offs) {
-              const int nx = x + o[0], ny = y + o[1], nz = z + o[2];
-              if (g.contains(nx, ny, nz) && field_[g.index(nx, ny, nz)] < 0) {
-                open = true;
-                break;
-              }
-            }
-          }
-          if (open) frontier_.push_back(c);
-        }
-    grow(kShell);
+  VoxelLabelLookup(const VoxelGrid& solid, std::vector<int32_t>& labels)
+      : solid_(solid), field_(labels), lin_(linear_offsets(solid.geometry)) {
+    // The growth starts from the labelled cells with an unlabelled neighbour, in linear order.
+    // A labelled object voxel has one only if it is a surface voxel or next to an unlabelled
+    // object voxel (a hole): the sweep tests the surface and collects the holes, and the holes'
+    // labelled neighbours join afterwards. Cells with no unlabelled neighbour in the list label
+    // nothing, so the list may hold more than the frontier.
+    std::vector<std::size_t> holes;
+    for_each_cell(solid_.geometry, [&](std::size_t c, const Voxel& v) {
+      if (field_[c] < 0) {
+        if (solid_.cells[c]) holes.push_back(c);
+      } else if (!solid_.cells[c] || is_surface_cell(solid_, c, v)) {
+        frontier_.push_back(c);
+      }
+    });
+    if (holes.empty()) return;
+    std::vector<std::size_t> near_holes;
+    for (std::size_t h : holes)
+      for_each_neighbour(h, [&](std::size_t n) {
+        if (field_[n] >= 0) near_holes.push_back(n);
+      });
+    std::sort(near_holes.begin(), near_holes.end());
+    std::vector<std::size_t> merged;
+    merged.reserve(frontier_.size() + near_holes.size());
+    std::set_union(frontier_.begin(), frontier_.end(), near_holes.begin(), near_holes.end(),
+                   std::back_inserter(merged));
+    frontier_.swap(merged);
   }
   ~VoxelLabelLookup() {
     for (std::size_t c : grown_) field_[c] = -1;
@@ -119,8 +120,8 @@ class VoxelLabelLookup {
   VoxelLabelLookup(const VoxelLabelLookup&) = delete;
   VoxelLabelLookup& operator=(const VoxelLabelLookup&) = delete;
 
-  // The label at v, or kGrowFirst when the field must first be grown over the whole grid
-  // (grow_all()): a read, safe from several threads at once.
+  // The label at v, or kGrowFirst when the field must first be grown further (grow()): a
+  // read, safe from several threads at once.
   static constexpr int kGrowFirst = -2;
   int peek(Voxel v) const {
     const auto& d = solid_.geometry.dims;
@@ -129,55 +130,53 @@ class VoxelLabelLookup {
     if (field_[c] < 0 && !frontier_.empty()) return kGrowFirst;
     return field_[c];
   }
-  // The growth from where the shell stopped: the same field whichever sample first needs it.
-  void grow_all() { grow(-1); }
+  // One more layer while fewer than kShell are grown, then the rest of the grid: false when
+  // the field is already complete.
+  bool grow() {
+    if (frontier_.empty()) return false;
+    grow_layers(layers_ < kShell ? 1 : -1);
+    return true;
+  }
 
  private:
   static constexpr int kShell = 3;
 
-  // Not on the grid's outer layer: all 26 neighbours are in the grid.
-  bool interior(const Voxel& v) const {
-    const auto& d = solid_.geometry.dims;
-    return v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < d[0] - 1 && v[1] < d[1] - 1 && v[2] < d[2] - 1;
-  }
   // neighbour_offsets_26() as linear index offsets, in the same order.
-  std::array<std::ptrdiff_t, 26> linear_offsets() const {
-    const auto& d = solid_.geometry.dims;
+  static std::array<std::ptrdiff_t, 26> linear_offsets(const GridGeometry& g) {
     const auto& offs = neighbour_offsets_26();
     std::array<std::ptrdiff_t, 26> lin{};
     for (std::size_t i = 0; i < offs.size(); ++i)
-      lin[i] = offs[i][0] + std::ptrdiff_t(d[0]) * (offs[i][1] + std::ptrdiff_t(d[1]) * offs[i][2]);
+      lin[i] = offs[i][0] + std::ptrdiff_t(g.dims[0]) * (offs[i][1] + std::ptrdiff_t(g.dims[1]) * offs[i][2]);
     return lin;
   }
-
-  // Breadth-first growth by `layers` cells (-1: until the grid is full). Neighbours in the order
-  // of neighbour_offsets_26(), by linear offsets away from the grid's outer layer.
-  void grow(int layers) {
+  // f(n) for the in-grid 26-neighbours n of cell c, in the order of neighbour_offsets_26(): by
+  // linear offsets away from the grid's outer layer.
+  template <typename F>
+  void for_each_neighbour(std::size_t c, F&& f) const {
     const GridGeometry& g = solid_.geometry;
-    const auto& offs = neighbour_offsets_26();
-    const std::array<std::ptrdiff_t, 26> lin = linear_offsets();
-    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_.empty(); ++layer) {
+    const Voxel v = g.voxel(c);
+    const auto& d = g.dims;
+    if (v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < d[0] - 1 && v[1] < d[1] - 1 && v[2] < d[2] - 1) {
+      for (std::ptrdiff_t o : lin_) f(std::size_t(std::ptrdiff_t(c) + o));
+      return;
+    }
+    for (const Voxel& o : neighbour_offsets_26()) {
+      const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
+      if (g.contains(x, y, z)) f(g.index(x, y, z));
+    }
+  }
+
+  // Breadth-first growth by `layers` cells (-1: until the grid is full).
+  void grow_layers(int layers) {
+    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_.empty(); ++layer, ++layers_) {
       std::vector<std::size_t> next;
       for (std::size_t c : frontier_) {
-        const Voxel v = g.voxel(c);
         const int32_t label = field_[c];
-        if (interior(v)) {
-          for (std::ptrdiff_t o : lin) {
-            const std::size_t n = std::size_t(std::ptrdiff_t(c) + o);
-            if (field_[n] >= 0) continue;
-            field_[n] = label;
-            next.push_back(n);
-          }
-          continue;
-        }
-        for (const Voxel& o : offs) {
-          const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
-          if (!g.contains(x, y, z)) continue;
-          const std::size_t n = g.index(x, y, z);
-          if (field_[n] >= 0) continue;
+        for_each_neighbour(c, [&](std::size_t n) {
+          if (field_[n] >= 0) return;
           field_[n] = label;
           next.push_back(n);
-        }
+        });
       }
       grown_.insert(grown_.end(), next.begin(), next.end());
       frontier_.swap(next);
@@ -186,8 +185,10 @@ class VoxelLabelLookup {
 
   const VoxelGrid& solid_;
   std::vector<int32_t>& field_;
+  const std::array<std::ptrdiff_t, 26> lin_;
   std::vector<std::size_t> frontier_;
-  std::vector<std::size_t> grown_;  // the cells grow() labelled, in order
+  std::vector<std::size_t> grown_;  // the cells grow_layers() labelled, in order
+  int layers_ = 0;                  // layers grown so far
 };
 
 // Vote with ties to the lowest id. votes: (label, weight) accumulated in a small vector.
@@ -224,6 +225,8 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
   const GridGeometry& g = solid.geometry;
   if (voxel_labels.size() != g.size())
     throw InvalidInputError("label_triangles: voxel_labels must have one entry per grid cell");
+  if (solid.cells.size() != g.size())
+    throw InvalidInputError("label_triangles: the solid's cells do not match its dimensions");
   std::vector<int32_t> out(mesh.num_triangles, -1);
   bool any = false;
   for (int32_t l : voxel_labels)
@@ -235,7 +238,7 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
   VoxelLabelLookup lookup(solid, voxel_labels);
   const double inv = 1.0 / g.voxel_size;
   // The label of triangle t by its samples' vote; false when a sample needs the field grown
-  // over the whole grid first (a mesh part the voxelization dropped).
+  // further first.
   auto label_of = [&](std::size_t t, std::vector<std::pair<int, double>>& votes, int32_t& label) {
     const int32_t* tri = mesh.triangles + 3 * t;
     const double* a = mesh.vertices + 3 * tri[0];
@@ -272,8 +275,9 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
     return true;
   };
   // Triangles are independent once the field is grown: they vote in parallel, each writing its
-  // own label; the few that need the whole-grid growth vote after it (the growth gives every
-  // cell the same label whenever it runs, so the answers are those of one-by-one voting).
+  // own label; the few with a sample beyond the grown layers vote again after the next growth
+  // (a layer gives every cell the same label whenever it is grown, so the answers are those of
+  // one-by-one voting).
   std::vector<char> later(mesh.num_triangles, 0);
   auto vote_all = [&](bool only_later) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.num_triangles, 512),
@@ -283,11 +287,9 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
                           if (!only_later || later[t]) later[t] = !label_of(t, votes, out[t]);
                       });
   };
+  lookup.grow();
   vote_all(false);
-  if (std::find(later.begin(), later.end(), 1) != later.end()) {
-    lookup.grow_all();
-    vote_all(true);
-  }
+  while (std::find(later.begin(), later.end(), 1) != later.end() && lookup.grow()) vote_all(true);
   return out;
 }
 

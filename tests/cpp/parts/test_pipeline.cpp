@@ -92,6 +92,21 @@ TEST(LabelTriangles, InPlaceGivesTheSameLabelsAndRestoresTheField) {
   EXPECT_EQ(field, s.labels);
 }
 
+TEST(LabelTriangles, AnUnlabelledObjectVoxelTakesItsFirstLabelledNeighbours) {
+  // An object voxel inside the solid without a label (no SV saw it): its labelled neighbours
+  // start the growth too, so a triangle lying in it takes the label of the first of them in
+  // linear order, (7, 3, 3) on the label-1 side, and the hole is unlabelled again afterwards.
+  TwoSlabs s = two_slabs(20, 30);
+  const std::size_t hole = s.g.index(8, 4, 4);
+  s.labels[hole] = -1;
+  s.v = {7.9, 3.9, 4, 8.1, 3.9, 4, 8, 4.1, 4};
+  s.t = {0, 1, 2};
+  const MeshView m{s.v.data(), 3, s.t.data(), 1};
+  std::vector<int32_t> field = s.labels;
+  EXPECT_EQ(label_triangles_in_place(m, s.solid, field), (std::vector<int32_t>{1}));
+  EXPECT_EQ(field, s.labels);
+}
+
 // Closed capsule-union mesh of a stick quadruped: boxes are enough for a watertight input.
 TriangleMesh quadruped_mesh() {
   TriangleMesh m;
