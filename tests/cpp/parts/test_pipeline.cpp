@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <set>
 #include <string>
 #include <thread>
@@ -190,6 +191,17 @@ void expect_same_decomposition(const DecomposeResult& a, const DecomposeResult& 
   EXPECT_EQ(a.triangle_labels, b.triangle_labels);
 }
 
+// decompose_mesh with o's option `name` (`field`) set to each of `values` gives exactly r.
+void expect_same_for_values(const TriangleMesh& mesh, const DecomposeOptions& o, const DecomposeResult& r,
+                            const std::string& name, int DecomposeOptions::*field, std::initializer_list<int> values) {
+  for (int value : values) {
+    SCOPED_TRACE(name + " " + std::to_string(value));
+    DecomposeOptions v = o;
+    v.*field = value;
+    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
+  }
+}
+
 TEST(FrameVote, KeptWinnerIsTheRunInItsFrame) {
   // Votes at the requested resolution: the winner's result is handed on, not computed again.
   // It must be exactly what one run in the chosen frame gives.
@@ -211,18 +223,8 @@ TEST(FrameVote, KeptWinnerIsTheRunInItsFrame) {
   const TriangleMesh local = in_frame(mesh, r.frame);
   expect_same_decomposition(r, decompose_mesh(local.view(), world));
   // Any vote_resolution at or above the resolution is the same vote; so are the thread counts.
-  for (int vr : {64, 200, 512}) {
-    SCOPED_TRACE("vote_resolution " + std::to_string(vr));
-    DecomposeOptions v = o;
-    v.vote_resolution = vr;
-    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
-  }
-  for (int threads : {1, 3, 6}) {
-    SCOPED_TRACE("vote_threads " + std::to_string(threads));
-    DecomposeOptions v = o;
-    v.vote_threads = threads;
-    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
-  }
+  expect_same_for_values(mesh, o, r, "vote_resolution", &DecomposeOptions::vote_resolution, {64, 200, 512});
+  expect_same_for_values(mesh, o, r, "vote_threads", &DecomposeOptions::vote_threads, {1, 3, 6});
 }
 
 TEST(FrameVote, CoarseVoteThenFinalRunAtTheRequestedResolution) {
