@@ -4,6 +4,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <array>
@@ -12,15 +14,12 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstddef>
-#include <deque>
 #include <exception>
 #include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <system_error>
-#include <thread>
 #include <utility>
 
 #include "skelform/core/errors.h"
@@ -429,118 +428,140 @@ struct VoteResults {
   std::vector<std::unique_ptr<DecomposeResult>> kept;
 };
 
-// Runs the votes, up to `threads` at once (the calling thread is one of them; a vote's result
-// is stored by its index, so the outcome does not depend on the threads). Progress of stage
-// "orient" is reported from the calling thread only (the Python callback takes the GIL there):
-// every vote records its fraction in an atomic and the calling thread sums them, during its own
-// votes' callbacks and, once it has none left, every few milliseconds until the others end.
-// A cancel (the caller's token, or an error in any vote) stops every vote at its next check.
-VoteResults run_votes(const MeshView& mesh, const std::vector<ShapeFrame>& frames, const DecomposeOptions& o,
-                      bool keep, int threads, const Progress& progress) {
-  const std::size_t n = frames.size();
-  VoteResults out;
-  out.labels.resize(n);
-  out.kept.resize(n);
-  std::vector<std::atomic<double>> done(n);  // per vote: its share of the stage, 0..1
-  for (auto& d : done) d.store(0.0);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> running{0};
-  CancelToken stop;  // the other threads' cancel: set when the caller cancels or any vote fails
-  std::mutex wake_mutex;
-  std::condition_variable wake;
-  double reported = 0.0;
-  const auto report = [&] {  // calling thread only
-    double sum = 0.0;
-    for (const auto& d : done) sum += d.load();
-    reported = std::max(reported, sum / double(n));
-    progress.update("orient", reported);
-  };
-  const auto work = [&](bool caller) {
-    for (;;) {
-      if (stop.is_cancelled()) return;
-      const std::size_t k = next.fetch_add(1);
-      if (k >= n) return;
+// One run of the votes, shared by the threads doing them. A vote's result is stored by its
+// index, so the outcome does not depend on which thread ran it. Progress of stage "orient" is
+// reported from the calling thread only (the Python callback takes the GIL there): every vote
+// records its share in an atomic and the calling thread sums them, during its own votes'
+// callbacks and, once it has none left, whenever a vote ends or every few milliseconds. A
+// cancel (the caller's token, an error in the caller's callback or in any vote) sets `stop_`,
+// which every vote checks at its next progress update.
+class VoteRun {
+ public:
+  VoteRun(const MeshView& mesh, const std::vector<ShapeFrame>& frames, const DecomposeOptions& o, bool keep,
+          const Progress& progress)
+      : mesh_(mesh), frames_(frames), o_(o), keep_(keep), progress_(progress), done_(frames.size()),
+        errors_(frames.size()) {
+    out_.labels.resize(frames.size());
+    out_.kept.resize(frames.size());
+    for (auto& d : done_) d.store(0.0);
+  }
+
+  // Runs votes until none is left or the run is stopped; never throws (errors are kept).
+  void work(bool caller) {
+    while (!stop_.is_cancelled()) {
+      const std::size_t k = next_.fetch_add(1);
+      if (k >= frames_.size()) return;
       try {
-        Progress quiet;
-        quiet.cancel = caller ? progress.cancel : &stop;
-        double last = 0.0;
-        quiet.callback = [&, k, caller](const std::string&, double f) {
-          // A vote's stages each run 0 -> 1: its share grows with the furthest fraction seen.
-          last = std::max(last, std::min(1.0, f));
-          done[k].store(0.9 * last);
-          if (!caller) {
-            if (progress.is_cancelled()) throw CancelledError();
-            return;
-          }
-          if (stop.is_cancelled()) throw CancelledError();
-          report();
-        };
-        auto vote = std::make_unique<DecomposeResult>();
-        StageClock vote_clock(&vote->timings);
-        run_in_frame(mesh, frames[k], o, quiet, *vote, vote_clock);
-        out.labels[k] = keep ? vote->triangle_labels : std::move(vote->triangle_labels);
-        if (keep) out.kept[k] = std::move(vote);
-        done[k].store(1.0);
-        if (caller) report();
+        vote(k, caller);
       } catch (...) {
-        errors[k] = std::current_exception();
-        stop.cancel();
-        return;
+        errors_[k] = std::current_exception();
+        stop_.cancel();
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++ended_;
+      }
+      wake_.notify_all();
+    }
+  }
+
+  // Calling thread, its own votes done: reports and passes a cancel on until every vote
+  // begun has ended.
+  void report_until_done() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (ended_ < std::min(next_.load(), frames_.size())) {
+      wake_.wait_for(lock, std::chrono::milliseconds(20));
+      if (caller_error_) continue;
+      lock.unlock();
+      try {
+        if (progress_.is_cancelled()) throw CancelledError();
+        if (!stop_.is_cancelled()) report();
+      } catch (...) {
+        caller_error_ = std::current_exception();
+        stop_.cancel();
+      }
+      lock.lock();
+    }
+  }
+
+  // The results, or one error for the caller: the first (by vote) that is not a cancel, else
+  // the first cancel.
+  VoteResults results() {
+    std::exception_ptr first_cancel = caller_error_;
+    for (const std::exception_ptr& e : errors_) {
+      if (!e) continue;
+      try {
+        std::rethrow_exception(e);
+      } catch (const CancelledError&) {
+        if (!first_cancel) first_cancel = e;
       }
     }
-  };
-  const int helpers = std::max(0, std::min(threads, int(n)) - 1);
-  std::vector<std::thread> pool;
-  for (int t = 0; t < helpers; ++t) {
-    running.fetch_add(1);
-    try {
-      pool.emplace_back([&] {
-        work(false);
-        {
-          std::lock_guard<std::mutex> lock(wake_mutex);
-          running.fetch_sub(1);
-        }
-        wake.notify_all();
-      });
-    } catch (const std::system_error&) {
-      running.fetch_sub(1);  // no thread to spare: the threads there are (at least the caller's) do every vote
-      break;
-    }
+    if (first_cancel) std::rethrow_exception(first_cancel);
+    return std::move(out_);
   }
-  work(true);
-  // The calling thread has no vote left: report the others' progress and pass a cancel on
-  // until they end.
-  std::exception_ptr caller_error;
-  while (running.load() > 0) {
-    {
-      std::unique_lock<std::mutex> lock(wake_mutex);
-      wake.wait_for(lock, std::chrono::milliseconds(20), [&] { return running.load() == 0; });
-    }
-    if (caller_error) continue;
-    try {
-      if (progress.is_cancelled()) throw CancelledError();
-      if (!stop.is_cancelled()) report();
-    } catch (...) {
-      caller_error = std::current_exception();
-      stop.cancel();
-    }
+
+ private:
+  void report() {  // calling thread only
+    double sum = 0.0;
+    for (const auto& d : done_) sum += d.load();
+    reported_ = std::max(reported_, sum / double(done_.size()));
+    progress_.update("orient", reported_);
   }
-  for (std::thread& t : pool) t.join();
-  // One error for the caller: the first (by vote) that is not a cancel, else the first cancel.
-  std::exception_ptr first_cancel = caller_error;
-  for (const std::exception_ptr& e : errors) {
-    if (!e) continue;
-    try {
-      std::rethrow_exception(e);
-    } catch (const CancelledError&) {
-      if (!first_cancel) first_cancel = e;
-    } catch (...) {
-      throw;
-    }
+
+  void vote(std::size_t k, bool caller) {
+    Progress quiet;
+    quiet.cancel = caller ? progress_.cancel : &stop_;
+    double last = 0.0;
+    quiet.callback = [&](const std::string&, double f) {
+      // A vote's stages each run 0 -> 1: its share grows with the furthest fraction seen.
+      last = std::max(last, std::min(1.0, f));
+      done_[k].store(0.9 * last);
+      if (!caller) {
+        if (progress_.is_cancelled()) throw CancelledError();
+        return;
+      }
+      if (stop_.is_cancelled()) throw CancelledError();
+      report();
+    };
+    auto result = std::make_unique<DecomposeResult>();
+    StageClock clock(&result->timings);
+    run_in_frame(mesh_, frames_[k], o_, quiet, *result, clock);
+    out_.labels[k] = keep_ ? result->triangle_labels : std::move(result->triangle_labels);
+    if (keep_) out_.kept[k] = std::move(result);
+    done_[k].store(1.0);
+    if (caller) report();
   }
-  if (first_cancel) std::rethrow_exception(first_cancel);
-  return out;
+
+  const MeshView& mesh_;
+  const std::vector<ShapeFrame>& frames_;
+  const DecomposeOptions& o_;
+  const bool keep_;
+  const Progress& progress_;
+  VoteResults out_;
+  std::vector<std::atomic<double>> done_;  // per vote: its share of the stage, 0..1
+  std::vector<std::exception_ptr> errors_;
+  std::exception_ptr caller_error_;
+  double reported_ = 0.0;
+  std::atomic<std::size_t> next_{0};  // the next vote to begin
+  std::size_t ended_ = 0;             // votes ended (guarded by mutex_)
+  CancelToken stop_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+};
+
+// Runs the votes, up to `threads` at once: the calling thread and threads - 1 TBB tasks (fewer
+// when TBB has fewer workers). Each runs its votes isolated, so a thread waiting inside a
+// vote's own parallel loops never picks up another vote: a thread holds one vote's grids.
+VoteResults run_votes(const MeshView& mesh, const std::vector<ShapeFrame>& frames, const DecomposeOptions& o,
+                      bool keep, int threads, const Progress& progress) {
+  VoteRun run(mesh, frames, o, keep, progress);
+  tbb::task_group helpers;
+  for (int t = 1; t < std::min(threads, int(frames.size())); ++t)
+    helpers.run([&run] { tbb::this_task_arena::isolate([&run] { run.work(false); }); });
+  tbb::this_task_arena::isolate([&run] { run.work(true); });
+  run.report_until_done();
+  helpers.wait();
+  return run.results();
 }
 
 // Keeping every vote's whole result (to hand the winner on without running it again) holds

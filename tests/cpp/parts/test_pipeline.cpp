@@ -314,6 +314,42 @@ TEST(FrameVote, CancelDuringTheVoteStopsEveryThread) {
   EXPECT_THROW(decompose_mesh(mesh.view(), o), ResourceLimitError);
 }
 
+TEST(FrameVote, CancelDuringTheVoteReturnsPromptly) {
+  // Halfway through the vote the caller cancels, by its token or by a callback that throws (what
+  // the Python binding does when the callback raised): the call throws CancelledError well
+  // before the rest of the vote could have run, and no progress is reported after the cancel.
+  // Two votes on two threads: the other thread's vote is halfway too and must stop as well.
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 96;
+  o.frame_votes = 2;
+  o.vote_threads = 2;
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  decompose_mesh(mesh.view(), o);
+  const double full_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  for (const bool by_token : {true, false}) {
+    SCOPED_TRACE(by_token ? "token" : "callback throws");
+    CancelToken token;
+    Progress p;
+    p.cancel = &token;
+    Clock::time_point cancelled;
+    bool after_cancel = false;
+    p.callback = [&](const std::string& s, double f) {
+      if (token.is_cancelled() || cancelled != Clock::time_point{}) after_cancel = true;
+      if (s != "orient" || f < 0.5) return;
+      cancelled = Clock::now();
+      if (!by_token) throw CancelledError();
+      token.cancel();
+    };
+    EXPECT_THROW(decompose_mesh(mesh.view(), o, p), CancelledError);
+    ASSERT_NE(cancelled, Clock::time_point{});
+    const double stop_ms = std::chrono::duration<double, std::milli>(Clock::now() - cancelled).count();
+    EXPECT_LT(stop_ms, 0.25 * full_ms) << "a whole call takes " << full_ms << " ms";
+    EXPECT_FALSE(after_cancel);
+  }
+}
+
 TEST(Pipeline, CancelStopsIt) {
   const TriangleMesh mesh = quadruped_mesh();
   CancelToken token;
