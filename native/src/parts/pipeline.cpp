@@ -16,7 +16,6 @@
 #include <cstddef>
 #include <exception>
 #include <iterator>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -402,23 +401,42 @@ std::vector<ShapeFrame> vote_frames(const ShapeFrame& base, int count) {
 }
 
 // Area-weighted Rand-index error between two labellings of the same triangles
-// (docs/algorithms.md, "Segmentation scores: Rand-index error").
-double rand_index_error(const std::vector<int32_t>& a, const std::vector<int32_t>& b, const std::vector<double>& w) {
-  std::map<std::pair<int32_t, int32_t>, double> both;
-  std::map<int32_t, double> in_a, in_b;
+// (docs/algorithms.md, "Segmentation scores: Rand-index error"), both ways round: {a against
+// b, b against a}. The labels are -1 (none) or part ids, so a dense contingency table serves,
+// built once for both; each error is summed in the order of its own labels (a's sizes, b's
+// sizes, then the table by a's label, then b's), the same sum to the last bit as two separate
+// computations would give.
+std::array<double, 2> rand_index_errors(const std::vector<int32_t>& a, const std::vector<int32_t>& b,
+                                        const std::vector<double>& w) {
+  int32_t max_a = -1, max_b = -1;
+  for (std::size_t t = 0; t < a.size(); ++t) {
+    max_a = std::max(max_a, a[t]);
+    max_b = std::max(max_b, b[t]);
+  }
+  const std::size_t na = std::size_t(max_a) + 2, nb = std::size_t(max_b) + 2;  // index: label + 1
+  std::vector<double> both(na * nb, 0.0), in_a(na, 0.0), in_b(nb, 0.0);
   double total = 0;
   for (std::size_t t = 0; t < a.size(); ++t) {
-    both[{a[t], b[t]}] += w[t];
-    in_a[a[t]] += w[t];
-    in_b[b[t]] += w[t];
+    const std::size_t i = std::size_t(a[t] + 1), j = std::size_t(b[t] + 1);
+    both[i * nb + j] += w[t];
+    in_a[i] += w[t];
+    in_b[j] += w[t];
     total += w[t];
   }
-  if (!(total > 0)) return 0.0;
-  double s = 0;
-  for (const auto& [k, v] : in_a) s += v * v;
-  for (const auto& [k, v] : in_b) s += v * v;
-  for (const auto& [k, v] : both) s -= 2.0 * v * v;
-  return std::max(0.0, s / (total * total));
+  if (!(total > 0)) return {0.0, 0.0};
+  // Labels no triangle has add 0 to the sums: the same as leaving them out.
+  double ab = 0, ba = 0;
+  for (double v : in_a) ab += v * v;
+  for (double v : in_b) {
+    ab += v * v;
+    ba += v * v;
+  }
+  for (double v : in_a) ba += v * v;
+  for (std::size_t i = 0; i < na; ++i)
+    for (std::size_t j = 0; j < nb; ++j) ab -= 2.0 * both[i * nb + j] * both[i * nb + j];
+  for (std::size_t j = 0; j < nb; ++j)
+    for (std::size_t i = 0; i < na; ++i) ba -= 2.0 * both[i * nb + j] * both[i * nb + j];
+  return {std::max(0.0, ab / (total * total)), std::max(0.0, ba / (total * total))};
 }
 
 // The decompositions of the vote: per ordering its triangle labels, and its whole result when
@@ -640,12 +658,20 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     std::vector<double> area(mesh.num_triangles);
     for (std::size_t t = 0; t < mesh.num_triangles; ++t) area[t] = triangle_area(mesh, t);
     const std::vector<std::vector<int32_t>>& labels = votes.labels;
+    const std::size_t n = labels.size();
+    std::vector<double> error(n * n, 0.0);  // [k * n + q]: k's labelling against q's
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t q = k + 1; q < n; ++q) {
+        const std::array<double, 2> e = rand_index_errors(labels[k], labels[q], area);
+        error[k * n + q] = e[0];
+        error[q * n + k] = e[1];
+      }
     std::size_t best = 0;
     double best_sum = -1.0;
-    for (std::size_t k = 0; k < labels.size(); ++k) {
+    for (std::size_t k = 0; k < n; ++k) {
       double sum = 0.0;
-      for (std::size_t q = 0; q < labels.size(); ++q)
-        if (q != k) sum += rand_index_error(labels[k], labels[q], area);
+      for (std::size_t q = 0; q < n; ++q)
+        if (q != k) sum += error[k * n + q];
       if (best_sum < 0.0 || sum < best_sum - 1e-12) {
         best_sum = sum;
         best = k;
