@@ -96,7 +96,7 @@ class VoxelLabelLookup {
       if (field_[c] < 0) {
         if (solid_.cells[c]) holes.push_back(c);
       } else if (!solid_.cells[c] || is_surface_cell(solid_, c, v)) {
-        frontier_.push_back(c);
+        seed_.push_back(c);
       }
     });
     if (holes.empty()) return;
@@ -107,10 +107,9 @@ class VoxelLabelLookup {
       });
     std::sort(near_holes.begin(), near_holes.end());
     std::vector<std::size_t> merged;
-    merged.reserve(frontier_.size() + near_holes.size());
-    std::set_union(frontier_.begin(), frontier_.end(), near_holes.begin(), near_holes.end(),
-                   std::back_inserter(merged));
-    frontier_.swap(merged);
+    merged.reserve(seed_.size() + near_holes.size());
+    std::set_union(seed_.begin(), seed_.end(), near_holes.begin(), near_holes.end(), std::back_inserter(merged));
+    seed_.swap(merged);
   }
   ~VoxelLabelLookup() {
     for (std::size_t c : grown_) field_[c] = -1;
@@ -125,13 +124,13 @@ class VoxelLabelLookup {
     const auto& d = solid_.geometry.dims;
     for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
     const std::size_t c = solid_.geometry.index(v);
-    if (field_[c] < 0 && !frontier_.empty()) return kGrowFirst;
+    if (field_[c] < 0 && !frontier_empty()) return kGrowFirst;
     return field_[c];
   }
   // One more layer while fewer than kShell are grown, then the rest of the grid: false when
   // the field is already complete.
   bool grow() {
-    if (frontier_.empty()) return false;
+    if (frontier_empty()) return false;
     grow_layers(layers_ < kShell ? 1 : -1);
     return true;
   }
@@ -164,28 +163,35 @@ class VoxelLabelLookup {
     }
   }
 
-  // Breadth-first growth by `layers` cells (-1: until the grid is full).
+  // The cells the next layer grows from: the seed, then the last layer grown.
+  bool frontier_empty() const { return layers_ == 0 ? seed_.empty() : front_ == grown_.size(); }
+
+  // Breadth-first growth by `layers` cells (-1: until the grid is full). Each layer is appended
+  // to grown_ and is the next layer's frontier (read by index: grown_ grows meanwhile).
   void grow_layers(int layers) {
-    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_.empty(); ++layer, ++layers_) {
-      std::vector<std::size_t> next;
-      for (std::size_t c : frontier_) {
+    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_empty(); ++layer, ++layers_) {
+      const std::size_t begin = layers_ == 0 ? 0 : front_, end = layers_ == 0 ? seed_.size() : grown_.size();
+      const std::vector<std::size_t>& from = layers_ == 0 ? seed_ : grown_;
+      front_ = grown_.size();
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t c = from[i];
         const int32_t label = field_[c];
         for_each_neighbour(c, [&](std::size_t n) {
           if (field_[n] >= 0) return;
           field_[n] = label;
-          next.push_back(n);
+          grown_.push_back(n);
         });
       }
-      grown_.insert(grown_.end(), next.begin(), next.end());
-      frontier_.swap(next);
+      if (layers_ == 0) seed_ = {};
     }
   }
 
   const VoxelGrid& solid_;
   std::vector<int32_t>& field_;
   const std::array<std::ptrdiff_t, 26> lin_;
-  std::vector<std::size_t> frontier_;
-  std::vector<std::size_t> grown_;  // the cells grow_layers() labelled, in order
+  std::vector<std::size_t> seed_;   // the first layer's frontier
+  std::vector<std::size_t> grown_;  // the cells grow_layers() labelled, layer by layer
+  std::size_t front_ = 0;           // where the last layer grown begins in grown_
   int layers_ = 0;                  // layers grown so far
 };
 
