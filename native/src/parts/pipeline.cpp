@@ -4,6 +4,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <array>
@@ -12,14 +14,11 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstddef>
-#include <deque>
 #include <exception>
-#include <map>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <system_error>
-#include <thread>
 #include <utility>
 
 #include "skelform/core/errors.h"
@@ -77,41 +76,40 @@ class StageClock {
 // Label of the object voxel nearest to an arbitrary cell. Surface samples land in object
 // voxels or at most a couple of cells outside them, so a breadth-first field (26-neighbour
 // steps, labels copied from the first labelled cell reaching a cell, in linear order) is
-// grown a few cells deep around the solid once; a sample outside it (a mesh part the
-// voxelization dropped) grows the field over the whole grid. The field is grown in the labels
-// themselves (a grid-sized copy costs more than the lookups at 256^3) and every cell it labelled
-// is set back to -1 when the lookup ends.
+// grown around the labelled cells one layer at a time, as far as a sample needs it: most
+// samples are answered after one layer, a few need up to kShell, and a sample further out (a
+// mesh part the voxelization dropped) grows the field over the whole grid. Layers grown later
+// are those a single growth would have made, so the answers do not depend on when a sample
+// asked. The field is grown in the labels themselves (a grid-sized copy costs more than the
+// lookups at 256^3) and every cell it labelled is set back to -1 when the lookup ends.
 class VoxelLabelLookup {
  public:
-  VoxelLabelLookup(const VoxelGrid& solid, std::vector<int32_t>& labels) : solid_(solid), field_(labels) {
-    const GridGeometry& g = solid_.geometry;
-    const auto& offs = neighbour_offsets_26();
-    const std::array<std::ptrdiff_t, 26> lin = linear_offsets();
-    std::size_t c = 0;
-    for (int z = 0; z < g.dims[2]; ++z)
-      for (int y = 0; y < g.dims[1]; ++y)
-        for (int x = 0; x < g.dims[0]; ++x, ++c) {
-          if (field_[c] < 0) continue;
-          const Voxel v{x, y, z};
-          bool open = false;
-          if (interior(v)) {
-            for (std::ptrdiff_t o : lin)
-              if (field_[std::size_t(std::ptrdiff_t(c) + o)] < 0) {
-                open = true;
-                break;
-              }
-          } else {
-            for (const Voxel& o : offs) {
-              const int nx = x + o[0], ny = y + o[1], nz = z + o[2];
-              if (g.contains(nx, ny, nz) && field_[g.index(nx, ny, nz)] < 0) {
-                open = true;
-                break;
-              }
-            }
-          }
-          if (open) frontier_.push_back(c);
-        }
-    grow(kShell);
+  VoxelLabelLookup(const VoxelGrid& solid, std::vector<int32_t>& labels)
+      : solid_(solid), field_(labels), lin_(linear_offsets(solid.geometry)) {
+    // The growth starts from the labelled cells with an unlabelled neighbour, in linear order.
+    // A labelled object voxel has one only if it is a surface voxel or next to an unlabelled
+    // object voxel (a hole): the sweep tests the surface and collects the holes, and the holes'
+    // labelled neighbours join afterwards. Cells with no unlabelled neighbour in the list label
+    // nothing, so the list may hold more than the frontier.
+    std::vector<std::size_t> holes;
+    for_each_cell(solid_.geometry, [&](std::size_t c, const Voxel& v) {
+      if (field_[c] < 0) {
+        if (solid_.cells[c]) holes.push_back(c);
+      } else if (!solid_.cells[c] || is_surface_cell(solid_, c, v)) {
+        seed_.push_back(c);
+      }
+    });
+    if (holes.empty()) return;
+    std::vector<std::size_t> near_holes;
+    for (std::size_t h : holes)
+      for_each_neighbour(h, [&](std::size_t n) {
+        if (field_[n] >= 0) near_holes.push_back(n);
+      });
+    std::sort(near_holes.begin(), near_holes.end());
+    std::vector<std::size_t> merged;
+    merged.reserve(seed_.size() + near_holes.size());
+    std::set_union(seed_.begin(), seed_.end(), near_holes.begin(), near_holes.end(), std::back_inserter(merged));
+    seed_.swap(merged);
   }
   ~VoxelLabelLookup() {
     for (std::size_t c : grown_) field_[c] = -1;
@@ -119,75 +117,82 @@ class VoxelLabelLookup {
   VoxelLabelLookup(const VoxelLabelLookup&) = delete;
   VoxelLabelLookup& operator=(const VoxelLabelLookup&) = delete;
 
-  // The label at v, or kGrowFirst when the field must first be grown over the whole grid
-  // (grow_all()): a read, safe from several threads at once.
+  // The label at v, or kGrowFirst when the field must first be grown further (grow()): a
+  // read, safe from several threads at once.
   static constexpr int kGrowFirst = -2;
   int peek(Voxel v) const {
     const auto& d = solid_.geometry.dims;
     for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
     const std::size_t c = solid_.geometry.index(v);
-    if (field_[c] < 0 && !frontier_.empty()) return kGrowFirst;
+    if (field_[c] < 0 && !frontier_empty()) return kGrowFirst;
     return field_[c];
   }
-  // The growth from where the shell stopped: the same field whichever sample first needs it.
-  void grow_all() { grow(-1); }
+  // One more layer while fewer than kShell are grown, then the rest of the grid: false when
+  // the field is already complete.
+  bool grow() {
+    if (frontier_empty()) return false;
+    grow_layers(layers_ < kShell ? 1 : -1);
+    return true;
+  }
 
  private:
   static constexpr int kShell = 3;
 
-  // Not on the grid's outer layer: all 26 neighbours are in the grid.
-  bool interior(const Voxel& v) const {
-    const auto& d = solid_.geometry.dims;
-    return v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < d[0] - 1 && v[1] < d[1] - 1 && v[2] < d[2] - 1;
-  }
   // neighbour_offsets_26() as linear index offsets, in the same order.
-  std::array<std::ptrdiff_t, 26> linear_offsets() const {
-    const auto& d = solid_.geometry.dims;
+  static std::array<std::ptrdiff_t, 26> linear_offsets(const GridGeometry& g) {
     const auto& offs = neighbour_offsets_26();
     std::array<std::ptrdiff_t, 26> lin{};
     for (std::size_t i = 0; i < offs.size(); ++i)
-      lin[i] = offs[i][0] + std::ptrdiff_t(d[0]) * (offs[i][1] + std::ptrdiff_t(d[1]) * offs[i][2]);
+      lin[i] = offs[i][0] + std::ptrdiff_t(g.dims[0]) * (offs[i][1] + std::ptrdiff_t(g.dims[1]) * offs[i][2]);
     return lin;
   }
-
-  // Breadth-first growth by `layers` cells (-1: until the grid is full). Neighbours in the order
-  // of neighbour_offsets_26(), by linear offsets away from the grid's outer layer.
-  void grow(int layers) {
+  // f(n) for the in-grid 26-neighbours n of cell c, in the order of neighbour_offsets_26(): by
+  // linear offsets away from the grid's outer layer.
+  template <typename F>
+  void for_each_neighbour(std::size_t c, F&& f) const {
     const GridGeometry& g = solid_.geometry;
-    const auto& offs = neighbour_offsets_26();
-    const std::array<std::ptrdiff_t, 26> lin = linear_offsets();
-    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_.empty(); ++layer) {
-      std::vector<std::size_t> next;
-      for (std::size_t c : frontier_) {
-        const Voxel v = g.voxel(c);
+    const Voxel v = g.voxel(c);
+    const auto& d = g.dims;
+    if (v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < d[0] - 1 && v[1] < d[1] - 1 && v[2] < d[2] - 1) {
+      for (std::ptrdiff_t o : lin_) f(std::size_t(std::ptrdiff_t(c) + o));
+      return;
+    }
+    for (const Voxel& o : neighbour_offsets_26()) {
+      const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
+      if (g.contains(x, y, z)) f(g.index(x, y, z));
+    }
+  }
+
+  // The cells the next layer grows from: the seed, then the last layer grown.
+  bool frontier_empty() const { return layers_ == 0 ? seed_.empty() : front_ == grown_.size(); }
+
+  // Breadth-first growth by `layers` cells (-1: until the grid is full). Each layer is appended
+  // to grown_ and is the next layer's frontier (read by index: grown_ grows meanwhile).
+  void grow_layers(int layers) {
+    for (int layer = 0; (layers < 0 || layer < layers) && !frontier_empty(); ++layer, ++layers_) {
+      const std::size_t begin = layers_ == 0 ? 0 : front_, end = layers_ == 0 ? seed_.size() : grown_.size();
+      const std::vector<std::size_t>& from = layers_ == 0 ? seed_ : grown_;
+      front_ = grown_.size();
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t c = from[i];
         const int32_t label = field_[c];
-        if (interior(v)) {
-          for (std::ptrdiff_t o : lin) {
-            const std::size_t n = std::size_t(std::ptrdiff_t(c) + o);
-            if (field_[n] >= 0) continue;
-            field_[n] = label;
-            next.push_back(n);
-          }
-          continue;
-        }
-        for (const Voxel& o : offs) {
-          const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
-          if (!g.contains(x, y, z)) continue;
-          const std::size_t n = g.index(x, y, z);
-          if (field_[n] >= 0) continue;
+        for_each_neighbour(c, [&](std::size_t n) {
+          if (field_[n] >= 0) return;
           field_[n] = label;
-          next.push_back(n);
-        }
+          grown_.push_back(n);
+        });
       }
-      grown_.insert(grown_.end(), next.begin(), next.end());
-      frontier_.swap(next);
+      if (layers_ == 0) seed_ = {};
     }
   }
 
   const VoxelGrid& solid_;
   std::vector<int32_t>& field_;
-  std::vector<std::size_t> frontier_;
-  std::vector<std::size_t> grown_;  // the cells grow() labelled, in order
+  const std::array<std::ptrdiff_t, 26> lin_;
+  std::vector<std::size_t> seed_;   // the first layer's frontier
+  std::vector<std::size_t> grown_;  // the cells grow_layers() labelled, layer by layer
+  std::size_t front_ = 0;           // where the last layer grown begins in grown_
+  int layers_ = 0;                  // layers grown so far
 };
 
 // Vote with ties to the lowest id. votes: (label, weight) accumulated in a small vector.
@@ -224,6 +229,8 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
   const GridGeometry& g = solid.geometry;
   if (voxel_labels.size() != g.size())
     throw InvalidInputError("label_triangles: voxel_labels must have one entry per grid cell");
+  if (solid.cells.size() != g.size())
+    throw InvalidInputError("label_triangles: the solid's cells do not match its dimensions");
   std::vector<int32_t> out(mesh.num_triangles, -1);
   bool any = false;
   for (int32_t l : voxel_labels)
@@ -235,7 +242,7 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
   VoxelLabelLookup lookup(solid, voxel_labels);
   const double inv = 1.0 / g.voxel_size;
   // The label of triangle t by its samples' vote; false when a sample needs the field grown
-  // over the whole grid first (a mesh part the voxelization dropped).
+  // further first.
   auto label_of = [&](std::size_t t, std::vector<std::pair<int, double>>& votes, int32_t& label) {
     const int32_t* tri = mesh.triangles + 3 * t;
     const double* a = mesh.vertices + 3 * tri[0];
@@ -272,8 +279,9 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
     return true;
   };
   // Triangles are independent once the field is grown: they vote in parallel, each writing its
-  // own label; the few that need the whole-grid growth vote after it (the growth gives every
-  // cell the same label whenever it runs, so the answers are those of one-by-one voting).
+  // own label; the few with a sample beyond the grown layers vote again after the next growth
+  // (a layer gives every cell the same label whenever it is grown, so the answers are those of
+  // one-by-one voting).
   std::vector<char> later(mesh.num_triangles, 0);
   auto vote_all = [&](bool only_later) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.num_triangles, 512),
@@ -283,11 +291,9 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
                           if (!only_later || later[t]) later[t] = !label_of(t, votes, out[t]);
                       });
   };
+  lookup.grow();
   vote_all(false);
-  if (std::find(later.begin(), later.end(), 1) != later.end()) {
-    lookup.grow_all();
-    vote_all(true);
-  }
+  while (std::find(later.begin(), later.end(), 1) != later.end() && lookup.grow()) vote_all(true);
   return out;
 }
 
@@ -401,23 +407,42 @@ std::vector<ShapeFrame> vote_frames(const ShapeFrame& base, int count) {
 }
 
 // Area-weighted Rand-index error between two labellings of the same triangles
-// (docs/algorithms.md, "Segmentation scores: Rand-index error").
-double rand_index_error(const std::vector<int32_t>& a, const std::vector<int32_t>& b, const std::vector<double>& w) {
-  std::map<std::pair<int32_t, int32_t>, double> both;
-  std::map<int32_t, double> in_a, in_b;
+// (docs/algorithms.md, "Segmentation scores: Rand-index error"), both ways round: {a against
+// b, b against a}. The labels are -1 (none) or part ids, so a dense contingency table serves,
+// built once for both; each error is summed in the order of its own labels (a's sizes, b's
+// sizes, then the table by a's label, then b's), the same sum to the last bit as two separate
+// computations would give.
+std::array<double, 2> rand_index_errors(const std::vector<int32_t>& a, const std::vector<int32_t>& b,
+                                        const std::vector<double>& w) {
+  int32_t max_a = -1, max_b = -1;
+  for (std::size_t t = 0; t < a.size(); ++t) {
+    max_a = std::max(max_a, a[t]);
+    max_b = std::max(max_b, b[t]);
+  }
+  const std::size_t na = std::size_t(max_a) + 2, nb = std::size_t(max_b) + 2;  // index: label + 1
+  std::vector<double> both(na * nb, 0.0), in_a(na, 0.0), in_b(nb, 0.0);
   double total = 0;
   for (std::size_t t = 0; t < a.size(); ++t) {
-    both[{a[t], b[t]}] += w[t];
-    in_a[a[t]] += w[t];
-    in_b[b[t]] += w[t];
+    const std::size_t i = std::size_t(a[t] + 1), j = std::size_t(b[t] + 1);
+    both[i * nb + j] += w[t];
+    in_a[i] += w[t];
+    in_b[j] += w[t];
     total += w[t];
   }
-  if (!(total > 0)) return 0.0;
-  double s = 0;
-  for (const auto& [k, v] : in_a) s += v * v;
-  for (const auto& [k, v] : in_b) s += v * v;
-  for (const auto& [k, v] : both) s -= 2.0 * v * v;
-  return std::max(0.0, s / (total * total));
+  if (!(total > 0)) return {0.0, 0.0};
+  // Labels no triangle has add 0 to the sums: the same as leaving them out.
+  double ab = 0, ba = 0;
+  for (double v : in_a) ab += v * v;
+  for (double v : in_b) {
+    ab += v * v;
+    ba += v * v;
+  }
+  for (double v : in_a) ba += v * v;
+  for (std::size_t i = 0; i < na; ++i)
+    for (std::size_t j = 0; j < nb; ++j) ab -= 2.0 * both[i * nb + j] * both[i * nb + j];
+  for (std::size_t j = 0; j < nb; ++j)
+    for (std::size_t i = 0; i < na; ++i) ba -= 2.0 * both[i * nb + j] * both[i * nb + j];
+  return {std::max(0.0, ab / (total * total)), std::max(0.0, ba / (total * total))};
 }
 
 // The decompositions of the vote: per ordering its triangle labels, and its whole result when
@@ -427,118 +452,140 @@ struct VoteResults {
   std::vector<std::unique_ptr<DecomposeResult>> kept;
 };
 
-// Runs the votes, up to `threads` at once (the calling thread is one of them; a vote's result
-// is stored by its index, so the outcome does not depend on the threads). Progress of stage
-// "orient" is reported from the calling thread only (the Python callback takes the GIL there):
-// every vote records its fraction in an atomic and the calling thread sums them, during its own
-// votes' callbacks and, once it has none left, every few milliseconds until the others end.
-// A cancel (the caller's token, or an error in any vote) stops every vote at its next check.
-VoteResults run_votes(const MeshView& mesh, const std::vector<ShapeFrame>& frames, const DecomposeOptions& o,
-                      bool keep, int threads, const Progress& progress) {
-  const std::size_t n = frames.size();
-  VoteResults out;
-  out.labels.resize(n);
-  out.kept.resize(n);
-  std::vector<std::atomic<double>> done(n);  // per vote: its share of the stage, 0..1
-  for (auto& d : done) d.store(0.0);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> running{0};
-  CancelToken stop;  // the other threads' cancel: set when the caller cancels or any vote fails
-  std::mutex wake_mutex;
-  std::condition_variable wake;
-  double reported = 0.0;
-  const auto report = [&] {  // calling thread only
-    double sum = 0.0;
-    for (const auto& d : done) sum += d.load();
-    reported = std::max(reported, sum / double(n));
-    progress.update("orient", reported);
-  };
-  const auto work = [&](bool caller) {
-    for (;;) {
-      if (stop.is_cancelled()) return;
-      const std::size_t k = next.fetch_add(1);
-      if (k >= n) return;
+// One run of the votes, shared by the threads doing them. A vote's result is stored by its
+// index, so the outcome does not depend on which thread ran it. Progress of stage "orient" is
+// reported from the calling thread only (the Python callback takes the GIL there): every vote
+// records its share in an atomic and the calling thread sums them, during its own votes'
+// callbacks and, once it has none left, whenever a vote ends or every few milliseconds. A
+// cancel (the caller's token, an error in the caller's callback or in any vote) sets `stop_`,
+// which every vote checks at its next progress update.
+class VoteRun {
+ public:
+  VoteRun(const MeshView& mesh, const std::vector<ShapeFrame>& frames, const DecomposeOptions& o, bool keep,
+          const Progress& progress)
+      : mesh_(mesh), frames_(frames), o_(o), keep_(keep), progress_(progress), done_(frames.size()),
+        errors_(frames.size()) {
+    out_.labels.resize(frames.size());
+    out_.kept.resize(frames.size());
+    for (auto& d : done_) d.store(0.0);
+  }
+
+  // Runs votes until none is left or the run is stopped; never throws (errors are kept).
+  void work(bool caller) {
+    while (!stop_.is_cancelled()) {
+      const std::size_t k = next_.fetch_add(1);
+      if (k >= frames_.size()) return;
       try {
-        Progress quiet;
-        quiet.cancel = caller ? progress.cancel : &stop;
-        double last = 0.0;
-        quiet.callback = [&, k, caller](const std::string&, double f) {
-          // A vote's stages each run 0 -> 1: its share grows with the furthest fraction seen.
-          last = std::max(last, std::min(1.0, f));
-          done[k].store(0.9 * last);
-          if (!caller) {
-            if (progress.is_cancelled()) throw CancelledError();
-            return;
-          }
-          if (stop.is_cancelled()) throw CancelledError();
-          report();
-        };
-        auto vote = std::make_unique<DecomposeResult>();
-        StageClock vote_clock(&vote->timings);
-        run_in_frame(mesh, frames[k], o, quiet, *vote, vote_clock);
-        out.labels[k] = keep ? vote->triangle_labels : std::move(vote->triangle_labels);
-        if (keep) out.kept[k] = std::move(vote);
-        done[k].store(1.0);
-        if (caller) report();
+        vote(k, caller);
       } catch (...) {
-        errors[k] = std::current_exception();
-        stop.cancel();
-        return;
+        errors_[k] = std::current_exception();
+        stop_.cancel();
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++ended_;
+      }
+      wake_.notify_all();
+    }
+  }
+
+  // Calling thread, its own votes done: reports and passes a cancel on until every vote
+  // begun has ended.
+  void report_until_done() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (ended_ < std::min(next_.load(), frames_.size())) {
+      wake_.wait_for(lock, std::chrono::milliseconds(20));
+      if (caller_error_) continue;
+      lock.unlock();
+      try {
+        if (progress_.is_cancelled()) throw CancelledError();
+        if (!stop_.is_cancelled()) report();
+      } catch (...) {
+        caller_error_ = std::current_exception();
+        stop_.cancel();
+      }
+      lock.lock();
+    }
+  }
+
+  // The results, or one error for the caller: the first (by vote) that is not a cancel, else
+  // the first cancel.
+  VoteResults results() {
+    std::exception_ptr first_cancel = caller_error_;
+    for (const std::exception_ptr& e : errors_) {
+      if (!e) continue;
+      try {
+        std::rethrow_exception(e);
+      } catch (const CancelledError&) {
+        if (!first_cancel) first_cancel = e;
       }
     }
-  };
-  const int helpers = std::max(0, std::min(threads, int(n)) - 1);
-  std::vector<std::thread> pool;
-  for (int t = 0; t < helpers; ++t) {
-    running.fetch_add(1);
-    try {
-      pool.emplace_back([&] {
-        work(false);
-        {
-          std::lock_guard<std::mutex> lock(wake_mutex);
-          running.fetch_sub(1);
-        }
-        wake.notify_all();
-      });
-    } catch (const std::system_error&) {
-      running.fetch_sub(1);  // no thread to spare: the threads there are (at least the caller's) do every vote
-      break;
-    }
+    if (first_cancel) std::rethrow_exception(first_cancel);
+    return std::move(out_);
   }
-  work(true);
-  // The calling thread has no vote left: report the others' progress and pass a cancel on
-  // until they end.
-  std::exception_ptr caller_error;
-  while (running.load() > 0) {
-    {
-      std::unique_lock<std::mutex> lock(wake_mutex);
-      wake.wait_for(lock, std::chrono::milliseconds(20), [&] { return running.load() == 0; });
-    }
-    if (caller_error) continue;
-    try {
-      if (progress.is_cancelled()) throw CancelledError();
-      if (!stop.is_cancelled()) report();
-    } catch (...) {
-      caller_error = std::current_exception();
-      stop.cancel();
-    }
+
+ private:
+  void report() {  // calling thread only
+    double sum = 0.0;
+    for (const auto& d : done_) sum += d.load();
+    reported_ = std::max(reported_, sum / double(done_.size()));
+    progress_.update("orient", reported_);
   }
-  for (std::thread& t : pool) t.join();
-  // One error for the caller: the first (by vote) that is not a cancel, else the first cancel.
-  std::exception_ptr first_cancel = caller_error;
-  for (const std::exception_ptr& e : errors) {
-    if (!e) continue;
-    try {
-      std::rethrow_exception(e);
-    } catch (const CancelledError&) {
-      if (!first_cancel) first_cancel = e;
-    } catch (...) {
-      throw;
-    }
+
+  void vote(std::size_t k, bool caller) {
+    Progress quiet;
+    quiet.cancel = caller ? progress_.cancel : &stop_;
+    double last = 0.0;
+    quiet.callback = [&](const std::string&, double f) {
+      // A vote's stages each run 0 -> 1: its share grows with the furthest fraction seen.
+      last = std::max(last, std::min(1.0, f));
+      done_[k].store(0.9 * last);
+      if (!caller) {
+        if (progress_.is_cancelled()) throw CancelledError();
+        return;
+      }
+      if (stop_.is_cancelled()) throw CancelledError();
+      report();
+    };
+    auto result = std::make_unique<DecomposeResult>();
+    StageClock clock(&result->timings);
+    run_in_frame(mesh_, frames_[k], o_, quiet, *result, clock);
+    out_.labels[k] = keep_ ? result->triangle_labels : std::move(result->triangle_labels);
+    if (keep_) out_.kept[k] = std::move(result);
+    done_[k].store(1.0);
+    if (caller) report();
   }
-  if (first_cancel) std::rethrow_exception(first_cancel);
-  return out;
+
+  const MeshView& mesh_;
+  const std::vector<ShapeFrame>& frames_;
+  const DecomposeOptions& o_;
+  const bool keep_;
+  const Progress& progress_;
+  VoteResults out_;
+  std::vector<std::atomic<double>> done_;  // per vote: its share of the stage, 0..1
+  std::vector<std::exception_ptr> errors_;
+  std::exception_ptr caller_error_;
+  double reported_ = 0.0;
+  std::atomic<std::size_t> next_{0};  // the next vote to begin
+  std::size_t ended_ = 0;             // votes ended (guarded by mutex_)
+  CancelToken stop_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+};
+
+// Runs the votes, up to `threads` at once: the calling thread and threads - 1 TBB tasks (fewer
+// when TBB has fewer workers). Each runs its votes isolated, so a thread waiting inside a
+// vote's own parallel loops never picks up another vote: a thread holds one vote's grids.
+VoteResults run_votes(const MeshView& mesh, const std::vector<ShapeFrame>& frames, const DecomposeOptions& o,
+                      bool keep, int threads, const Progress& progress) {
+  VoteRun run(mesh, frames, o, keep, progress);
+  tbb::task_group helpers;
+  for (int t = 1; t < std::min(threads, int(frames.size())); ++t)
+    helpers.run([&run] { tbb::this_task_arena::isolate([&run] { run.work(false); }); });
+  tbb::this_task_arena::isolate([&run] { run.work(true); });
+  run.report_until_done();
+  helpers.wait();
+  return run.results();
 }
 
 // Keeping every vote's whole result (to hand the winner on without running it again) holds
@@ -617,12 +664,20 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     std::vector<double> area(mesh.num_triangles);
     for (std::size_t t = 0; t < mesh.num_triangles; ++t) area[t] = triangle_area(mesh, t);
     const std::vector<std::vector<int32_t>>& labels = votes.labels;
+    const std::size_t n = labels.size();
+    std::vector<double> error(n * n, 0.0);  // [k * n + q]: k's labelling against q's
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t q = k + 1; q < n; ++q) {
+        const std::array<double, 2> e = rand_index_errors(labels[k], labels[q], area);
+        error[k * n + q] = e[0];
+        error[q * n + k] = e[1];
+      }
     std::size_t best = 0;
     double best_sum = -1.0;
-    for (std::size_t k = 0; k < labels.size(); ++k) {
+    for (std::size_t k = 0; k < n; ++k) {
       double sum = 0.0;
-      for (std::size_t q = 0; q < labels.size(); ++q)
-        if (q != k) sum += rand_index_error(labels[k], labels[q], area);
+      for (std::size_t q = 0; q < n; ++q)
+        if (q != k) sum += error[k * n + q];
       if (best_sum < 0.0 || sum < best_sum - 1e-12) {
         best_sum = sum;
         best = k;
