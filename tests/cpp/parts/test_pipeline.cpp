@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <set>
 #include <string>
 #include <thread>
@@ -92,6 +93,21 @@ TEST(LabelTriangles, InPlaceGivesTheSameLabelsAndRestoresTheField) {
   EXPECT_EQ(field, s.labels);
 }
 
+TEST(LabelTriangles, AnUnlabelledObjectVoxelTakesItsFirstLabelledNeighbours) {
+  // An object voxel inside the solid without a label (no SV saw it): its labelled neighbours
+  // start the growth too, so a triangle lying in it takes the label of the first of them in
+  // linear order, (7, 3, 3) on the label-1 side, and the hole is unlabelled again afterwards.
+  TwoSlabs s = two_slabs(20, 30);
+  const std::size_t hole = s.g.index(8, 4, 4);
+  s.labels[hole] = -1;
+  s.v = {7.9, 3.9, 4, 8.1, 3.9, 4, 8, 4.1, 4};
+  s.t = {0, 1, 2};
+  const MeshView m{s.v.data(), 3, s.t.data(), 1};
+  std::vector<int32_t> field = s.labels;
+  EXPECT_EQ(label_triangles_in_place(m, s.solid, field), (std::vector<int32_t>{1}));
+  EXPECT_EQ(field, s.labels);
+}
+
 // Closed capsule-union mesh of a stick quadruped: boxes are enough for a watertight input.
 TriangleMesh quadruped_mesh() {
   TriangleMesh m;
@@ -175,6 +191,17 @@ void expect_same_decomposition(const DecomposeResult& a, const DecomposeResult& 
   EXPECT_EQ(a.triangle_labels, b.triangle_labels);
 }
 
+// decompose_mesh with o's option `name` (`field`) set to each of `values` gives exactly r.
+void expect_same_for_values(const TriangleMesh& mesh, const DecomposeOptions& o, const DecomposeResult& r,
+                            const std::string& name, int DecomposeOptions::*field, std::initializer_list<int> values) {
+  for (int value : values) {
+    SCOPED_TRACE(name + " " + std::to_string(value));
+    DecomposeOptions v = o;
+    v.*field = value;
+    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
+  }
+}
+
 TEST(FrameVote, KeptWinnerIsTheRunInItsFrame) {
   // Votes at the requested resolution: the winner's result is handed on, not computed again.
   // It must be exactly what one run in the chosen frame gives.
@@ -196,18 +223,8 @@ TEST(FrameVote, KeptWinnerIsTheRunInItsFrame) {
   const TriangleMesh local = in_frame(mesh, r.frame);
   expect_same_decomposition(r, decompose_mesh(local.view(), world));
   // Any vote_resolution at or above the resolution is the same vote; so are the thread counts.
-  for (int vr : {64, 200, 512}) {
-    SCOPED_TRACE("vote_resolution " + std::to_string(vr));
-    DecomposeOptions v = o;
-    v.vote_resolution = vr;
-    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
-  }
-  for (int threads : {1, 3, 6}) {
-    SCOPED_TRACE("vote_threads " + std::to_string(threads));
-    DecomposeOptions v = o;
-    v.vote_threads = threads;
-    expect_same_decomposition(r, decompose_mesh(mesh.view(), v));
-  }
+  expect_same_for_values(mesh, o, r, "vote_resolution", &DecomposeOptions::vote_resolution, {64, 200, 512});
+  expect_same_for_values(mesh, o, r, "vote_threads", &DecomposeOptions::vote_threads, {1, 3, 6});
 }
 
 TEST(FrameVote, CoarseVoteThenFinalRunAtTheRequestedResolution) {
@@ -295,6 +312,44 @@ TEST(FrameVote, CancelDuringTheVoteStopsEveryThread) {
   // A failure in a vote (here the memory limit, the same in every ordering) comes back as itself.
   o.voxelize.memory_limit_bytes = 1 << 20;
   EXPECT_THROW(decompose_mesh(mesh.view(), o), ResourceLimitError);
+}
+
+TEST(FrameVote, CancelDuringTheVoteReturnsPromptly) {
+  // Halfway through the vote the caller cancels, by its token or by a callback that throws (what
+  // the Python binding does when the callback raised): the call throws CancelledError before
+  // the rest of the call could have run, and no progress is reported after the cancel.
+  // Two votes on two threads: the other thread's vote is halfway too and must stop as well.
+  const TriangleMesh mesh = quadruped_mesh();
+  DecomposeOptions o;
+  o.voxelize.resolution = 96;
+  o.frame_votes = 2;
+  o.vote_threads = 2;
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  decompose_mesh(mesh.view(), o);
+  const double full_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  for (const bool by_token : {true, false}) {
+    SCOPED_TRACE(by_token ? "token" : "callback throws");
+    CancelToken token;
+    Progress p;
+    p.cancel = &token;
+    Clock::time_point cancelled;
+    bool after_cancel = false;
+    p.callback = [&](const std::string& s, double f) {
+      if (token.is_cancelled() || cancelled != Clock::time_point{}) after_cancel = true;
+      if (s != "orient" || f < 0.5) return;
+      cancelled = Clock::now();
+      if (!by_token) throw CancelledError();
+      token.cancel();
+    };
+    EXPECT_THROW(decompose_mesh(mesh.view(), o, p), CancelledError);
+    ASSERT_NE(cancelled, Clock::time_point{});
+    const double stop_ms = std::chrono::duration<double, std::milli>(Clock::now() - cancelled).count();
+    // The bound is a whole call, not a fraction of one: a load-tolerant check (timings are not
+    // asserted tightly in tests) that still fails when the cancel waits for the final run.
+    EXPECT_LT(stop_ms, full_ms) << "a whole call takes " << full_ms << " ms";
+    EXPECT_FALSE(after_cancel);
+  }
 }
 
 TEST(Pipeline, CancelStopsIt) {
