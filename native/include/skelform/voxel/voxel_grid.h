@@ -6,6 +6,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <utility>
 #include <vector>
 
 namespace skelform {
@@ -35,13 +37,28 @@ struct GridGeometry {
   }
 };
 
+// Asks the kernel to back [data, data + bytes) with huge pages where it can (Linux, before the
+// memory is first touched; a hint, ignored elsewhere): a grid-sized buffer then costs a few
+// page faults instead of one per 4 KB page, which on a virtual machine cost more than filling it.
+void advise_huge_pages(void* data, std::size_t bytes);
+
+// A grid-sized buffer of n copies of `value`, allocated with advise_huge_pages.
+template <typename T>
+std::vector<T> grid_buffer(std::size_t n, const T& value) {
+  std::vector<T> out;
+  out.reserve(n);
+  advise_huge_pages(out.data(), n * sizeof(T));
+  out.assign(n, value);
+  return out;
+}
+
 // Binary occupancy (1 = object voxel). Out-of-range reads are background.
 struct VoxelGrid {
   GridGeometry geometry;
   std::vector<uint8_t> cells;
 
   VoxelGrid() = default;
-  explicit VoxelGrid(const GridGeometry& g) : geometry(g), cells(g.size(), 0) {}
+  explicit VoxelGrid(const GridGeometry& g) : geometry(g), cells(grid_buffer<uint8_t>(g.size(), 0)) {}
 
   bool at(int i, int j, int k) const { return geometry.contains(i, j, k) && cells[geometry.index(i, j, k)] != 0; }
   bool at(const Voxel& v) const { return at(v[0], v[1], v[2]); }
@@ -59,6 +76,36 @@ void for_each_cell(const GridGeometry& g, F&& f) {
   for (int z = 0; z < g.dims[2]; ++z)
     for (int y = 0; y < g.dims[1]; ++y)
       for (int x = 0; x < g.dims[0]; ++x, ++c) f(c, Voxel{x, y, z});
+}
+
+// f(c, v) for every object cell of `grid` whose z lies in [z_begin, z_end), in linear order.
+// Runs of eight background cells are skipped by one 8-byte load, so a sweep costs about the
+// object's cells plus an eighth of the grid, not a test per cell.
+template <typename F>
+void for_each_object_cell(const VoxelGrid& grid, int z_begin, int z_end, F&& f) {
+  const GridGeometry& g = grid.geometry;
+  const int nx = g.dims[0];
+  const uint8_t* cells = grid.cells.data();
+  for (int z = z_begin; z < z_end; ++z)
+    for (int y = 0; y < g.dims[1]; ++y) {
+      const std::size_t row = g.index(0, y, z);
+      const uint8_t* p = cells + row;
+      int x = 0;
+      for (; x + 8 <= nx; x += 8) {
+        uint64_t w;
+        std::memcpy(&w, p + x, 8);
+        if (!w) continue;
+        for (int i = x; i < x + 8; ++i)
+          if (p[i]) f(row + i, Voxel{i, y, z});
+      }
+      for (; x < nx; ++x)
+        if (p[x]) f(row + x, Voxel{x, y, z});
+    }
+}
+
+template <typename F>
+void for_each_object_cell(const VoxelGrid& grid, F&& f) {
+  for_each_object_cell(grid, 0, grid.geometry.dims[2], std::forward<F>(f));
 }
 
 // The 26 neighbour offsets in a fixed order (z-major, then y, then x), excluding (0,0,0).
