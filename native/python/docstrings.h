@@ -225,8 +225,9 @@ constexpr const char* vote_resolution =
     "always vote at the resolution. 128: up to 128 (where the vote's gain was measured) nothing changes; above, the "
     "vote's ordering chosen on 128 did as well as on 256 at a fraction of the cost.";
 constexpr const char* vote_threads =
-    "With frame_votes > 1: how many votes run at once (1..6; the calling thread is one of them). The result does not "
-    "depend on it; each vote running at once holds its own grids.";
+    "With frame_votes > 1: how many votes run at once (1..6; the calling thread is one of them, the others are TBB "
+    "tasks, so no more than TBB has threads). The result does not depend on it; each vote running at once holds its "
+    "own grids.";
 constexpr const char* kClass =
     "All options of the decomposition pipeline (stages 1-6).";
 }  // namespace decompose_options
