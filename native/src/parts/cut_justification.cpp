@@ -259,9 +259,20 @@ void CutJustifier::measure() {
   const int nx = g.dims[0];
   if (nx + 1 > 65535) throw InvalidInputError("plan_unjustified_cut_merges: grid rows longer than 65534 voxels");
   row_prefix_.assign(g.size() / std::size_t(nx) * std::size_t(nx + 1), 0);
-  for (std::size_t row = 0, c = 0; row < g.size() / std::size_t(nx); ++row) {
+  auto prefix_row = [&](std::size_t row) {
     uint16_t* p = row_prefix_.data() + row * std::size_t(nx + 1);
-    for (int x = 0; x < nx; ++x, ++c) p[x + 1] = uint16_t(p[x] + (solid.cells[c] ? 1 : 0));
+    const uint8_t* cell = solid.cells.data() + row * std::size_t(nx);
+    for (int x = 0; x < nx; ++x) p[x + 1] = uint16_t(p[x] + (cell[x] ? 1 : 0));
+  };
+  const std::size_t rows = g.size() / std::size_t(nx);
+  if (in_.object_voxels) {  // rows without an object voxel count 0 throughout
+    std::size_t last = rows;
+    for (const Voxel& v : *in_.object_voxels) {
+      const std::size_t row = std::size_t(v[1]) + std::size_t(g.dims[1]) * std::size_t(v[2]);
+      if (row != last) prefix_row(last = row);
+    }
+  } else {
+    for (std::size_t row = 0; row < rows; ++row) prefix_row(row);
   }
   // One sweep: every part's moments, the surface voxels (the median below samples them) and
   // the voxels next to another part (the cuts), in linear order.
@@ -277,27 +288,28 @@ void CutJustifier::measure() {
   std::vector<Contact> contacts;
   std::vector<Voxel> surface;
   static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  std::size_t c = 0;
-  for (int z = 0; z < g.dims[2]; ++z)
-    for (int y = 0; y < g.dims[1]; ++y)
-      for (int x = 0; x < nx; ++x, ++c) {
-        const int a = lab[c];
-        if (a < 0) continue;
-        const Voxel v{x, y, z};
-        moments_[a].add(v);
-        const bool rim = is_surface_cell(solid, c, v);
-        if (rim) surface.push_back(v);
-        Contact k{v, a, 0, {}, rim, 0.0};
-        for (const Voxel& d : six) {
-          const int xx = x + d[0], yy = y + d[1], zz = z + d[2];
-          if (!g.contains(xx, yy, zz)) continue;
-          const int b = lab[g.index(xx, yy, zz)];
-          if (b < 0 || b == a || std::find(k.other.begin(), k.other.begin() + k.others, b) != k.other.begin() + k.others)
-            continue;
-          k.other[std::size_t(k.others++)] = b;
-        }
-        if (k.others > 0) contacts.push_back(k);
-      }
+  auto visit = [&](std::size_t c, const Voxel& v) {
+    const int a = lab[c];
+    if (a < 0) return;
+    moments_[a].add(v);
+    const bool rim = is_surface_cell(solid, c, v);
+    if (rim) surface.push_back(v);
+    Contact k{v, a, 0, {}, rim, 0.0};
+    for (const Voxel& d : six) {
+      const int xx = v[0] + d[0], yy = v[1] + d[1], zz = v[2] + d[2];
+      if (!g.contains(xx, yy, zz)) continue;
+      const int b = lab[g.index(xx, yy, zz)];
+      if (b < 0 || b == a || std::find(k.other.begin(), k.other.begin() + k.others, b) != k.other.begin() + k.others)
+        continue;
+      k.other[std::size_t(k.others++)] = b;
+    }
+    if (k.others > 0) contacts.push_back(k);
+  };
+  if (in_.object_voxels) {
+    for (const Voxel& v : *in_.object_voxels) visit(g.index(v), v);
+  } else {
+    for_each_cell(g, visit);
+  }
   // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
   // radius, where voxel centres sit): it is taken as the median over the model's surface
   // voxels (most of a surface is locally flat), sampled to at most 20000 voxels, and a crease
@@ -451,6 +463,10 @@ std::vector<PartMerge> plan_unjustified_cut_merges(const CutJustificationInput& 
     throw InvalidInputError("plan_unjustified_cut_merges: missing input");
   if (input.part_of_cell->size() != input.solid->geometry.size())
     throw InvalidInputError("plan_unjustified_cut_merges: part labels do not match the grid");
+  if (input.object_voxels)
+    for (const Voxel& v : *input.object_voxels)
+      if (!input.solid->geometry.contains(v[0], v[1], v[2]))
+        throw InvalidInputError("plan_unjustified_cut_merges: an object voxel outside the grid");
   CutJustifier j(input, options);
   return j.run();
 }

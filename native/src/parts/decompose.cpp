@@ -48,7 +48,9 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "detail/decomposer.h"
 #include "skelform/core/errors.h"
@@ -101,6 +103,32 @@ void check_options(const DecompositionOptions& o) {
 }
 
 
+// Object voxels in increasing linear order. Most of a 256^3 grid is background: a row is read
+// eight cells at a time, and only the words holding an object voxel cell by cell.
+std::vector<Voxel> list_object_voxels(const VoxelGrid& solid) {
+  const GridGeometry& g = solid.geometry;
+  const uint8_t* cells = solid.cells.data();
+  std::size_t count = 0;
+  for (std::size_t c = 0; c < solid.cells.size(); ++c) count += cells[c] != 0;
+  std::vector<Voxel> out;
+  out.reserve(count);
+  const int nx = g.dims[0];
+  for (int z = 0; z < g.dims[2]; ++z)
+    for (int y = 0; y < g.dims[1]; ++y, cells += nx) {
+      int x = 0;
+      for (; x + 8 <= nx; x += 8) {
+        uint64_t word;
+        std::memcpy(&word, cells + x, sizeof word);
+        if (!word) continue;
+        for (int k = x; k < x + 8; ++k)
+          if (cells[k]) out.push_back({k, y, z});
+      }
+      for (; x < nx; ++x)
+        if (cells[x]) out.push_back({x, y, z});
+    }
+  return out;
+}
+
 }  // namespace
 
 namespace detail {
@@ -119,15 +147,13 @@ void Decomposer::validate_inputs() const {
 
 // No skeleton: the whole object (`total` voxels) is one part.
 void Decomposer::fill_single_part(PartDecomposition& out, int64_t total) const {
-  const GridGeometry& g = solid_.geometry;
   out.num_parts = 1;
   out.base_part = 0;
   out.part_voxel_counts = {total};
   out.part_skeletons = {{}};
   out.part_limb = {0};
   out.part_parent = {-1};
-  for (std::size_t c = 0; c < g.size(); ++c)
-    if (solid_.cells[c]) out.voxel_labels[c] = 0;
+  for_each_object_voxel([&](std::size_t c, const Voxel&) { out.voxel_labels[c] = 0; });
 }
 
 
@@ -135,10 +161,12 @@ PartDecomposition Decomposer::run() {
   validate_inputs();
   progress_.update("decompose", 0.0);
   PartDecomposition out;
+  // The output's labels are the decomposition's one grid-sized buffer: -1 at the background
+  // throughout, the steps write the object voxels only (split_profile_cuts, then finish()).
   out.voxel_labels.assign(solid_.geometry.size(), -1);
   out.sv_part.assign(n_, -1);
-  int64_t total = 0;
-  for (uint8_t c : solid_.cells) total += c != 0;
+  object_voxels_ = list_object_voxels(solid_);
+  const int64_t total = int64_t(object_voxels_.size());
   if (total == 0) return out;
   if (n_ == 0) {
     fill_single_part(out, total);
@@ -154,7 +182,7 @@ PartDecomposition Decomposer::run() {
   assign_svs_outside_groups();
   split_turning_points();  // Step 2.C
   split_radius_steps();
-  split_profile_cuts();
+  split_profile_cuts(out.voxel_labels);
   finish(out);
   progress_.update("decompose", 1.0);
   return out;

@@ -285,6 +285,30 @@ TEST(Decompose, DeterministicAndSkeletonsConsistent) {
   EXPECT_EQ(c.voxel_labels, a.parts.voxel_labels);
 }
 
+TEST(Decompose, TheFieldIsReadAtObjectVoxelsOnly) {
+  // The caller's voxel -> SV field is used in place; what it holds at the background (here
+  // SV indices, even out-of-range ones) changes nothing, and a missing entry at an object
+  // voxel is repaired from its neighbours as before.
+  const test::QuadrupedLayout q;
+  const VoxelGrid solid = test::quadruped_solid(q);
+  const SkeletonGraph sk = quadruped_skeleton(solid, q);
+  const Decomposed a = run(solid, sk);
+  SurfaceAssignment noisy = a.surface;
+  for (std::size_t c = 0; c < solid.cells.size(); ++c)
+    if (!solid.cells[c]) noisy.voxel_sv[c] = int32_t(c % (sk.size() + 3));
+  const PartDecomposition b = decompose_parts(solid, sk, noisy);
+  EXPECT_EQ(b.voxel_labels, a.parts.voxel_labels);
+  EXPECT_EQ(b.sv_part, a.parts.sv_part);
+  EXPECT_EQ(b.part_skeletons, a.parts.part_skeletons);
+  // One object voxel without an SV takes a neighbour's: every object voxel is still labelled.
+  std::size_t first = 0;
+  while (!solid.cells[first]) ++first;
+  noisy.voxel_sv[first] = -1;
+  const PartDecomposition c = decompose_parts(solid, sk, noisy);
+  check_consistent(solid, c);
+  EXPECT_EQ(c.num_parts, a.parts.num_parts);
+}
+
 TEST(Decompose, DegenerateInputs) {
   VoxelGrid solid = test::box_solid();
   // No skeleton: one part.

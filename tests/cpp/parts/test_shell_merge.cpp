@@ -101,6 +101,29 @@ TEST(ShellMerge, TheKeptPartIsNeverAVictim) {
     for (const PartMerge& m : plan_shell_merges(dome.solid, dome.label, 4, keep)) EXPECT_NE(m.victim, keep);
 }
 
+TEST(ShellMerge, TheObjectVoxelListGivesTheSameJoins) {
+  // The sweep over the listed object voxels instead of the grid: the same joins in the same
+  // order, also where the labels leave object voxels out (-1) or label background cells.
+  Labelled dome = dome_in_quarters();
+  const std::vector<Voxel> object = dome.solid.object_voxels();
+  ShellMergeOptions strict;
+  strict.max_normal_angle_deg = 10.0;
+  for (const ShellMergeOptions& o : {ShellMergeOptions{}, strict}) {
+    const auto whole = plan_shell_merges(dome.solid, dome.label, 4, -1, o);
+    const auto listed = plan_shell_merges(dome.solid, dome.label, 4, -1, o, &object);
+    ASSERT_EQ(whole.size(), listed.size());
+    for (std::size_t i = 0; i < whole.size(); ++i) {
+      EXPECT_EQ(whole[i].victim, listed[i].victim);
+      EXPECT_EQ(whole[i].target, listed[i].target);
+    }
+  }
+  EXPECT_FALSE(plan_shell_merges(dome.solid, dome.label, 4, -1, {}, &object).empty());
+  dome.label[0] = 2;  // a background cell labelled: not an object voxel, not counted
+  EXPECT_EQ(distinct_after(dome, 4, plan_shell_merges(dome.solid, dome.label, 4, -1, {}, &object)), 1);
+  const std::vector<Voxel> outside{{64, 0, 0}};
+  EXPECT_THROW(plan_shell_merges(dome.solid, dome.label, 4, -1, {}, &outside), InvalidInputError);
+}
+
 TEST(ShellMerge, DegenerateAndBadInput) {
   const Labelled empty = labelled([](int, int, int) { return -1; });
   EXPECT_TRUE(plan_shell_merges(empty.solid, empty.label, 3, -1).empty());

@@ -94,11 +94,11 @@ class Decomposer {
   void split_radius_steps();
   int split_open_polyline(int p);
   void split_closed_polyline(int p);
-  std::vector<detail::VoxelMoments> sv_voxel_moments() const;
+  const std::vector<detail::VoxelMoments>& sv_voxel_moments() const;
 
   // surface_cuts.cpp: cuts the surface proposes (profile cuts), curved plates joined.
-  void split_profile_cuts();
-  void merge_curved_plates(const std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
+  void split_profile_cuts(std::vector<int32_t>& scratch_labels);
+  void merge_curved_plates(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
 
   // part_merges.cpp: the merges after the walk.
   std::vector<int64_t> label_voxels_by_owner(std::vector<int32_t>& part_of_cell) const;
@@ -118,6 +118,14 @@ class Decomposer {
   std::vector<int> longest_path_in_part(const std::vector<int32_t>& sv_part, int part) const;
   void trace_part_skeletons(PartDecomposition& out, PartMerges& merges, const std::vector<int>& final_id) const;
 
+  // f(c, v) for every object voxel in linear order: the sweeps of the decomposition visit the
+  // object only (a 256^3 grid holds some 20 cells per object voxel).
+  template <typename F>
+  void for_each_object_voxel(F&& f) const {
+    const GridGeometry& g = solid_.geometry;
+    for (const Voxel& v : object_voxels_) f(g.index(v), v);
+  }
+
   // Inputs.
   const VoxelGrid& solid_;
   const SkeletonGraph& sk_;
@@ -125,6 +133,8 @@ class Decomposer {
   const DecompositionOptions& opt_;
   const Progress& progress_;
   const int n_;
+
+  std::vector<Voxel> object_voxels_;  // increasing linear index order (run())
 
   // Step 1: the SV graph, groups and components, the voxel field, radii, group measures.
   WeightedAdjacency adj_;  // SV graph

@@ -59,12 +59,12 @@ void Decomposer::build_graph() {
 void Decomposer::assign_voxels_to_svs() {
   const GridGeometry& g = solid_.geometry;
   // The caller's field is used in place when it needs no repair (grid-sized copies are
-  // expensive at 256^3).
+  // expensive at 256^3). Only its object voxels count: no step reads it at the background.
   if (surface_.voxel_sv.size() == g.size()) {
     bool clean = true;
-    for (std::size_t c = 0; c < g.size() && clean; ++c) {
-      const int32_t s = surface_.voxel_sv[c];
-      clean = solid_.cells[c] ? (s >= 0 && s < n_) : s == -1;
+    for (std::size_t i = 0; i < object_voxels_.size() && clean; ++i) {
+      const int32_t s = surface_.voxel_sv[g.index(object_voxels_[i])];
+      clean = s >= 0 && s < n_;
     }
     if (clean) {
       voxel_sv_ptr_ = &surface_.voxel_sv;
@@ -77,20 +77,21 @@ void Decomposer::assign_voxels_to_svs() {
   }
   voxel_sv_ptr_ = &own_voxel_sv_;
   std::vector<int32_t>& voxel_sv_ = own_voxel_sv_;
-  for (std::size_t c = 0; c < voxel_sv_.size(); ++c)
-    if (!solid_.cells[c] || voxel_sv_[c] >= n_) voxel_sv_[c] = -1;
+  bool missing = false;
+  for_each_object_voxel([&](std::size_t c, const Voxel&) {
+    if (voxel_sv_[c] >= n_) voxel_sv_[c] = -1;
+    missing |= voxel_sv_[c] < 0;
+  });
   // Choice: voxels without a visible SV take their first labelled 26-neighbour's SV,
   // breadth first from the labelled voxels in linear order (deterministic).
-  bool missing = false;
-  for (std::size_t c = 0; c < voxel_sv_.size() && !missing; ++c) missing = solid_.cells[c] && voxel_sv_[c] < 0;
   if (!missing) return;
   const auto& offs = neighbour_offsets_26();
   // The queue starts with the labelled voxels next to a missing one, in linear order: the
   // others would hand nothing on (missing voxels only become fewer), so the fill is the same as
   // from every labelled voxel, without queueing the whole solid.
   std::deque<std::size_t> q;
-  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
-    if (!solid_.cells[c] || voxel_sv_[c] < 0) return;
+  for_each_object_voxel([&](std::size_t c, const Voxel& v) {
+    if (voxel_sv_[c] < 0) return;
     for (const Voxel& d : offs) {
       const int x = v[0] + d[0], y = v[1] + d[1], z = v[2] + d[2];
       if (!g.contains(x, y, z)) continue;
@@ -156,7 +157,6 @@ void Decomposer::smooth_radii() {
 // Initial parts (Step 1): every group's voxel count and centre of mass (voxels of joint SVs
 // count for no group), and the model's centre of mass over all `total` object voxels.
 void Decomposer::measure_groups(int64_t total) {
-  const GridGeometry& g = solid_.geometry;
   const int ng = int(sk_.groups.size());
   group_size_.assign(ng, 0);
   group_centre_.assign(ng, {0, 0, 0});
@@ -165,8 +165,7 @@ void Decomposer::measure_groups(int64_t total) {
     if (groups_of_sv_[s].size() == 1) single_group[s] = groups_of_sv_[s][0];
   double cx = 0, cy = 0, cz = 0;
   std::vector<std::array<double, 3>> acc(ng, {0, 0, 0});
-  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
-    if (!solid_.cells[c]) return;
+  for_each_object_voxel([&](std::size_t c, const Voxel& v) {
     cx += v[0];
     cy += v[1];
     cz += v[2];

@@ -14,18 +14,16 @@ namespace skelform {
 namespace detail {
 
 // Voxel -> SV -> part (invalidated SVs hand their voxels to the part that owns them): the
-// internal part of every object voxel into part_of_cell (-1 elsewhere). Returns the voxels per part.
+// internal part of every object voxel into part_of_cell, a grid-sized buffer that is -1 at the
+// background (its object voxels are overwritten). Returns the voxels per part.
 std::vector<int64_t> Decomposer::label_voxels_by_owner(std::vector<int32_t>& part_of_cell) const {
-  const GridGeometry& g = solid_.geometry;
-  part_of_cell.assign(g.size(), -1);
   std::vector<int64_t> count(parts_.size(), 0);
-  for (std::size_t c = 0; c < g.size(); ++c) {
-    if (!solid_.cells[c]) continue;
+  for_each_object_voxel([&](std::size_t c, const Voxel&) {
     const int s = (*voxel_sv_ptr_)[c];
     const int p = s >= 0 ? owner_[s] : -1;
     part_of_cell[c] = p;
     if (p >= 0) ++count[p];
-  }
+  });
   return count;
 }
 
@@ -46,8 +44,9 @@ int64_t Decomposer::count_surface_voxels(const std::vector<int32_t>& part_of_cel
     for (const Voxel& v : surface_.surface_voxels)
       if (solid_.at(v)) add_surface(v);
   } else {
-    for (std::size_t c = 0; c < g.size(); ++c)
-      if (solid_.cells[c] && is_surface_voxel(solid_, g.voxel(c))) add_surface(g.voxel(c));
+    for_each_object_voxel([&](std::size_t c, const Voxel& v) {
+      if (is_surface_cell(solid_, c, v)) add_surface(v);
+    });
   }
   return total;
 }
@@ -150,11 +149,13 @@ void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, Part
   const int np = int(parts_.size());
   std::vector<int> root(np);
   for (int p = 0; p < np; ++p) root[p] = merges.find(p);
-  for (int32_t& l : part_of_cell)
-    if (l >= 0) l = root[l];
+  for_each_object_voxel([&](std::size_t c, const Voxel&) {
+    if (part_of_cell[c] >= 0) part_of_cell[c] = root[part_of_cell[c]];
+  });
   CutJustificationInput in;
   in.solid = &solid_;
   in.part_of_cell = &part_of_cell;
+  in.object_voxels = &object_voxels_;
   in.num_parts = np;
   in.part_svs.assign(np, {});
   for (int s = 0; s < n_; ++s)
@@ -179,7 +180,6 @@ void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, Part
 // lobes are not searched again.
 void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges) {
   if (opt_.plate_waist.ratio <= 0) return;
-  const GridGeometry& g = solid_.geometry;
   const int np = int(parts_.size());
   const PlateWaistOptions& wo = opt_.plate_waist;
   // find_plate_waist looks no further than a part's moments unless it is a plate of at least
@@ -187,7 +187,7 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
   std::vector<int> root(np);
   for (int p = 0; p < np; ++p) root[p] = merges.find(p);
   std::vector<detail::VoxelMoments> moments(np);
-  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+  for_each_object_voxel([&](std::size_t c, const Voxel& v) {
     if (part_of_cell[c] >= 0) moments[root[part_of_cell[c]]].add(v);
   });
   std::vector<char> plate(np, 0);
@@ -199,7 +199,7 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
   }
   if (!any_plate) return;
   std::vector<std::vector<Voxel>> voxels(np);
-  for_each_cell(g, [&](std::size_t c, const Voxel& v) {
+  for_each_object_voxel([&](std::size_t c, const Voxel& v) {
     if (part_of_cell[c] >= 0 && plate[root[part_of_cell[c]]]) voxels[root[part_of_cell[c]]].push_back(v);
   });
   for (int r = 0; r < np; ++r) {
@@ -214,9 +214,11 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
     parts_.push_back(Part{});
     parts_[q].parent = r;
     merges.add_part();
-    for_each_cell(g, [&](std::size_t c, const Voxel& v) {
-      if (part_of_cell[c] >= 0 && merges.find(part_of_cell[c]) == r && far_side(v[0], v[1], v[2])) part_of_cell[c] = q;
-    });
+    // voxels[r] are the cells whose root is r: the merges have not changed since they were
+    // gathered, and the new parts of earlier waists took cells of their own lobe only.
+    const GridGeometry& g = solid_.geometry;
+    for (const Voxel& v : voxels[r])
+      if (far_side(v[0], v[1], v[2])) part_of_cell[g.index(v)] = q;
     for (int s = 0; s < n_; ++s) {
       if (owner_[s] < 0 || invalid_[s] || merges.find(owner_[s]) != r) continue;
       const auto& p = sk_.positions[s];

@@ -103,7 +103,6 @@ void Decomposer::trace_part_skeletons(PartDecomposition& out, PartMerges& merges
 // From the walk's parts to the result: voxel labels, tiny parts merged, contiguous ids, limbs,
 // parents and skeleton polylines.
 void Decomposer::finish(PartDecomposition& out) {
-  const GridGeometry& g = solid_.geometry;
   // Internal part per cell, written straight into the output and renumbered below.
   std::vector<int32_t>& part_of_cell = out.voxel_labels;
   std::vector<int64_t> count = label_voxels_by_owner(part_of_cell);
@@ -120,12 +119,12 @@ void Decomposer::finish(PartDecomposition& out) {
 
   out.base_part = main_base >= 0 ? 0 : -1;
   out.part_voxel_counts.assign(out.num_parts, 0);
-  for (std::size_t c = 0; c < g.size(); ++c) {
+  for_each_object_voxel([&](std::size_t c, const Voxel&) {
     const int p = part_of_cell[c];
-    if (p < 0) continue;
+    if (p < 0) return;
     out.voxel_labels[c] = final_id[p];
     ++out.part_voxel_counts[final_id[p]];
-  }
+  });
   out.sv_part.assign(n_, -1);
   for (int s = 0; s < n_; ++s)
     if (owner_[s] >= 0 && !invalid_[s]) out.sv_part[s] = final_id[owner_[s]];

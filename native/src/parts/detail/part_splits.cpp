@@ -83,7 +83,7 @@ void Decomposer::split_radius_steps() {
   // spread at most step_plate_ratio x the middle one) is not cut, as Radius(K) on a plate
   // measures the width of the strip an SV sees (a tapering wing), not a thickness. Stricter
   // than plate_thickness_ratio: a table top's quarter with its leg still has to be cut.
-  const std::vector<detail::VoxelMoments> sv_moments = sv_voxel_moments();
+  const std::vector<detail::VoxelMoments>& sv_moments = sv_voxel_moments();
   for (int p = 0; p < int(parts_.size()); ++p) {
     progress_.check_cancel();
     const auto& pl = parts_[p].polyline;
@@ -99,12 +99,12 @@ void Decomposer::split_radius_steps() {
 }
 
 // Voxel moments per SV, of the voxels that see it.
-std::vector<detail::VoxelMoments> Decomposer::sv_voxel_moments() const {
+const std::vector<detail::VoxelMoments>& Decomposer::sv_voxel_moments() const {
   // The voxel -> SV field does not change after Step 1: one sweep serves every caller.
   if (sv_moments_.size() != std::size_t(n_)) {
     sv_moments_.assign(n_, {});
-    for_each_cell(solid_.geometry, [&](std::size_t c, const Voxel& v) {
-      const int s = solid_.cells[c] ? (*voxel_sv_ptr_)[c] : -1;
+    for_each_object_voxel([&](std::size_t c, const Voxel& v) {
+      const int s = (*voxel_sv_ptr_)[c];
       if (s >= 0) sv_moments_[s].add(v);
     });
   }

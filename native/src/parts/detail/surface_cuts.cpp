@@ -19,15 +19,15 @@ namespace detail {
 // concave (a crease round one skeleton line). A protruding part keeps its piece next to its
 // parent, a base its thickest piece; the other pieces chain outward from it. Cut justification
 // keeps or merges each cut.
-void Decomposer::split_profile_cuts() {
+// `label` is a grid-sized buffer, -1 at the background; its object voxels are overwritten
+// (finish() writes them again).
+void Decomposer::split_profile_cuts(std::vector<int32_t>& label) {
   if (!(opt_.profile_kink_deg > 0)) return;
-  const GridGeometry& g = solid_.geometry;
-  std::vector<int32_t> label(g.size(), -1);
-  for (std::size_t c = 0; c < g.size(); ++c) {
-    const int s = solid_.cells[c] ? (*voxel_sv_ptr_)[c] : -1;
-    if (s >= 0) label[c] = owner_[s];
-  }
-  const std::vector<detail::VoxelMoments> sv_moments = sv_voxel_moments();
+  for_each_object_voxel([&](std::size_t c, const Voxel&) {
+    const int s = (*voxel_sv_ptr_)[c];
+    label[c] = s >= 0 ? owner_[s] : -1;
+  });
+  const std::vector<detail::VoxelMoments>& sv_moments = sv_voxel_moments();
   ProfileCutOptions po;
   po.kink_deg = opt_.profile_kink_deg;
   po.slope_svs = opt_.profile_slope_svs;
@@ -92,17 +92,20 @@ void Decomposer::split_profile_cuts() {
 }
 
 // Pieces of one curved plate (a cap, a dome, a shell: skelform/parts/shell_merge.h) join.
-void Decomposer::merge_curved_plates(const std::vector<int32_t>& part_of_cell, PartMerges& merges,
-                                     int main_base) const {
+// The cells are relabelled to their part's current root in place, as merge_unjustified_cuts
+// does (later steps read them through merges.find()).
+void Decomposer::merge_curved_plates(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const {
   if (!(opt_.shell_thickness_ratio > 0)) return;
-  std::vector<int32_t> labels(part_of_cell.size(), -1);
-  for (std::size_t c = 0; c < labels.size(); ++c)
-    if (part_of_cell[c] >= 0) labels[c] = merges.find(part_of_cell[c]);
+  std::vector<int> root(parts_.size());
+  for (std::size_t p = 0; p < root.size(); ++p) root[p] = merges.find(int(p));
+  for_each_object_voxel([&](std::size_t c, const Voxel&) {
+    if (part_of_cell[c] >= 0) part_of_cell[c] = root[part_of_cell[c]];
+  });
   ShellMergeOptions so;
   so.shell_thickness_ratio = opt_.shell_thickness_ratio;
   so.max_normal_angle_deg = opt_.shell_normal_angle_deg;
   const int keep = main_base >= 0 ? merges.find(main_base) : -1;
-  for (const PartMerge& m : plan_shell_merges(solid_, labels, int(parts_.size()), keep, so))
+  for (const PartMerge& m : plan_shell_merges(solid_, part_of_cell, int(parts_.size()), keep, so, &object_voxels_))
     merges.merge_into(m.victim, m.target);
 }
 
