@@ -267,7 +267,7 @@ void CutJustifier::measure() {
   const std::size_t rows = g.size() / std::size_t(nx);
   if (in_.object_voxels) {  // rows without an object voxel count 0 throughout
     std::size_t last = rows;
-    for (const Voxel& v : *in_.object_voxels) {
+    for (const Voxel& v : in_.object_voxels->voxels()) {
       const std::size_t row = std::size_t(v[1]) + std::size_t(g.dims[1]) * std::size_t(v[2]);
       if (row != last) prefix_row(last = row);
     }
@@ -288,17 +288,27 @@ void CutJustifier::measure() {
   std::vector<Contact> contacts;
   std::vector<Voxel> surface;
   static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  auto visit = [&](std::size_t c, const Voxel& v) {
+  // The six neighbours' linear offsets, in the order of `six`, for cells away from the grid's
+  // outer layer.
+  const std::ptrdiff_t sy = nx, sz = std::ptrdiff_t(nx) * g.dims[1];
+  const std::ptrdiff_t six_offset[6] = {1, -1, sy, -sy, sz, -sz};
+  auto visit = [&](std::size_t c, const Voxel& v, bool rim) {
     const int a = lab[c];
     if (a < 0) return;
     moments_[a].add(v);
-    const bool rim = is_surface_cell(solid, c, v);
     if (rim) surface.push_back(v);
     Contact k{v, a, 0, {}, rim, 0.0};
-    for (const Voxel& d : six) {
-      const int xx = v[0] + d[0], yy = v[1] + d[1], zz = v[2] + d[2];
-      if (!g.contains(xx, yy, zz)) continue;
-      const int b = lab[g.index(xx, yy, zz)];
+    const bool inner = v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < nx - 1 && v[1] < g.dims[1] - 1 &&
+                       v[2] < g.dims[2] - 1;
+    for (int i = 0; i < 6; ++i) {
+      int b;
+      if (inner) {
+        b = lab[std::size_t(std::ptrdiff_t(c) + six_offset[i])];
+      } else {
+        const int xx = v[0] + six[i][0], yy = v[1] + six[i][1], zz = v[2] + six[i][2];
+        if (!g.contains(xx, yy, zz)) continue;
+        b = lab[g.index(xx, yy, zz)];
+      }
       if (b < 0 || b == a || std::find(k.other.begin(), k.other.begin() + k.others, b) != k.other.begin() + k.others)
         continue;
       k.other[std::size_t(k.others++)] = b;
@@ -306,9 +316,10 @@ void CutJustifier::measure() {
     if (k.others > 0) contacts.push_back(k);
   };
   if (in_.object_voxels) {
-    for (const Voxel& v : *in_.object_voxels) visit(g.index(v), v);
+    const ObjectVoxels& o = *in_.object_voxels;
+    for (std::size_t i = 0; i < o.size(); ++i) visit(o.cells()[i], o.voxels()[i], o.surface()[i] != 0);
   } else {
-    for_each_cell(g, visit);
+    for_each_cell(g, [&](std::size_t c, const Voxel& v) { visit(c, v, is_surface_cell(solid, c, v)); });
   }
   // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
   // radius, where voxel centres sit): it is taken as the median over the model's surface
@@ -463,10 +474,8 @@ std::vector<PartMerge> plan_unjustified_cut_merges(const CutJustificationInput& 
     throw InvalidInputError("plan_unjustified_cut_merges: missing input");
   if (input.part_of_cell->size() != input.solid->geometry.size())
     throw InvalidInputError("plan_unjustified_cut_merges: part labels do not match the grid");
-  if (input.object_voxels)
-    for (const Voxel& v : *input.object_voxels)
-      if (!input.solid->geometry.contains(v[0], v[1], v[2]))
-        throw InvalidInputError("plan_unjustified_cut_merges: an object voxel outside the grid");
+  if (input.object_voxels && input.object_voxels->dims() != input.solid->geometry.dims)
+    throw InvalidInputError("plan_unjustified_cut_merges: the object voxels are of a grid of other dimensions");
   CutJustifier j(input, options);
   return j.run();
 }

@@ -48,7 +48,6 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -103,32 +102,6 @@ void check_options(const DecompositionOptions& o) {
 }
 
 
-// Object voxels in increasing linear order. Most of a 256^3 grid is background: a row is read
-// eight cells at a time, and only the words holding an object voxel cell by cell.
-std::vector<Voxel> list_object_voxels(const VoxelGrid& solid) {
-  const GridGeometry& g = solid.geometry;
-  const uint8_t* cells = solid.cells.data();
-  std::size_t count = 0;
-  for (std::size_t c = 0; c < solid.cells.size(); ++c) count += cells[c] != 0;
-  std::vector<Voxel> out;
-  out.reserve(count);
-  const int nx = g.dims[0];
-  for (int z = 0; z < g.dims[2]; ++z)
-    for (int y = 0; y < g.dims[1]; ++y, cells += nx) {
-      int x = 0;
-      for (; x + 8 <= nx; x += 8) {
-        uint64_t word;
-        std::memcpy(&word, cells + x, sizeof word);
-        if (!word) continue;
-        for (int k = x; k < x + 8; ++k)
-          if (cells[k]) out.push_back({k, y, z});
-      }
-      for (; x < nx; ++x)
-        if (cells[x]) out.push_back({x, y, z});
-    }
-  return out;
-}
-
 }  // namespace
 
 namespace detail {
@@ -165,8 +138,8 @@ PartDecomposition Decomposer::run() {
   // throughout, the steps write the object voxels only (split_profile_cuts, then finish()).
   out.voxel_labels.assign(solid_.geometry.size(), -1);
   out.sv_part.assign(n_, -1);
-  object_voxels_ = list_object_voxels(solid_);
-  const int64_t total = int64_t(object_voxels_.size());
+  object_ = ObjectVoxels(solid_);
+  const int64_t total = int64_t(object_.size());
   if (total == 0) return out;
   if (n_ == 0) {
     fill_single_part(out, total);

@@ -47,7 +47,7 @@ void check(const ShellMergeOptions& o) {
 
 std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vector<int32_t>& part_of_cell,
                                          int num_parts, int keep_part, const ShellMergeOptions& o,
-                                         const std::vector<Voxel>* object_voxels) {
+                                         const ObjectVoxels* object) {
   check(o);
   const GridGeometry& g = solid.geometry;
   if (part_of_cell.size() != g.size() || solid.cells.size() != g.size())
@@ -56,11 +56,11 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
   if (!(o.shell_thickness_ratio > 0.0) || num_parts < 2) return out;
   std::vector<ShellStats> stats(num_parts);
   std::map<std::pair<int, int>, int64_t> contact;  // (lower id, higher id) -> shared voxel faces
-  auto visit = [&](std::size_t c, const Voxel& v) {
+  auto visit = [&](std::size_t c, const Voxel& v, bool surface) {
     const int p = part_of_cell[c];
     if (p < 0 || p >= num_parts || !solid.cells[c]) return;
     stats[p].moments.add(v);
-    if (is_surface_cell(solid, c, v)) stats[p].surface += 1;
+    if (surface) stats[p].surface += 1;
     for (int a = 0; a < 3; ++a) {
       Voxel w = v;
       ++w[a];
@@ -69,13 +69,13 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
       if (q >= 0 && q < num_parts && q != p) ++contact[{std::min(p, q), std::max(p, q)}];
     }
   };
-  if (object_voxels) {
-    for (const Voxel& v : *object_voxels) {
-      if (!g.contains(v[0], v[1], v[2])) throw InvalidInputError("plan_shell_merges: an object voxel outside the grid");
-      visit(g.index(v), v);
-    }
+  if (object) {
+    if (object->dims() != g.dims)
+      throw InvalidInputError("plan_shell_merges: the object voxels are of a grid of other dimensions");
+    for (std::size_t i = 0; i < object->size(); ++i)
+      visit(object->cells()[i], object->voxels()[i], object->surface()[i] != 0);
   } else {
-    for_each_cell(g, visit);
+    for_each_cell(g, [&](std::size_t c, const Voxel& v) { visit(c, v, is_surface_cell(solid, c, v)); });
   }
   std::vector<char> alive(num_parts, 1);
   for (;;) {

@@ -1,5 +1,11 @@
 #include "skelform/voxel/voxel_grid.h"
 
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
 namespace skelform {
 
 std::size_t VoxelGrid::count() const {
@@ -13,6 +19,47 @@ std::vector<Voxel> VoxelGrid::object_voxels() const {
   for (std::size_t i = 0; i < cells.size(); ++i)
     if (cells[i]) out.push_back(geometry.voxel(i));
   return out;
+}
+
+ObjectVoxels::ObjectVoxels(const VoxelGrid& grid) : dims_(grid.geometry.dims) {
+  const int nx = dims_[0], ny = dims_[1], nz = dims_[2];
+  const std::size_t sy = std::size_t(nx), sz = std::size_t(nx) * std::size_t(ny);
+  // Per row: the smallest cell over the 3 x 3 rows round it, cell by cell; a voxel away from the
+  // grid's outer layer is interior when that minimum is non-zero at x - 1, x and x + 1 (all 27
+  // cells of its block are object voxels).
+  std::vector<uint8_t> block(std::size_t(nx), 0);
+  const uint8_t* cells = grid.cells.data();
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y) {
+      const std::size_t row = std::size_t(y) * sy + std::size_t(z) * sz;
+      const uint8_t* r = cells + row;
+      // Rows are mostly background: skip eight empty cells at a time.
+      int x = 0;
+      for (uint64_t word = 0; x + 8 <= nx; x += 8) {
+        std::memcpy(&word, r + x, sizeof word);
+        if (word) break;
+      }
+      while (x < nx && !r[x]) ++x;
+      if (x == nx) continue;
+      const bool border_row = y == 0 || z == 0 || y == ny - 1 || z == nz - 1;
+      if (!border_row) {
+        std::memcpy(block.data(), r, std::size_t(nx));
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy) {
+            if (!dz && !dy) continue;
+            const uint8_t* o = r + std::ptrdiff_t(dy) * std::ptrdiff_t(sy) + std::ptrdiff_t(dz) * std::ptrdiff_t(sz);
+            for (int i = 0; i < nx; ++i) block[std::size_t(i)] = std::min(block[std::size_t(i)], o[i]);
+          }
+      }
+      for (int i = x; i < nx; ++i) {  // x: the row's first object voxel
+        if (!r[i]) continue;
+        const bool interior = !border_row && i > 0 && i < nx - 1 && block[std::size_t(i) - 1] &&
+                              block[std::size_t(i)] && block[std::size_t(i) + 1];
+        voxels_.push_back({i, y, z});
+        cells_.push_back(row + std::size_t(i));
+        surface_.push_back(interior ? 0 : 1);
+      }
+    }
 }
 
 const std::array<Voxel, 26>& neighbour_offsets_26() {

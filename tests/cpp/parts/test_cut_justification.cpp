@@ -73,7 +73,7 @@ TEST(CutJustification, ACutThroughARodOfOneThicknessIsMerged) {
   const auto whole = plan_unjustified_cut_merges(rod.input, {});
   ASSERT_EQ(whole.size(), 1u);
   EXPECT_NE(whole[0].victim, whole[0].target);
-  const std::vector<Voxel> object = rod.solid.object_voxels();
+  const ObjectVoxels object(rod.solid);
   rod.input.object_voxels = &object;
   expect_same(whole, plan_unjustified_cut_merges(rod.input, {}));
 }
@@ -81,15 +81,17 @@ TEST(CutJustification, ACutThroughARodOfOneThicknessIsMerged) {
 TEST(CutJustification, ACutWhereTheRodStepsIsKept) {
   Rod rod(8.0, 3.0);
   EXPECT_TRUE(plan_unjustified_cut_merges(rod.input, {}).empty());
-  const std::vector<Voxel> object = rod.solid.object_voxels();
+  const ObjectVoxels object(rod.solid);
   rod.input.object_voxels = &object;
   EXPECT_TRUE(plan_unjustified_cut_merges(rod.input, {}).empty());
 }
 
-TEST(CutJustification, ObjectVoxelsOutsideTheGridAreRefused) {
+TEST(CutJustification, ObjectVoxelsOfAnotherGridAreRefused) {
   Rod rod(6.0, 6.0);
-  const std::vector<Voxel> outside{{64, 0, 0}};
-  rod.input.object_voxels = &outside;
+  GridGeometry other;
+  other.dims = {64, 24, 25};
+  const ObjectVoxels elsewhere{VoxelGrid(other)};
+  rod.input.object_voxels = &elsewhere;
   EXPECT_THROW(plan_unjustified_cut_merges(rod.input, {}), InvalidInputError);
 }
 

@@ -105,7 +105,7 @@ TEST(ShellMerge, TheObjectVoxelListGivesTheSameJoins) {
   // The sweep over the listed object voxels instead of the grid: the same joins in the same
   // order, also where the labels leave object voxels out (-1) or label background cells.
   Labelled dome = dome_in_quarters();
-  const std::vector<Voxel> object = dome.solid.object_voxels();
+  const ObjectVoxels object(dome.solid);
   ShellMergeOptions strict;
   strict.max_normal_angle_deg = 10.0;
   for (const ShellMergeOptions& o : {ShellMergeOptions{}, strict}) {
@@ -120,8 +120,10 @@ TEST(ShellMerge, TheObjectVoxelListGivesTheSameJoins) {
   EXPECT_FALSE(plan_shell_merges(dome.solid, dome.label, 4, -1, {}, &object).empty());
   dome.label[0] = 2;  // a background cell labelled: not an object voxel, not counted
   EXPECT_EQ(distinct_after(dome, 4, plan_shell_merges(dome.solid, dome.label, 4, -1, {}, &object)), 1);
-  const std::vector<Voxel> outside{{64, 0, 0}};
-  EXPECT_THROW(plan_shell_merges(dome.solid, dome.label, 4, -1, {}, &outside), InvalidInputError);
+  GridGeometry other;
+  other.dims = {64, 64, 63};
+  const ObjectVoxels elsewhere{VoxelGrid(other)};
+  EXPECT_THROW(plan_shell_merges(dome.solid, dome.label, 4, -1, {}, &elsewhere), InvalidInputError);
 }
 
 TEST(ShellMerge, DegenerateAndBadInput) {

@@ -72,10 +72,10 @@ struct CutJustificationInput {
   const std::vector<std::vector<std::pair<int, double>>>* sv_adjacency = nullptr;  // SV graph
   int keep_part = -1;                                  // never merged into another (the main base)
   std::vector<int> part_parent;                        // per part: the part it protrudes from or was cut from, -1
-  // When the caller has them: the solid's object voxels in increasing linear order
-  // (VoxelGrid::object_voxels()), which the sweeps then visit instead of every cell of the grid
-  // (the same result when part_of_cell is -1 at the background, at the cost of the object).
-  const std::vector<Voxel>* object_voxels = nullptr;
+  // When the caller has it: the solid's ObjectVoxels, which the sweeps then visit
+  // instead of every cell of the grid (the same result when part_of_cell is -1 at the
+  // background, at the cost of the object).
+  const ObjectVoxels* object_voxels = nullptr;
 };
 
 // One merge: `victim` joins `target` (both ids of the input; later merges may name a target

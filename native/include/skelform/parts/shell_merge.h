@@ -37,13 +37,12 @@ struct ShellMergeOptions {
 
 // The joins, in the order made (victim into target; a target may have absorbed earlier victims,
 // never a victim of an earlier join). `part_of_cell`: per grid cell a part in [0, num_parts) or
-// -1. `keep_part` is never a victim (-1: none). `object_voxels`, when the caller has them: the
-// solid's object voxels in increasing linear order (VoxelGrid::object_voxels()), which the sweep
-// then visits instead of every cell of the grid (the same result, at the cost of the object).
-// Deterministic. Throws InvalidInputError on options out of range or labels that do not match
-// the grid.
+// -1. `keep_part` is never a victim (-1: none). `object`, when the caller has it: the solid's
+// ObjectVoxels, which the sweep then visits instead of every cell of the grid (the same
+// result, at the cost of the object). Deterministic. Throws InvalidInputError on options out of
+// range, labels that do not match the grid or object voxels of a grid of other dimensions.
 std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vector<int32_t>& part_of_cell,
                                          int num_parts, int keep_part, const ShellMergeOptions& options = {},
-                                         const std::vector<Voxel>* object_voxels = nullptr);
+                                         const ObjectVoxels* object = nullptr);
 
 }  // namespace skelform

@@ -61,6 +61,28 @@ void for_each_cell(const GridGeometry& g, F&& f) {
       for (int x = 0; x < g.dims[0]; ++x, ++c) f(c, Voxel{x, y, z});
 }
 
+// The object voxels of a grid in increasing linear order, with their linear indices and whether
+// each is a surface voxel (is_surface_voxel). Sweeps that visit these instead of every cell cost
+// what the object costs: at 256^3 a model's object is some 4-20% of its grid. Built from a grid
+// only, so its voxels always lie in a grid of dims().
+class ObjectVoxels {
+ public:
+  ObjectVoxels() = default;
+  explicit ObjectVoxels(const VoxelGrid& grid);
+
+  std::size_t size() const { return voxels_.size(); }
+  const std::array<int, 3>& dims() const { return dims_; }  // of the grid listed
+  const std::vector<Voxel>& voxels() const { return voxels_; }
+  const std::vector<std::size_t>& cells() const { return cells_; }  // linear index of each voxel
+  const std::vector<uint8_t>& surface() const { return surface_; }  // 1 where a surface voxel
+
+ private:
+  std::array<int, 3> dims_{0, 0, 0};
+  std::vector<Voxel> voxels_;
+  std::vector<std::size_t> cells_;
+  std::vector<uint8_t> surface_;
+};
+
 // The 26 neighbour offsets in a fixed order (z-major, then y, then x), excluding (0,0,0).
 const std::array<Voxel, 26>& neighbour_offsets_26();
 

@@ -122,8 +122,9 @@ class Decomposer {
   // object only (a 256^3 grid holds some 20 cells per object voxel).
   template <typename F>
   void for_each_object_voxel(F&& f) const {
-    const GridGeometry& g = solid_.geometry;
-    for (const Voxel& v : object_voxels_) f(g.index(v), v);
+    const std::vector<std::size_t>& cells = object_.cells();
+    const std::vector<Voxel>& voxels = object_.voxels();
+    for (std::size_t i = 0; i < cells.size(); ++i) f(cells[i], voxels[i]);
   }
 
   // Inputs.
@@ -134,7 +135,7 @@ class Decomposer {
   const Progress& progress_;
   const int n_;
 
-  std::vector<Voxel> object_voxels_;  // increasing linear index order (run())
+  ObjectVoxels object_;  // the solid's (run())
 
   // Step 1: the SV graph, groups and components, the voxel field, radii, group measures.
   WeightedAdjacency adj_;  // SV graph

@@ -62,8 +62,8 @@ void Decomposer::assign_voxels_to_svs() {
   // expensive at 256^3). Only its object voxels count: no step reads it at the background.
   if (surface_.voxel_sv.size() == g.size()) {
     bool clean = true;
-    for (std::size_t i = 0; i < object_voxels_.size() && clean; ++i) {
-      const int32_t s = surface_.voxel_sv[g.index(object_voxels_[i])];
+    for (std::size_t i = 0; i < object_.size() && clean; ++i) {
+      const int32_t s = surface_.voxel_sv[object_.cells()[i]];
       clean = s >= 0 && s < n_;
     }
     if (clean) {

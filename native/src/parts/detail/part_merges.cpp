@@ -44,9 +44,8 @@ int64_t Decomposer::count_surface_voxels(const std::vector<int32_t>& part_of_cel
     for (const Voxel& v : surface_.surface_voxels)
       if (solid_.at(v)) add_surface(v);
   } else {
-    for_each_object_voxel([&](std::size_t c, const Voxel& v) {
-      if (is_surface_cell(solid_, c, v)) add_surface(v);
-    });
+    for (std::size_t i = 0; i < object_.size(); ++i)
+      if (object_.surface()[i]) add_surface(object_.voxels()[i]);
   }
   return total;
 }
@@ -155,7 +154,7 @@ void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, Part
   CutJustificationInput in;
   in.solid = &solid_;
   in.part_of_cell = &part_of_cell;
-  in.object_voxels = &object_voxels_;
+  in.object_voxels = &object_;
   in.num_parts = np;
   in.part_svs.assign(np, {});
   for (int s = 0; s < n_; ++s)

@@ -105,7 +105,7 @@ void Decomposer::merge_curved_plates(std::vector<int32_t>& part_of_cell, PartMer
   so.shell_thickness_ratio = opt_.shell_thickness_ratio;
   so.max_normal_angle_deg = opt_.shell_normal_angle_deg;
   const int keep = main_base >= 0 ? merges.find(main_base) : -1;
-  for (const PartMerge& m : plan_shell_merges(solid_, part_of_cell, int(parts_.size()), keep, so, &object_voxels_))
+  for (const PartMerge& m : plan_shell_merges(solid_, part_of_cell, int(parts_.size()), keep, so, &object_))
     merges.merge_into(m.victim, m.target);
 }
 
