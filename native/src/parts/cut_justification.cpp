@@ -197,14 +197,16 @@ class CutJustifier {
   std::map<std::pair<int, int>, Cut> cuts_;
   // The crease ball as rows along x: (dy, dz, half-width); concavity_at counts each row's
   // object voxels from per-row prefix counts (row_prefix_) instead of voxel by voxel.
+  // The prefix counts are of the grid padded by the ball's reach on every side (background), so
+  // that every ball lies inside: no clipping.
   struct BallRow {
-    int dy, dz, half;
-    std::ptrdiff_t offset;  // of the row's prefix counts from those of the centre's row
+    std::ptrdiff_t lo, hi;  // the prefix counts before and at the row's end, from the centre's
   };
   std::vector<BallRow> ball_rows_;
-  int ball_reach_ = 0;  // the largest |dx|, |dy| or |dz| of the ball
+  int ball_reach_ = 0;  // the largest |dx|, |dy| or |dz| of the ball: the padding
   std::size_t ball_size_ = 0;
-  std::vector<uint16_t> row_prefix_;  // per grid row (y, z): nx + 1 running counts of object voxels
+  std::array<std::size_t, 3> padded_{0, 0, 0};  // the padded grid's dims
+  std::vector<uint16_t> row_prefix_;  // per padded row (y, z): padded nx + 1 running counts of object voxels
   double crease_threshold_ = 1.0;
   std::vector<int> merged_into_;  // per input part: the part it now belongs to
   bool walk_cut(int a, int b) const;
@@ -212,25 +214,12 @@ class CutJustifier {
 
 double CutJustifier::concavity_at(const Voxel& v) const {
   // The same count as testing every voxel of the ball (out-of-grid voxels are background).
-  const GridGeometry& g = in_.solid->geometry;
-  const int nx = g.dims[0];
+  const std::size_t e = std::size_t(ball_reach_);
+  const uint16_t* centre = row_prefix_.data() +
+                           (std::size_t(v[1]) + e + padded_[1] * (std::size_t(v[2]) + e)) * (padded_[0] + 1) +
+                           std::size_t(v[0]) + e;
   int inside = 0;
-  const int e = ball_reach_;
-  if (v[0] >= e && v[1] >= e && v[2] >= e && v[0] + e < nx && v[1] + e < g.dims[1] && v[2] + e < g.dims[2]) {
-    // The whole ball in the grid: no clipping.
-    const uint16_t* centre =
-        row_prefix_.data() + (std::size_t(v[1]) + std::size_t(g.dims[1]) * v[2]) * std::size_t(nx + 1) + v[0];
-    for (const BallRow& r : ball_rows_) inside += int(centre[r.offset + r.half + 1]) - int(centre[r.offset - r.half]);
-    return double(inside) / double(ball_size_);
-  }
-  for (const BallRow& r : ball_rows_) {
-    const int y = v[1] + r.dy, z = v[2] + r.dz;
-    if (y < 0 || z < 0 || y >= g.dims[1] || z >= g.dims[2]) continue;
-    const int x0 = std::max(0, v[0] - r.half), x1 = std::min(nx - 1, v[0] + r.half);
-    if (x0 > x1) continue;
-    const uint16_t* row = row_prefix_.data() + (std::size_t(y) + std::size_t(g.dims[1]) * z) * std::size_t(nx + 1);
-    inside += int(row[x1 + 1]) - int(row[x0]);
-  }
+  for (const BallRow& r : ball_rows_) inside += int(centre[r.hi]) - int(centre[r.lo]);
   return double(inside) / double(ball_size_);
 }
 
@@ -241,6 +230,7 @@ void CutJustifier::measure() {
   const int np = in_.num_parts;
   const int r = std::max(1, int(std::ceil(opt_.crease_ball_radius)));
   const double r2 = opt_.crease_ball_radius * opt_.crease_ball_radius;
+  std::vector<std::array<int, 3>> rows_of_ball;  // (dy, dz, half-width)
   for (int z = -r; z <= r; ++z)
     for (int y = -r; y <= r; ++y) {
       int lo = r + 1, hi = -r - 1;
@@ -251,28 +241,35 @@ void CutJustifier::measure() {
           ++ball_size_;
         }
       if (lo <= hi) {  // symmetric: lo == -hi
-        ball_rows_.push_back(
-            {y, z, hi, (std::ptrdiff_t(y) + std::ptrdiff_t(g.dims[1]) * z) * std::ptrdiff_t(g.dims[0] + 1)});
+        rows_of_ball.push_back({y, z, hi});
         ball_reach_ = std::max({ball_reach_, hi, std::abs(y), std::abs(z)});
       }
     }
   const int nx = g.dims[0];
-  if (nx + 1 > 65535) throw InvalidInputError("plan_unjustified_cut_merges: grid rows longer than 65534 voxels");
-  row_prefix_.assign(g.size() / std::size_t(nx) * std::size_t(nx + 1), 0);
-  auto prefix_row = [&](std::size_t row) {
-    uint16_t* p = row_prefix_.data() + row * std::size_t(nx + 1);
-    const uint8_t* cell = solid.cells.data() + row * std::size_t(nx);
+  const std::size_t e = std::size_t(ball_reach_);
+  padded_ = {std::size_t(nx) + 2 * e, std::size_t(g.dims[1]) + 2 * e, std::size_t(g.dims[2]) + 2 * e};
+  if (padded_[0] + 1 > 65535)
+    throw InvalidInputError("plan_unjustified_cut_merges: grid rows longer than 65534 voxels with the crease ball's reach");
+  const std::ptrdiff_t row_stride = std::ptrdiff_t(padded_[0] + 1);
+  for (const auto& [dy, dz, half] : rows_of_ball) {
+    const std::ptrdiff_t row = (std::ptrdiff_t(dy) + std::ptrdiff_t(padded_[1]) * dz) * row_stride;
+    ball_rows_.push_back({row - half, row + half + 1});
+  }
+  row_prefix_.assign(padded_[1] * padded_[2] * (padded_[0] + 1), 0);
+  // Padded row (y + e, z + e): e zeros, then the grid row's running counts, then its total.
+  auto prefix_row = [&](int y, int z) {
+    uint16_t* p = row_prefix_.data() + (std::size_t(y) + e + padded_[1] * (std::size_t(z) + e)) * (padded_[0] + 1) + e;
+    const uint8_t* cell = solid.cells.data() + g.index(0, y, z);
     for (int x = 0; x < nx; ++x) p[x + 1] = uint16_t(p[x] + (cell[x] ? 1 : 0));
+    std::fill(p + nx + 1, p + nx + 1 + e, p[nx]);
   };
-  const std::size_t rows = g.size() / std::size_t(nx);
   if (in_.object_voxels) {  // rows without an object voxel count 0 throughout
-    std::size_t last = rows;
-    for (const Voxel& v : in_.object_voxels->voxels()) {
-      const std::size_t row = std::size_t(v[1]) + std::size_t(g.dims[1]) * std::size_t(v[2]);
-      if (row != last) prefix_row(last = row);
-    }
+    int last_y = -1, last_z = -1;
+    for (const Voxel& v : in_.object_voxels->voxels())
+      if (v[1] != last_y || v[2] != last_z) prefix_row(last_y = v[1], last_z = v[2]);
   } else {
-    for (std::size_t row = 0; row < rows; ++row) prefix_row(row);
+    for (int z = 0; z < g.dims[2]; ++z)
+      for (int y = 0; y < g.dims[1]; ++y) prefix_row(y, z);
   }
   // One sweep: every part's moments, the surface voxels (the median below samples them) and
   // the voxels next to another part (the cuts), in linear order.
