@@ -294,9 +294,13 @@ void CutJustifier::measure() {
     if (a < 0) return;
     moments_[a].add(v);
     if (rim) surface.push_back(v);
-    Contact k{v, a, 0, {}, rim, 0.0};
     const bool inner = v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < nx - 1 && v[1] < g.dims[1] - 1 &&
                        v[2] < g.dims[2] - 1;
+    if (inner) {  // most voxels lie inside their part: all six neighbours in it, no contact
+      const int32_t* l = lab.data() + c;
+      if (l[1] == a && l[-1] == a && l[sy] == a && l[-sy] == a && l[sz] == a && l[-sz] == a) return;
+    }
+    Contact k{v, a, 0, {}, rim, 0.0};
     for (int i = 0; i < 6; ++i) {
       int b;
       if (inner) {

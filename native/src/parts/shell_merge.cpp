@@ -56,16 +56,16 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
   if (!(o.shell_thickness_ratio > 0.0) || num_parts < 2) return out;
   std::vector<ShellStats> stats(num_parts);
   std::map<std::pair<int, int>, int64_t> contact;  // (lower id, higher id) -> shared voxel faces
+  const std::size_t step[3] = {1, std::size_t(g.dims[0]), std::size_t(g.dims[0]) * std::size_t(g.dims[1])};
   auto visit = [&](std::size_t c, const Voxel& v, bool surface) {
     const int p = part_of_cell[c];
     if (p < 0 || p >= num_parts || !solid.cells[c]) return;
     stats[p].moments.add(v);
     if (surface) stats[p].surface += 1;
+    // The +x, +y and +z neighbours, at linear offsets.
     for (int a = 0; a < 3; ++a) {
-      Voxel w = v;
-      ++w[a];
-      if (w[a] >= g.dims[a]) continue;
-      const int q = part_of_cell[g.index(w)];
+      if (v[a] + 1 >= g.dims[a]) continue;
+      const int q = part_of_cell[c + step[a]];
       if (q >= 0 && q < num_parts && q != p) ++contact[{std::min(p, q), std::max(p, q)}];
     }
   };
