@@ -41,17 +41,23 @@ ObjectVoxels::ObjectVoxels(const VoxelGrid& grid) : dims_(grid.geometry.dims) {
       }
       while (x < nx && !r[x]) ++x;
       if (x == nx) continue;
+      int last = nx - 1;  // the row's last object voxel
+      while (!r[last]) --last;
       const bool border_row = y == 0 || z == 0 || y == ny - 1 || z == nz - 1;
-      if (!border_row) {
-        std::memcpy(block.data(), r, std::size_t(nx));
+      if (!border_row) {  // the minimum over x - 1 .. last + 1 (within the row): all the test reads
+        const int from = std::max(0, x - 1), to = std::min(nx - 1, last + 1);
+        const std::size_t span = std::size_t(to - from + 1);
+        uint8_t* b = block.data() + from;
+        std::memcpy(b, r + from, span);
         for (int dz = -1; dz <= 1; ++dz)
           for (int dy = -1; dy <= 1; ++dy) {
             if (!dz && !dy) continue;
-            const uint8_t* o = r + std::ptrdiff_t(dy) * std::ptrdiff_t(sy) + std::ptrdiff_t(dz) * std::ptrdiff_t(sz);
-            for (int i = 0; i < nx; ++i) block[std::size_t(i)] = std::min(block[std::size_t(i)], o[i]);
+            const uint8_t* o =
+                r + from + std::ptrdiff_t(dy) * std::ptrdiff_t(sy) + std::ptrdiff_t(dz) * std::ptrdiff_t(sz);
+            for (std::size_t i = 0; i < span; ++i) b[i] = std::min(b[i], o[i]);
           }
       }
-      for (int i = x; i < nx; ++i) {  // x: the row's first object voxel
+      for (int i = x; i <= last; ++i) {
         if (!r[i]) continue;
         const bool interior = !border_row && i > 0 && i < nx - 1 && block[std::size_t(i) - 1] &&
                               block[std::size_t(i)] && block[std::size_t(i) + 1];

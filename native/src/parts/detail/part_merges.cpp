@@ -185,10 +185,13 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
   // min_voxels voxels: one pass of moments picks those, and only their voxels are gathered.
   std::vector<int> root(np);
   for (int p = 0; p < np; ++p) root[p] = merges.find(p);
+  // A cell's part is its SV's owner (label_voxels_by_owner; the merges since only relabelled
+  // cells to roots), so a part's moments are the sums of its SVs' (exact in any order: sums of
+  // whole numbers far below 2^53).
   std::vector<detail::VoxelMoments> moments(np);
-  for_each_object_voxel([&](std::size_t c, const Voxel& v) {
-    if (part_of_cell[c] >= 0) moments[root[part_of_cell[c]]].add(v);
-  });
+  const std::vector<detail::VoxelMoments>& sv_moments = sv_voxel_moments();
+  for (int s = 0; s < n_; ++s)
+    if (owner_[s] >= 0) moments[root[owner_[s]]].add(sv_moments[s]);
   std::vector<char> plate(np, 0);
   bool any_plate = false;
   for (int r = 0; r < np; ++r) {
