@@ -197,14 +197,16 @@ class CutJustifier {
   std::map<std::pair<int, int>, Cut> cuts_;
   // The crease ball as rows along x: (dy, dz, half-width); concavity_at counts each row's
   // object voxels from per-row prefix counts (row_prefix_) instead of voxel by voxel.
+  // The prefix counts are of the grid padded by the ball's reach on every side (background), so
+  // that every ball lies inside: no clipping.
   struct BallRow {
-    int dy, dz, half;
-    std::ptrdiff_t offset;  // of the row's prefix counts from those of the centre's row
+    std::ptrdiff_t lo, hi;  // the prefix counts before and at the row's end, from the centre's
   };
   std::vector<BallRow> ball_rows_;
-  int ball_reach_ = 0;  // the largest |dx|, |dy| or |dz| of the ball
+  int ball_reach_ = 0;  // the largest |dx|, |dy| or |dz| of the ball: the padding
   std::size_t ball_size_ = 0;
-  std::vector<uint16_t> row_prefix_;  // per grid row (y, z): nx + 1 running counts of object voxels
+  std::array<std::size_t, 3> padded_{0, 0, 0};  // the padded grid's dims
+  std::vector<uint16_t> row_prefix_;  // per padded row (y, z): padded nx + 1 running counts of object voxels
   double crease_threshold_ = 1.0;
   std::vector<int> merged_into_;  // per input part: the part it now belongs to
   bool walk_cut(int a, int b) const;
@@ -212,25 +214,12 @@ class CutJustifier {
 
 double CutJustifier::concavity_at(const Voxel& v) const {
   // The same count as testing every voxel of the ball (out-of-grid voxels are background).
-  const GridGeometry& g = in_.solid->geometry;
-  const int nx = g.dims[0];
+  const std::size_t e = std::size_t(ball_reach_);
+  const uint16_t* centre = row_prefix_.data() +
+                           (std::size_t(v[1]) + e + padded_[1] * (std::size_t(v[2]) + e)) * (padded_[0] + 1) +
+                           std::size_t(v[0]) + e;
   int inside = 0;
-  const int e = ball_reach_;
-  if (v[0] >= e && v[1] >= e && v[2] >= e && v[0] + e < nx && v[1] + e < g.dims[1] && v[2] + e < g.dims[2]) {
-    // The whole ball in the grid: no clipping.
-    const uint16_t* centre =
-        row_prefix_.data() + (std::size_t(v[1]) + std::size_t(g.dims[1]) * v[2]) * std::size_t(nx + 1) + v[0];
-    for (const BallRow& r : ball_rows_) inside += int(centre[r.offset + r.half + 1]) - int(centre[r.offset - r.half]);
-    return double(inside) / double(ball_size_);
-  }
-  for (const BallRow& r : ball_rows_) {
-    const int y = v[1] + r.dy, z = v[2] + r.dz;
-    if (y < 0 || z < 0 || y >= g.dims[1] || z >= g.dims[2]) continue;
-    const int x0 = std::max(0, v[0] - r.half), x1 = std::min(nx - 1, v[0] + r.half);
-    if (x0 > x1) continue;
-    const uint16_t* row = row_prefix_.data() + (std::size_t(y) + std::size_t(g.dims[1]) * z) * std::size_t(nx + 1);
-    inside += int(row[x1 + 1]) - int(row[x0]);
-  }
+  for (const BallRow& r : ball_rows_) inside += int(centre[r.hi]) - int(centre[r.lo]);
   return double(inside) / double(ball_size_);
 }
 
@@ -241,6 +230,7 @@ void CutJustifier::measure() {
   const int np = in_.num_parts;
   const int r = std::max(1, int(std::ceil(opt_.crease_ball_radius)));
   const double r2 = opt_.crease_ball_radius * opt_.crease_ball_radius;
+  std::vector<std::array<int, 3>> rows_of_ball;  // (dy, dz, half-width)
   for (int z = -r; z <= r; ++z)
     for (int y = -r; y <= r; ++y) {
       int lo = r + 1, hi = -r - 1;
@@ -251,17 +241,35 @@ void CutJustifier::measure() {
           ++ball_size_;
         }
       if (lo <= hi) {  // symmetric: lo == -hi
-        ball_rows_.push_back(
-            {y, z, hi, (std::ptrdiff_t(y) + std::ptrdiff_t(g.dims[1]) * z) * std::ptrdiff_t(g.dims[0] + 1)});
+        rows_of_ball.push_back({y, z, hi});
         ball_reach_ = std::max({ball_reach_, hi, std::abs(y), std::abs(z)});
       }
     }
   const int nx = g.dims[0];
-  if (nx + 1 > 65535) throw InvalidInputError("plan_unjustified_cut_merges: grid rows longer than 65534 voxels");
-  row_prefix_.assign(g.size() / std::size_t(nx) * std::size_t(nx + 1), 0);
-  for (std::size_t row = 0, c = 0; row < g.size() / std::size_t(nx); ++row) {
-    uint16_t* p = row_prefix_.data() + row * std::size_t(nx + 1);
-    for (int x = 0; x < nx; ++x, ++c) p[x + 1] = uint16_t(p[x] + (solid.cells[c] ? 1 : 0));
+  const std::size_t e = std::size_t(ball_reach_);
+  padded_ = {std::size_t(nx) + 2 * e, std::size_t(g.dims[1]) + 2 * e, std::size_t(g.dims[2]) + 2 * e};
+  if (padded_[0] + 1 > 65535)
+    throw InvalidInputError("plan_unjustified_cut_merges: grid rows longer than 65534 voxels with the crease ball's reach");
+  const std::ptrdiff_t row_stride = std::ptrdiff_t(padded_[0] + 1);
+  for (const auto& [dy, dz, half] : rows_of_ball) {
+    const std::ptrdiff_t row = (std::ptrdiff_t(dy) + std::ptrdiff_t(padded_[1]) * dz) * row_stride;
+    ball_rows_.push_back({row - half, row + half + 1});
+  }
+  row_prefix_.assign(padded_[1] * padded_[2] * (padded_[0] + 1), 0);
+  // Padded row (y + e, z + e): e zeros, then the grid row's running counts, then its total.
+  auto prefix_row = [&](int y, int z) {
+    uint16_t* p = row_prefix_.data() + (std::size_t(y) + e + padded_[1] * (std::size_t(z) + e)) * (padded_[0] + 1) + e;
+    const uint8_t* cell = solid.cells.data() + g.index(0, y, z);
+    for (int x = 0; x < nx; ++x) p[x + 1] = uint16_t(p[x] + (cell[x] ? 1 : 0));
+    std::fill(p + nx + 1, p + nx + 1 + e, p[nx]);
+  };
+  if (in_.object_voxels) {  // rows without an object voxel count 0 throughout
+    int last_y = -1, last_z = -1;
+    for (const Voxel& v : in_.object_voxels->voxels())
+      if (v[1] != last_y || v[2] != last_z) prefix_row(last_y = v[1], last_z = v[2]);
+  } else {
+    for (int z = 0; z < g.dims[2]; ++z)
+      for (int y = 0; y < g.dims[1]; ++y) prefix_row(y, z);
   }
   // One sweep: every part's moments, the surface voxels (the median below samples them) and
   // the voxels next to another part (the cuts), in linear order.
@@ -277,27 +285,43 @@ void CutJustifier::measure() {
   std::vector<Contact> contacts;
   std::vector<Voxel> surface;
   static const Voxel six[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  std::size_t c = 0;
-  for (int z = 0; z < g.dims[2]; ++z)
-    for (int y = 0; y < g.dims[1]; ++y)
-      for (int x = 0; x < nx; ++x, ++c) {
-        const int a = lab[c];
-        if (a < 0) continue;
-        const Voxel v{x, y, z};
-        moments_[a].add(v);
-        const bool rim = is_surface_cell(solid, c, v);
-        if (rim) surface.push_back(v);
-        Contact k{v, a, 0, {}, rim, 0.0};
-        for (const Voxel& d : six) {
-          const int xx = x + d[0], yy = y + d[1], zz = z + d[2];
-          if (!g.contains(xx, yy, zz)) continue;
-          const int b = lab[g.index(xx, yy, zz)];
-          if (b < 0 || b == a || std::find(k.other.begin(), k.other.begin() + k.others, b) != k.other.begin() + k.others)
-            continue;
-          k.other[std::size_t(k.others++)] = b;
-        }
-        if (k.others > 0) contacts.push_back(k);
+  // The six neighbours' linear offsets, in the order of `six`, for cells away from the grid's
+  // outer layer.
+  const std::ptrdiff_t sy = nx, sz = std::ptrdiff_t(nx) * g.dims[1];
+  const std::ptrdiff_t six_offset[6] = {1, -1, sy, -sy, sz, -sz};
+  auto visit = [&](std::size_t c, const Voxel& v, bool rim) {
+    const int a = lab[c];
+    if (a < 0) return;
+    moments_[a].add(v);
+    if (rim) surface.push_back(v);
+    const bool inner = v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < nx - 1 && v[1] < g.dims[1] - 1 &&
+                       v[2] < g.dims[2] - 1;
+    if (inner) {  // most voxels lie inside their part: all six neighbours in it, no contact
+      const int32_t* l = lab.data() + c;
+      if (l[1] == a && l[-1] == a && l[sy] == a && l[-sy] == a && l[sz] == a && l[-sz] == a) return;
+    }
+    Contact k{v, a, 0, {}, rim, 0.0};
+    for (int i = 0; i < 6; ++i) {
+      int b;
+      if (inner) {
+        b = lab[std::size_t(std::ptrdiff_t(c) + six_offset[i])];
+      } else {
+        const int xx = v[0] + six[i][0], yy = v[1] + six[i][1], zz = v[2] + six[i][2];
+        if (!g.contains(xx, yy, zz)) continue;
+        b = lab[g.index(xx, yy, zz)];
       }
+      if (b < 0 || b == a || std::find(k.other.begin(), k.other.begin() + k.others, b) != k.other.begin() + k.others)
+        continue;
+      k.other[std::size_t(k.others++)] = b;
+    }
+    if (k.others > 0) contacts.push_back(k);
+  };
+  if (in_.object_voxels) {
+    const ObjectVoxels& o = *in_.object_voxels;
+    for (std::size_t i = 0; i < o.size(); ++i) visit(o.cells()[i], o.voxels()[i], o.surface()[i] != 0);
+  } else {
+    for_each_cell(g, [&](std::size_t c, const Voxel& v) { visit(c, v, is_surface_cell(solid, c, v)); });
+  }
   // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
   // radius, where voxel centres sit): it is taken as the median over the model's surface
   // voxels (most of a surface is locally flat), sampled to at most 20000 voxels, and a crease
@@ -451,6 +475,8 @@ std::vector<PartMerge> plan_unjustified_cut_merges(const CutJustificationInput& 
     throw InvalidInputError("plan_unjustified_cut_merges: missing input");
   if (input.part_of_cell->size() != input.solid->geometry.size())
     throw InvalidInputError("plan_unjustified_cut_merges: part labels do not match the grid");
+  if (input.object_voxels && input.object_voxels->dims() != input.solid->geometry.dims)
+    throw InvalidInputError("plan_unjustified_cut_merges: the object voxels are of a grid of other dimensions");
   CutJustifier j(input, options);
   return j.run();
 }

@@ -49,6 +49,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "detail/decomposer.h"
 #include "skelform/core/errors.h"
@@ -120,15 +121,13 @@ void Decomposer::validate_inputs() const {
 
 // No skeleton: the whole object (`total` voxels) is one part.
 void Decomposer::fill_single_part(PartDecomposition& out, int64_t total) const {
-  const GridGeometry& g = solid_.geometry;
   out.num_parts = 1;
   out.base_part = 0;
   out.part_voxel_counts = {total};
   out.part_skeletons = {{}};
   out.part_limb = {0};
   out.part_parent = {-1};
-  for (std::size_t c = 0; c < g.size(); ++c)
-    if (solid_.cells[c]) out.voxel_labels[c] = 0;
+  for_each_object_voxel([&](std::size_t c, const Voxel&) { out.voxel_labels[c] = 0; });
 }
 
 
@@ -136,10 +135,12 @@ PartDecomposition Decomposer::run() {
   validate_inputs();
   progress_.update("decompose", 0.0);
   PartDecomposition out;
+  // The output's labels are the decomposition's one grid-sized buffer: -1 at the background
+  // throughout, the steps write the object voxels only (split_profile_cuts, then finish()).
   out.voxel_labels.assign(solid_.geometry.size(), -1);
   out.sv_part.assign(n_, -1);
-  int64_t total = 0;
-  for (uint8_t c : solid_.cells) total += c != 0;
+  object_ = ObjectVoxels(solid_);
+  const int64_t total = int64_t(object_.size());
   if (total == 0) return out;
   if (n_ == 0) {
     fill_single_part(out, total);
@@ -155,7 +156,7 @@ PartDecomposition Decomposer::run() {
   assign_svs_outside_groups();
   split_turning_points();  // Step 2.C
   split_radius_steps();
-  split_profile_cuts();
+  split_profile_cuts(out.voxel_labels);
   finish(out);
   progress_.update("decompose", 1.0);
   return out;

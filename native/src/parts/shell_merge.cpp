@@ -99,7 +99,8 @@ double contact_bend_deg(const VoxelGrid& solid, const std::vector<int32_t>& part
 }  // namespace
 
 std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vector<int32_t>& part_of_cell,
-                                         int num_parts, int keep_part, const ShellMergeOptions& o) {
+                                         int num_parts, int keep_part, const ShellMergeOptions& o,
+                                         const ObjectVoxels* object) {
   check(o);
   const GridGeometry& g = solid.geometry;
   if (part_of_cell.size() != g.size() || solid.cells.size() != g.size())
@@ -108,22 +109,30 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
   if (!(o.shell_thickness_ratio > 0.0) || num_parts < 2) return out;
   std::vector<ShellStats> stats(num_parts);
   std::map<std::pair<int, int>, Contact> contact;  // (lower id, higher id)
-  for (std::size_t c = 0; c < g.size(); ++c) {
+  const std::size_t step[3] = {1, std::size_t(g.dims[0]), std::size_t(g.dims[0]) * std::size_t(g.dims[1])};
+  auto visit = [&](std::size_t c, const Voxel& v, bool surface) {
     const int p = part_of_cell[c];
-    if (p < 0 || p >= num_parts || !solid.cells[c]) continue;
-    const Voxel v = g.voxel(c);
+    if (p < 0 || p >= num_parts || !solid.cells[c]) return;
     stats[p].moments.add(v);
-    if (is_surface_voxel(solid, v)) stats[p].surface += 1;
+    if (surface) stats[p].surface += 1;
+    // The +x, +y and +z neighbours, at linear offsets.
     for (int a = 0; a < 3; ++a) {
-      Voxel w = v;
-      ++w[a];
-      if (w[a] >= g.dims[a]) continue;
-      const int q = part_of_cell[g.index(w)];
+      if (v[a] + 1 >= g.dims[a]) continue;
+      const int q = part_of_cell[c + step[a]];
       if (q < 0 || q >= num_parts || q == p) continue;
       Contact& k = contact[{std::min(p, q), std::max(p, q)}];
       ++k.faces;
+      // Cells come in increasing order (the object voxels are listed in linear order).
       if (k.cells.empty() || k.cells.back() != c) k.cells.push_back(c);
     }
+  };
+  if (object) {
+    if (object->dims() != g.dims)
+      throw InvalidInputError("plan_shell_merges: the object voxels are of a grid of other dimensions");
+    for (std::size_t i = 0; i < object->size(); ++i)
+      visit(object->cells()[i], object->voxels()[i], object->surface()[i] != 0);
+  } else {
+    for_each_cell(g, [&](std::size_t c, const Voxel& v) { visit(c, v, is_surface_cell(solid, c, v)); });
   }
   const bool bend_rule = o.max_bend_deg < 90.0;
   std::vector<int> root(static_cast<std::size_t>(num_parts));
