@@ -162,8 +162,20 @@ ThumbnailPart thumbnail_part(const PartState& st) {
     tp.rings.push_back({st.ring_pos[k], r.cy, r.cz, r.alpha, r.beta});
   }
   if (tp.rings.size() == 1) tp.rings.push_back(tp.rings.front());  // single slice: still one d-cylinder
-  // 5 % under the bound: quantizing the radii afterwards moves a twist by up to quantum / radius.
-  bound_ring_twist(tp.rings, 0.95 * kMaxRingTwist);
+  // No pair of rings crosses more than the slices at its two rings do (docs/thumbnails.md, "No
+  // twisted sheets"): the two semi-axes are fitted apart (ring_fit.cpp), so where a part is
+  // nearly round the least-squares rings swapped their long axis against their slices — PSB
+  // Teddy 161's leg had rings 1.2 : 1 along Y, 1.26 : 1 along Z, 2.5 : 1 along Y over slices
+  // 1.17 Y, 1.08 Z, 1.85 Y, a folded fin. 5 % under the bound: quantizing the radii afterwards
+  // moves a twist by up to quantum / radius.
+  std::vector<double> max_twist;
+  for (std::size_t k = 0; k + 1 < st.rings.size(); ++k) {
+    const SliceGeom& a = st.slices[std::size_t(st.rings[k])];
+    const SliceGeom& b = st.slices[std::size_t(st.rings[k + 1])];
+    const double data = ring_twist(Ring{0, 0, 0, a.a, a.b}, Ring{0, 0, 0, b.a, b.b});
+    max_twist.push_back(0.95 * std::min(kMaxRingTwist, data));
+  }
+  bound_ring_twist(tp.rings, max_twist);
   // Caps: the dome from the end ring (where keep_rings_inside_part_box left it) to the tip.
   for (int end = 0; end < 2; ++end) {
     const RoundedEnd& e = st.ends[std::size_t(end)];

@@ -37,7 +37,12 @@ double ring_twist(const Ring& a, const Ring& b) {
 // Twist bound (docs/thumbnails.md, "No twisted sheets"): one forward pass; shrinking the
 // less elongated ring of a pair only lowers the twist with its other neighbour.
 void bound_ring_twist(std::vector<Ring>& rings, double max_twist) {
+  bound_ring_twist(rings, std::vector<double>(rings.size(), max_twist));
+}
+
+void bound_ring_twist(std::vector<Ring>& rings, const std::vector<double>& max_twists) {
   for (std::size_t k = 0; k + 1 < rings.size(); ++k) {
+    const double max_twist = k < max_twists.size() ? std::max(0.0, max_twists[k]) : kMaxRingTwist;
     if (!(ring_twist(rings[k], rings[k + 1]) > max_twist)) continue;
     Ring& a = rings[k];
     Ring& b = rings[k + 1];

@@ -434,6 +434,17 @@ TEST(RingTwist, MeasureAndBound) {
   EXPECT_EQ(taper[1].ry, 3.0);
 }
 
+TEST(RingTwist, BoundPerPair) {
+  const Ring y2{0, 0, 0, 4, 2}, z3{1, 0, 0, 1, 3}, y4{2, 0, 0, 4, 1};
+  std::vector<Ring> rings{y2, z3, y4};
+  bound_ring_twist(rings, std::vector<double>{0.0});  // pair 0 may not cross; pair 1: kMaxRingTwist
+  EXPECT_EQ(ring_twist(rings[0], rings[1]), 0.0);
+  EXPECT_DOUBLE_EQ(rings[0].ry, 2.0);  // the rounder ring of the pair made round, shrinking only
+  EXPECT_DOUBLE_EQ(rings[0].rz, 2.0);
+  EXPECT_NEAR(ring_twist(rings[1], rings[2]), kMaxRingTwist, 1e-12);
+  EXPECT_DOUBLE_EQ(rings[1].rz, 1.5);
+}
+
 TEST(RingTwist, FittedPartWhoseSectionTurnsIsNoSheet) {
   // One part: a tube flat along Y for its first half and flat along Z for its second.
   TestMesh m;
@@ -453,6 +464,41 @@ TEST(RingTwist, FittedPartWhoseSectionTurnsIsNoSheet) {
     for (std::size_t k = 0; k + 1 < rings.size(); ++k)
       EXPECT_LE(ring_twist(rings[k], rings[k + 1]), kMaxRingTwist + 1e-3) << "budget " << budget << ", ring " << k;
   }
+}
+
+// Rings whose slices do not cross do not cross either (docs/thumbnails.md, "No twisted
+// sheets"): a round leg with a knee (Y bulges to 2 : 1 at x = 25) that flattens into a foot
+// (Z falls to 1 : 3 from x = 40). Its true sections are never longer along Z than along Y, yet
+// the two semi-axes fitted apart gave rings 1.42 : 1 along Z next to 1.8 : 1 along Y at 3
+// d-cylinders (a twist of 0.35 under the old bound ln 1.5 alone: a folded fin).
+TEST(RingTwist, RingsDoNotCrossWhereTheirSlicesDoNot) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {50, 0, 0}, 3, 3, 0, 64, 100);
+  auto lerp = [](double x, double x0, double x1, double v0, double v1) {
+    return v0 + (v1 - v0) * std::clamp((x - x0) / (x1 - x0), 0.0, 1.0);
+  };
+  for (std::size_t v = 0; v < m.vertices.size(); v += 3) {
+    const double x = m.vertices[v];
+    const double ry = x < 25 ? lerp(x, 15, 25, 3, 6) : lerp(x, 25, 35, 6, 3);
+    const double rz = lerp(x, 40, 45, 3, 1);
+    m.vertices[v + 1] *= ry / 3;
+    m.vertices[v + 2] *= rz / 3;
+  }
+  const ShapeDescriptor s = measure(m);
+  ASSERT_EQ(s.parts.size(), 1u);
+  double worst = 0.0;
+  for (int budget : {2, 3, 4, 5, 6}) {
+    const FitResult r = fit(s, budget);
+    ASSERT_EQ(r.thumbnail.parts.size(), 1u);
+    const auto& rings = r.thumbnail.parts[0].rings;
+    for (std::size_t k = 0; k + 1 < rings.size(); ++k) {
+      const double t = ring_twist(rings[k], rings[k + 1]);
+      worst = std::max(worst, t);
+      // The measured slices of a round section differ from round by a few hundredths.
+      EXPECT_LE(t, 0.03) << "budget " << budget << ", rings " << k << " and " << k + 1;
+    }
+  }
+  EXPECT_LE(worst, 0.03);
 }
 
 // A part's end ring at the joint with its parent stays inside the parent's d-cylinders: a leg

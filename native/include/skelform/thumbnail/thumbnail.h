@@ -60,6 +60,10 @@ constexpr double kMaxRingTwist = 0.405465108108164;  // ln 1.5
 // Bring the twist of every consecutive pair to at most max_twist by shrinking the longer
 // semi-axis of the rounder ring of the pair.
 void bound_ring_twist(std::vector<Ring>& rings, double max_twist = kMaxRingTwist);
+// The same with a bound per pair: rings k and k + 1 at most max_twist[k] (missing = kMaxRingTwist).
+// fit_thumbnail bounds each pair by the twist of the slices at its two rings as well: rings
+// whose slices do not cross do not cross either.
+void bound_ring_twist(std::vector<Ring>& rings, const std::vector<double>& max_twist);
 
 // Re-round a thumbnail's numbers the way fit_thumbnail does (lengths to `quantum`, a power of
 // ten; rotation to 3 decimals; colours clamped to 0..255). Idempotent.
