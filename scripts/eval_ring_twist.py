@@ -16,7 +16,6 @@ in brackets. --verbose prints every part's rings; --save-npz DIR writes each pro
 DIR/<model>_b<budget>.npz for scripts/render_part_labels.py (--keys ours). No Blender needed.
 """
 import argparse
-import glob
 import json
 import os
 import sys
@@ -24,16 +23,9 @@ import time
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "addon"))
-SHARED = os.environ.get("SKELFORM_SHARED_DATA") or os.path.join(ROOT, "..", "shared", "data")
-
-
-def default_models():
-    paths = sorted(glob.glob(os.path.join(ROOT, "samples", "*.obj")))
-    paths += sorted(glob.glob(os.path.join(SHARED, "psb", "*", "*.off")))
-    paths += sorted(glob.glob(os.path.join(SHARED, "classic", "*.obj")))
-    return paths
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The same models, root and add-on path as the bounds check.
+from check_proxy_bounds import ROOT, default_models  # noqa: E402
 
 
 def ring_stats(radii, flat, round_):
