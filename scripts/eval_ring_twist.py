@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Flat and axis-swapping rings of the fitted thumbnails (docs/thumbnails.md, "No twisted rings").
+"""Flat and axis-swapping rings of the fitted thumbnails (docs/thumbnails.md, "No twisted sheets").
 
     /usr/bin/python3 scripts/eval_ring_twist.py                      # samples, PSB and classic, budget 20
     /usr/bin/python3 scripts/eval_ring_twist.py --models ../shared/data/classic/spot.obj --verbose

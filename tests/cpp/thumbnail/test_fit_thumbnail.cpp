@@ -422,11 +422,12 @@ TEST(RingTwist, MeasureAndBound) {
   bound_ring_twist(rings);
   for (std::size_t k = 0; k + 1 < rings.size(); ++k)
     EXPECT_LE(ring_twist(rings[k], rings[k + 1]), kMaxRingTwist + 1e-12);
-  // Shrink only, and only the rounder ring of a pair: no radius grows.
+  // Only the rounder ring of a pair changes, keeping its area; no semi-axis grows past the
+  // ring's old longer one.
   const std::vector<Ring> before{flat_y, flat_z, thinner_y};
   for (std::size_t k = 0; k < rings.size(); ++k) {
-    EXPECT_LE(rings[k].ry, before[k].ry);
-    EXPECT_LE(rings[k].rz, before[k].rz);
+    EXPECT_NEAR(rings[k].ry * rings[k].rz, before[k].ry * before[k].rz, 1e-12);
+    EXPECT_LE(std::max(rings[k].ry, rings[k].rz), std::max(before[k].ry, before[k].rz));
   }
   std::vector<Ring> taper{flat_y, thinner_y, round};
   bound_ring_twist(taper);
@@ -439,10 +440,12 @@ TEST(RingTwist, BoundPerPair) {
   std::vector<Ring> rings{y2, z3, y4};
   bound_ring_twist(rings, std::vector<double>{0.0});  // pair 0 may not cross; pair 1: kMaxRingTwist
   EXPECT_EQ(ring_twist(rings[0], rings[1]), 0.0);
-  EXPECT_DOUBLE_EQ(rings[0].ry, 2.0);  // the rounder ring of the pair made round, shrinking only
-  EXPECT_DOUBLE_EQ(rings[0].rz, 2.0);
+  EXPECT_DOUBLE_EQ(rings[0].ry, std::sqrt(8.0));  // the rounder ring of the pair made round, at its area
+  EXPECT_DOUBLE_EQ(rings[0].rz, std::sqrt(8.0));
   EXPECT_NEAR(ring_twist(rings[1], rings[2]), kMaxRingTwist, 1e-12);
-  EXPECT_DOUBLE_EQ(rings[1].rz, 1.5);
+  EXPECT_DOUBLE_EQ(rings[1].rz, std::sqrt(3.0 * 1.5));  // 1.5 : 1 along Z at area 3
+  EXPECT_DOUBLE_EQ(rings[1].ry, std::sqrt(3.0 / 1.5));
+  EXPECT_EQ(rings[2].ry, 4.0);
 }
 
 TEST(RingTwist, FittedPartWhoseSectionTurnsIsNoSheet) {

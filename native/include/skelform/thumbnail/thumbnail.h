@@ -57,8 +57,8 @@ double ring_twist(const Ring& a, const Ring& b);
 // fit_thumbnail keeps every pair of consecutive rings at most this twisted: one of two rings
 // whose long axes cross is at most 1.5 : 1.
 constexpr double kMaxRingTwist = 0.405465108108164;  // ln 1.5
-// Bring the twist of every consecutive pair to at most max_twist by shrinking the longer
-// semi-axis of the rounder ring of the pair.
+// Bring the twist of every consecutive pair to at most max_twist by making the rounder ring of
+// the pair rounder at its own area (ry * rz kept).
 void bound_ring_twist(std::vector<Ring>& rings, double max_twist = kMaxRingTwist);
 // The same with a bound per pair: rings k and k + 1 at most max_twist[k] (missing = kMaxRingTwist).
 // fit_thumbnail bounds each pair by the twist of the slices at its two rings as well: rings
