@@ -117,7 +117,8 @@ def main(argv=None):
               flush=True)
         for b, s in st.items():
             t = totals[b]
-            t[0] += s["rings"]; t[1] += s["flat"]; t[2] += s["swaps"]; t[3] += s["slices_flat"]; t[4] += s["slices_swaps"]
+            for i, key in enumerate(("rings", "flat", "swaps", "slices_flat", "slices_swaps")):
+                t[i] += s[key]
         rows.append({"model": name, "budgets": {str(b): s for b, s in st.items()}})
     for b, t in totals.items():
         print("budget %d: %d models, %d rings: %d flatter than %.2f, %d larger-axis swaps "
