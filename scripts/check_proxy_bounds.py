@@ -31,6 +31,13 @@ def default_models():
     return paths
 
 
+def write_figures(path, figures):
+    """--json: the figures as indented JSON, the folder made if missing (the eval scripts share it)."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(figures, f, indent=1)
+
+
 def bbox_excess(source_vertices, proxy_vertices):
     """Largest distance (over the 6 sides) by which the proxy's box leaves the source's, over the diagonal."""
     lo, hi = source_vertices.min(0), source_vertices.max(0)
@@ -77,10 +84,8 @@ def main(argv=None):
     print("%d models, budgets %s, resolution %d: worst excess %.3f of the diagonal; %d above %.2f (%.0f s)"
           % (len(rows), args.budgets, args.resolution, worst, len(failed), args.tolerance, time.perf_counter() - t0))
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        with open(args.json, "w") as f:
-            json.dump({"resolution": args.resolution, "budgets": budgets, "tolerance": args.tolerance,
-                       "models": rows, "worst": round(worst, 5), "failed": failed}, f, indent=1)
+        write_figures(args.json, {"resolution": args.resolution, "budgets": budgets, "tolerance": args.tolerance,
+                                  "models": rows, "worst": round(worst, 5), "failed": failed})
     return 1 if failed else 0
 
 

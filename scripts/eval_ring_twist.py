@@ -16,7 +16,6 @@ in brackets. --verbose prints every part's rings; --save-npz DIR writes each pro
 DIR/<model>_b<budget>.npz for scripts/render_part_labels.py (--keys ours). No Blender needed.
 """
 import argparse
-import json
 import os
 import sys
 import time
@@ -25,7 +24,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # The same models, root and add-on path as the bounds check.
-from check_proxy_bounds import ROOT, default_models  # noqa: E402
+from check_proxy_bounds import ROOT, default_models, write_figures  # noqa: E402
 
 
 def ring_stats(radii, flat, round_):
@@ -125,10 +124,8 @@ def main(argv=None):
               "(slices at the rings: %d flat, %d swaps) (%.0f s)"
               % (b, len(rows), t[0], t[1], args.flat, t[2], t[3], t[4], time.perf_counter() - t0))
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        with open(args.json, "w") as f:
-            json.dump({"resolution": args.resolution, "flat": args.flat, "round": args.round,
-                       "totals": {str(b): t for b, t in totals.items()}, "models": rows}, f, indent=1)
+        write_figures(args.json, {"resolution": args.resolution, "flat": args.flat, "round": args.round,
+                                  "totals": {str(b): t for b, t in totals.items()}, "models": rows})
     return 0
 
 
