@@ -203,13 +203,15 @@ void use_limbs(const ShapeDescriptor& shape, const ThumbnailFitOptions& options,
 }
 
 // The least visible unit: smallest surface area, ties to the lower id.
+// The budget's order of visibility: smaller area first, ties by part id.
+bool less_visible(const PartShape& a, const PartShape& b) {
+  return a.area < b.area || (a.area == b.area && a.id < b.id);
+}
+
 std::size_t least_visible(const std::vector<const PartShape*>& units) {
   std::size_t least = 0;
-  for (std::size_t u = 1; u < units.size(); ++u) {
-    const PartShape* a = units[u];
-    const PartShape* b = units[least];
-    if (a->area < b->area || (a->area == b->area && a->id < b->id)) least = u;
-  }
+  for (std::size_t u = 1; u < units.size(); ++u)
+    if (less_visible(*units[u], *units[least])) least = u;
   return least;
 }
 
@@ -324,9 +326,8 @@ std::size_t merge_instead_of_drop(const ShapeDescriptor& shape, Selection& sel, 
   std::vector<std::size_t> order;
   for (std::size_t u = 0; u < units.size(); ++u)
     if (u != least && units[u]->area <= kMergeInsteadAreaRatio * units[least]->area) order.push_back(u);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return units[a]->area < units[b]->area || (units[a]->area == units[b]->area && units[a]->id < units[b]->id);
-  });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return less_visible(*units[a], *units[b]); });
   for (std::size_t q : order)
     if (merge_into_parent(shape, sel, q, kMinMergeInsteadInside)) return q;
   return units.size();
