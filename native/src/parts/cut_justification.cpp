@@ -151,7 +151,11 @@ std::vector<int> cycle_ids(const std::vector<std::vector<std::pair<int, double>>
 
 class CutJustifier {
  public:
-  CutJustifier(const CutJustificationInput& in, const CutJustificationOptions& opt) : in_(in), opt_(opt) {}
+  CutJustifier(const CutJustificationInput& in, const CutJustificationOptions& opt) : in_(in), opt_(opt) {
+    // One sweep order for every caller: a caller without the object-voxel list gets one listed here.
+    if (!in_.object_voxels) own_objects_ = ObjectVoxels(*in_.solid);
+    objects_ = in_.object_voxels ? in_.object_voxels : &own_objects_;
+  }
 
   std::vector<PartMerge> run() {
     const int np = in_.num_parts;
@@ -190,6 +194,8 @@ class CutJustifier {
   void merge(int victim, int target);
 
   const CutJustificationInput& in_;
+  ObjectVoxels own_objects_;
+  const ObjectVoxels* objects_ = nullptr;  // in_.object_voxels, or own_objects_
   const CutJustificationOptions& opt_;
   std::vector<detail::VoxelMoments> moments_;
   std::vector<std::vector<int>> svs_;
@@ -263,13 +269,10 @@ void CutJustifier::measure() {
     for (int x = 0; x < nx; ++x) p[x + 1] = uint16_t(p[x] + (cell[x] ? 1 : 0));
     std::fill(p + nx + 1, p + nx + 1 + e, p[nx]);
   };
-  if (in_.object_voxels) {  // rows without an object voxel count 0 throughout
+  {  // rows without an object voxel count 0 throughout
     int last_y = -1, last_z = -1;
-    for (const Voxel& v : in_.object_voxels->voxels())
+    for (const Voxel& v : objects_->voxels())
       if (v[1] != last_y || v[2] != last_z) prefix_row(last_y = v[1], last_z = v[2]);
-  } else {
-    for (int z = 0; z < g.dims[2]; ++z)
-      for (int y = 0; y < g.dims[1]; ++y) prefix_row(y, z);
   }
   // One sweep: every part's moments, the surface voxels (the median below samples them) and
   // the voxels next to another part (the cuts), in linear order.
@@ -316,12 +319,8 @@ void CutJustifier::measure() {
     }
     if (k.others > 0) contacts.push_back(k);
   };
-  if (in_.object_voxels) {
-    const ObjectVoxels& o = *in_.object_voxels;
-    for (std::size_t i = 0; i < o.size(); ++i) visit(o.cells()[i], o.voxels()[i], o.surface()[i] != 0);
-  } else {
-    for_each_cell(g, [&](std::size_t c, const Voxel& v) { visit(c, v, is_surface_cell(solid, c, v)); });
-  }
+  for (std::size_t i = 0; i < objects_->size(); ++i)
+    visit(objects_->cells()[i], objects_->voxels()[i], objects_->surface()[i] != 0);
   // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
   // radius, where voxel centres sit): it is taken as the median over the model's surface
   // voxels (most of a surface is locally flat), sampled to at most 20000 voxels, and a crease

@@ -126,14 +126,12 @@ std::vector<PartMerge> plan_shell_merges(const VoxelGrid& solid, const std::vect
       if (k.cells.empty() || k.cells.back() != c) k.cells.push_back(c);
     }
   };
-  if (object) {
-    if (object->dims() != g.dims)
-      throw InvalidInputError("plan_shell_merges: the object voxels are of a grid of other dimensions");
-    for (std::size_t i = 0; i < object->size(); ++i)
-      visit(object->cells()[i], object->voxels()[i], object->surface()[i] != 0);
-  } else {
-    for_each_cell(g, [&](std::size_t c, const Voxel& v) { visit(c, v, is_surface_cell(solid, c, v)); });
-  }
+  if (object && object->dims() != g.dims)
+    throw InvalidInputError("plan_shell_merges: the object voxels are of a grid of other dimensions");
+  const ObjectVoxels listed = object ? ObjectVoxels() : ObjectVoxels(solid);  // one sweep order for every caller
+  const ObjectVoxels& objects = object ? *object : listed;
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    visit(objects.cells()[i], objects.voxels()[i], objects.surface()[i] != 0);
   const bool bend_rule = o.max_bend_deg < 90.0;
   std::vector<int> root(static_cast<std::size_t>(num_parts));
   std::iota(root.begin(), root.end(), 0);
