@@ -81,6 +81,7 @@ set(SKELFORM_PARTS_SOURCES
   ${SKELFORM_SRC}/parts/plate_waist.cpp
   ${SKELFORM_SRC}/parts/profile_cuts.cpp
   ${SKELFORM_SRC}/parts/shell_merge.cpp
+  ${SKELFORM_SRC}/parts/solid_waist.cpp
   ${SKELFORM_SRC}/parts/pipeline.cpp
   ${SKELFORM_SRC}/parts/shape_frame.cpp)
 set(SKELFORM_THUMBNAIL_SOURCES

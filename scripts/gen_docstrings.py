@@ -38,6 +38,7 @@ OPTION_STRUCTS = [
     ("SurfaceRadiiOptions", "surface_radii_options"),
     ("CutJustificationOptions", "cut_justification_options"),
     ("PlateWaistOptions", "plate_waist_options"),
+    ("SolidWaistOptions", "solid_waist_options"),
     ("DecompositionOptions", "decomposition_options"),
     ("DecomposeOptions", "decompose_options"),
     ("MeasureOptions", "measure_options"),

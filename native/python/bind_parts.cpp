@@ -216,6 +216,8 @@ void bind_parts(py::module_& m) {
                           crease_min_sectors, plate_thickness_ratio, plate_union_thickness, min_cycle_svs)
   SKELFORM_OPTION_SECTION(DecompositionOptions, plate_waist, PlateWaistOptions, plate_waist_options, "plate_waist_",
                           thickness_ratio, ratio, min_side_fraction, min_voxels)
+  SKELFORM_OPTION_SECTION(DecompositionOptions, solid_waist, SolidWaistOptions, solid_waist_options, "solid_waist_",
+                          ratio, min_side_fraction, plate_ratio, min_voxels, body_roundness)
       .finish();
   SKELFORM_BIND_OPTIONS(m, DecomposeOptions, decompose_options, voxelize, thinning, graph, refine, radii,
                         decomposition, scale_thresholds_with_resolution, align_to_shape, frame_votes,

@@ -126,6 +126,23 @@ constexpr const char* kClass =
     "When a plate is cut across a waist (the rule above).";
 }  // namespace plate_waist_options
 
+// SolidWaistOptions (native/include/skelform/parts/solid_waist.h)
+namespace solid_waist_options {
+constexpr const char* ratio =
+    "A waist: its slice area at most this x the smaller of the largest areas on either side (0: no part is cut).";
+constexpr const char* min_side_fraction =
+    "each side holds at least this share of the part's voxels";
+constexpr const char* plate_ratio =
+    "Plates are left to the plate waists (parts/plate_waist.h): smallest spread at most this x the middle one.";
+constexpr const char* min_voxels =
+    "smaller parts are not searched";
+constexpr const char* body_roundness =
+    "The larger side is a round body: its smallest spread at least this x its middle one (a piece of a ring's wall "
+    "or of a shell narrows where it is sliced too; 0: any side).";
+constexpr const char* kClass =
+    "When a part is cut across a waist between two stacked bodies (the rule above).";
+}  // namespace solid_waist_options
+
 // DecompositionOptions (native/include/skelform/parts/decompose.h)
 namespace decomposition_options {
 constexpr const char* radius_jump_ratio =
@@ -191,6 +208,9 @@ constexpr const char* cut_justification =
 constexpr const char* plate_waist =
     "Plates cut in two across a waist after cut justification (plate_waist.ratio = 0: off). Python: its fields as "
     "plate_waist_<field>.";
+constexpr const char* solid_waist =
+    "Parts that are stacks of two bodies cut across the narrowing between them after the plate waists, the cut then "
+    "judged by cut justification (solid_waist.ratio = 0: off). Python: its fields as solid_waist_<field>.";
 constexpr const char* kClass =
     "Stage 6 (part decomposition, §4.4).";
 }  // namespace decomposition_options

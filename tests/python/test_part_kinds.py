@@ -1,6 +1,6 @@
 """Parts on kinds of model whose boundaries run round one skeleton line or that hang on at two
-ends (tests/python/part_kinds.py; docs/algorithms.md "Profile cuts" and "Curved plates"): each
-rule's test and its counter-test with the rule off. Decomposed at resolution 80 with the
+ends (tests/python/part_kinds.py; docs/algorithms.md "Profile cuts", "Curved plates" and
+"Stacked bodies"): each rule's test and its counter-test with the rule off. Decomposed at resolution 80 with the
 default options."""
 
 import re
@@ -56,7 +56,8 @@ def test_a_vase_s_neck_is_cut_from_its_body(labels):
 
 
 def test_without_profile_cuts_the_vase_is_one_part():
-    assert Labels("vase", profile_kink_deg=0.0).num_parts == 1
+    # (the stacked-bodies rule off too: it cuts the foot off on its own)
+    assert Labels("vase", profile_kink_deg=0.0, solid_waist_ratio=0.0).num_parts == 1
 
 
 def test_a_bust_s_head_and_neck_are_cut_from_its_shoulders(labels):
@@ -123,6 +124,8 @@ def test_exact_parts_are_what_the_primitives_say():
     ("shell_thickness_ratio", float("nan"), "shell_thickness_ratio must be in [0, 10]"),
     ("shell_normal_angle_deg", 91.0, "shell_normal_angle_deg must be in [0, 90]"),
     ("shell_bend_deg", -1.0, "shell_bend_deg must be in [0, 90]"),
+    ("solid_waist_ratio", 1.5, "solid_waist_ratio must be in [0, 1]"),
+    ("solid_waist_body_roundness", -0.1, "solid_waist_body_roundness must be in [0, 1]"),
 ])
 def test_bad_options_are_refused_with_their_range(option, value, words):
     with pytest.raises(ValueError, match=re.escape(words)):
@@ -138,4 +141,16 @@ def test_a_shoe_s_sole_and_upper_are_two_parts(labels):
 
 def test_without_the_bend_rule_the_upper_joins_the_sole():
     s = Labels("shoe", shell_bend_deg=90.0)
+    assert s.part_of(0)[0] == s.part_of(1)[0]
+
+
+def test_a_vase_s_foot_is_cut_from_its_body(labels):
+    # Stacked bodies: the foot's disc meets the body's round bottom at a waist.
+    s = labels("vase")
+    (foot, foot_share), (body, body_share) = s.part_of(0), s.part_of(1)
+    assert foot != body and foot_share > 0.9 and body_share > 0.9
+
+
+def test_without_the_stacked_bodies_rule_the_foot_stays_with_the_body():
+    s = Labels("vase", solid_waist_ratio=0.0)
     assert s.part_of(0)[0] == s.part_of(1)[0]

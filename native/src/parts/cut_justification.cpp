@@ -161,6 +161,8 @@ class CutJustifier {
     const int np = in_.num_parts;
     if (np < 2) return {};
     measure();
+    judged_ = in_.judged;
+    if (!judged_.empty()) judged_.resize(std::size_t(np), 0);
     std::vector<PartMerge> merges;
     for (;;) {
       // The most clearly unjustified cut: highest radius ratio, then the lowest pair. Scores are
@@ -168,6 +170,7 @@ class CutJustifier {
       double best_score = -1;
       std::pair<int, int> best{-1, -1};
       for (auto& [key, cut] : cuts_) {
+        if (!judged_.empty() && !judged_[std::size_t(key.first)] && !judged_[std::size_t(key.second)]) continue;
         if (!cut.score) cut.score = unjustified_score(key.first, key.second, cut);
         if (*cut.score > best_score) {
           best_score = *cut.score;
@@ -179,6 +182,7 @@ class CutJustifier {
       int target = a, victim = b;
       if (b == in_.keep_part || (a != in_.keep_part && moments_[b].n > moments_[a].n)) std::swap(target, victim);
       merge(victim, target);
+      if (!judged_.empty()) judged_[std::size_t(target)] = 1;
       merges.push_back({victim, target});
     }
     return merges;
@@ -215,6 +219,7 @@ class CutJustifier {
   std::vector<uint16_t> row_prefix_;  // per padded row (y, z): padded nx + 1 running counts of object voxels
   double crease_threshold_ = 1.0;
   std::vector<int> merged_into_;  // per input part: the part it now belongs to
+  std::vector<char> judged_;      // in_.judged, and the parts merges made since
   bool walk_cut(int a, int b) const;
 };
 

@@ -95,6 +95,11 @@ void check_options(const DecompositionOptions& o) {
   in_range("plate_waist_thickness_ratio", o.plate_waist.thickness_ratio, 0.0, 1.0);
   in_range("plate_waist_min_side_fraction", o.plate_waist.min_side_fraction, 0.0, 0.5);
   in_range("plate_waist_min_voxels", o.plate_waist.min_voxels, 0, 1e9);
+  in_range("solid_waist_ratio", o.solid_waist.ratio, 0.0, 1.0);
+  in_range("solid_waist_min_side_fraction", o.solid_waist.min_side_fraction, 0.0, 0.5);
+  in_range("solid_waist_plate_ratio", o.solid_waist.plate_ratio, 0.0, 1.0);
+  in_range("solid_waist_min_voxels", o.solid_waist.min_voxels, 0, 1e9);
+  in_range("solid_waist_body_roundness", o.solid_waist.body_roundness, 0.0, 1.0);
   in_range("profile_kink_deg", o.profile_kink_deg, 0.0, 180.0);
   in_range("profile_slope_svs", o.profile_slope_svs, 1, 1000);
   in_range("shell_thickness_ratio", o.shell_thickness_ratio, 0.0, 10.0);

@@ -76,6 +76,9 @@ struct CutJustificationInput {
   // instead of every cell of the grid (the same result when part_of_cell is -1 at the
   // background, at the cost of the object).
   const ObjectVoxels* object_voxels = nullptr;
+  // When not empty, per part: only a cut with a judged side may be merged (a second pass over
+  // new cuts leaves the cuts judged before alone). A part merged into another makes it judged.
+  std::vector<char> judged;
 };
 
 // One merge: `victim` joins `target` (both ids of the input; later merges may name a target

@@ -7,6 +7,7 @@
 #include "skelform/core/progress.h"
 #include "skelform/parts/cut_justification.h"
 #include "skelform/parts/plate_waist.h"
+#include "skelform/parts/solid_waist.h"
 #include "skelform/skeleton/skeleton_graph.h"
 #include "skelform/skeleton/surface_radii.h"
 #include "skelform/voxel/voxel_grid.h"
@@ -81,6 +82,10 @@ struct DecompositionOptions {
   // Plates cut in two across a waist after cut justification (plate_waist.ratio = 0: off).
   // Python: its fields as plate_waist_<field>.
   PlateWaistOptions plate_waist;
+  // Parts that are stacks of two bodies cut across the narrowing between them after the plate
+  // waists, the cut then judged by cut justification (solid_waist.ratio = 0: off).
+  // Python: its fields as solid_waist_<field>.
+  SolidWaistOptions solid_waist;
 };
 
 

@@ -99,6 +99,7 @@ class Decomposer {
   // surface_cuts.cpp: cuts the surface proposes (profile cuts), curved plates joined.
   void split_profile_cuts(std::vector<int32_t>& scratch_labels);
   void merge_curved_plates(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
+  std::vector<char> split_solid_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges);
 
   // part_merges.cpp: the merges after the walk.
   std::vector<int64_t> label_voxels_by_owner(std::vector<int32_t>& part_of_cell) const;
@@ -107,7 +108,8 @@ class Decomposer {
   int merge_target(int victim, PartMerges& merges, const std::vector<int64_t>& count) const;
   void merge_tiny_parts(PartMerges& merges, std::vector<int64_t>& count, std::vector<int64_t>& surface_count,
                         int64_t surface_total, int main_base) const;
-  void merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
+  void merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base,
+                              const std::vector<char>* judged = nullptr) const;
   void merge_joint_stubs(PartMerges& merges, std::vector<int64_t>& count, int main_base) const;
   void split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges);
 

@@ -143,7 +143,8 @@ void Decomposer::merge_joint_stubs(PartMerges& merges, std::vector<int64_t>& cou
 // relabelled to their part's current root in place (no grid-sized copy): every later step
 // reads them through merges.find(), which gives a root the same answer as any part merged
 // into it.
-void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const {
+void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base,
+                                        const std::vector<char>* judged) const {
   if (!opt_.merge_unjustified_cuts) return;
   const int np = int(parts_.size());
   std::vector<int> root(np);
@@ -169,6 +170,7 @@ void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, Part
     const int p = merges.find(q), par = merges.find(parts_[q].parent);
     if (par != p) in.part_parent[p] = par;
   }
+  if (judged) in.judged = *judged;
   for (const PartMerge& m : plan_unjustified_cut_merges(in, opt_.cut_justification))
     merges.merge_into(m.victim, m.target);
 }

@@ -115,6 +115,10 @@ void Decomposer::finish(PartDecomposition& out) {
   merge_joint_stubs(merges, count, main_base);
   merge_curved_plates(part_of_cell, merges, main_base);
   split_plate_waists(part_of_cell, merges);
+  // The stacked bodies' cuts are new: cut justification judges them, and them only.
+  const std::vector<char> waist_parts = split_solid_waists(part_of_cell, merges);
+  if (std::find(waist_parts.begin(), waist_parts.end(), 1) != waist_parts.end())
+    merge_unjustified_cuts(part_of_cell, merges, main_base, &waist_parts);
   const std::vector<int> final_id = final_part_ids(merges, main_base, out.num_parts);
 
   out.base_part = main_base >= 0 ? 0 : -1;

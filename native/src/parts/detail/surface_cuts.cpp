@@ -9,6 +9,7 @@
 #include "decomposer.h"
 #include "skelform/parts/profile_cuts.h"
 #include "skelform/parts/shell_merge.h"
+#include "skelform/parts/solid_waist.h"
 #include "voxel_moments.h"
 
 namespace skelform {
@@ -108,6 +109,65 @@ void Decomposer::merge_curved_plates(std::vector<int32_t>& part_of_cell, PartMer
   const int keep = main_base >= 0 ? merges.find(main_base) : -1;
   for (const PartMerge& m : plan_shell_merges(solid_, part_of_cell, int(parts_.size()), keep, so, &object_))
     merges.merge_into(m.victim, m.target);
+}
+
+// Parts that are two bodies stacked along an axis, narrower where they meet (a vase's foot under
+// its body, a bust's plinth under its shoulders: skelform/parts/solid_waist.h), are cut across
+// the waist: its far side (the smaller body) becomes a new part protruding from the rest, its
+// voxels and skeleton SVs moved to it. Returns per part whether a cut was made next to it (both
+// sides flagged; empty when none), for cut justification to judge those cuts.
+std::vector<char> Decomposer::split_solid_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges) {
+  std::vector<char> judged;
+  const SolidWaistOptions& wo = opt_.solid_waist;
+  if (!(wo.ratio > 0)) return judged;
+  const int np = int(parts_.size());
+  std::vector<int> root(np);
+  for (int p = 0; p < np; ++p) root[p] = merges.find(p);
+  std::vector<std::vector<Voxel>> voxels(np);
+  std::vector<std::vector<char>> surface(np);  // per gathered voxel: a surface voxel
+  int64_t surface_total = 0;
+  const std::vector<uint8_t>& is_surface = object_.surface();
+  const std::vector<std::size_t>& cells = object_.cells();
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    surface_total += is_surface[i] ? 1 : 0;
+    const int32_t p = part_of_cell[cells[i]];
+    if (p < 0) continue;
+    voxels[root[p]].push_back(object_.voxels()[i]);
+    surface[root[p]].push_back(is_surface[i]);
+  }
+  // Bases only: a limb's waists lie across its own skeleton, where the profile cuts read them.
+  std::vector<char> base(np, 0);
+  for (int p = 0; p < np; ++p) base[root[p]] |= parts_[p].is_base ? 1 : 0;
+  const GridGeometry& g = solid_.geometry;
+  for (int r = 0; r < np; ++r) {
+    if (root[r] != r || !base[r] || int64_t(voxels[r].size()) < int64_t(wo.min_voxels)) continue;
+    const SolidWaist waist = find_solid_waist(voxels[r], wo);
+    if (!waist.found) continue;
+    const auto far_side = [&waist](double x, double y, double z) {
+      return (x - waist.origin[0]) * waist.normal[0] + (y - waist.origin[1]) * waist.normal[1] +
+                 (z - waist.origin[2]) * waist.normal[2] > 0;
+    };
+    // No new part below the tiny-part rule's share of the surface (merge_tiny_parts).
+    int64_t far_surface = 0;
+    for (std::size_t i = 0; i < voxels[r].size(); ++i)
+      far_surface += surface[r][i] && far_side(voxels[r][i][0], voxels[r][i][1], voxels[r][i][2]) ? 1 : 0;
+    if (double(far_surface) < opt_.min_part_fraction * double(surface_total)) continue;
+    const int q = int(parts_.size());
+    parts_.push_back(Part{});
+    parts_[q].parent = r;
+    merges.add_part();
+    judged.resize(parts_.size(), 0);
+    judged[r] = judged[q] = 1;
+    for (const Voxel& v : voxels[r])
+      if (far_side(v[0], v[1], v[2])) part_of_cell[g.index(v)] = q;
+    for (int s = 0; s < n_; ++s) {
+      if (owner_[s] < 0 || invalid_[s] || merges.find(owner_[s]) != r) continue;
+      const auto& p = sk_.positions[s];
+      if (far_side(p[0], p[1], p[2])) owner_[s] = q;
+    }
+  }
+  if (!judged.empty()) judged.resize(parts_.size(), 0);
+  return judged;
 }
 
 }  // namespace detail
