@@ -95,5 +95,15 @@ TEST(CutJustification, ObjectVoxelsOfAnotherGridAreRefused) {
   EXPECT_THROW(plan_unjustified_cut_merges(rod.input, {}), InvalidInputError);
 }
 
+// A second pass over new cuts only (the stacked bodies' cuts after the plate waists): a cut
+// with neither side judged stays, however unjustified.
+TEST(CutJustification, OnlyCutsWithAJudgedSideMerge) {
+  Rod rod(6.0, 6.0);
+  rod.input.judged = {0, 0};
+  EXPECT_TRUE(plan_unjustified_cut_merges(rod.input, {}).empty());
+  rod.input.judged = {0, 1};
+  EXPECT_EQ(plan_unjustified_cut_merges(rod.input, {}).size(), 1u);
+}
+
 }  // namespace
 }  // namespace skelform
