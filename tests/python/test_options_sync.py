@@ -23,7 +23,8 @@ DOCUMENTED = ["MirrorRequest"]
 # Nested option structs bound flat on their owner: (member, struct, Python prefix of its fields).
 FLAT_SECTIONS = {
     "DecompositionOptions": [("cut_justification", "CutJustificationOptions", ""),
-                             ("plate_waist", "PlateWaistOptions", "plate_waist_")],
+                             ("plate_waist", "PlateWaistOptions", "plate_waist_"),
+                             ("solid_waist", "SolidWaistOptions", "solid_waist_")],
 }
 
 

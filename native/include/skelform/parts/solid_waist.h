@@ -25,7 +25,7 @@ namespace skelform {
 struct SolidWaistOptions {
   // A waist: its slice area at most this x the smaller of the largest areas on either side
   // (0: no part is cut).
-  double ratio = 0.65;
+  double ratio = 0.7;
   double min_side_fraction = 0.08;  // each side holds at least this share of the part's voxels
   // Plates are left to the plate waists (parts/plate_waist.h): smallest spread at most this x the
   // middle one.

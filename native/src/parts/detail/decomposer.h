@@ -112,6 +112,8 @@ class Decomposer {
                               const std::vector<char>* judged = nullptr) const;
   void merge_joint_stubs(PartMerges& merges, std::vector<int64_t>& count, int main_base) const;
   void split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges);
+  int split_by_plane(int r, const std::vector<Voxel>& voxels, const std::array<double, 3>& origin,
+                     const std::array<double, 3>& normal, std::vector<int32_t>& part_of_cell, PartMerges& merges);
 
   // part_result.cpp: from the walk's parts to the result.
   void finish(PartDecomposition& out);

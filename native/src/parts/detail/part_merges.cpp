@@ -210,25 +210,32 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
     if (voxels[r].empty()) continue;
     const PlateWaist waist = find_plate_waist(voxels[r], opt_.plate_waist);
     if (!waist.found) continue;
-    const auto far_side = [&waist](double x, double y, double z) {
-      return (x - waist.origin[0]) * waist.normal[0] + (y - waist.origin[1]) * waist.normal[1] +
-                 (z - waist.origin[2]) * waist.normal[2] > 0;
-    };
-    const int q = int(parts_.size());
-    parts_.push_back(Part{});
-    parts_[q].parent = r;
-    merges.add_part();
     // voxels[r] are the cells whose root is r: the merges have not changed since they were
     // gathered, and the new parts of earlier waists took cells of their own lobe only.
-    const GridGeometry& g = solid_.geometry;
-    for (const Voxel& v : voxels[r])
-      if (far_side(v[0], v[1], v[2])) part_of_cell[g.index(v)] = q;
-    for (int s = 0; s < n_; ++s) {
-      if (owner_[s] < 0 || invalid_[s] || merges.find(owner_[s]) != r) continue;
-      const auto& p = sk_.positions[s];
-      if (far_side(p[0], p[1], p[2])) owner_[s] = q;
-    }
+    split_by_plane(r, voxels[r], waist.origin, waist.normal, part_of_cell, merges);
   }
+}
+
+// The voxels of part r (its root) on the far side of the plane (dot(v - origin, normal) > 0)
+// and its skeleton SVs there become a new part protruding from r; returns its id.
+int Decomposer::split_by_plane(int r, const std::vector<Voxel>& voxels, const std::array<double, 3>& origin,
+                               const std::array<double, 3>& normal, std::vector<int32_t>& part_of_cell,
+                               PartMerges& merges) {
+  const auto far_side = [&](const Voxel& v) {
+    return (v[0] - origin[0]) * normal[0] + (v[1] - origin[1]) * normal[1] + (v[2] - origin[2]) * normal[2] > 0;
+  };
+  const int q = int(parts_.size());
+  parts_.push_back(Part{});
+  parts_[q].parent = r;
+  merges.add_part();
+  const GridGeometry& g = solid_.geometry;
+  for (const Voxel& v : voxels)
+    if (far_side(v)) part_of_cell[g.index(v)] = q;
+  for (int s = 0; s < n_; ++s) {
+    if (owner_[s] < 0 || invalid_[s] || merges.find(owner_[s]) != r) continue;
+    if (far_side(sk_.positions[s])) owner_[s] = q;
+  }
+  return q;
 }
 
 }  // namespace detail

@@ -138,33 +138,22 @@ std::vector<char> Decomposer::split_solid_waists(std::vector<int32_t>& part_of_c
   // Bases only: a limb's waists lie across its own skeleton, where the profile cuts read them.
   std::vector<char> base(np, 0);
   for (int p = 0; p < np; ++p) base[root[p]] |= parts_[p].is_base ? 1 : 0;
-  const GridGeometry& g = solid_.geometry;
   for (int r = 0; r < np; ++r) {
     if (root[r] != r || !base[r] || int64_t(voxels[r].size()) < int64_t(wo.min_voxels)) continue;
     const SolidWaist waist = find_solid_waist(voxels[r], wo);
     if (!waist.found) continue;
-    const auto far_side = [&waist](double x, double y, double z) {
-      return (x - waist.origin[0]) * waist.normal[0] + (y - waist.origin[1]) * waist.normal[1] +
-                 (z - waist.origin[2]) * waist.normal[2] > 0;
-    };
     // No new part below the tiny-part rule's share of the surface (merge_tiny_parts).
     int64_t far_surface = 0;
-    for (std::size_t i = 0; i < voxels[r].size(); ++i)
-      far_surface += surface[r][i] && far_side(voxels[r][i][0], voxels[r][i][1], voxels[r][i][2]) ? 1 : 0;
+    for (std::size_t i = 0; i < voxels[r].size(); ++i) {
+      const Voxel& v = voxels[r][i];
+      const double d = (v[0] - waist.origin[0]) * waist.normal[0] + (v[1] - waist.origin[1]) * waist.normal[1] +
+                       (v[2] - waist.origin[2]) * waist.normal[2];
+      far_surface += surface[r][i] && d > 0 ? 1 : 0;
+    }
     if (double(far_surface) < opt_.min_part_fraction * double(surface_total)) continue;
-    const int q = int(parts_.size());
-    parts_.push_back(Part{});
-    parts_[q].parent = r;
-    merges.add_part();
+    const int q = split_by_plane(r, voxels[r], waist.origin, waist.normal, part_of_cell, merges);
     judged.resize(parts_.size(), 0);
     judged[r] = judged[q] = 1;
-    for (const Voxel& v : voxels[r])
-      if (far_side(v[0], v[1], v[2])) part_of_cell[g.index(v)] = q;
-    for (int s = 0; s < n_; ++s) {
-      if (owner_[s] < 0 || invalid_[s] || merges.find(owner_[s]) != r) continue;
-      const auto& p = sk_.positions[s];
-      if (far_side(p[0], p[1], p[2])) owner_[s] = q;
-    }
   }
   if (!judged.empty()) judged.resize(parts_.size(), 0);
   return judged;
