@@ -211,3 +211,46 @@ TEST(MeasureParts, PartialRingsAtAnEndContinueTheFullSlice) {
   }
   EXPECT_GE(continued, 4);  // the half-ring slices (about 6) were continued, not measured
 }
+
+TEST(MeasureParts, DetachedClumpOfAPartIsNotMeasured) {
+  // A tube (radius 5, length 40) whose label also covers a small closed piece 15 voxels beyond
+  // its end and 12 to the side (1.8 % of its area): a few faces far from a part that took its
+  // label (docs/thumbnails.md, "Detached clumps"). Measured with it, the part's extent ran out to
+  // the piece and the empty slices between them were interpolated towards it: a spike.
+  auto tube_with = [](P3 a, P3 b, double r) {
+    TestMesh m;
+    add_frustum(m, {0, 0, 0}, {0, 0, 40}, 5, 5, 0);
+    add_frustum(m, a, b, r, r, 0, 16, 4);
+    return m;
+  };
+  {
+    const TestMesh m = tube_with({0, 12, 54}, {0, 12, 57}, 1.0);
+    const ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+    ASSERT_EQ(s.parts.size(), 1u);
+    const PartShape& p = s.parts[0];
+    EXPECT_NEAR(p.x_max - p.x_min, 40.0, 0.5);
+    EXPECT_GT(std::abs(axis_of(p.frame)[2]), 0.9999);
+    for (const BodySlice& sl : p.slices) {
+      const auto r = ellipse_radii_from_measurements(sl.rw, sl.rh);
+      EXPECT_NEAR(r[0], 5.0, 0.3) << "slice x=" << sl.x;
+      EXPECT_NEAR(r[1], 5.0, 0.3) << "slice x=" << sl.x;
+      EXPECT_LT(std::hypot(sl.cy, sl.cz), 0.3) << "slice x=" << sl.x;
+    }
+  }
+  {  // Near the part (2 voxels beyond its end, under max(3 voxels, 2 radii)): measured.
+    const TestMesh m = tube_with({0, 0, 42}, {0, 0, 45}, 1.0);
+    const PartShape p = measure_parts(m.view(), m.labels, 1.0).parts.at(0);
+    EXPECT_GT(p.x_max - p.x_min, 44.5);
+  }
+  {  // Far, but a fifth of the part (a part in two pieces): measured.
+    const TestMesh m = tube_with({0, 40, 0}, {0, 40, 15}, 5.0);
+    const PartShape p = measure_parts(m.view(), m.labels, 1.0).parts.at(0);
+    double y_min = 1e9, y_max = -1e9;
+    for (const BodySlice& sl : p.slices) {
+      const auto w = p.frame.to_world(sl.x, sl.cy, sl.cz);
+      y_min = std::min(y_min, w[1]);
+      y_max = std::max(y_max, w[1]);
+    }
+    EXPECT_GT(y_max - y_min, 30.0);
+  }
+}

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <numeric>
+#include <unordered_map>
 #include <utility>
 
 #include "ellipse_box.h"
@@ -568,8 +571,178 @@ static bool is_shell_round_third_axis(const std::vector<Vec3>& local, const std:
   return split >= 3 && double(split) >= kShellSplitSlices * double(counted);
 }
 
-void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
+// Detached clumps (docs/thumbnails.md, "Detached clumps"): a few faces far from a part can
+// carry its label (the classic cow's head part held four small patches on its legs and rump,
+// 2.7 % of its area, 25-36 voxels from the head). Their samples tilt the part's PCA axis, stretch its
+// extent to them, and the slices between the part and a clump are empty, so their
+// interpolated ellipses lead out to it: a spike. The samples are grouped by 26-connected
+// cells about two sample spacings wide (a voxel at least, so one surface stays one group);
+// the group with the most samples is the part. A group with less than kClumpShare of the
+// samples whose nearest cell is farther than max(kClumpGapVoxels voxels, kClumpGapRadii of the
+// part's radius) from every group of kClumpShare or more is a detached clump, and its samples
+// are not measured. The part's radius: the median distance of its own group's samples from
+// that group's principal axis (a tube's radius, a plate's half-width).
+constexpr double kClumpShare = 0.1;
+constexpr double kClumpGapRadii = 2.0;
+constexpr double kClumpGapVoxels = 3.0;
+
+namespace {
+
+// Cells as one 64-bit key: 21 bits per axis, each index offset by one so that a neighbour's
+// key is the key plus the packed offset (no borrow between the fields).
+constexpr int kCellBits = 21;
+constexpr int64_t kCellSpan = (int64_t(1) << kCellBits) - 2;  // indices 0 .. kCellSpan - 1
+
+uint64_t pack_cell(int64_t x, int64_t y, int64_t z) {
+  return (uint64_t(x + 1) << (2 * kCellBits)) | (uint64_t(y + 1) << kCellBits) | uint64_t(z + 1);
+}
+
+std::array<int64_t, 3> unpack_cell(uint64_t key) {
+  const uint64_t mask = (uint64_t(1) << kCellBits) - 1;
+  return {int64_t(key >> (2 * kCellBits)) - 1, int64_t((key >> kCellBits) & mask) - 1, int64_t(key & mask) - 1};
+}
+
+int64_t neighbour_offset(int dx, int dy, int dz) {
+  return dx * (int64_t(1) << (2 * kCellBits)) + dy * (int64_t(1) << kCellBits) + dz;
+}
+
+// Union-find over cell indices (path halving; the smaller index is the root, so the result
+// does not depend on the order of the unions).
+int find_root(std::vector<int>& up, int a) {
+  while (up[std::size_t(a)] != a) {
+    up[std::size_t(a)] = up[std::size_t(up[std::size_t(a)])];
+    a = up[std::size_t(a)];
+  }
+  return a;
+}
+
+// The median distance of the points from their principal axis (through their mean).
+double radius_about_axis(const std::vector<Vec3>& pts) {
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : pts) mean += p;
+  mean /= double(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Vec3& p : pts) cov += (p - mean) * (p - mean).transpose();
+  const Vec3 axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+  std::vector<double> d(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const Vec3 v = pts[k] - mean;
+    d[k] = (v - v.dot(axis) * axis).norm();
+  }
+  std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+}  // namespace
+
+std::vector<bool> attached_samples(const std::vector<Vec3>& points, double cell_size, double voxel_size) {
+  const std::size_t n = points.size();
+  std::vector<bool> keep(n, true);
+  if (n < 2 || !(cell_size > 0.0)) return keep;
+  Vec3 lo = points.front(), hi = points.front();
+  for (const Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (!((hi - lo).maxCoeff() / cell_size < double(kCellSpan))) return keep;  // not finite, or too fine a grid
+  auto index = [&](const Vec3& p, double size, int c) { return int64_t(std::floor((p[c] - lo[c]) / size)); };
+  // The occupied cells in the order the points first reach them (deterministic), and each
+  // point's cell.
+  std::unordered_map<uint64_t, int> cell_index;
+  cell_index.reserve(n / 4 + 16);
+  std::vector<uint64_t> cells;
+  std::vector<int> point_cell(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint64_t key = pack_cell(index(points[k], cell_size, 0), index(points[k], cell_size, 1),
+                                   index(points[k], cell_size, 2));
+    const auto [it, added] = cell_index.emplace(key, int(cells.size()));
+    if (added) cells.push_back(key);
+    point_cell[k] = it->second;
+  }
+  const int nc = int(cells.size());
+  std::vector<int> up(static_cast<std::size_t>(nc));
+  std::iota(up.begin(), up.end(), 0);
+  for (int i = 0; i < nc; ++i)
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int64_t off = neighbour_offset(dx, dy, dz);
+          if (off <= 0) continue;  // each pair of neighbours once
+          const auto it = cell_index.find(cells[std::size_t(i)] + uint64_t(off));
+          if (it == cell_index.end()) continue;
+          const int a = find_root(up, i), b = find_root(up, it->second);
+          if (a != b) up[std::size_t(std::max(a, b))] = std::min(a, b);
+        }
+  std::vector<int> group_of_cell(static_cast<std::size_t>(nc));
+  std::vector<std::size_t> count(std::size_t(nc), 0);
+  for (int i = 0; i < nc; ++i) group_of_cell[std::size_t(i)] = find_root(up, i);
+  for (std::size_t k = 0; k < n; ++k) ++count[std::size_t(group_of_cell[std::size_t(point_cell[k])])];
+  int main_group = 0;
+  for (int g = 0; g < nc; ++g)
+    if (count[std::size_t(g)] > count[std::size_t(main_group)]) main_group = g;
+  if (count[std::size_t(main_group)] == n) return keep;  // one group: nothing detached
+  std::vector<Vec3> main_points;
+  for (std::size_t k = 0; k < n; ++k)
+    if (group_of_cell[std::size_t(point_cell[k])] == main_group) main_points.push_back(points[k]);
+  const double gap =
+      std::max({kClumpGapVoxels * voxel_size, cell_size, kClumpGapRadii * radius_about_axis(main_points)});
+  // The cells of the large groups, binned into coarse cells of the gap's size: a small group is
+  // near when a cell of it lies within `gap` (centre to centre) of a large group's cell.
+  auto large = [&](int g) { return double(count[std::size_t(g)]) >= kClumpShare * double(n); };
+  auto centre_of = [&](int i) {
+    const auto c = unpack_cell(cells[std::size_t(i)]);
+    return Vec3(lo.x() + (double(c[0]) + 0.5) * cell_size, lo.y() + (double(c[1]) + 0.5) * cell_size,
+                lo.z() + (double(c[2]) + 0.5) * cell_size);
+  };
+  auto coarse_of = [&](const Vec3& p) { return pack_cell(index(p, gap, 0), index(p, gap, 1), index(p, gap, 2)); };
+  std::vector<std::pair<uint64_t, int>> coarse;  // (coarse cell, fine cell index) of large groups' cells
+  for (int i = 0; i < nc; ++i)
+    if (large(group_of_cell[std::size_t(i)])) coarse.push_back({coarse_of(centre_of(i)), i});
+  std::sort(coarse.begin(), coarse.end());
+  auto near_large = [&](int i) {
+    const Vec3 p = centre_of(i);
+    const uint64_t c = coarse_of(p);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const uint64_t q = c + uint64_t(neighbour_offset(dx, dy, dz));
+          for (auto it = std::lower_bound(coarse.begin(), coarse.end(), std::make_pair(q, -1));
+               it != coarse.end() && it->first == q; ++it)
+            if ((centre_of(it->second) - p).norm() <= gap) return true;
+        }
+    return false;
+  };
+  std::vector<char> kept(std::size_t(nc), 0);  // per group
+  for (int i = 0; i < nc; ++i) {  // a small group is kept as soon as one of its cells is near
+    const int g = group_of_cell[std::size_t(i)];
+    if (!kept[std::size_t(g)] && (large(g) || near_large(i))) kept[std::size_t(g)] = 1;
+  }
+  for (std::size_t k = 0; k < n; ++k) keep[k] = kept[std::size_t(group_of_cell[std::size_t(point_cell[k])])] != 0;
+  return keep;
+}
+
+void measure_frame_and_slices(PartShape& part, const std::vector<Vec3>& all_points, const std::vector<Vec3>* all_normals,
                               double quantum, double voxel_size, const MeasureOptions& options) {
+  // Mesh samples only (with normals): a merge's points come from slices and are whole.
+  std::vector<Vec3> kept_points, kept_normals;
+  const std::vector<Vec3>* pts = &all_points;
+  const std::vector<Vec3>* normals = all_normals;
+  if (all_normals && all_points.size() > 1) {
+    // Cells about two sample spacings wide (samples are area-proportional), at least a voxel.
+    const double spacing = part.area > 0.0 ? std::sqrt(part.area / double(all_points.size())) : 0.0;
+    const std::vector<bool> keep = attached_samples(all_points, std::max(voxel_size, 2.0 * spacing), voxel_size);
+    if (std::find(keep.begin(), keep.end(), false) != keep.end()) {
+      for (std::size_t k = 0; k < all_points.size(); ++k)
+        if (keep[k]) {
+          kept_points.push_back(all_points[k]);
+          kept_normals.push_back((*all_normals)[k]);
+        }
+      pts = &kept_points;
+      normals = &kept_normals;
+      part.samples = int(kept_points.size());
+    }
+  }
+  const std::vector<Vec3>& points = *pts;
   Vec3 axis = fit_principal_frame(points, quantum, part.frame);
   std::vector<Vec3> local = to_local(part.frame, points);
   if (normals && is_shell_round_third_axis(local, std::vector<double>(points.size(), 1.0),
