@@ -191,7 +191,8 @@ void bind_thumbnail(py::module_& m) {
   SKELFORM_BIND_OPTIONS(m, MeasureOptions, measure_options, slice_spacing, sample_density, min_samples_per_part,
                         max_samples, profile_sectors, seed);
   SKELFORM_BIND_OPTIONS(m, ThumbnailFitOptions, thumbnail_fit_options, budget, weights, tolerance, ring_radii,
-                        merge_into_parents, pull_flat_ends, continue_joint_ends, close_joint_gaps);
+                        merge_into_parents, pull_flat_ends, continue_joint_ends, close_joint_gaps,
+                        join_touching_parts);
 
   py::class_<ShapeDescriptor> shape_class(m, "ShapeDescriptor", doc::thumbnail::kShapeDescriptor);
   shape_class.def_readonly("voxel_size", &ShapeDescriptor::voxel_size)
@@ -294,7 +295,7 @@ void bind_thumbnail(py::module_& m) {
       "fit_thumbnail",
       [](const ShapeDescriptor& shape, int budget, std::array<double, 3> weights, double tolerance,
          const std::string& ring_radii, bool merge_into_parents, bool pull_flat_ends,
-         bool continue_joint_ends, bool close_joint_gaps) {
+         bool continue_joint_ends, bool close_joint_gaps, bool join_touching_parts) {
         ThumbnailFitOptions o;
         o.budget = budget;
         o.weights = weights;
@@ -303,6 +304,7 @@ void bind_thumbnail(py::module_& m) {
         o.pull_flat_ends = pull_flat_ends;
         o.continue_joint_ends = continue_joint_ends;
         o.close_joint_gaps = close_joint_gaps;
+        o.join_touching_parts = join_touching_parts;
         if (ring_radii == "least_squares") {
           o.ring_radii = RingRadii::LeastSquares;
         } else if (ring_radii == "measured") {
@@ -318,7 +320,7 @@ void bind_thumbnail(py::module_& m) {
       py::arg("ring_radii") = std::string("least_squares"), py::kw_only(),
       py::arg("merge_into_parents") = fd.merge_into_parents, py::arg("pull_flat_ends") = fd.pull_flat_ends,
       py::arg("continue_joint_ends") = fd.continue_joint_ends, py::arg("close_joint_gaps") = fd.close_joint_gaps,
-      doc::thumbnail::kFitThumbnail);
+      py::arg("join_touching_parts") = fd.join_touching_parts, doc::thumbnail::kFitThumbnail);
 
   m.def(
       "thumbnail_mesh",

@@ -279,6 +279,11 @@ constexpr const char* close_joint_gaps =
     "d-cylinders, a gap of at most its own radius away, is moved onto the parent (docs/thumbnails.md, \"Proxies "
     "inside their source\"). On by default: a limb floating beside its parent looks broken, and closing it cost "
     "under 0.001 mean IoU on 28 evaluation models.";
+constexpr const char* join_touching_parts =
+    "Least-squares rings only: with close_joint_gaps, an end ring at the joint with its parent whose end touches the "
+    "parent in the source (its end slice's centre within the parent's measured slices) is moved onto the parent's "
+    "d-cylinders across a wider gap, up to a fifth of its end d-cylinder's length (a chair's leg at the seat's "
+    "corner, which the seat's ellipse does not reach; docs/thumbnails.md, \"Proxies inside their source\").";
 constexpr const char* kClass =
     "Stage 8 (the d-cylinder fit under a budget, §3.2.3, §3.3).";
 }  // namespace thumbnail_fit_options

@@ -699,3 +699,49 @@ TEST(FitThumbnail, SmallJointGapClosed) {
   EXPECT_LE(on_gap, body_r + 0.5) << "the ear's joint ring touches the body";
   EXPECT_NEAR(on_far, off_far, 1e-9) << "only the joint ring moves";
 }
+
+// A leg whose top touches its parent in the source, where the parent's one d-cylinder does not
+// reach: a spindle-shaped body (radius 6 at its ends, 12 at its middle) fitted with one frustum
+// of about its mean radius, the leg at its middle. The gap (about 3) is wider than the leg's
+// radius (1.5), so only the rule for parts that touch moves the leg's joint ring onto the body
+// (docs/thumbnails.md, "Proxies inside their source"); a leg that stands 6 off the source body
+// does not touch it and stays where it is.
+TEST(FitThumbnail, TouchingPartJoinedAcrossAWiderGap) {
+  auto gap_of = [](const ThumbnailPart& leg, const ThumbnailPart& body) {
+    // Least distance from the leg's ring nearer the body to the body's fitted surface (the
+    // body's rings are circles about the z axis, linear between them).
+    const Ring& a = leg.rings.front();
+    const Ring& b = leg.rings.back();
+    const Ring& near = ring_world(leg, a)[0] < ring_world(leg, b)[0] ? a : b;
+    double closest = 1e300;
+    for (int k = 0; k < 32; ++k) {
+      const double t = 2.0 * M_PI * k / 32;
+      const auto w = leg.frame.to_world(near.x, near.cy + near.ry * std::cos(t), near.cz + near.rz * std::sin(t));
+      const Ring& r0 = body.rings.front();
+      const Ring& r1 = body.rings.back();
+      const double z0 = ring_world(body, r0)[2], z1 = ring_world(body, r1)[2];
+      const double u = std::clamp((w[2] - z0) / (z1 - z0), 0.0, 1.0);
+      const double radius = r0.ry + u * (r1.ry - r0.ry);
+      closest = std::min(closest, std::hypot(w[0], w[1]) - radius);
+    }
+    return closest;
+  };
+  for (const double start : {12.5, 18.0}) {
+    TestMesh m;
+    std::vector<std::array<double, 2>> spindle;
+    for (int k = 0; k <= 24; ++k) spindle.push_back({-12.0 + k, 12.0 - 0.5 * std::abs(-12.0 + k)});
+    add_lathe(m, spindle, 0);
+    add_frustum(m, {start, 0, 0}, {start + 20, 0, 0}, 1.5, 1.5, 1);
+    ShapeDescriptor s = measure(m);
+    ASSERT_EQ(s.parts.size(), 2u);
+    s.parts[1].parent = 0;
+    const auto [off, on] = fit_rule_off_on(s, 2, &ThumbnailFitOptions::join_touching_parts, 2);
+    const double off_gap = gap_of(off.thumbnail.parts[1], off.thumbnail.parts[0]);
+    const double on_gap = gap_of(on.thumbnail.parts[1], on.thumbnail.parts[0]);
+    EXPECT_GT(off_gap, 1.5 + 0.5) << "leg at " << start << ": without the rule a gap wider than its radius";
+    if (start < 13.0)
+      EXPECT_LE(on_gap, 0.3) << "the leg touching the body in the source is joined to it";
+    else
+      EXPECT_NEAR(on_gap, off_gap, 1e-9) << "a leg off the source body is not moved";
+  }
+}

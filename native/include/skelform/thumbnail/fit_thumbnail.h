@@ -49,6 +49,12 @@ struct ThumbnailFitOptions {
   // (docs/thumbnails.md, "Proxies inside their source"). On by default: a limb floating beside
   // its parent looks broken, and closing it cost under 0.001 mean IoU on 28 evaluation models.
   bool close_joint_gaps = true;
+  // Least-squares rings only: with close_joint_gaps, an end ring at the joint with its parent
+  // whose end touches the parent in the source (its end slice's centre within the parent's
+  // measured slices) is moved onto the parent's d-cylinders across a wider gap, up to a fifth
+  // of its end d-cylinder's length (a chair's leg at the seat's corner, which the seat's
+  // ellipse does not reach; docs/thumbnails.md, "Proxies inside their source").
+  bool join_touching_parts = true;
 };
 
 // The distortion terms of one slice against the d-cylinder that covers it (Eq. 3.1-3.5).

@@ -181,6 +181,19 @@ bool is_plate(const PartState& st) {
   return flatness[flatness.size() / 2] < kPlateFlatness;
 }
 
+// World point p in plate `par`'s box in its own frame (every slice's cy +- a, cz +- b, its
+// extent along X), widened by margin.
+bool in_plate_box(const std::array<double, 3>& p, const PartState& par, double margin) {
+  std::array<double, 4> box{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const SliceGeom& g : par.slices)
+    box = {std::min(box[0], g.cy - g.a), std::max(box[1], g.cy + g.a), std::min(box[2], g.cz - g.b),
+           std::max(box[3], g.cz + g.b)};
+  const std::array<double, 3> q = to_part_frame(p, par.shape->frame);
+  return !par.slices.empty() && q[0] >= par.ring_x.front() - margin && q[0] <= par.ring_x.back() + margin &&
+         q[1] >= box[0] - margin && q[1] <= box[1] + margin && q[2] >= box[2] - margin && q[2] <= box[3] + margin;
+}
+
 void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, double voxel_size) {
   const double margin = std::max(voxel_size, 0.0);
   for (PartState* st : parts) {
@@ -193,16 +206,8 @@ void continue_joint_ends_into_parents(const std::vector<PartState*>& parts, doub
     // A plate's (a table top's) slice ellipses do not reach its corners, where such legs join:
     // there the plate's box in its own frame (every slice's cy +- a, cz +- b) is its body.
     if (!is_plate(*par)) continue;
-    std::array<double, 4> box{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-    for (const SliceGeom& g : par->slices)
-      box = {std::min(box[0], g.cy - g.a), std::max(box[1], g.cy + g.a), std::min(box[2], g.cz - g.b),
-             std::max(box[3], g.cz + g.b)};
     auto in_parent = [&](const std::array<double, 3>& w) {
-      if (end_point_joined(w, *par, margin)) return true;
-      const std::array<double, 3> q = to_part_frame(w, par->shape->frame);
-      return q[0] >= par->ring_x.front() - margin && q[0] <= par->ring_x.back() + margin && q[1] >= box[0] - margin &&
-             q[1] <= box[1] + margin && q[2] >= box[2] - margin && q[2] <= box[3] + margin;
+      return end_point_joined(w, *par, margin) || in_plate_box(w, *par, margin);
     };
     std::size_t inside = 0;  // slices from the joint end whose centre is in the parent
     for (; inside < n / 2; ++inside) {
@@ -281,7 +286,7 @@ constexpr double kJointThinShare = 0.25;
 constexpr double kJointGapMax = 1.0;
 constexpr int kGapSurfaceSteps = 8;  // interpolated rings per parent d-cylinder
 
-bool close_joint_gap(PartState& st, std::size_t k, std::size_t nb, const PartState& par) {
+bool close_joint_gap(PartState& st, std::size_t k, std::size_t nb, const PartState& par, double max_gap) {
   const std::size_t PR = par.ring_pos.size();
   if (PR < 2 || par.ring_shapes.size() != PR) return false;
   const PartFrame& f = st.shape->frame;
@@ -313,7 +318,7 @@ bool close_joint_gap(PartState& st, std::size_t k, std::size_t nb, const PartSta
         }
       }
     }
-  if (!(best <= kJointGapMax * 0.5 * (r.alpha + r.beta))) return false;
+  if (!(best <= std::max(kJointGapMax * 0.5 * (r.alpha + r.beta), max_gap))) return false;
   // The move in the part's frame: along its axis and in the ring's plane.
   std::array<double, 3> v{};
   for (std::size_t c = 0; c < 3; ++c)
@@ -324,6 +329,26 @@ bool close_joint_gap(PartState& st, std::size_t k, std::size_t nb, const PartSta
   r.cy += v[1];
   r.cz += v[2];
   return true;
+}
+
+// Parts that touch (docs/thumbnails.md, "Proxies inside their source"): the gap above can be
+// wider than the ring's radius where the parent's fitted d-cylinders do not reach the part's
+// end although the source does — the seat of PSB Chair 105 at 7 d-cylinders is one elliptic
+// slab and its front leg stood 0.068 of the diagonal beside the slab's rim, under the seat's
+// corner. When the part's end touches the parent in the source (the end's point, its end
+// slice's centre at its extent, within the parent's measured slices widened by max(2 voxels,
+// half the end slice's radius), or in a plate's box: its ellipses do not reach its corners),
+// the ring moves onto the parent across a gap of up to kJoinLean of its end d-cylinder's
+// length, so the d-cylinder leans by at most atan(kJoinLean) = 11 degrees. A part whose parent
+// in the descriptor is not what it stands against (an arm hanging from the hips' part) does not
+// touch it there, and keeps its place.
+constexpr double kJoinLean = 0.2;
+
+bool end_touches_parent(const PartState& st, int end, const PartState& par, double voxel_size) {
+  const SliceGeom& e = st.slices[end == 0 ? 0 : st.slices.size() - 1];
+  const double margin = std::max(2.0 * voxel_size, 0.5 * std::sqrt(e.a * e.b));
+  const auto p = st.shape->frame.to_world(end == 0 ? st.ring_x.front() : st.ring_x.back(), e.cy, e.cz);
+  return end_point_joined(p, par, margin) || (is_plate(par) && in_plate_box(p, par, margin));
 }
 
 void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double voxel_size,
@@ -387,7 +412,11 @@ void keep_joint_ends_inside_parents(const std::vector<PartState*>& parts, double
     // Only a ring whose centre gets into the parent is tucked in. An end beside it with no
     // point in it is a gap, closed when it is small; other ends beside it are left.
     if (!inside_fitted_part(f.to_world(x, r.cy, r.cz), *par, margin)) {
-      if (out0 == kJointSamples && options.close_joint_gaps) close_joint_gap(*st, k, nb, *par);
+      if (out0 == kJointSamples && options.close_joint_gaps)
+        close_joint_gap(*st, k, nb, *par,
+                        options.join_touching_parts && end_touches_parent(*st, end, *par, voxel_size)
+                            ? kJoinLean * std::abs(st->ring_pos[nb] - x0)
+                            : 0.0);
       continue;
     }
     double s = 1.0;
