@@ -15,7 +15,6 @@ end, the mean over models of their worst end, and how many ends stand out by mor
 pull_flat_ends=0) to measure a rule's effect. docs/thumbnails.md, "Proxies inside their source".
 """
 import argparse
-import json
 import os
 import sys
 
