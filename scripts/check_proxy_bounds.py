@@ -11,31 +11,16 @@ source", says why the diagonal and not the per-axis extent). Prints one line per
 exits 1 when any excess is above --tolerance (default 0.05). No Blender needed.
 """
 import argparse
-import glob
-import json
 import os
 import sys
 import time
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from eval_models import REPO as ROOT, default_models, write_figures  # noqa: E402
+
 sys.path.insert(0, os.path.join(ROOT, "addon"))
-SHARED = os.environ.get("SKELFORM_SHARED_DATA") or os.path.join(ROOT, "..", "shared", "data")
-
-
-def default_models():
-    paths = sorted(glob.glob(os.path.join(ROOT, "samples", "*.obj")))
-    paths += sorted(glob.glob(os.path.join(SHARED, "psb", "*", "*.off")))
-    paths += sorted(glob.glob(os.path.join(SHARED, "classic", "*.obj")))
-    return paths
-
-
-def write_figures(path, figures):
-    """--json: the figures as indented JSON, the folder made if missing (the eval scripts share it)."""
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w") as f:
-        json.dump(figures, f, indent=1)
 
 
 def bbox_excess(source_vertices, proxy_vertices):

@@ -19,7 +19,9 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from eval_rotation import DEFAULT_DATA, REPO, default_models, load_api, model_name, parse_option  # noqa: E402
+from eval_models import REPO, default_models, model_name, write_figures  # noqa: E402
+from eval_models import SHARED_DATA as DEFAULT_DATA  # noqa: E402
+from eval_segmentation import load_api, parse_option  # noqa: E402
 
 
 def budget_figures(api, thumb, path, budget, resolution, options):
@@ -102,11 +104,8 @@ def main(argv=None):
           "left out; %d dropping a part over twice the area of a kept thumbnail part (a limb fitted whole "
           "counted with all its pieces)" % (args.budget, n_drop, len(rows), n_left, n_unit))
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        with open(args.json, "w") as f:
-            json.dump({"budget": args.budget, "violations_dropped": n_drop, "violations_left_out": n_left,
-                       "violations_units": n_unit,
-                       "models": rows}, f, indent=1)
+        write_figures(args.json, {"budget": args.budget, "violations_dropped": n_drop, "violations_left_out": n_left,
+                                  "violations_units": n_unit, "models": rows})
     return 0
 
 

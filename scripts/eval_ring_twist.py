@@ -23,8 +23,10 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-# The same models, root and add-on path as the bounds check.
-from check_proxy_bounds import ROOT, default_models, write_figures  # noqa: E402
+# The same models as the bounds check (eval_models).
+from eval_models import REPO as ROOT, default_models, write_figures  # noqa: E402
+
+sys.path.insert(0, os.path.join(ROOT, "addon"))
 
 
 def ring_stats(radii, flat, round_):

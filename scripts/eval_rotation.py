@@ -14,8 +14,6 @@ classic models (classic/*.obj) of ../shared/data next to the repository, and sam
 """
 
 import argparse
-import glob
-import json
 import os
 import sys
 import time
@@ -26,20 +24,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # One definition of the score, the option syntax and the module loading: the segmentation evaluation's.
 from eval_segmentation import load_api, parse_option, rand_index_error  # noqa: E402,F401
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_DATA = os.path.join(os.path.dirname(REPO), "shared", "data")
-
-
-def default_models(data):
-    models = sorted(glob.glob(os.path.join(data, "psb", "*", "*.off")))
-    models += sorted(glob.glob(os.path.join(data, "classic", "*.obj")))
-    models += sorted(glob.glob(os.path.join(REPO, "samples", "*.obj")))
-    return models
-
-
-def model_name(path):
-    parent = os.path.basename(os.path.dirname(path))
-    return "%s/%s" % (parent, os.path.splitext(os.path.basename(path))[0])
+from eval_models import REPO, default_models, model_name, write_figures  # noqa: E402
+from eval_models import SHARED_DATA as DEFAULT_DATA  # noqa: E402
 
 
 def rotation_matrix(axis, angle_deg):
@@ -103,10 +89,8 @@ def main(argv=None):
     print("mean Rand-index error (model vs turned by %g deg): %.4f; part count changed: %d of %d"
           % (args.angle, mean, changed, len(rows)))
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        with open(args.json, "w") as f:
-            json.dump({"angle": args.angle, "axis": list(args.axis), "mean_rand_index_error": mean,
-                       "changed_part_counts": changed, "models": rows}, f, indent=1)
+        write_figures(args.json, {"angle": args.angle, "axis": list(args.axis), "mean_rand_index_error": mean,
+                                  "changed_part_counts": changed, "models": rows})
     return 0
 
 

@@ -1,0 +1,34 @@
+"""What the proxy and decomposition evaluations share: the default model set and the --json output.
+
+The model set: the Princeton benchmark meshes (psb/*/*.off) and the classic models (classic/*.obj)
+of the shared data folder (SKELFORM_SHARED_DATA, else ../shared/data beside the repository), then
+the repository's own samples/*.obj. Used by eval_rotation.py, eval_budget.py,
+check_proxy_bounds.py and eval_ring_twist.py, so their figures are over the same models.
+"""
+import glob
+import json
+import os
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SHARED_DATA = os.environ.get("SKELFORM_SHARED_DATA") or os.path.join(os.path.dirname(REPO), "shared", "data")
+
+
+def default_models(data=SHARED_DATA):
+    """The shared benchmark and classic meshes under `data`, then the samples (sorted, so runs compare)."""
+    models = sorted(glob.glob(os.path.join(data, "psb", "*", "*.off")))
+    models += sorted(glob.glob(os.path.join(data, "classic", "*.obj")))
+    models += sorted(glob.glob(os.path.join(REPO, "samples", "*.obj")))
+    return models
+
+
+def model_name(path):
+    """Category/name of a model (its folder and file stem), as the tables print it."""
+    parent = os.path.basename(os.path.dirname(path))
+    return "%s/%s" % (parent, os.path.splitext(os.path.basename(path))[0])
+
+
+def write_figures(path, figures):
+    """--json: the figures as indented JSON, the folder made if missing."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(figures, f, indent=1)
