@@ -3,7 +3,7 @@
     /usr/bin/python3 scripts/eval_end_excess.py [--models PATH...] [--budgets 7,20,50]
         [--resolution 80] [--grid 160] [--fit KEY=VALUE ...] [--json out/eval/end_excess.json]
 
-For every model (default: those of check_proxy_bounds.py) the mesh is decomposed at --resolution,
+For every model (default: eval_models.default_models, as check_proxy_bounds.py) the mesh is decomposed at --resolution,
 measured once and fitted at every budget. Every end of every thumbnail part (its first and last
 ring) is sampled: a flat end on its disc (the rim at 32 points and a circle at half the radii), a
 capped end on its dome (4 latitudes x 32 points and the apex). A point's excess is its distance
@@ -25,25 +25,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from check_proxy_bounds import default_models, write_figures  # noqa: E402
+from eval_models import (  # noqa: E402
+    default_models, fit_with_options, model_name, parse_fit_options, write_figures)
 
 AROUND = 32
 PAD = 8  # voxels of outside kept round the grid, so points near the source get exact distances
-
-
-def parse_fit_options(items):
-    out = {}
-    for item in items or []:
-        key, _, value = item.partition("=")
-        out[key] = bool(int(value)) if value in ("0", "1") else float(value)
-    return out
-
-
-def fit(shape, budget, options):
-    from skelform import native, thumbnail
-    if not options:
-        return thumbnail.fit(shape, budget)
-    return native.get().fit_thumbnail(shape, int(budget), thumbnail.parse_weights(None), **options).thumbnail
 
 
 def outside_distance_field(vertices, triangles, grid):
@@ -101,7 +87,7 @@ def model_ends(path, budgets, resolution, grid, options):
     out = {}
     for b in budgets:
         ends = []
-        for part in fit(shape, b, options).parts:
+        for part in fit_with_options(shape, b, options).parts:
             for end in (0, 1):
                 e = float(point_excess(end_points(part, end), field).max()) / diag
                 ends.append((e, int(part["id"]), end, "dome" if part["caps"][end] > 0 else "flat"))
@@ -123,7 +109,7 @@ def main(argv=None):
     figures = {}
     for path in args.models or default_models():
         ends = model_ends(path, budgets, args.resolution, args.grid, options)
-        name = os.path.relpath(path, ROOT)
+        name = model_name(path)
         figures[name] = {str(b): ends[b] for b in budgets}
         cells = ["B%d %.3f (part %d %s %s)" % ((b,) + tuple(ends[b][0])) for b in budgets]
         print("%-55s %s" % (name, "  ".join(cells)), flush=True)

@@ -32,3 +32,20 @@ def write_figures(path, figures):
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     with open(path, "w") as f:
         json.dump(figures, f, indent=1)
+
+
+def parse_fit_options(items):
+    """--fit KEY=VALUE ...: keyword options of the native fit_thumbnail (0 / 1 are booleans)."""
+    out = {}
+    for item in items or []:
+        key, _, value = item.partition("=")
+        out[key] = bool(int(value)) if value in ("0", "1") else float(value)
+    return out
+
+
+def fit_with_options(shape, budget, options):
+    """thumbnail.fit at `budget`, or the native fit_thumbnail with `options` (parse_fit_options)."""
+    from skelform import native, thumbnail
+    if not options:
+        return thumbnail.fit(shape, budget)
+    return native.get().fit_thumbnail(shape, int(budget), thumbnail.parse_weights(None), **options).thumbnail

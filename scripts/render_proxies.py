@@ -21,21 +21,9 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-
-def parse_fit_options(items):
-    out = {}
-    for item in items or []:
-        key, _, value = item.partition("=")
-        out[key] = bool(int(value)) if value in ("0", "1") else float(value)
-    return out
-
-
-def fit(shape, budget, options):
-    from skelform import native, thumbnail
-    if not options:
-        return thumbnail.fit(shape, budget)
-    return native.get().fit_thumbnail(shape, int(budget), thumbnail.parse_weights(None), **options).thumbnail
+from eval_models import fit_with_options, parse_fit_options  # noqa: E402
 
 
 def main(argv):
@@ -85,7 +73,7 @@ def main(argv):
         for az, el in views:
             cells = []
             for b in budgets:
-                m = thumbnail.thumbnail_mesh(fit(shape, b, options))
+                m = thumbnail.thumbnail_mesh(fit_with_options(shape, b, options))
                 toff = np.arange(0, 3 * len(m["triangles"]) + 1, 3, dtype=np.int32)
                 me = mesh_io.new_mesh(f"thumb{b}", m["vertices"], toff, m["triangles"].reshape(-1).astype(np.int32))
                 pc = m["part_colors"]
