@@ -5,7 +5,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <deque>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,52 +29,96 @@ std::array<double, 3> tangent_at(const std::vector<Voxel>& pl, int i) {
   return t;
 }
 
+// The columns (du, dv) a slice may reach: |du|, |dv| <= cap and du^2 + dv^2 <= cap^2; and
+// per column what the current slice found there (reused between slices).
+class SliceDisc {
+ public:
+  explicit SliceDisc(int cap)
+      : cap_(cap), side_(2 * cap + 1), half_(std::size_t(side_)), stamp_(std::size_t(side_) * side_, 0) {
+    for (int du = -cap, m = cap; du <= cap; ++du) {
+      while (m > 0 && du * du + m * m > cap * cap) --m;
+      while (m < cap && du * du + (m + 1) * (m + 1) <= cap * cap) ++m;
+      half_[std::size_t(du + cap)] = m;
+    }
+  }
+  int cap() const { return cap_; }
+  int half(int du) const { return half_[std::size_t(du + cap_)]; }  // the row's extent: |dv| <= half(du)
+  // A column's state in the current slice: not yet tested, tested and outside the section,
+  // inside but not yet filled, filled.
+  enum State : uint32_t { Untested, Outside, Inside, Filled };
+  void next_slice() { base_ += 4; }
+  State state(int du, int dv) const {
+    const uint32_t s = stamp_[index(du, dv)];
+    return s > base_ ? State(s - base_) : Untested;
+  }
+  void set(int du, int dv, State st) { stamp_[index(du, dv)] = base_ + st; }
+
+ private:
+  std::size_t index(int du, int dv) const { return std::size_t(du + cap_) * side_ + std::size_t(dv + cap_); }
+  int cap_, side_;
+  std::vector<int> half_;
+  std::vector<uint32_t> stamp_;
+  uint32_t base_ = 0;  // a stamp above it was written in the current slice
+};
+
 // Area (in voxel faces) of the part's cross-section through voxel p normal to t: the naive
-// digital plane of t (one voxel per column along t's dominant axis) flood-filled over 8-connected
-// columns from p, through cells of the part within `cap` voxels of p. `stamp`/`tick` mark the
-// columns visited ((2 cap + 1)^2 entries, reused between calls).
+// digital plane of t (one voxel per column along t's dominant axis), the 8-connected columns of
+// the disc reachable from p through cells of the part, counted. A scanline fill (spans along
+// dv, rows along du): each column is tested once and filled once, where a flood one column at
+// a time looked at every column's 8 neighbours.
 double slice_area(const VoxelGrid& solid, const std::vector<int32_t>& label, int part, const Voxel& p,
-                  const std::array<double, 3>& t, int cap, std::vector<uint32_t>& stamp, uint32_t tick) {
+                  const std::array<double, 3>& t, SliceDisc& disc) {
   const GridGeometry& g = solid.geometry;
   int d = 0;
   for (int k = 1; k < 3; ++k)
     if (std::fabs(t[k]) > std::fabs(t[d])) d = k;
   const int u = (d + 1) % 3, v = (d + 2) % 3;
   if (std::fabs(t[d]) < 1e-9) return 0.0;
-  const int side = 2 * cap + 1;
-  auto cell_of = [&](int du, int dv, Voxel& out) {
-    // The voxel of column (du, dv) on the plane through p: its d coordinate rounded.
+  disc.next_slice();
+  // Whether column (du, dv) holds a cell of the part on the plane through p (its d coordinate
+  // rounded), tested once per slice.
+  auto in_section = [&](int du, int dv) {
+    const SliceDisc::State st = disc.state(du, dv);
+    if (st != SliceDisc::Untested) return st != SliceDisc::Outside;
     const double off = -(t[u] * du + t[v] * dv) / t[d];
     Voxel q = p;
     q[u] += du;
     q[v] += dv;
     q[d] += int(std::lround(off));
-    out = q;
-    for (int k = 0; k < 3; ++k)
-      if (q[k] < 0 || q[k] >= g.dims[k]) return false;
-    const std::size_t c = g.index(q);
-    return solid.cells[c] != 0 && label[c] == part;
+    bool in = true;
+    for (int k = 0; k < 3; ++k) in = in && q[k] >= 0 && q[k] < g.dims[k];
+    if (in) {
+      const std::size_t c = g.index(q);
+      in = solid.cells[c] != 0 && label[c] == part;
+    }
+    disc.set(du, dv, in ? SliceDisc::Inside : SliceDisc::Outside);
+    return in;
   };
-  std::deque<std::pair<int, int>> queue;
-  Voxel q;
-  if (!cell_of(0, 0, q)) return 0.0;
-  stamp[std::size_t(cap) * side + cap] = tick;
-  queue.push_back({0, 0});
+  if (!in_section(0, 0)) return 0.0;
+  const int cap = disc.cap();
+  std::vector<std::pair<int, int>> seeds{{0, 0}};  // columns of the section next to a filled span
   int64_t count = 0;
-  while (!queue.empty()) {
-    const auto [du, dv] = queue.front();
-    queue.pop_front();
-    ++count;
-    for (int a = -1; a <= 1; ++a)
-      for (int b = -1; b <= 1; ++b) {
-        if (!a && !b) continue;
-        const int nu = du + a, nv = dv + b;
-        if (nu < -cap || nu > cap || nv < -cap || nv > cap || nu * nu + nv * nv > cap * cap) continue;
-        uint32_t& s = stamp[std::size_t(nu + cap) * side + std::size_t(nv + cap)];
-        if (s == tick) continue;
-        s = tick;
-        if (cell_of(nu, nv, q)) queue.push_back({nu, nv});
+  while (!seeds.empty()) {
+    const auto [du, dv] = seeds.back();
+    seeds.pop_back();
+    if (disc.state(du, dv) == SliceDisc::Filled) continue;
+    const int m = disc.half(du);
+    int l = dv, r = dv;
+    while (l > -m && in_section(du, l - 1) && disc.state(du, l - 1) != SliceDisc::Filled) --l;
+    while (r < m && in_section(du, r + 1) && disc.state(du, r + 1) != SliceDisc::Filled) ++r;
+    for (int x = l; x <= r; ++x) disc.set(du, x, SliceDisc::Filled);
+    count += r - l + 1;
+    // The rows either side: a seed per run of unfilled section columns 8-adjacent to the span.
+    for (int nu : {du - 1, du + 1}) {
+      if (nu < -cap || nu > cap) continue;
+      const int mn = disc.half(nu);
+      bool run = false;
+      for (int nv = std::max(l - 1, -mn); nv <= std::min(r + 1, mn); ++nv) {
+        const bool open = in_section(nu, nv) && disc.state(nu, nv) != SliceDisc::Filled;
+        if (open && !run) seeds.push_back({nu, nv});
+        run = open;
       }
+    }
   }
   return double(count) / std::fabs(t[d]);
 }
@@ -150,7 +193,7 @@ ProfileCuts find_profile_cuts(const VoxelGrid& solid, const std::vector<int32_t>
   const double largest = double(std::max({dims[0], dims[1], dims[2]}));
   const int cap =
       std::max(1, int(std::ceil(o.max_slice_radius > 0 ? std::min(o.max_slice_radius, largest) : largest / 2)));
-  std::vector<uint32_t> stamp(std::size_t(2 * cap + 1) * std::size_t(2 * cap + 1), 0);
+  SliceDisc disc(cap);
   std::vector<double> arc(n, 0.0);
   for (int i = 0; i < n; ++i) {
     if (i > 0) {
@@ -159,7 +202,7 @@ ProfileCuts find_profile_cuts(const VoxelGrid& solid, const std::vector<int32_t>
       arc[i] = arc[i - 1] + std::sqrt(dx * dx + dy * dy + dz * dz);
     }
     const auto t = tangent_at(polyline, i);
-    const double area = slice_area(solid, part_of_cell, part, polyline[i], t, cap, stamp, uint32_t(i + 1));
+    const double area = slice_area(solid, part_of_cell, part, polyline[i], t, disc);
     out.radius[i] = std::sqrt(area / kPi);
   }
   // Straight enough to cut: the chords over slope_svs + 2 SVs before and after i (fewer at the

@@ -1,12 +1,16 @@
 // Profile cuts (skelform/parts/profile_cuts.h): a solid of revolution is cut where its radius
 // profile turns concave (a neck on a body, a waist); a smooth or tapering one, and a bent
-// skeleton, are not.
+// skeleton, are not. A slice's area is the 8-connected flood of its digital plane, however
+// ragged the section.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "skelform/core/errors.h"
@@ -36,6 +40,77 @@ Revolution revolution(const std::function<double(int)>& radius) {
         }
   for (int x = 6; x < 58; ++x) r.axis.push_back({x, 20, 20});
   return r;
+}
+
+// The radius of the slice through polyline[i]: the definition (header) by a flood one column
+// at a time, the reference the scanline fill must match.
+double flooded_radius(const VoxelGrid& solid, const std::vector<int32_t>& label, int part,
+                      const std::vector<Voxel>& pl, int i, int cap) {
+  const int n = int(pl.size());
+  const int a = std::max(0, i - 2), b = std::min(n - 1, i + 2);
+  std::array<double, 3> t{double(pl[b][0] - pl[a][0]), double(pl[b][1] - pl[a][1]), double(pl[b][2] - pl[a][2])};
+  const double len = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+  for (double& x : t) x /= len;
+  int d = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::fabs(t[k]) > std::fabs(t[d])) d = k;
+  const int u = (d + 1) % 3, v = (d + 2) % 3;
+  auto in = [&](int du, int dv) {
+    Voxel q = pl[i];
+    q[u] += du;
+    q[v] += dv;
+    q[d] += int(std::lround(-(t[u] * du + t[v] * dv) / t[d]));
+    return solid.geometry.contains(q[0], q[1], q[2]) && solid.at(q) && label[solid.geometry.index(q)] == part;
+  };
+  if (!in(0, 0)) return 0.0;
+  std::vector<char> seen(std::size_t(2 * cap + 1) * (2 * cap + 1), 0);
+  std::deque<std::pair<int, int>> queue{{0, 0}};
+  seen[std::size_t(cap) * (2 * cap + 1) + cap] = 1;
+  int64_t count = 0;
+  while (!queue.empty()) {
+    const auto [du, dv] = queue.front();
+    queue.pop_front();
+    ++count;
+    for (int da = -1; da <= 1; ++da)
+      for (int db = -1; db <= 1; ++db) {
+        const int nu = du + da, nv = dv + db;
+        if (nu * nu + nv * nv > cap * cap) continue;
+        char& s = seen[std::size_t(nu + cap) * (2 * cap + 1) + std::size_t(nv + cap)];
+        if (s) continue;
+        s = 1;
+        if (in(nu, nv)) queue.push_back({nu, nv});
+      }
+  }
+  return std::sqrt(double(count) / std::fabs(t[d]) / 3.14159265358979323846);
+}
+
+TEST(ProfileCuts, ASliceIsTheFloodOfItsDigitalPlaneOnARaggedSection) {
+  // A random solid (half its cells; two parts) sliced along an oblique, wandering polyline:
+  // sections with holes, bays and pieces joined at corners only.
+  GridGeometry g;
+  g.dims = {40, 36, 32};
+  VoxelGrid solid(g);
+  std::vector<int32_t> label(g.size(), -1);
+  uint32_t state = 12345u;
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    state = state * 1664525u + 1013904223u;
+    if ((state >> 8) % 100 < 55) {
+      solid.cells[c] = 1;
+      label[c] = (state >> 20) % 7 == 0 ? 1 : 0;
+    }
+  }
+  std::vector<Voxel> pl;
+  for (int i = 0; i < 24; ++i) pl.push_back({6 + i, 8 + i / 2 + (i % 3), 10 + (i * 2) / 3});
+  ProfileCutOptions o;
+  o.max_slice_radius = 9;
+  const ProfileCuts pc = find_profile_cuts(solid, label, 0, pl, o);
+  ASSERT_EQ(pc.radius.size(), pl.size());
+  int nonzero = 0;
+  for (int i = 0; i < int(pl.size()); ++i) {
+    EXPECT_DOUBLE_EQ(pc.radius[i], flooded_radius(solid, label, 0, pl, i, 9)) << i;
+    nonzero += pc.radius[i] > 0;
+  }
+  EXPECT_GT(nonzero, 8);
 }
 
 TEST(ProfileCuts, ABodyWithANeckIsCutWhereTheNeckLeaves) {
