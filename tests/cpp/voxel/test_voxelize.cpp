@@ -462,4 +462,37 @@ TEST(VoxelGridSweep, ObjectCellsInLinearOrderWithTheirVoxels) {
   EXPECT_EQ(all, g.count());
 }
 
+TEST(VoxelGridSweep, ObjectRowsWithTheirFirstAndLastObjectCells) {
+  // for_each_object_row skips background from both ends of a row eight cells at a time: rows
+  // of 5, 8, 19 and 33 cells, with object cells at either end, in one cell only or nowhere.
+  for (int nx : {5, 8, 19, 33}) {
+    GridGeometry geo;
+    geo.dims = {nx, 6, 3};
+    VoxelGrid g(geo);
+    for (std::size_t c = 0; c < g.cells.size(); ++c) g.cells[c] = (c * 5 + c / 7) % 13 == 0 || c % std::size_t(nx) == 0;
+    for (int x = 0; x < nx; ++x) g.cells[geo.index(x, 2, 1)] = 0;  // an empty row
+    g.cells[geo.index(nx - 1, 3, 1)] = 1;
+    struct Row {
+      std::size_t row;
+      int y, z, x0, x1;
+      bool operator==(const Row& o) const { return row == o.row && y == o.y && z == o.z && x0 == o.x0 && x1 == o.x1; }
+    };
+    std::vector<Row> expected, visited;
+    for (int z = 0; z < 3; ++z)
+      for (int y = 0; y < 6; ++y) {
+        int x0 = -1, x1 = -1;
+        for (int x = 0; x < nx; ++x)
+          if (g.cells[geo.index(x, y, z)]) {
+            if (x0 < 0) x0 = x;
+            x1 = x;
+          }
+        if (x0 >= 0) expected.push_back({geo.index(0, y, z), y, z, x0, x1});
+      }
+    for_each_object_row(g, 0, 3, [&](std::size_t row, int y, int z, int x0, int x1) {
+      visited.push_back({row, y, z, x0, x1});
+    });
+    EXPECT_TRUE(visited == expected) << nx;
+  }
+}
+
 }  // namespace

@@ -78,29 +78,45 @@ void for_each_cell(const GridGeometry& g, F&& f) {
       for (int x = 0; x < g.dims[0]; ++x, ++c) f(c, Voxel{x, y, z});
 }
 
-// f(c, v) for every object cell of `grid` whose z lies in [z_begin, z_end), in linear order.
-// Runs of eight background cells are skipped by one 8-byte load, so a sweep costs about the
-// object's cells plus an eighth of the grid, not a test per cell.
+// f(row, y, z, x0, x1) for every row (y, z) of `grid` with z in [z_begin, z_end) that holds an
+// object cell, in linear order: the linear index of its cell (0, y, z) and the x of its first
+// and last object cells. Rows are mostly background: both ends are skipped eight cells at a
+// time (one 8-byte load), so a sweep costs an eighth of the grid plus the object's rows. The
+// sweeps that skip the background (for_each_object_cell, ObjectVoxels) all go through it.
 template <typename F>
-void for_each_object_cell(const VoxelGrid& grid, int z_begin, int z_end, F&& f) {
+void for_each_object_row(const VoxelGrid& grid, int z_begin, int z_end, F&& f) {
   const GridGeometry& g = grid.geometry;
   const int nx = g.dims[0];
-  const uint8_t* cells = grid.cells.data();
   for (int z = z_begin; z < z_end; ++z)
     for (int y = 0; y < g.dims[1]; ++y) {
       const std::size_t row = g.index(0, y, z);
-      const uint8_t* p = cells + row;
-      int x = 0;
-      for (; x + 8 <= nx; x += 8) {
-        uint64_t w;
-        std::memcpy(&w, p + x, 8);
-        if (!w) continue;
-        for (int i = x; i < x + 8; ++i)
-          if (p[i]) f(row + i, Voxel{i, y, z});
+      const uint8_t* p = grid.cells.data() + row;
+      uint64_t w;
+      int x0 = 0;
+      for (; x0 + 8 <= nx; x0 += 8) {
+        std::memcpy(&w, p + x0, 8);
+        if (w) break;
       }
-      for (; x < nx; ++x)
-        if (p[x]) f(row + x, Voxel{x, y, z});
+      while (x0 < nx && !p[x0]) ++x0;
+      if (x0 == nx) continue;
+      int end = nx;  // one past the last object cell; p[x0] is one, so the search stops there
+      for (; end - 8 > x0; end -= 8) {
+        std::memcpy(&w, p + end - 8, 8);
+        if (w) break;
+      }
+      while (!p[end - 1]) --end;
+      f(row, y, z, x0, end - 1);
     }
+}
+
+// f(c, v) for every object cell of `grid` whose z lies in [z_begin, z_end), in linear order.
+template <typename F>
+void for_each_object_cell(const VoxelGrid& grid, int z_begin, int z_end, F&& f) {
+  for_each_object_row(grid, z_begin, z_end, [&](std::size_t row, int y, int z, int x0, int x1) {
+    const uint8_t* p = grid.cells.data() + row;
+    for (int x = x0; x <= x1; ++x)
+      if (p[x]) f(row + x, Voxel{x, y, z});
+  });
 }
 
 template <typename F>
