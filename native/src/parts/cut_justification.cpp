@@ -22,6 +22,10 @@ namespace skelform {
 
 namespace {
 
+// Ball centres counted together: this many consecutive voxels of a row, whose row counts are
+// as many consecutive prefix entries (one SSE2 subtraction of 16-bit lanes).
+constexpr int kBallLanes = 8;
+
 // Angular sectors around a cut for the crease's extent (8: 45 degrees each, several rim voxels
 // per sector on a limb of radius 3 voxels).
 constexpr int kCutSectors = 8;
@@ -186,7 +190,10 @@ class CutJustifier {
 
  private:
   void measure();
-  double concavity_at(const Voxel& v) const;
+  // The integral-volume fraction at each of `centres` (fastest in linear order).
+  std::vector<double> concavities(const std::vector<Voxel>& centres) const;
+  template <typename Count>
+  std::array<int, kBallLanes> ball_counts(const uint16_t* centre) const;
   double radius_near(int part, const Cut& cut) const;
   bool is_plate(const std::array<double, 3>& sd) const { return detail::is_plate(sd, opt_.plate_thickness_ratio); }
   // < 0 when the cut between a and b is justified, else how clearly it is not (higher first).
@@ -201,14 +208,19 @@ class CutJustifier {
   std::vector<std::vector<int>> svs_;
   std::vector<int> cycle_of_part_;
   std::map<std::pair<int, int>, Cut> cuts_;
-  // The crease ball as rows along x: (dy, dz, half-width); concavity_at counts each row's
-  // object voxels from per-row prefix counts (row_prefix_) instead of voxel by voxel.
-  // The prefix counts are of the grid padded by the ball's reach on every side (background), so
-  // that every ball lies inside: no clipping.
-  struct BallRow {
-    std::ptrdiff_t lo, hi;  // the prefix counts before and at the row's end, from the centre's
+  // The crease ball as rows along x: ball_counts counts each row's object voxels from per-row
+  // prefix counts (row_prefix_) instead of voxel by voxel, two reads per row. The prefix counts
+  // are of the grid padded by the ball's reach on every side (background), so that every ball
+  // lies inside: no clipping.
+  // The rows grouped by their length w: per row, the offset `lo` from the centre's prefix
+  // entry of the count before the row's start; the row holds centre[lo + w] - centre[lo] object
+  // voxels. One offset serves both reads of a row (ball_counts' inner loop, the bulk of the cut
+  // justification's cost at 256^3).
+  struct BallRows {
+    std::ptrdiff_t length = 0;
+    std::vector<std::ptrdiff_t> lo;
   };
-  std::vector<BallRow> ball_rows_;
+  std::vector<BallRows> ball_rows_;
   int ball_reach_ = 0;  // the largest |dx|, |dy| or |dz| of the ball: the padding
   std::size_t ball_size_ = 0;
   std::array<std::size_t, 3> padded_{0, 0, 0};  // the padded grid's dims
@@ -218,15 +230,55 @@ class CutJustifier {
   bool walk_cut(int a, int b) const;
 };
 
-double CutJustifier::concavity_at(const Voxel& v) const {
-  // The same count as testing every voxel of the ball (out-of-grid voxels are background).
+// The ball counts of the kBallLanes centres from `centre` (a prefix entry) along x. Count is
+// uint16_t when the ball holds fewer than 2^16 voxels (no sum overflows; eight lanes are one
+// SSE2 register), else uint32_t.
+template <typename Count>
+std::array<int, kBallLanes> CutJustifier::ball_counts(const uint16_t* centre) const {
+  std::array<Count, kBallLanes> n{};
+  for (const BallRows& rows : ball_rows_) {
+    const uint16_t* at_end = centre + rows.length;
+#pragma GCC unroll 4
+    for (const std::ptrdiff_t lo : rows.lo)
+      for (int j = 0; j < kBallLanes; ++j) n[j] = Count(n[j] + Count(at_end[lo + j] - centre[lo + j]));
+  }
+  std::array<int, kBallLanes> out{};
+  for (int j = 0; j < kBallLanes; ++j) out[j] = int(n[j]);
+  return out;
+}
+
+std::vector<double> CutJustifier::concavities(const std::vector<Voxel>& centres) const {
+  // The same counts as testing every voxel of the ball (out-of-grid voxels are background),
+  // for blocks of centres: a centre and the ones after it in its row fewer than kBallLanes
+  // voxels on (the sampled surface voxels come in linear order, one to three a block).
+  std::vector<std::size_t> first;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const Voxel& v = centres[i];
+    if (!first.empty()) {
+      const Voxel& s = centres[first.back()];
+      if (v[1] == s[1] && v[2] == s[2] && v[0] >= s[0] && v[0] - s[0] < kBallLanes) continue;
+    }
+    first.push_back(i);
+  }
+  first.push_back(centres.size());
+  std::vector<double> out(centres.size());
   const std::size_t e = std::size_t(ball_reach_);
-  const uint16_t* centre = row_prefix_.data() +
-                           (std::size_t(v[1]) + e + padded_[1] * (std::size_t(v[2]) + e)) * (padded_[0] + 1) +
-                           std::size_t(v[0]) + e;
-  int inside = 0;
-  for (const BallRow& r : ball_rows_) inside += int(centre[r.hi]) - int(centre[r.lo]);
-  return double(inside) / double(ball_size_);
+  const bool narrow = ball_size_ < 65536;
+  // Independent and written by index: in parallel, the same numbers as one by one.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, first.size() - 1, 64),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t b = r.begin(); b != r.end(); ++b) {
+                        const Voxel& s = centres[first[b]];
+                        const uint16_t* centre =
+                            row_prefix_.data() +
+                            (std::size_t(s[1]) + e + padded_[1] * (std::size_t(s[2]) + e)) * (padded_[0] + 1) +
+                            std::size_t(s[0]) + e;
+                        const auto n = narrow ? ball_counts<uint16_t>(centre) : ball_counts<uint32_t>(centre);
+                        for (std::size_t i = first[b]; i < first[b + 1]; ++i)
+                          out[i] = double(n[std::size_t(centres[i][0] - s[0])]) / double(ball_size_);
+                      }
+                    });
+  return out;
 }
 
 void CutJustifier::measure() {
@@ -259,20 +311,29 @@ void CutJustifier::measure() {
   const std::ptrdiff_t row_stride = std::ptrdiff_t(padded_[0] + 1);
   for (const auto& [dy, dz, half] : rows_of_ball) {
     const std::ptrdiff_t row = (std::ptrdiff_t(dy) + std::ptrdiff_t(padded_[1]) * dz) * row_stride;
-    ball_rows_.push_back({row - half, row + half + 1});
+    const std::ptrdiff_t length = 2 * half + 1;
+    auto rows = std::find_if(ball_rows_.begin(), ball_rows_.end(), [&](const BallRows& b) { return b.length == length; });
+    if (rows == ball_rows_.end()) rows = ball_rows_.insert(ball_rows_.end(), BallRows{length, {}});
+    rows->lo.push_back(row - half);
   }
-  row_prefix_.assign(padded_[1] * padded_[2] * (padded_[0] + 1), 0);
+  // kBallLanes - 1 more at the end: the lanes of a block past the grid's last x read there
+  // (and are not used).
+  row_prefix_.assign(padded_[1] * padded_[2] * (padded_[0] + 1) + kBallLanes - 1, 0);
   // Padded row (y + e, z + e): e zeros, then the grid row's running counts, then its total.
-  auto prefix_row = [&](int y, int z) {
+  // Rows without an object voxel count 0 throughout, and a row's counts are 0 before its first
+  // object voxel (x0) and its total after its last (x1): only [x0, x1] is summed.
+  auto prefix_row = [&](int y, int z, int x0, int x1) {
     uint16_t* p = row_prefix_.data() + (std::size_t(y) + e + padded_[1] * (std::size_t(z) + e)) * (padded_[0] + 1) + e;
     const uint8_t* cell = solid.cells.data() + g.index(0, y, z);
-    for (int x = 0; x < nx; ++x) p[x + 1] = uint16_t(p[x] + (cell[x] ? 1 : 0));
-    std::fill(p + nx + 1, p + nx + 1 + e, p[nx]);
+    for (int x = x0; x <= x1; ++x) p[x + 1] = uint16_t(p[x] + (cell[x] ? 1 : 0));
+    std::fill(p + x1 + 2, p + nx + 1 + e, p[x1 + 1]);
   };
-  {  // rows without an object voxel count 0 throughout
-    int last_y = -1, last_z = -1;
-    for (const Voxel& v : objects_->voxels())
-      if (v[1] != last_y || v[2] != last_z) prefix_row(last_y = v[1], last_z = v[2]);
+  {
+    const std::vector<Voxel>& vox = objects_->voxels();
+    for (std::size_t i = 0, j; i < vox.size(); i = j) {  // [i, j): one row's object voxels
+      for (j = i + 1; j < vox.size() && vox[j][1] == vox[i][1] && vox[j][2] == vox[i][2];) ++j;
+      prefix_row(vox[i][1], vox[i][2], vox[i][0], vox[j - 1][0]);
+    }
   }
   // One sweep: every part's moments, the surface voxels (the median below samples them) and
   // the voxels next to another part (the cuts), in linear order.
@@ -324,23 +385,22 @@ void CutJustifier::measure() {
   // The integral-volume fraction of a flat surface depends on the digitisation (the ball's
   // radius, where voxel centres sit): it is taken as the median over the model's surface
   // voxels (most of a surface is locally flat), sampled to at most 20000 voxels, and a crease
-  // is crease_concavity above it. The ball counts, the bulk of this measurement, are
-  // independent and written by index: in parallel, the same numbers as one by one.
+  // is crease_concavity above it.
   {
     const std::size_t stride = std::max<std::size_t>(1, surface.size() / 20000);
-    std::vector<double> fractions((surface.size() + stride - 1) / stride);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, fractions.size(), 256),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t i = r.begin(); i != r.end(); ++i)
-                          fractions[i] = concavity_at(surface[i * stride]);
-                      });
-    crease_threshold_ = detail::median_of(fractions) + opt_.crease_concavity;
+    std::vector<Voxel> sampled;
+    for (std::size_t i = 0; i < surface.size(); i += stride) sampled.push_back(surface[i]);
+    crease_threshold_ = detail::median_of(concavities(sampled)) + opt_.crease_concavity;
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, contacts.size(), 256),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i)
-                        if (contacts[i].rim) contacts[i].concavity = concavity_at(contacts[i].v);
-                    });
+  {
+    std::vector<Voxel> rim;
+    for (const Contact& k : contacts)
+      if (k.rim) rim.push_back(k.v);
+    const std::vector<double> at_rim = concavities(rim);
+    std::size_t i = 0;
+    for (Contact& k : contacts)
+      if (k.rim) k.concavity = at_rim[i++];
+  }
   merged_into_.resize(np);
   for (int p = 0; p < np; ++p) merged_into_[p] = p;
   for (const Contact& k : contacts)
