@@ -44,8 +44,9 @@ SolidWaist find_solid_waist(const std::vector<Voxel>& voxels, const SolidWaistOp
   if (!(o.ratio >= 0 && o.ratio <= 1) || !(o.min_side_fraction >= 0 && o.min_side_fraction <= 0.5) ||
       !(o.plate_ratio >= 0 && o.plate_ratio <= 1) || !(o.body_roundness >= 0 && o.body_roundness <= 1) ||
       o.min_voxels < 0)
-    throw InvalidInputError("find_solid_waist: ratio, plate_ratio and body_roundness must be in [0, 1], "
-                            "min_side_fraction in [0, 0.5] and min_voxels >= 0");
+    throw InvalidInputError(
+        "find_solid_waist: ratio, plate_ratio and body_roundness must be in [0, 1], "
+        "min_side_fraction in [0, 0.5] and min_voxels >= 0");
   SolidWaist out;
   if (!(o.ratio > 0) || voxels.empty() || int64_t(voxels.size()) < int64_t(o.min_voxels)) return out;
   detail::VoxelMoments m;

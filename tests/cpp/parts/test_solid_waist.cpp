@@ -36,10 +36,10 @@ std::vector<Voxel> ball_on_disc() {
 int far_count(const std::vector<Voxel>& v, const SolidWaist& w) {
   int far = 0;
   for (const Voxel& p : v)
-    far += (p[0] - w.origin[0]) * w.normal[0] + (p[1] - w.origin[1]) * w.normal[1] +
-                   (p[2] - w.origin[2]) * w.normal[2] > 0
-               ? 1
-               : 0;
+    far +=
+        (p[0] - w.origin[0]) * w.normal[0] + (p[1] - w.origin[1]) * w.normal[1] + (p[2] - w.origin[2]) * w.normal[2] > 0
+            ? 1
+            : 0;
   return far;
 }
 
