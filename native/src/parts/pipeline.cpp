@@ -22,6 +22,7 @@
 #include <utility>
 
 #include "skelform/core/errors.h"
+#include "skelform/core/ordered_parallel.h"
 #include "skelform/core/triangle_area.h"
 
 namespace skelform {
@@ -91,14 +92,25 @@ class VoxelLabelLookup {
     // object voxel (a hole): the sweep tests the surface and collects the holes, and the holes'
     // labelled neighbours join afterwards. Cells with no unlabelled neighbour in the list label
     // nothing, so the list may hold more than the frontier.
+    // The sweep runs by z slabs in parallel; a cell is listed as 2c + 1 when a hole, 2c when a
+    // seed, and the slabs' lists are joined in linear order.
+    const GridGeometry& g = solid_.geometry;
+    const std::size_t plane = std::size_t(g.dims[0]) * g.dims[1];
+    const std::vector<std::size_t> found = gather_in_order<std::size_t>(
+        std::size_t(g.dims[2]), 1, [&](std::size_t z0, std::size_t z1, std::vector<std::size_t>& out) {
+          std::size_t c = z0 * plane;
+          for (int z = int(z0); z < int(z1); ++z)
+            for (int y = 0; y < g.dims[1]; ++y)
+              for (int x = 0; x < g.dims[0]; ++x, ++c) {
+                if (field_[c] < 0) {
+                  if (solid_.cells[c]) out.push_back(2 * c + 1);
+                } else if (!solid_.cells[c] || is_surface_cell(solid_, c, Voxel{x, y, z})) {
+                  out.push_back(2 * c);
+                }
+              }
+        });
     std::vector<std::size_t> holes;
-    for_each_cell(solid_.geometry, [&](std::size_t c, const Voxel& v) {
-      if (field_[c] < 0) {
-        if (solid_.cells[c]) holes.push_back(c);
-      } else if (!solid_.cells[c] || is_surface_cell(solid_, c, v)) {
-        seed_.push_back(c);
-      }
-    });
+    for (std::size_t f : found) (f & 1 ? holes : seed_).push_back(f >> 1);
     if (holes.empty()) return;
     std::vector<std::size_t> near_holes;
     for (std::size_t h : holes)
@@ -120,10 +132,14 @@ class VoxelLabelLookup {
   // The label at v, or kGrowFirst when the field must first be grown further (grow()): a
   // read, safe from several threads at once.
   static constexpr int kGrowFirst = -2;
-  int peek(Voxel v) const {
+  int peek(Voxel v) const { return peek_cell(cell_of(v)); }
+  // The cell peek(v) reads: v clamped to the grid.
+  std::size_t cell_of(Voxel v) const {
     const auto& d = solid_.geometry.dims;
     for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
-    const std::size_t c = solid_.geometry.index(v);
+    return solid_.geometry.index(v);
+  }
+  int peek_cell(std::size_t c) const {
     if (field_[c] < 0 && !frontier_empty()) return kGrowFirst;
     return field_[c];
   }
@@ -167,7 +183,9 @@ class VoxelLabelLookup {
   bool frontier_empty() const { return layers_ == 0 ? seed_.empty() : front_ == grown_.size(); }
 
   // Breadth-first growth by `layers` cells (-1: until the grid is full). Each layer is appended
-  // to grown_ and is the next layer's frontier (read by index: grown_ grows meanwhile).
+  // to grown_ and is the next layer's frontier (read by index: grown_ grows meanwhile). Serial:
+  // a parallel layer (claim the neighbours, then label them in frontier order) doubles its work,
+  // and the frame votes, two at once, have no idle core to spend it on.
   void grow_layers(int layers) {
     for (int layer = 0; (layers < 0 || layer < layers) && !frontier_empty(); ++layer, ++layers_) {
       const std::size_t begin = layers_ == 0 ? 0 : front_, end = layers_ == 0 ? seed_.size() : grown_.size();
@@ -257,8 +275,13 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
       const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
       longest = std::max(longest, std::sqrt(dx * dx + dy * dy + dz * dz));
     }
-    const int n = std::max(1, std::min(16, int(std::ceil(2.0 * longest * inv))));
+    constexpr int kMaxSubdivision = 16;
+    const int n = std::max(1, std::min(kMaxSubdivision, int(std::ceil(2.0 * longest * inv))));
     votes.clear();
+    // Neighbouring samples mostly fall in one cell: the last cell's answer and the last vote's
+    // entry are kept, so a repeat costs neither a lookup nor a search (the same votes).
+    std::size_t last_cell = std::size_t(-1), last_vote = 0;
+    int last_label = -1;
     auto sample = [&](double u, double v) {
       const double w = 1.0 - u - v;
       Voxel vox;
@@ -266,14 +289,29 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
         const double p = w * a[k] + u * b[k] + v * c[k];
         vox[k] = int(std::floor((p - g.origin[k]) * inv + 0.5));
       }
-      const int l = lookup.peek(vox);
-      if (l >= 0) add_vote(votes, l, 1.0);
-      return l != VoxelLabelLookup::kGrowFirst;
+      const std::size_t cell = lookup.cell_of(vox);
+      if (cell != last_cell) {
+        last_cell = cell;
+        last_label = lookup.peek_cell(cell);
+        if (last_label >= 0) {  // add_vote, keeping the entry's place
+          for (last_vote = 0; last_vote < votes.size() && votes[last_vote].first != last_label; ++last_vote) {
+          }
+          if (last_vote == votes.size()) votes.push_back({last_label, 0.0});
+        }
+      }
+      if (last_label >= 0) votes[last_vote].second += 1.0;
+      return last_label != VoxelLabelLookup::kGrowFirst;
     };
+    // The sample parameters (i + 1/3) / n and (i + 2/3) / n, once per triangle.
+    std::array<double, kMaxSubdivision> third{}, two_thirds{};
+    for (int i = 0; i < n; ++i) {
+      third[i] = (i + 1.0 / 3.0) / n;
+      two_thirds[i] = (i + 2.0 / 3.0) / n;
+    }
     for (int i = 0; i < n; ++i)
       for (int j = 0; i + j < n; ++j) {
-        if (!sample((i + 1.0 / 3.0) / n, (j + 1.0 / 3.0) / n)) return false;
-        if (i + j <= n - 2 && !sample((i + 2.0 / 3.0) / n, (j + 2.0 / 3.0) / n)) return false;
+        if (!sample(third[i], third[j])) return false;
+        if (i + j <= n - 2 && !sample(two_thirds[i], two_thirds[j])) return false;
       }
     label = majority(votes);
     return true;
@@ -597,6 +635,89 @@ constexpr std::size_t kKeptBytesPerCell = 6;
 // seven saved.
 constexpr std::size_t kKeptBytesLimit = std::size_t(48) << 20;
 
+// The frame vote: its frames, the options its runs use (at min(resolution, vote_resolution)),
+// whether their whole results are kept and how many run at once.
+struct VotePlan {
+  std::vector<ShapeFrame> frames;
+  DecomposeOptions options;
+  bool keep = false;
+  int threads = 1;
+};
+
+// options: as the caller gave them; o: scaled to the final resolution.
+VotePlan plan_votes(const MeshView& mesh, const ShapeFrame& frame, const DecomposeOptions& options,
+                    const DecomposeOptions& o) {
+  VotePlan plan;
+  plan.frames = vote_frames(frame, o.frame_votes);
+  const int vote_resolution = std::min(options.voxelize.resolution, options.vote_resolution);
+  DecomposeOptions vote_options = options;
+  vote_options.voxelize.resolution = vote_resolution;
+  plan.options = scaled_options(vote_options);
+  std::size_t cells = 0;
+  {
+    MeshView local = mesh;
+    const std::vector<double> local_vertices = vertices_in_frame(mesh, plan.frames[0]);
+    local.vertices = local_vertices.data();
+    // Every ordering's box is the same box with its sides permuted: the same number of cells,
+    // so a final run over the limit is refused here, before the votes do any work.
+    refuse_over_memory_limit(local, o);
+    cells = std::max<std::size_t>(1, voxel_grid_geometry(local, plan.options.voxelize).size());
+  }
+  plan.keep = vote_resolution == options.voxelize.resolution &&
+              cells <= kKeptBytesLimit / (kKeptBytesPerCell * plan.frames.size());
+  // Votes running at once each hold a pipeline's grids: no more of them than the memory
+  // limit admits (one always runs; a single vote above the limit is refused by run_in_frame).
+  const std::size_t admitted = o.voxelize.memory_limit_bytes / (cells * kPipelineBytesPerCell);
+  plan.threads = int(std::max<std::size_t>(1, std::min<std::size_t>(std::size_t(o.vote_threads), admitted)));
+  return plan;
+}
+
+std::vector<double> triangle_areas(const MeshView& mesh) {
+  std::vector<double> area(mesh.num_triangles);
+  for (std::size_t t = 0; t < mesh.num_triangles; ++t) area[t] = triangle_area(mesh, t);
+  return area;
+}
+
+// The labelling that agrees best with the others: the least sum of its Rand-index errors
+// against them (ties: the first).
+std::size_t medoid(const std::vector<std::vector<int32_t>>& labels, const std::vector<double>& area) {
+  const std::size_t n = labels.size();
+  std::vector<double> error(n * n, 0.0);  // [k * n + q]: k's labelling against q's
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t q = k + 1; q < n; ++q) {
+      const std::array<double, 2> e = rand_index_errors(labels[k], labels[q], area);
+      error[k * n + q] = e[0];
+      error[q * n + k] = e[1];
+    }
+  std::size_t best = 0;
+  double best_sum = -1.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    double sum = 0.0;
+    for (std::size_t q = 0; q < n; ++q)
+      if (q != k) sum += error[k * n + q];
+    if (best_sum < 0.0 || sum < best_sum - 1e-12) {
+      best_sum = sum;
+      best = k;
+    }
+  }
+  return best;
+}
+
+// The winner ran with exactly the options of the final run: its result is the result. Its
+// stage timings (measured inside "orient") follow validate and orient, and "orient" keeps only
+// what the vote cost beyond them, so the stages stay disjoint and sum to the call's time (a
+// report's per-stage figures add up; the frame is the winner's stages).
+void take_kept_winner(std::unique_ptr<DecomposeResult> winner, DecomposeResult& r) {
+  std::vector<StageTiming> timings = std::move(r.timings);
+  r = std::move(*winner);
+  double winner_ms = 0.0;
+  for (const StageTiming& t : r.timings) winner_ms += t.ms;
+  for (StageTiming& t : timings)
+    if (t.stage == "orient") t.ms = std::max(0.0, t.ms - winner_ms);
+  timings.insert(timings.end(), r.timings.begin(), r.timings.end());
+  r.timings = std::move(timings);
+}
+
 }  // namespace
 
 DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& options, const Progress& progress) {
@@ -634,69 +755,17 @@ DecomposeResult decompose_mesh(const MeshView& mesh, const DecomposeOptions& opt
     // min(resolution, vote_resolution): the choice is still the shape's alone (a turned copy
     // picks the same), for a fraction of the cost; how much of the segmentation gain carries
     // over to a finer final run is measured there ("the vote's cost").
-    const std::vector<ShapeFrame> frames = vote_frames(frame, o.frame_votes);
-    const int vote_resolution = std::min(options.voxelize.resolution, options.vote_resolution);
-    DecomposeOptions vote_options = options;
-    vote_options.voxelize.resolution = vote_resolution;
-    const DecomposeOptions vo = scaled_options(vote_options);
-    std::size_t cells = 0;
-    {
-      MeshView local = mesh;
-      const std::vector<double> local_vertices = vertices_in_frame(mesh, frames[0]);
-      local.vertices = local_vertices.data();
-      // Every ordering's box is the same box with its sides permuted: the same number of cells,
-      // so a final run over the limit is refused here, before the votes do any work.
-      refuse_over_memory_limit(local, o);
-      cells = std::max<std::size_t>(1, voxel_grid_geometry(local, vo.voxelize).size());
-    }
-    const bool keep = vote_resolution == options.voxelize.resolution &&
-                      cells <= kKeptBytesLimit / (kKeptBytesPerCell * frames.size());
-    // Votes running at once each hold a pipeline's grids: no more of them than the memory
-    // limit admits (one always runs; a single vote above the limit is refused by run_in_frame).
-    const std::size_t admitted = o.voxelize.memory_limit_bytes / (cells * kPipelineBytesPerCell);
-    const int threads = int(std::max<std::size_t>(1, std::min<std::size_t>(std::size_t(o.vote_threads), admitted)));
+    const VotePlan plan = plan_votes(mesh, frame, options, o);
     VoteResults votes = clock.run("orient", [&] {
       progress.update("orient", 0.0);
-      VoteResults v = run_votes(mesh, frames, vo, keep, threads, progress);
+      VoteResults v = run_votes(mesh, plan.frames, plan.options, plan.keep, plan.threads, progress);
       progress.update("orient", 1.0);
       return v;
     });
-    std::vector<double> area(mesh.num_triangles);
-    for (std::size_t t = 0; t < mesh.num_triangles; ++t) area[t] = triangle_area(mesh, t);
-    const std::vector<std::vector<int32_t>>& labels = votes.labels;
-    const std::size_t n = labels.size();
-    std::vector<double> error(n * n, 0.0);  // [k * n + q]: k's labelling against q's
-    for (std::size_t k = 0; k < n; ++k)
-      for (std::size_t q = k + 1; q < n; ++q) {
-        const std::array<double, 2> e = rand_index_errors(labels[k], labels[q], area);
-        error[k * n + q] = e[0];
-        error[q * n + k] = e[1];
-      }
-    std::size_t best = 0;
-    double best_sum = -1.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      double sum = 0.0;
-      for (std::size_t q = 0; q < n; ++q)
-        if (q != k) sum += error[k * n + q];
-      if (best_sum < 0.0 || sum < best_sum - 1e-12) {
-        best_sum = sum;
-        best = k;
-      }
-    }
-    frame = frames[best];
-    if (keep) {
-      // The winner ran with exactly the options of the final run: its result is the result.
-      // Its stage timings (measured inside "orient") follow validate and orient, and "orient"
-      // keeps only what the vote cost beyond them, so the stages stay disjoint and sum to the
-      // call's time (a report's per-stage figures add up; the frame is the winner's stages).
-      std::vector<StageTiming> timings = std::move(r.timings);
-      r = std::move(*votes.kept[best]);
-      double winner_ms = 0.0;
-      for (const StageTiming& t : r.timings) winner_ms += t.ms;
-      for (StageTiming& t : timings)
-        if (t.stage == "orient") t.ms = std::max(0.0, t.ms - winner_ms);
-      timings.insert(timings.end(), r.timings.begin(), r.timings.end());
-      r.timings = std::move(timings);
+    const std::size_t best = medoid(votes.labels, triangle_areas(mesh));
+    frame = plan.frames[best];
+    if (plan.keep) {
+      take_kept_winner(std::move(votes.kept[best]), r);
       return r;
     }
   }

@@ -62,14 +62,18 @@ SmoothResult smooth_skeleton(const SkeletonGraph& input, const VoxelGrid& solid,
       std::vector<int> back(len, 0), fwd(len, 0);
       for (int i = 1; i < len; ++i) back[i] = fixed[s[i]] ? 0 : back[i - 1] + 1;
       for (int i = len - 2; i >= 0; --i) fwd[i] = fixed[s[i]] ? 0 : fwd[i + 1] + 1;
+      // Window sums from prefix sums of the snapshot's coordinates: integers, so the sum is the
+      // one adding the window's coordinates one by one gives, exactly.
+      std::vector<std::array<int64_t, 3>> prefix(len + 1, {0, 0, 0});
+      for (int k = 0; k < len; ++k)
+        for (int a = 0; a < 3; ++a) prefix[k + 1][a] = prefix[k][a] + snapshot[s[k]][a];
       for (int i = 1; i + 1 < len; ++i) {
         const int sv = s[i];
         if (fixed[sv]) continue;
         const int h = std::min({w, back[i], fwd[i]});
         if (h < 1) continue;
         detail::Vec3 mean{0, 0, 0};
-        for (int k = i - h; k <= i + h; ++k)
-          for (int a = 0; a < 3; ++a) mean[a] += snapshot[s[k]][a];
+        for (int a = 0; a < 3; ++a) mean[a] = double(prefix[i + h + 1][a] - prefix[i - h][a]);
         const Voxel cur = g.positions[sv];
         Voxel step{0, 0, 0};
         std::array<double, 3> off{};

@@ -28,6 +28,7 @@
 #include <utility>
 
 #include "skelform/core/errors.h"
+#include "skelform/core/ordered_parallel.h"
 
 namespace skelform {
 
@@ -337,14 +338,20 @@ void ensure_transform(const VoxelGrid& solid, const std::vector<Voxel>& sites, S
       ft.column_hi.size() == columns && ft.sv.size() == ft.dist2.size())
     return;
   ft.sites = sites;
+  ft.surface_answered = false;  // answers for other SVs
+  ft.surface_sv = {};
+  ft.surface_d2 = {};
   feature_transform(solid, sites, ft, progress);
 }
 
+// An entry answer_entries() leaves alone: its voxel's answer is known already (set afterwards).
+constexpr int32_t kAnswered = -2;
+
 // Eq. 4.2 in place of the transform's entries: every object voxel asked (surface voxels, or all
 // with all_object_voxels) gets its nearest visible SV and squared distance, every other object
-// voxel (-1, -1); the entries of background cells are left as they are (nobody reads them). By
-// z slices in linear order; each voxel is independent, so the result does not depend on the
-// threads.
+// voxel (-1, -1), but for entries marked kAnswered, left as they are; the entries of background
+// cells are left as they are too (nobody reads them). By z slices in linear order; each voxel
+// is independent, so the result does not depend on the threads.
 void answer_entries(const VoxelGrid& solid, const std::vector<Voxel>& svs, bool all_object_voxels,
                     const SurfaceRadiiOptions& options, const Progress& progress, SvFeatureTransform& ft) {
   const GridGeometry& g = solid.geometry;
@@ -354,6 +361,7 @@ void answer_entries(const VoxelGrid& solid, const std::vector<Voxel>& svs, bool 
     for_each_object_cell(solid, r.begin(), r.end(), [&](std::size_t c, const Voxel& v) {
       const std::size_t e = ft.entry(g, v);
       const int s = ft.sv[e];
+      if (s == kAnswered) return;
       const long long d2c = ft.dist2[e];
       ft.sv[e] = -1;
       ft.dist2[e] = -1;
@@ -426,10 +434,12 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
     throw InvalidInputError("voxel grid cells do not match its dimensions");
   SurfaceAssignment out;
   if (!transform.surface_known) {
-    transform.surface_voxels.clear();
-    for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
-      if (is_surface_cell(solid, c, v)) transform.surface_voxels.push_back(v);
-    });
+    transform.surface_voxels =
+        gather_in_order<Voxel>(std::size_t(g.dims[2]), 1, [&](std::size_t z0, std::size_t z1, std::vector<Voxel>& found) {
+          for_each_object_cell(solid, int(z0), int(z1), [&](std::size_t c, const Voxel& v) {
+            if (is_surface_cell(solid, c, v)) found.push_back(v);
+          });
+        });
     transform.surface_known = true;
   }
   out.surface_voxels = transform.surface_voxels;
@@ -443,9 +453,20 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
     // over the grid; the surface voxels read theirs.
     ensure_transform(solid, sv_positions, transform, progress);
     progress.update("radii", 0.4);
+    // The surface voxels' answers, when a surface-only call for these SVs and this limit left
+    // them: their entries are skipped, then given those answers (the same the sweep would give).
+    const bool known = transform.surface_answered && transform.surface_max_d2 == max_search_d2(options) &&
+                       transform.surface_sv.size() == ns;
+    if (known)
+      for (std::size_t i = 0; i < ns; ++i) transform.sv[transform.entry(g, out.surface_voxels[i])] = kAnswered;
     answer_entries(solid, sv_positions, true, options, progress, transform);
     for (std::size_t i = 0; i < ns; ++i) {
       const std::size_t e = transform.entry(g, out.surface_voxels[i]);
+      if (known) {
+        const bool found = transform.surface_sv[i] >= 0;
+        transform.sv[e] = transform.surface_sv[i];
+        transform.dist2[e] = found ? int32_t(transform.surface_d2[i]) : -1;
+      }
       out.nearest_sv[i] = transform.sv[e];
       d2[i] = transform.dist2[e];
     }
@@ -467,6 +488,10 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
             nearest_visible_at(solid, sv_positions, v, transform.sv[e], transform.dist2[e], max_d2, &d2[i]);
       }
     });
+    transform.surface_sv.assign(out.nearest_sv.begin(), out.nearest_sv.end());
+    transform.surface_d2 = d2;
+    transform.surface_max_d2 = max_d2;
+    transform.surface_answered = true;
     progress.update("radii", 0.9);
   }
   out.sv_radius.assign(sv_positions.size(), 0.0);

@@ -20,6 +20,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <array>
@@ -27,8 +28,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "skelform/core/ordered_parallel.h"
 
 namespace skelform {
 namespace {
@@ -210,19 +214,24 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
   constexpr uint8_t kObject = 1, kListed = 2;
   // Three bytes past the end: the neighbourhood mask reads each row of three as four bytes.
   std::vector<uint8_t> cell = grid_buffer<uint8_t>(std::size_t(px) * py * pz + 3, 0);
-  std::vector<int64_t> border;
-  std::size_t total = 0;
-  for (int k = 0; k < g.dims[2]; ++k) {
-    progress.check_cancel();
-    for (int j = 0; j < g.dims[1]; ++j) {
-      const uint8_t* src = solid.cells.data() + g.index(0, j, k);
-      uint8_t* dst = cell.data() + (std::size_t(k + 1) * py + (j + 1)) * px + 1;
-      for (int i = 0; i < g.dims[0]; ++i) {
-        dst[i] = src[i] ? kObject : 0;
-        total += src[i] != 0;
-      }
-    }
-  }
+  // The sweeps over the grid (copy in, first border list, copy out) run by z slabs in parallel,
+  // each writing its own cells; lists are joined in slab order (linear order, as one sweep).
+  const std::size_t total = tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, g.dims[2]), std::size_t(0),
+      [&](const tbb::blocked_range<int>& r, std::size_t n) {
+        progress.check_cancel();
+        for (int k = r.begin(); k != r.end(); ++k)
+          for (int j = 0; j < g.dims[1]; ++j) {
+            const uint8_t* src = solid.cells.data() + g.index(0, j, k);
+            uint8_t* dst = cell.data() + (std::size_t(k + 1) * py + (j + 1)) * px + 1;
+            for (int i = 0; i < g.dims[0]; ++i) {
+              dst[i] = src[i] ? kObject : 0;
+              n += src[i] != 0;
+            }
+          }
+        return n;
+      },
+      std::plus<std::size_t>());
   const std::ptrdiff_t face6[6] = {-sx, sx, -sy, sy, -sz, sz};
   std::array<std::ptrdiff_t, 27> offset{};
   for (int z = 0; z < 3; ++z)
@@ -252,21 +261,25 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
     return m;
   };
 
-  // Initial border list, in increasing index order.
-  for (int k = 1; k < pz - 1; ++k)
-    for (int j = 1; j < py - 1; ++j) {
-      const int64_t row = (int64_t(k) * py + j) * px;
-      for (int i = 1; i < px - 1; ++i) {
-        const int64_t idx = row + i;
-        if (!(cell[idx] & kObject)) continue;
-        for (std::ptrdiff_t f : face6)
-          if (!(cell[idx + f] & kObject)) {
-            cell[idx] |= kListed;
-            border.push_back(idx);
-            break;
+  // Initial border list, in increasing index order (found first, then flagged: the search
+  // reads the neighbours' cells while no thread writes any).
+  std::vector<int64_t> border = gather_in_order<int64_t>(
+      std::size_t(pz - 2), 1, [&](std::size_t k0, std::size_t k1, std::vector<int64_t>& out) {
+        for (int k = int(k0) + 1; k < int(k1) + 1; ++k)
+          for (int j = 1; j < py - 1; ++j) {
+            const int64_t row = (int64_t(k) * py + j) * px;
+            for (int i = 1; i < px - 1; ++i) {
+              const int64_t idx = row + i;
+              if (!(cell[idx] & kObject)) continue;
+              for (std::ptrdiff_t f : face6)
+                if (!(cell[idx + f] & kObject)) {
+                  out.push_back(idx);
+                  break;
+                }
+            }
           }
-      }
-    }
+      });
+  for (int64_t idx : border) cell[idx] |= kListed;
 
   const auto& dirs = directions();
   std::vector<int64_t> marked;
@@ -305,11 +318,16 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
                             }
                           }
                         });
+      // The marked voxels leave the border list (the rest keeps its order) ...
       marked.clear();
-      for (std::size_t i = 0; i < border.size(); ++i)
+      std::size_t kept = 0;
+      for (std::size_t i = 0; i < border.size(); ++i) {
         if (hit[i]) marked.push_back(border[i]);
+        else border[kept++] = border[i];
+      }
+      border.resize(kept);
       if (marked.empty()) continue;
-      // Delete together; object 6-neighbours of deleted voxels become border voxels.
+      // ... are deleted together, and their object 6-neighbours not listed yet join it.
       for (int64_t idx : marked) cell[idx] = 0;
       for (int64_t idx : marked)
         for (std::ptrdiff_t f : face6) {
@@ -319,8 +337,6 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
             border.push_back(q);
           }
         }
-      border.erase(std::remove_if(border.begin(), border.end(), [&](int64_t idx) { return !(cell[idx] & kObject); }),
-                   border.end());
       deleted_pass += marked.size();
     }
     result.passes = pass + 1;
@@ -372,15 +388,18 @@ ThinningResult thin_curve_skeleton(const VoxelGrid& solid, const ThinningOptions
     }
   }
 
-  for (int k = 0; k < g.dims[2]; ++k)
-    for (int j = 0; j < g.dims[1]; ++j) {
-      const uint8_t* src = cell.data() + (std::size_t(k + 1) * py + (j + 1)) * px + 1;
-      for (int i = 0; i < g.dims[0]; ++i)
-        if (src[i] & kObject) {
-          result.skeleton.cells[g.index(i, j, k)] = 1;
-          result.skeleton_voxels.push_back({i, j, k});
-        }
-    }
+  result.skeleton_voxels = gather_in_order<Voxel>(
+      std::size_t(g.dims[2]), 1, [&](std::size_t k0, std::size_t k1, std::vector<Voxel>& out) {
+        for (int k = int(k0); k < int(k1); ++k)
+          for (int j = 0; j < g.dims[1]; ++j) {
+            const uint8_t* src = cell.data() + (std::size_t(k + 1) * py + (j + 1)) * px + 1;
+            for (int i = 0; i < g.dims[0]; ++i)
+              if (src[i] & kObject) {
+                result.skeleton.cells[g.index(i, j, k)] = 1;
+                out.push_back({i, j, k});
+              }
+          }
+      });
   progress.update("thin", 1.0);
   return result;
 }

@@ -46,11 +46,14 @@
 #include <openvdb/util/NullInterrupter.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <numeric>
@@ -58,6 +61,7 @@
 #include <vector>
 
 #include "skelform/core/errors.h"
+#include "skelform/core/ordered_parallel.h"
 
 namespace skelform {
 namespace {
@@ -176,10 +180,10 @@ std::size_t winding_fill(const MeshView& mesh, const Prepared& p, VoxelGrid& sol
   const double scale = double(int64_t(1) << kShift);
   // Index-space coordinates (voxel centres at integers), xy snapped to fixed point.
   auto index_coord = [&](int32_t vi, int a) { return (mesh.vertices[3 * vi + a] - g.origin[a]) / g.voxel_size; };
-  std::vector<Crossing> crossings;
-  std::size_t counter = 0;
-  for (const auto& t : p.tris) {
-    if ((++counter & 0xfff) == 0) progress.check_cancel();
+  // The triangles are independent: ranges of them run in parallel and their crossings are
+  // joined in triangle order; sorted, the list is the same whatever the order (a crossing is
+  // its column, depth and sign alone, so equal ones are interchangeable).
+  auto triangle_crossings = [&](const std::array<int32_t, 3>& t, std::vector<Crossing>& crossings) {
     int64_t X[3], Y[3];
     double Z[3];
     for (int c = 0; c < 3; ++c) {
@@ -188,7 +192,7 @@ std::size_t winding_fill(const MeshView& mesh, const Prepared& p, VoxelGrid& sol
       Z[c] = index_coord(t[c], 2);
     }
     const __int128 area2 = __int128(X[1] - X[0]) * (Y[2] - Y[0]) - __int128(Y[1] - Y[0]) * (X[2] - X[0]);
-    if (area2 == 0) continue;  // vertical in projection: a perturbed ray never hits it
+    if (area2 == 0) return;  // vertical in projection: a perturbed ray never hits it
     const int orient = area2 > 0 ? 1 : -1;
     const int64_t minx = std::min({X[0], X[1], X[2]}), maxx = std::max({X[0], X[1], X[2]});
     const int64_t miny = std::min({Y[0], Y[1], Y[2]}), maxy = std::max({Y[0], Y[1], Y[2]});
@@ -197,7 +201,7 @@ std::size_t winding_fill(const MeshView& mesh, const Prepared& p, VoxelGrid& sol
     auto floor_div = [](int64_t a) { return a >= 0 ? a >> kShift : -(((-a) + (int64_t(1) << kShift) - 1) >> kShift); };
     const int i0 = int(std::max<int64_t>(0, ceil_div(minx))), i1 = int(std::min<int64_t>(nx - 1, floor_div(maxx)));
     const int j0 = int(std::max<int64_t>(0, ceil_div(miny))), j1 = int(std::min<int64_t>(ny - 1, floor_div(maxy)));
-    if (i0 > i1 || j0 > j1) continue;
+    if (i0 > i1 || j0 > j1) return;
     // Edge e goes from vertex e to vertex e+1. Evaluate it from its lower vertex id (canonical),
     // so the two triangles sharing it see bit-identical values.
     for (int j = j0; j <= j1; ++j)
@@ -232,26 +236,43 @@ std::size_t winding_fill(const MeshView& mesh, const Prepared& p, VoxelGrid& sol
         // Entering the solid through a downward-facing surface (orient < 0 for outward normals).
         crossings.push_back({int64_t(j) * nx + i, z, -orient});
       }
-  }
+  };
+  std::vector<Crossing> crossings = gather_in_order<Crossing>(
+      p.tris.size(), 4096, [&](std::size_t b, std::size_t e, std::vector<Crossing>& out) {
+        progress.check_cancel();
+        for (std::size_t t = b; t != e; ++t) triangle_crossings(p.tris[t], out);
+      });
   progress.update("voxelize", 0.6);
-  std::sort(crossings.begin(), crossings.end());
-  std::size_t count = 0;
-  for (std::size_t s = 0; s < crossings.size();) {
-    std::size_t e = s;
-    while (e < crossings.size() && crossings[e].column == crossings[s].column) ++e;
-    const int i = int(crossings[s].column % nx), j = int(crossings[s].column / nx);
-    int winding = 0;
-    std::size_t c = s;
-    for (int k = 0; k < nz; ++k) {
-      while (c < e && crossings[c].z < double(k)) winding += crossings[c++].sign;
-      if (winding != 0) {
-        solid.cells[g.index(i, j, k)] = 1;
-        ++count;
-      }
-    }
-    s = e;
-  }
-  return count;
+  tbb::parallel_sort(crossings.begin(), crossings.end());
+  // Rows of columns fill in parallel (each writes its own cells); a row's crossings are found
+  // by its first column.
+  auto row_begin = [&](int j) {
+    return std::size_t(std::lower_bound(crossings.begin(), crossings.end(), int64_t(j) * nx,
+                                        [](const Crossing& c, int64_t column) { return c.column < column; }) -
+                       crossings.begin());
+  };
+  return tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, ny), std::size_t(0),
+      [&](const tbb::blocked_range<int>& rows, std::size_t count) {
+        const std::size_t end = row_begin(rows.end());
+        for (std::size_t s = row_begin(rows.begin()); s < end;) {
+          std::size_t e = s;
+          while (e < end && crossings[e].column == crossings[s].column) ++e;
+          const int i = int(crossings[s].column % nx), j = int(crossings[s].column / nx);
+          int winding = 0;
+          std::size_t c = s;
+          for (int k = 0; k < nz; ++k) {
+            while (c < e && crossings[c].z < double(k)) winding += crossings[c++].sign;
+            if (winding != 0) {
+              solid.cells[g.index(i, j, k)] = 1;
+              ++count;
+            }
+          }
+          s = e;
+        }
+        return count;
+      },
+      std::plus<std::size_t>());
 }
 
 // ---- open-mesh path ----------------------------------------------------------------------------

@@ -51,6 +51,14 @@ struct SvFeatureTransform {
   // them and reused by the next (they depend on the solid alone).
   std::vector<Voxel> surface_voxels;
   bool surface_known = false;
+  // Eq. 4.2 answered for those surface voxels (nearest visible SV or -1, squared distance) by a
+  // surface-only call for `sites` with the search limit surface_max_d2: a call for every object
+  // voxel with the same SVs and limit (stage 5 after the refinement's Radius(K)) takes them
+  // instead of testing those lines of sight again. Cleared whenever the transform is recomputed.
+  std::vector<int32_t> surface_sv;
+  std::vector<long long> surface_d2;
+  long long surface_max_d2 = 0;
+  bool surface_answered = false;
   // The entry of object voxel v.
   std::size_t entry(const GridGeometry& g, const Voxel& v) const {
     const std::size_t col = std::size_t(v[0]) + std::size_t(g.dims[0]) * std::size_t(v[1]);
