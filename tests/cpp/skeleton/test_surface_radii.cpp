@@ -202,8 +202,19 @@ TEST(AssignSurfaceVoxels, SharedTransformGivesTheSameAnswers) {
   EXPECT_TRUE(t.surface_known);  // kept for the next call, with the transform
   EXPECT_EQ(t.surface_voxels, surface_alone.surface_voxels);
   expect_same(assign_surface_voxels(g, svs, {}, {}, t), surface_alone);  // reused as it is
+  EXPECT_TRUE(t.surface_answered);  // and the surface voxels' answers with it
+  EXPECT_EQ(t.surface_sv, surface_alone.nearest_sv);
   expect_same(assign_surface_voxels(g, svs, all, {}, t), all_alone);
   EXPECT_TRUE(t.sv.empty());
+  // Surface answers found without a search limit are not taken by a call with one: the voxels
+  // beyond it get no SV there.
+  SurfaceRadiiOptions near = all;
+  near.max_search_distance = 3.0;
+  const SurfaceAssignment near_alone = assign_surface_voxels(g, svs, near);
+  EXPECT_NE(near_alone.nearest_sv, all_alone.nearest_sv);
+  SvFeatureTransform unlimited;
+  assign_surface_voxels(g, svs, {}, {}, unlimited);
+  expect_same(assign_surface_voxels(g, svs, near, {}, unlimited), near_alone);
   std::vector<Voxel> fewer(svs.begin(), svs.begin() + 30);
   SvFeatureTransform stale;
   assign_surface_voxels(g, svs, {}, {}, stale);
