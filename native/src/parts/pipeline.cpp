@@ -213,6 +213,13 @@ class VoxelLabelLookup {
   int layers_ = 0;                  // layers grown so far
 };
 
+// int(std::floor(x)) for the |x| < 2^31 of grid coordinates, without the rounding call: the
+// truncation, one less where it rounded a negative non-integer up.
+inline int floor_to_int(double x) {
+  const int t = int(x);
+  return t - int(double(t) > x);
+}
+
 // Vote with ties to the lowest id. votes: (label, weight) accumulated in a small vector.
 int majority(const std::vector<std::pair<int, double>>& votes) {
   int best = -1;
@@ -282,12 +289,15 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
     // entry are kept, so a repeat costs neither a lookup nor a search (the same votes).
     std::size_t last_cell = std::size_t(-1), last_vote = 0;
     int last_label = -1;
+    // The corners and the origin copied out of the mesh: held in registers across the samples.
+    const double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]};
+    const double O[3] = {g.origin[0], g.origin[1], g.origin[2]};
     auto sample = [&](double u, double v) {
       const double w = 1.0 - u - v;
       Voxel vox;
       for (int k = 0; k < 3; ++k) {
-        const double p = w * a[k] + u * b[k] + v * c[k];
-        vox[k] = int(std::floor((p - g.origin[k]) * inv + 0.5));
+        const double p = w * A[k] + u * B[k] + v * C[k];
+        vox[k] = floor_to_int((p - O[k]) * inv + 0.5);
       }
       const std::size_t cell = lookup.cell_of(vox);
       if (cell != last_cell) {

@@ -24,7 +24,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <queue>
 #include <utility>
 
 #include "skelform/core/errors.h"
@@ -239,10 +238,14 @@ inline long long dist2(const Voxel& a, const Voxel& b) {
   return dx * dx + dy * dy + dz * dz;
 }
 
-// Fallback of step 3: SVs in increasing (d2, index) order, first visible one.
+// Fallback of step 3: SVs in increasing (d2, index) order, first visible one. The order is
+// found a batch at a time (the batch nearest of those left, by nth_element, then sorted):
+// usually the first batch holds the answer, so the cost is a pass over the SVs, not a heap of
+// them. (d2, index) pairs are all distinct, so the order is the one full sorting gives.
 int fallback_nearest_visible(const VoxelGrid& solid, const std::vector<Voxel>& svs, const Voxel& v,
                              long long max_d2, long long* out_d2) {
   using Cand = std::pair<long long, int>;
+  constexpr std::size_t kBatch = 8;
   std::vector<Cand> cands;
   cands.reserve(svs.size());
   for (int s = 0; s < int(svs.size()); ++s) {
@@ -250,14 +253,17 @@ int fallback_nearest_visible(const VoxelGrid& solid, const std::vector<Voxel>& s
     if (max_d2 >= 0 && d > max_d2) continue;
     cands.emplace_back(d, s);
   }
-  std::priority_queue<Cand, std::vector<Cand>, std::greater<Cand>> heap(std::greater<Cand>(), std::move(cands));
-  for (int tries = 0; tries < kMaxFallbackTests && !heap.empty(); ++tries) {
-    const Cand c = heap.top();
-    heap.pop();
-    if (straight_object_path(solid, v, svs[c.second])) {
-      *out_d2 = c.first;
-      return c.second;
-    }
+  std::size_t tried = 0;
+  for (auto first = cands.begin(); first != cands.end() && tried < std::size_t(kMaxFallbackTests);) {
+    const std::size_t batch = std::min({kBatch, std::size_t(kMaxFallbackTests) - tried, std::size_t(cands.end() - first)});
+    const auto last = first + std::ptrdiff_t(batch);
+    std::nth_element(first, last - 1, cands.end());
+    std::sort(first, last);
+    for (; first != last; ++first, ++tried)
+      if (straight_object_path(solid, v, svs[first->second])) {
+        *out_d2 = first->first;
+        return first->second;
+      }
   }
   return -1;
 }
