@@ -83,78 +83,10 @@ class StageClock {
 // are those a single growth would have made, so the answers do not depend on when a sample
 // asked. The field is grown in the labels themselves (a grid-sized copy costs more than the
 // lookups at 256^3) and every cell it labelled is set back to -1 when the lookup ends.
-//
-// The first layer is not grown until a sample lies beyond it: the growth starts from every
-// labelled cell with an unlabelled neighbour, in linear order, so a cell of the first layer
-// takes the label of its labelled 26-neighbour of lowest linear index, read at the cell
-// itself. Most models' samples all lie within it: no listing of the frontier, no growth.
 class VoxelLabelLookup {
  public:
   VoxelLabelLookup(const VoxelGrid& solid, std::vector<int32_t>& labels)
-      : solid_(solid), field_(labels), lin_(linear_offsets(solid.geometry)) {}
-  ~VoxelLabelLookup() {
-    for (std::size_t c : grown_) field_[c] = -1;
-  }
-  VoxelLabelLookup(const VoxelLabelLookup&) = delete;
-  VoxelLabelLookup& operator=(const VoxelLabelLookup&) = delete;
-
-  // The label at v, or kGrowFirst when the field must first be grown further (grow()): a
-  // read, safe from several threads at once.
-  static constexpr int kGrowFirst = -2;
-  int peek(Voxel v) const { return peek_cell(cell_of(v)); }
-  // The cell peek(v) reads: v clamped to the grid.
-  std::size_t cell_of(Voxel v) const {
-    const auto& d = solid_.geometry.dims;
-    for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
-    return solid_.geometry.index(v);
-  }
-  int peek_cell(std::size_t c) const {
-    if (field_[c] >= 0) return field_[c];
-    if (!seeded_) return first_labelled_neighbour(c);
-    return frontier_empty() ? field_[c] : kGrowFirst;
-  }
-  // The first two layers (the first growth: a sample beyond the first layer asked), then one
-  // more layer while fewer than kShell are grown, then the rest of the grid: false when the
-  // field is already complete.
-  bool grow() {
-    if (!seeded_) {
-      list_seeds();
-      seeded_ = true;
-      grow_layers(2);
-      return true;
-    }
-    if (frontier_empty()) return false;
-    grow_layers(layers_ < kShell ? 1 : -1);
-    return true;
-  }
-
- private:
-  static constexpr int kShell = 3;
-
-  // The first layer's label of unlabelled cell c (what growing it would write there): its
-  // labelled neighbour of lowest linear index, the first to reach it in the frontier's linear
-  // order (every labelled neighbour of an unlabelled cell is in the frontier, list_seeds()).
-  // kGrowFirst when it has none: c lies beyond the first layer.
-  int first_labelled_neighbour(std::size_t c) const {
-    const GridGeometry& g = solid_.geometry;
-    const Voxel v = g.voxel(c);
-    const auto& d = g.dims;
-    if (v[0] > 0 && v[1] > 0 && v[2] > 0 && v[0] < d[0] - 1 && v[1] < d[1] - 1 && v[2] < d[2] - 1) {
-      for (std::ptrdiff_t o : lin_) {  // in increasing offset
-        const int32_t l = field_[std::size_t(std::ptrdiff_t(c) + o)];
-        if (l >= 0) return l;
-      }
-      return kGrowFirst;
-    }
-    for (const Voxel& o : neighbour_offsets_26()) {
-      const int x = v[0] + o[0], y = v[1] + o[1], z = v[2] + o[2];
-      if (g.contains(x, y, z) && field_[g.index(x, y, z)] >= 0) return field_[g.index(x, y, z)];
-    }
-    return kGrowFirst;
-  }
-
-  // The first layer's frontier: the labelled cells with an unlabelled neighbour, in linear order.
-  void list_seeds() {
+      : solid_(solid), field_(labels), lin_(linear_offsets(solid.geometry)) {
     // The growth starts from the labelled cells with an unlabelled neighbour, in linear order.
     // A labelled object voxel has one only if it is a surface voxel or next to an unlabelled
     // object voxel (a hole): the sweep tests the surface and collects the holes, and the holes'
@@ -191,6 +123,36 @@ class VoxelLabelLookup {
     std::set_union(seed_.begin(), seed_.end(), near_holes.begin(), near_holes.end(), std::back_inserter(merged));
     seed_.swap(merged);
   }
+  ~VoxelLabelLookup() {
+    for (std::size_t c : grown_) field_[c] = -1;
+  }
+  VoxelLabelLookup(const VoxelLabelLookup&) = delete;
+  VoxelLabelLookup& operator=(const VoxelLabelLookup&) = delete;
+
+  // The label at v, or kGrowFirst when the field must first be grown further (grow()): a
+  // read, safe from several threads at once.
+  static constexpr int kGrowFirst = -2;
+  int peek(Voxel v) const { return peek_cell(cell_of(v)); }
+  // The cell peek(v) reads: v clamped to the grid.
+  std::size_t cell_of(Voxel v) const {
+    const auto& d = solid_.geometry.dims;
+    for (int a = 0; a < 3; ++a) v[a] = std::max(0, std::min(d[a] - 1, v[a]));
+    return solid_.geometry.index(v);
+  }
+  int peek_cell(std::size_t c) const {
+    if (field_[c] < 0 && !frontier_empty()) return kGrowFirst;
+    return field_[c];
+  }
+  // One more layer while fewer than kShell are grown, then the rest of the grid: false when
+  // the field is already complete.
+  bool grow() {
+    if (frontier_empty()) return false;
+    grow_layers(layers_ < kShell ? 1 : -1);
+    return true;
+  }
+
+ private:
+  static constexpr int kShell = 3;
 
   // neighbour_offsets_26() as linear index offsets, in the same order.
   static std::array<std::ptrdiff_t, 26> linear_offsets(const GridGeometry& g) {
@@ -249,7 +211,6 @@ class VoxelLabelLookup {
   std::vector<std::size_t> grown_;  // the cells grow_layers() labelled, layer by layer
   std::size_t front_ = 0;           // where the last layer grown begins in grown_
   int layers_ = 0;                  // layers grown so far
-  bool seeded_ = false;             // seed_ listed (the first grow())
 };
 
 // int(std::floor(x)) for the |x| < 2^31 of grid coordinates, without the rounding call: the
@@ -378,6 +339,7 @@ std::vector<int32_t> label_triangles_in_place(const MeshView& mesh, const VoxelG
                           if (!only_later || later[t]) later[t] = !label_of(t, votes, out[t]);
                       });
   };
+  lookup.grow();
   vote_all(false);
   while (std::find(later.begin(), later.end(), 1) != later.end() && lookup.grow()) vote_all(true);
   return out;
