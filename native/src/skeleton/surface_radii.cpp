@@ -239,15 +239,13 @@ inline long long dist2(const Voxel& a, const Voxel& b) {
 }
 
 // Fallback of step 3: SVs in increasing (d2, index) order, first visible one. The order is
-// found in three batches, the nearest of those left each time: the nearest SV alone (one
-// scan for the minimum), the next 7 and the next 88 (nth_element, then sorted), so a voxel
-// answered early costs a scan or two over the SVs, not a heap of them all, and none more than
-// three. (d2, index) pairs are all distinct, so the order is the one full sorting gives.
+// found a batch at a time (the batch nearest of those left, by nth_element, then sorted):
+// usually the first batch holds the answer, so the cost is a pass over the SVs, not a heap of
+// them. (d2, index) pairs are all distinct, so the order is the one full sorting gives.
 int fallback_nearest_visible(const VoxelGrid& solid, const std::vector<Voxel>& svs, const Voxel& v,
                              long long max_d2, long long* out_d2) {
   using Cand = std::pair<long long, int>;
-  static_assert(kMaxFallbackTests == 96, "the batches below add up to kMaxFallbackTests");
-  constexpr std::size_t kBatchEnds[3] = {1, 8, 96};  // candidates tried after each batch
+  constexpr std::size_t kBatch = 8;
   std::vector<Cand> cands;
   cands.reserve(svs.size());
   for (int s = 0; s < int(svs.size()); ++s) {
@@ -255,23 +253,17 @@ int fallback_nearest_visible(const VoxelGrid& solid, const std::vector<Voxel>& s
     if (max_d2 >= 0 && d > max_d2) continue;
     cands.emplace_back(d, s);
   }
-  std::size_t begin = 0;
-  for (std::size_t end : kBatchEnds) {
-    end = std::min(end, cands.size());
-    if (begin >= end) break;
-    const auto first = cands.begin() + std::ptrdiff_t(begin), last = cands.begin() + std::ptrdiff_t(end);
-    if (end - begin == 1) {
-      std::iter_swap(first, std::min_element(first, cands.end()));
-    } else {
-      std::nth_element(first, last - 1, cands.end());
-      std::sort(first, last);
-    }
-    for (auto c = first; c != last; ++c)
-      if (straight_object_path(solid, v, svs[c->second])) {
-        *out_d2 = c->first;
-        return c->second;
+  std::size_t tried = 0;
+  for (auto first = cands.begin(); first != cands.end() && tried < std::size_t(kMaxFallbackTests);) {
+    const std::size_t batch = std::min({kBatch, std::size_t(kMaxFallbackTests) - tried, std::size_t(cands.end() - first)});
+    const auto last = first + std::ptrdiff_t(batch);
+    std::nth_element(first, last - 1, cands.end());
+    std::sort(first, last);
+    for (; first != last; ++first, ++tried)
+      if (straight_object_path(solid, v, svs[first->second])) {
+        *out_d2 = first->first;
+        return first->second;
       }
-    begin = end;
   }
   return -1;
 }
