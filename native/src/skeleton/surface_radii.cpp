@@ -24,10 +24,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <queue>
 #include <utility>
 
 #include "skelform/core/errors.h"
+#include "skelform/core/ordered_parallel.h"
 
 namespace skelform {
 
@@ -238,10 +238,14 @@ inline long long dist2(const Voxel& a, const Voxel& b) {
   return dx * dx + dy * dy + dz * dz;
 }
 
-// Fallback of step 3: SVs in increasing (d2, index) order, first visible one.
+// Fallback of step 3: SVs in increasing (d2, index) order, first visible one. The order is
+// found a batch at a time (the batch nearest of those left, by nth_element, then sorted):
+// usually the first batch holds the answer, so the cost is a pass over the SVs, not a heap of
+// them. (d2, index) pairs are all distinct, so the order is the one full sorting gives.
 int fallback_nearest_visible(const VoxelGrid& solid, const std::vector<Voxel>& svs, const Voxel& v,
                              long long max_d2, long long* out_d2) {
   using Cand = std::pair<long long, int>;
+  constexpr std::size_t kBatch = 8;
   std::vector<Cand> cands;
   cands.reserve(svs.size());
   for (int s = 0; s < int(svs.size()); ++s) {
@@ -249,14 +253,17 @@ int fallback_nearest_visible(const VoxelGrid& solid, const std::vector<Voxel>& s
     if (max_d2 >= 0 && d > max_d2) continue;
     cands.emplace_back(d, s);
   }
-  std::priority_queue<Cand, std::vector<Cand>, std::greater<Cand>> heap(std::greater<Cand>(), std::move(cands));
-  for (int tries = 0; tries < kMaxFallbackTests && !heap.empty(); ++tries) {
-    const Cand c = heap.top();
-    heap.pop();
-    if (straight_object_path(solid, v, svs[c.second])) {
-      *out_d2 = c.first;
-      return c.second;
-    }
+  std::size_t tried = 0;
+  for (auto first = cands.begin(); first != cands.end() && tried < std::size_t(kMaxFallbackTests);) {
+    const std::size_t batch = std::min({kBatch, std::size_t(kMaxFallbackTests) - tried, std::size_t(cands.end() - first)});
+    const auto last = first + std::ptrdiff_t(batch);
+    std::nth_element(first, last - 1, cands.end());
+    std::sort(first, last);
+    for (; first != last; ++first, ++tried)
+      if (straight_object_path(solid, v, svs[first->second])) {
+        *out_d2 = first->first;
+        return first->second;
+      }
   }
   return -1;
 }
@@ -337,14 +344,20 @@ void ensure_transform(const VoxelGrid& solid, const std::vector<Voxel>& sites, S
       ft.column_hi.size() == columns && ft.sv.size() == ft.dist2.size())
     return;
   ft.sites = sites;
+  ft.surface_answered = false;  // answers for other SVs
+  ft.surface_sv = {};
+  ft.surface_d2 = {};
   feature_transform(solid, sites, ft, progress);
 }
 
+// An entry answer_entries() leaves alone: its voxel's answer is known already (set afterwards).
+constexpr int32_t kAnswered = -2;
+
 // Eq. 4.2 in place of the transform's entries: every object voxel asked (surface voxels, or all
 // with all_object_voxels) gets its nearest visible SV and squared distance, every other object
-// voxel (-1, -1); the entries of background cells are left as they are (nobody reads them). By
-// z slices in linear order; each voxel is independent, so the result does not depend on the
-// threads.
+// voxel (-1, -1), but for entries marked kAnswered, left as they are; the entries of background
+// cells are left as they are too (nobody reads them). By z slices in linear order; each voxel
+// is independent, so the result does not depend on the threads.
 void answer_entries(const VoxelGrid& solid, const std::vector<Voxel>& svs, bool all_object_voxels,
                     const SurfaceRadiiOptions& options, const Progress& progress, SvFeatureTransform& ft) {
   const GridGeometry& g = solid.geometry;
@@ -354,6 +367,7 @@ void answer_entries(const VoxelGrid& solid, const std::vector<Voxel>& svs, bool 
     for_each_object_cell(solid, r.begin(), r.end(), [&](std::size_t c, const Voxel& v) {
       const std::size_t e = ft.entry(g, v);
       const int s = ft.sv[e];
+      if (s == kAnswered) return;
       const long long d2c = ft.dist2[e];
       ft.sv[e] = -1;
       ft.dist2[e] = -1;
@@ -426,10 +440,12 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
     throw InvalidInputError("voxel grid cells do not match its dimensions");
   SurfaceAssignment out;
   if (!transform.surface_known) {
-    transform.surface_voxels.clear();
-    for_each_object_cell(solid, [&](std::size_t c, const Voxel& v) {
-      if (is_surface_cell(solid, c, v)) transform.surface_voxels.push_back(v);
-    });
+    transform.surface_voxels =
+        gather_in_order<Voxel>(std::size_t(g.dims[2]), 1, [&](std::size_t z0, std::size_t z1, std::vector<Voxel>& found) {
+          for_each_object_cell(solid, int(z0), int(z1), [&](std::size_t c, const Voxel& v) {
+            if (is_surface_cell(solid, c, v)) found.push_back(v);
+          });
+        });
     transform.surface_known = true;
   }
   out.surface_voxels = transform.surface_voxels;
@@ -443,9 +459,20 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
     // over the grid; the surface voxels read theirs.
     ensure_transform(solid, sv_positions, transform, progress);
     progress.update("radii", 0.4);
+    // The surface voxels' answers, when a surface-only call for these SVs and this limit left
+    // them: their entries are skipped, then given those answers (the same the sweep would give).
+    const bool known = transform.surface_answered && transform.surface_max_d2 == max_search_d2(options) &&
+                       transform.surface_sv.size() == ns;
+    if (known)
+      for (std::size_t i = 0; i < ns; ++i) transform.sv[transform.entry(g, out.surface_voxels[i])] = kAnswered;
     answer_entries(solid, sv_positions, true, options, progress, transform);
     for (std::size_t i = 0; i < ns; ++i) {
       const std::size_t e = transform.entry(g, out.surface_voxels[i]);
+      if (known) {
+        const bool found = transform.surface_sv[i] >= 0;
+        transform.sv[e] = transform.surface_sv[i];
+        transform.dist2[e] = found ? int32_t(transform.surface_d2[i]) : -1;
+      }
       out.nearest_sv[i] = transform.sv[e];
       d2[i] = transform.dist2[e];
     }
@@ -467,6 +494,10 @@ SurfaceAssignment assign_surface_voxels(const VoxelGrid& solid, const std::vecto
             nearest_visible_at(solid, sv_positions, v, transform.sv[e], transform.dist2[e], max_d2, &d2[i]);
       }
     });
+    transform.surface_sv.assign(out.nearest_sv.begin(), out.nearest_sv.end());
+    transform.surface_d2 = d2;
+    transform.surface_max_d2 = max_d2;
+    transform.surface_answered = true;
     progress.update("radii", 0.9);
   }
   out.sv_radius.assign(sv_positions.size(), 0.0);
