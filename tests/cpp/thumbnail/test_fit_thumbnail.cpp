@@ -120,12 +120,17 @@ TEST(FitThumbnail, BudgetBelowPartCountDropsSmallestParts) {
   const FitResult r = fit(s, 3);
   EXPECT_EQ(r.thumbnail.num_dcylinders(), 3);
   ASSERT_EQ(r.thumbnail.parts.size(), 3u);
-  // By volume: torso (~4000) > legs (~740 each) > head (~640) > arms (~310 each).
+  // By area the arms go first; nothing covers them (the torso is a body over 3x their area;
+  // one d-cylinder with the other arm or a leg would run across the torso and cover neither),
+  // so they are dropped. Then a leg, which continues the torso downwards: one d-cylinder
+  // through both covers both, so the leg shares it instead of vanishing; the head keeps its own
+  // (docs/thumbnails.md, "What a budget keeps"; no parents are set here).
   ASSERT_EQ(r.thumbnail.parts.size(), 3u);
   EXPECT_EQ(r.thumbnail.parts[0].id, 0);
-  EXPECT_EQ(r.thumbnail.parts[1].id, 4);
+  EXPECT_EQ(r.thumbnail.parts[1].id, 1);
   EXPECT_EQ(r.thumbnail.parts[2].id, 5);
-  EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(r.merged_parts, (std::vector<std::array<int, 2>>{{4, 0}}));
+  EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{2, 3}));
   const FitResult one = fit(s, 1);
   ASSERT_EQ(one.thumbnail.parts.size(), 1u);
   EXPECT_EQ(one.thumbnail.parts[0].id, 0);
@@ -158,8 +163,11 @@ TEST(FitThumbnail, BudgetBelowPartCountFitsLimbsWhole) {
   ShapeDescriptor no_limbs = s;
   no_limbs.limbs.clear();
   EXPECT_EQ(fit(no_limbs, 2).thumbnail.dropped_parts, (std::vector<int>{1}));
-  // Budget 1: the body stays, the whole limb is listed as dropped.
-  EXPECT_EQ(fit(s, 1).thumbnail.dropped_parts, (std::vector<int>{1, 2}));
+  // Budget 1: the limb (no parent set here, under 3x smaller than the body) shares the body's
+  // one d-cylinder, which covers both: nothing is dropped.
+  const FitResult one = fit(s, 1);
+  EXPECT_TRUE(one.thumbnail.dropped_parts.empty());
+  EXPECT_EQ(one.merged_parts, (std::vector<std::array<int, 2>>{{1, 0}, {2, 0}}));
   // A limb far fatter than its pieces (slab + leg measured whole) is not used: a piece is dropped.
   ShapeDescriptor fat = s;
   for (auto& sl : fat.limbs[0].slices) {
@@ -209,11 +217,13 @@ TEST(FitThumbnail, BudgetBelowPartCountMergesIntoParentLimbs) {
   // wider than the finger's tip (docs/thumbnails.md, "Proxies inside their source").
   EXPECT_GT(hi, 75.0);
   // Budget 2: nothing else has a limb for a parent; the smaller of limb+finger and tail, the
-  // tail, cannot join the body, so it shares a d-cylinder with its sibling instead of vanishing.
+  // tail, cannot join the body, and one d-cylinder with its sibling (the limb, at the body's
+  // other end and at right angles to it) would run from the tail's root to the fingertip and
+  // cover little of the tail: it is dropped.
   const FitResult two = fit(s, 2);
   EXPECT_EQ(two.thumbnail.parts.size(), 2u);
-  EXPECT_TRUE(two.thumbnail.dropped_parts.empty());
-  EXPECT_EQ(two.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}, {3, 1}}));
+  EXPECT_EQ(two.thumbnail.dropped_parts, (std::vector<int>{3}));
+  EXPECT_EQ(two.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}}));
   // Re-fit from shape.json (parents are stored) gives the same thumbnail.
   const ShapeDescriptor back = read_shape_json(write_shape_json(s));
   EXPECT_EQ(back.parts[2].parent, 1);
@@ -364,11 +374,12 @@ TEST(FitThumbnail, BudgetLeavesOutTheSmallestAreaFirst) {
   s.parts[1].parent = 0;
   s.parts[2].parent = 0;
   ASSERT_GT(s.parts[1].area, 2.0 * s.parts[2].area);
-  // By volume the tail would have gone first (the rule before). The stump goes, into a
-  // d-cylinder shared with its sibling, the tail (it cannot join the body).
+  // By volume the tail would have gone first (the rule before). The stump goes: it cannot
+  // join the body, and a d-cylinder shared with the tail (100 long, at right angles to it)
+  // would not cover it.
   const FitResult two = fit(s, 2);
-  EXPECT_TRUE(two.thumbnail.dropped_parts.empty());
-  EXPECT_EQ(two.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}}));
+  EXPECT_EQ(two.thumbnail.dropped_parts, (std::vector<int>{2}));
+  EXPECT_TRUE(two.merged_parts.empty());
   ASSERT_EQ(two.thumbnail.parts.size(), 2u);
   EXPECT_EQ(two.thumbnail.parts[1].id, 1);
   // Without merges it is dropped.
@@ -403,10 +414,12 @@ TEST(FitThumbnail, BudgetMergesAnEarIntoItsHeadBeforeTheHeadGoes) {
   const FitResult three = fit(s, 3);
   EXPECT_TRUE(three.thumbnail.dropped_parts.empty());
   EXPECT_EQ(three.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}}));
-  // Two: the head (with its ear) outranks the leg, which shares the head's d-cylinders.
+  // Two: the head (with its ear) outranks the leg, which goes: one d-cylinder with the head
+  // would run across the body and cover neither, and the head is not folded into the leg's
+  // instead (a share must cover both).
   const FitResult two = fit(s, 2);
-  EXPECT_TRUE(two.thumbnail.dropped_parts.empty());
-  EXPECT_EQ(two.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}, {3, 1}}));
+  EXPECT_EQ(two.thumbnail.dropped_parts, (std::vector<int>{3}));
+  EXPECT_EQ(two.merged_parts, (std::vector<std::array<int, 2>>{{2, 1}}));
   ASSERT_EQ(two.thumbnail.parts.size(), 2u);
   EXPECT_EQ(two.thumbnail.parts[1].id, 1);
 }

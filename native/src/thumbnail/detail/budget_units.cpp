@@ -1,6 +1,6 @@
 // Stage 8 (§3.2.3.3 and beyond the text): the units the fit starts from under a budget below
 // the number of parts: whole limbs (ShapeDescriptor::limbs), then the least visible units merged
-// into their parent, shared with a sibling or dropped.
+// into their parent, shared with a neighbour or dropped.
 #include "budget_units.h"
 
 #include "rounded_ends.h"
@@ -24,12 +24,28 @@ namespace detail {
 // Below-budget handling (fit_thumbnail): which units the fit starts from.
 constexpr double kMaxLimbVolumeRatio = 1.5;
 constexpr double kMaxMergeVolumeRatio = 1.25;
-constexpr double kMaxShareVolumeRatio = 2.0;  // a sibling share (share_with_sibling)
-// A shared d-cylinder's least share of its volume inside the source (share_with_sibling): with
-// 0.6 a PSB ant at 7 still had a bar across two legs; with 0.8 more parts are dropped (PSB
-// Armadillo 285 at 7: smallest-part coverage 0.31 -> 0.23; docs/thumbnails.md, "What a budget
-// keeps").
-constexpr double kMinShareInside = 0.7;
+constexpr double kMaxShareVolumeRatio = 2.0;  // a share with a neighbour (share_with_neighbour)
+// A shared d-cylinder's least share of its volume inside the source (share_with_neighbour): with
+// 0.7 PSB Octopus 121 at 7 dropped two tentacles (smallest-part coverage 0.03, Draco's 0.04),
+// with 0.55 its IoU fell 0.65 -> 0.64; with 0.65 it dropped one (docs/thumbnails.md, "What a
+// budget keeps").
+constexpr double kMinShareInside = 0.6;
+// A merge or share must cover the unit folded in: at least this share of what its own
+// d-cylinder covers of it (covered_share). PSB Ant 81's leg merged into the abdomen's unit kept
+// 0.003 of its volume covered, so the leg was gone though listed as merged. With 0.3 Ant 81's
+// smallest-part coverage at 7 was 0.00, with 0.7 FourLeg 381 dropped a leg (0.10 against 0.19).
+constexpr double kMinGuestCoverage = 0.5;
+// ... and no run of its cross-sections with under kMinSectionInside of their area inside the
+// source may span more than kMaxShareGap of its length: two tubes on one line with a gap between
+// them have a run of empty sections across the gap, two tentacles in a V or two legs side by
+// side have some of both in nearly every section.
+constexpr double kMinSectionInside = 0.1;
+constexpr double kMaxShareGap = 0.2;
+// A neighbour to share with is any other unit but a body (a part without a parent) over this
+// many times the unit's area: a tentacle shared with the octopus head bends the head's
+// d-cylinder towards it (Octopus 121 at 7 with 5x: IoU 0.65 -> 0.49; with 2x PSB Ant 85's legs
+// found no neighbour, smallest-part coverage 0.15 -> 0.002).
+constexpr double kMaxShareBodyAreaRatio = 3.0;
 // A unit that nothing can cover is dropped only when no unit of up to this many times its area
 // can be merged into its parent instead (merge_instead_of_drop): the documented order never
 // leaves out a part over twice the area of one kept, and a merge leaves nothing out.
@@ -136,29 +152,85 @@ std::array<double, 4> frustum_section(const Frustum& f, double t) {
   return v;
 }
 
-// The share of a unit's d-cylinder (least_squares_frustum) inside the source as the
+// How much of a unit's d-cylinder (least_squares_frustum) lies inside the source as the
 // descriptor knows it: the union of all parts' slice discs, widened by a voxel, sampled in as
-// many cross-sections as the unit has slices. A d-cylinder shared by two siblings far apart
-// spans the empty space between them (two legs side by side: a bar across both; two antennae
-// in a V: a blade between them); through a third part (a neck on one side of the thorax, the
-// abdomen on the other) it stays inside. From the descriptor alone, so a re-fit needs no mesh.
-double share_inside_source(const PartShape& unit, const ShapeDescriptor& shape) {
-  if (unit.slices.empty()) return 0.0;
+// many cross-sections as the unit has slices. `whole` is the share of its volume, `gap` the
+// longest run of consecutive cross-sections with less than kMinSectionInside of their area
+// inside, as a share of its length. A d-cylinder shared by two siblings far apart spans
+// the empty space between them (two legs side by side: a bar across both; two tubes on one
+// line: a section in the gap with nothing inside); through a third part (a neck on one side of
+// the thorax, the abdomen on the other) it stays inside. From the descriptor alone, so a re-fit
+// needs no mesh.
+struct InsideShare {
+  double whole = 0.0;
+  double gap = 0.0;
+};
+
+InsideShare inside_source(const PartShape& unit, const ShapeDescriptor& shape) {
+  InsideShare out;
+  if (unit.slices.empty()) return out;
   const Frustum f = least_squares_frustum(unit);
   const double margin = std::max(shape.voxel_size, 0.0);
   const int steps = int(unit.slices.size());
   double inside = 0.0, total = 0.0;
+  int run = 0, longest_run = 0;
   for (int k = 0; k < steps; ++k) {
     const double t = (k + 0.5) / steps;
+    double section_in = 0.0, section = 0.0;
     visit_disc_points(unit.frame, (1 - t) * f.x0 + t * f.x1, frustum_section(f, t),
                       [&](const std::array<double, 3>& p, double w) {
                         bool in = false;
                         for (const PartShape& part : shape.parts) in = in || in_slice_discs(p, part, margin);
-                        total += w;
-                        if (in) inside += w;
+                        section += w;
+                        if (in) section_in += w;
                       });
+    inside += section_in;
+    total += section;
+    run = section_in < kMinSectionInside * section ? run + 1 : 0;
+    longest_run = std::max(longest_run, run);
+  }
+  out.whole = total > 0.0 ? inside / total : 0.0;
+  out.gap = double(longest_run) / steps;
+  return out;
+}
+
+double share_inside_source(const PartShape& unit, const ShapeDescriptor& shape) {
+  return inside_source(unit, shape).whole;
+}
+
+// Whether world point p lies in frustum f of a unit whose frame is `frame` (its elliptic
+// cross-sections, linear from end to end).
+bool in_frustum(const std::array<double, 3>& p, const PartFrame& frame, const Frustum& f) {
+  if (!(f.x1 > f.x0)) return false;
+  const std::array<double, 3> q = to_part_frame(p, frame);
+  if (q[0] < f.x0 || q[0] > f.x1) return false;
+  const std::array<double, 4> s = frustum_section(f, (q[0] - f.x0) / (f.x1 - f.x0));
+  if (!(s[0] > 0.0) || !(s[1] > 0.0)) return false;
+  const double u = (q[1] - s[2]) / s[0], v = (q[2] - s[3]) / s[1];
+  return u * u + v * v <= 1.0;
+}
+
+// The share of `part`'s slices (as elliptic discs, each its slice's thickness) inside `unit`'s
+// one d-cylinder (least_squares_frustum).
+double covered_share(const PartShape& part, const PartShape& unit) {
+  if (part.slices.empty() || unit.slices.empty()) return 0.0;
+  const Frustum f = least_squares_frustum(unit);
+  double inside = 0.0, total = 0.0;
+  for (const BodySlice& sl : part.slices) {
+    const auto ab = ellipse_radii_from_measurements(sl.rw, sl.rh);
+    visit_disc_points(part.frame, sl.x, {ab[0], ab[1], sl.cy, sl.cz}, [&](const std::array<double, 3>& p, double w) {
+      total += w;
+      if (in_frustum(p, unit.frame, f)) inside += w;
+    });
   }
   return total > 0.0 ? inside / total : 0.0;
+}
+
+// Whether merged shape m still covers the unit `guest` folded into it: at least
+// kMinGuestCoverage of what guest's own d-cylinder covers of it. A thin leg merged into a fat
+// abdomen passes the volume guard (the abdomen hardly changes) but is left out all the same.
+bool guest_still_covered(const PartShape& m, const PartShape& guest) {
+  return covered_share(guest, m) >= kMinGuestCoverage * covered_share(guest, guest);
 }
 
 // Budget below the number of parts: every limb cut at turning points (ShapeDescriptor::limbs)
@@ -250,8 +322,9 @@ void absorb(Selection& sel, std::size_t into, std::size_t least, PartShape m) {
 // d-cylinder through a body and a limb hanging from it is neither (an octopus head with two
 // tentacles became a frustum four times the head's volume); a merge far fatter than its two
 // parts (a tentacle merged into the head turns the head's axis along the tentacle) covers
-// little of either and fills the space between them. With min_inside > 0 the merge's
-// d-cylinder must also keep that share of its volume inside the source (share_inside_source).
+// little of either and fills the space between them. The merge must also cover the part it
+// takes in (guest_still_covered). With min_inside > 0 the merge's d-cylinder must also keep
+// that share of its volume inside the source (share_inside_source).
 bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t least, double min_inside = 0.0) {
   const std::vector<const PartShape*>& units = sel.out.units;
   const std::size_t into = host_of(units, least);
@@ -259,30 +332,34 @@ bool merge_into_parent(const ShapeDescriptor& shape, Selection& sel, std::size_t
   PartShape m = merge_part_shapes(*units[into], *units[least], shape);
   if (!(slice_volume(m) <= kMaxMergeVolumeRatio * (sel.own_volume[into] + sel.own_volume[least]))) return false;
   if (min_inside > 0.0 && share_inside_source(m, shape) < min_inside) return false;
+  if (!guest_still_covered(m, *units[least])) return false;
   absorb(sel, into, least, std::move(m));
   return true;
 }
 
 // No parent to join: share a d-cylinder with a neighbour instead of vanishing -- the budget
-// counts d-cylinders, not parts (§3.3). The neighbour is a sibling (a unit hanging from the
-// same parent: two legs of a body, two tentacles of a head) whose merge stays within
-// kMaxShareVolumeRatio of the two (looser than a merge into the parent, since the alternative
-// is no coverage at all) and whose one d-cylinder keeps at least kMinShareInside of its volume
-// inside the source (share_inside_source): two siblings far apart are not drawn as one bar
-// across the space between them. Of those, the one whose d-cylinder is the most inside
-// (docs/thumbnails.md, "What a budget keeps").
-bool share_with_sibling(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+// counts d-cylinders, not parts (§3.3). The neighbour is any other unit but a body over
+// kMaxShareBodyAreaRatio times its area: a sibling (two legs of a body), or a part beside it
+// without a parent of its own (PSB Octopus 121's tentacles have none). The share must stay within
+// kMaxShareVolumeRatio of the two's volume (looser than a merge into the parent, since the
+// alternative is no coverage at all), cover the unit (guest_still_covered) and keep at least
+// kMinShareInside of its one d-cylinder inside the source (share_inside_source): two units far
+// apart are not drawn as one bar across the space between them. Of those, the one whose
+// d-cylinder is the most inside (docs/thumbnails.md, "What a budget keeps").
+bool share_with_neighbour(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
   const std::vector<const PartShape*>& units = sel.out.units;
   const PartShape* me = units[least];
-  if (me->parent < 0) return false;
   std::size_t best = units.size();
   double best_inside = 0.0;
   PartShape best_merge;
   for (std::size_t q = 0; q < units.size(); ++q) {
-    if (q == least || units[q]->parent != me->parent) continue;
+    if (q == least || (units[q]->parent < 0 && units[q]->area > kMaxShareBodyAreaRatio * me->area)) continue;
     PartShape m = merge_part_shapes(*units[q], *me, shape);
     if (!(slice_volume(m) <= kMaxShareVolumeRatio * (sel.own_volume[q] + sel.own_volume[least]))) continue;
-    const double inside = share_inside_source(m, shape);
+    if (!guest_still_covered(m, *me) || !guest_still_covered(m, *units[q])) continue;  // a share covers both
+    const InsideShare in = inside_source(m, shape);
+    if (in.gap > kMaxShareGap) continue;
+    const double inside = in.whole;
     if (inside >= kMinShareInside && (best == units.size() || inside > best_inside)) {
       best_inside = inside;
       best = q;
@@ -315,12 +392,14 @@ void name_final_hosts(BudgetUnits& out) {
 // The least visible unit `least` can be neither merged nor shared, so it would be dropped: the
 // smallest other unit of at most kMergeInsteadAreaRatio times its area that can be merged into
 // its parent's unit, the merge staying inside the source (kMinMergeInsteadInside), is merged
-// instead, and `least` stays (docs/thumbnails.md, "What a budget
-// keeps"). The budget counts d-cylinders: merging a part loses none of the source, dropping one
-// loses it all. PSB Chair 105 at 7 dropped a front leg (area 0.156, its parent the seat, a body)
-// while a back leg of 0.166 kept a d-cylinder of its own beside the back post it continues. Only
-// merges into the parent, not sibling shares: those are looser (kMaxShareVolumeRatio) and meant
-// for what would otherwise vanish. Returns the unit merged (units.size() when none was).
+// instead, and `least` stays; failing that, the smallest such unit that can share with a
+// neighbour (share_with_neighbour) does (docs/thumbnails.md, "What a budget keeps"). The budget
+// counts d-cylinders: merging a part loses none of the source, dropping one loses it all. PSB
+// Chair 105 at 7 dropped a front leg (area 0.156, its parent the seat, a body) while a back leg
+// of 0.166 kept a d-cylinder of its own beside the back post it continues; PSB Octopus 121 at 7
+// dropped a tentacle that no neighbour could share with while two others, side by side, could.
+// Merges into the parent are tried first: they are tighter (kMaxMergeVolumeRatio). Returns the
+// unit folded in (units.size() when none was).
 std::size_t merge_instead_of_drop(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
   const std::vector<const PartShape*>& units = sel.out.units;
   std::vector<std::size_t> order;
@@ -330,7 +409,28 @@ std::size_t merge_instead_of_drop(const ShapeDescriptor& shape, Selection& sel, 
             [&](std::size_t a, std::size_t b) { return less_visible(*units[a], *units[b]); });
   for (std::size_t q : order)
     if (merge_into_parent(shape, sel, q, kMinMergeInsteadInside)) return q;
+  for (std::size_t q : order)
+    if (share_with_neighbour(shape, sel, q)) return q;
   return units.size();
+}
+
+// One step of the budget: unit `least` (the least visible) gives up its own d-cylinder --
+// merged into its parent's unit, else shared with a neighbour, else another unit of at most
+// twice its area folded in in its place (merge_instead_of_drop), else dropped. Returns the unit
+// that no longer has a d-cylinder of its own.
+std::size_t give_up_one_dcylinder(const ShapeDescriptor& shape, Selection& sel, std::size_t least) {
+  if (merge_into_parent(shape, sel, least) || share_with_neighbour(shape, sel, least)) return least;
+  const std::size_t instead = merge_instead_of_drop(shape, sel, least);
+  if (instead != sel.out.units.size()) return instead;
+  drop(sel.out, least);
+  return least;
+}
+
+// Unit u, which has no d-cylinder of its own any more, leaves the selection.
+void erase_unit(Selection& sel, std::size_t u) {
+  sel.out.units.erase(sel.out.units.begin() + std::ptrdiff_t(u));
+  sel.out.limbs.erase(sel.out.limbs.begin() + std::ptrdiff_t(u));
+  sel.own_volume.erase(sel.own_volume.begin() + std::ptrdiff_t(u));
 }
 
 // Still more units than d-cylinders: the least visible unit goes first (docs/thumbnails.md,
@@ -338,9 +438,8 @@ std::size_t merge_instead_of_drop(const ShapeDescriptor& shape, Selection& sel, 
 // covers all its members): what a viewer sees of a part, and what the area-weighted
 // segmentation scores count. Ordering by slice volume instead let thin wide parts go before
 // small round ones (a scorpion dropped a tail piece of area 6.1 and kept one of 1.1; flat ears
-// and fins outlived heads). One unit at a time, the smallest: merged into its parent's unit,
-// else shared with a sibling, else a unit of at most twice its area merged into its parent in
-// its place (merge_instead_of_drop), else dropped. So every unit left out is no larger than any unit
+// and fins outlived heads). One unit at a time, the smallest (give_up_one_dcylinder; without
+// options.merge_into_parents it is dropped). So every unit left out is no larger than any unit
 // kept at the time it went, and units only grow: nothing left out is larger than what stays,
 // and a head (larger than its ears) outlives them.
 void leave_out_least_visible(const ShapeDescriptor& shape, const ThumbnailFitOptions& options, BudgetUnits& out) {
@@ -348,21 +447,12 @@ void leave_out_least_visible(const ShapeDescriptor& shape, const ThumbnailFitOpt
   for (const PartShape* p : out.units) sel.own_volume.push_back(slice_volume(*p));
   while (std::size_t(options.budget) < out.units.size()) {
     const std::size_t least = least_visible(out.units);
-    std::size_t gone = least;  // the unit that no longer has a d-cylinder of its own
     if (options.merge_into_parents) {
-      if (!merge_into_parent(shape, sel, least) && !share_with_sibling(shape, sel, least)) {
-        gone = merge_instead_of_drop(shape, sel, least);
-        if (gone == out.units.size()) {
-          gone = least;
-          drop(out, least);
-        }
-      }
+      erase_unit(sel, give_up_one_dcylinder(shape, sel, least));
     } else {
       drop(out, least);
+      erase_unit(sel, least);
     }
-    out.units.erase(out.units.begin() + std::ptrdiff_t(gone));
-    out.limbs.erase(out.limbs.begin() + std::ptrdiff_t(gone));
-    sel.own_volume.erase(sel.own_volume.begin() + std::ptrdiff_t(gone));
   }
   name_final_hosts(out);
 }
