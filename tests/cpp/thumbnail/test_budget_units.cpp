@@ -180,3 +180,50 @@ TEST(BudgetUnits, MergeInAPartsPlaceStaysInsideTheSource) {
   EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{1}));
   EXPECT_EQ(r.merged_parts, (std::vector<std::array<int, 2>>{}));
 }
+
+// A merge must cover the part it takes in (docs/thumbnails.md, "What a budget keeps"): a thin
+// leg (part 2) hanging at right angles from a fat limb (part 1, not a body) passes the merge's
+// volume guard (the limb hardly changes), but the merge's one d-cylinder runs along the limb
+// and covers almost nothing of the leg: it would be listed as merged and shown nowhere. It is
+// dropped instead, and listed as such. (PSB Ant 81's leg merged into the abdomen: 0.003 of it
+// covered.)
+TEST(BudgetUnits, AMergeMustCoverThePartItTakesIn) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {40, 0, 0}, 10, 10, 0);    // body
+  add_frustum(m, {40, 0, 0}, {80, 0, 0}, 8, 8, 1);     // fat limb (parent: body)
+  add_frustum(m, {60, 0, -8}, {60, 0, -22}, 1, 1, 2);  // thin leg (parent: the limb)
+  ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+  s.parts[1].parent = 0;
+  s.parts[2].parent = 1;
+  const FitResult r = fit(s, 2);
+  EXPECT_TRUE(r.merged_parts.empty());
+  EXPECT_EQ(r.thumbnail.dropped_parts, (std::vector<int>{2}));
+  // A leg that continues the limb is covered by the merge, and merged.
+  TestMesh straight;
+  add_frustum(straight, {0, 0, 0}, {40, 0, 0}, 10, 10, 0);
+  add_frustum(straight, {40, 0, 0}, {80, 0, 0}, 8, 8, 1);
+  add_frustum(straight, {80, 0, 0}, {90, 0, 0}, 6, 6, 2);
+  ShapeDescriptor t = measure_parts(straight.view(), straight.labels, 1.0);
+  t.parts[1].parent = 0;
+  t.parts[2].parent = 1;
+  EXPECT_EQ(fit(t, 2).merged_parts, (std::vector<std::array<int, 2>>{{2, 1}}));
+}
+
+// Parts without a parent (PSB Octopus 121's tentacles have none) share a d-cylinder with a
+// neighbour rather than vanish: two tubes side by side next to a head over 3x their area share
+// one d-cylinder that covers both; neither is dropped, and none is folded into the head (one
+// d-cylinder for the head and a tube bends the head towards the tube).
+TEST(BudgetUnits, PartsWithoutAParentShareWithANeighbour) {
+  TestMesh m;
+  add_frustum(m, {0, 0, 0}, {30, 0, 0}, 8, 8, 0);     // head (no parent)
+  add_frustum(m, {30, -3, 0}, {50, -3, 0}, 2, 2, 1);  // tube (no parent)
+  add_frustum(m, {30, 3, 0}, {50, 3, 0}, 2, 2, 2);    // tube beside it (no parent)
+  const ShapeDescriptor s = measure_parts(m.view(), m.labels, 1.0);
+  ASSERT_GT(s.parts[0].area, 3.0 * s.parts[1].area);
+  const FitResult r = fit(s, 2);
+  EXPECT_TRUE(r.thumbnail.dropped_parts.empty());
+  ASSERT_EQ(r.merged_parts.size(), 1u);
+  EXPECT_NE(r.merged_parts[0][1], 0);  // shared between the tubes, not with the head
+  ASSERT_EQ(r.thumbnail.parts.size(), 2u);
+  EXPECT_EQ(r.thumbnail.parts[0].id, 0);
+}
