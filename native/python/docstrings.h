@@ -264,8 +264,9 @@ constexpr const char* ring_radii =
     "how the rings' radii are chosen (RingRadii)";
 constexpr const char* merge_into_parents =
     "Budget below the number of parts (after limbs): merge the smallest part into its parent (PartShape::parent, "
-    "merge_part_shapes) until the budget is met, instead of dropping it. Parts without a parent in the descriptor "
-    "are still dropped, smallest first.";
+    "merge_part_shapes) until the budget is met, instead of dropping it; a part that cannot join its parent shares a "
+    "d-cylinder with a neighbour, and only a part that nothing can cover is dropped, smallest first "
+    "(docs/thumbnails.md, \"What a budget keeps\").";
 constexpr const char* pull_flat_ends =
     "Least-squares rings only: a flat end ring (not capped, not at the joint with the parent) wider than the "
     "source's cross-section there is moved in along its d-cylinder and then shrunk until it lies inside "

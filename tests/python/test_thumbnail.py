@@ -107,7 +107,10 @@ def test_budgets_met_and_parts_kept(thumbnail, figure_shape):
         assert len(thumb.parts) == 6 and thumb.dropped_parts == []
         assert all(p["rings"].shape[0] >= 2 for p in thumb.parts)
     small = thumbnail.fit(figure_shape, 2)
-    assert small.num_dcylinders == 2 and len(small.dropped_parts) == 4
+    # Four parts give up their d-cylinders: three are dropped (nothing covers them); one leg, which
+    # continues the torso downwards, shares the torso's (docs/thumbnails.md, "What a budget keeps").
+    assert small.num_dcylinders == 2 and len(small.dropped_parts) == 3
+    assert len(thumbnail.fit_result(figure_shape, 2).merged_parts) == 1
     assert [p["id"] for p in small.parts][0] == 0
 
 
