@@ -25,11 +25,11 @@ namespace detail {
 constexpr double kMaxLimbVolumeRatio = 1.5;
 constexpr double kMaxMergeVolumeRatio = 1.25;
 constexpr double kMaxShareVolumeRatio = 2.0;  // a share with a neighbour (share_with_neighbour)
-// A shared d-cylinder's least share of its volume inside the source (share_with_neighbour): with
-// 0.7 PSB Octopus 121 at 7 dropped two tentacles (smallest-part coverage 0.03, Draco's 0.04),
-// with 0.55 its IoU fell 0.65 -> 0.64; with 0.65 it dropped one (docs/thumbnails.md, "What a
-// budget keeps").
-constexpr double kMinShareInside = 0.6;
+// A shared d-cylinder's least share of its volume inside the source (share_with_neighbour): two
+// tentacles of PSB Octopus 121 side by side share one 0.57 inside; with 0.6 it dropped two
+// (smallest-part coverage at 7 0.03, Draco's 0.04; 0.30 with 0.55). The gap test and the
+// coverage of both keep bars across empty space out (docs/thumbnails.md, "What a budget keeps").
+constexpr double kMinShareInside = 0.55;
 // A merge or share must cover the unit folded in: at least this share of what its own
 // d-cylinder covers of it (covered_share). PSB Ant 81's leg merged into the abdomen's unit kept
 // 0.003 of its volume covered, so the leg was gone though listed as merged. With 0.3 Ant 81's
