@@ -1,6 +1,7 @@
 // Stage 6 (§4.4), after the walk (detail/decomposer.h): voxels labelled by their SV's part, then
 // tiny parts merged (noise), cuts the shape does not justify merged (parts/cut_justification.h),
 // joint stubs merged into their limb, and plates cut at a waist (parts/plate_waist.h).
+#include <array>
 #include <cstdint>
 #include <vector>
 
