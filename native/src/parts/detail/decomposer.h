@@ -50,6 +50,12 @@ class PartMerges {
   }
   void merge_into(int victim, int target) { root_[victim] = target; }
   void add_part() { root_.push_back(int(root_.size())); }  // a new part, its own root
+  // Every part's current root, by part id (one find per part, for sweeps over many cells).
+  std::vector<int> roots() {
+    std::vector<int> out(root_.size());
+    for (std::size_t p = 0; p < out.size(); ++p) out[p] = find(int(p));
+    return out;
+  }
 
  private:
   std::vector<int> root_;
@@ -98,6 +104,8 @@ class Decomposer {
 
   // surface_cuts.cpp: cuts the surface proposes (profile cuts), curved plates joined.
   void split_profile_cuts(std::vector<int32_t>& scratch_labels);
+  // Every object cell's part relabelled to its current root, in place (part_merges.cpp).
+  void relabel_cells_to_roots(std::vector<int32_t>& part_of_cell, PartMerges& merges) const;
   void merge_curved_plates(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const;
   std::vector<char> split_solid_waists(std::vector<int32_t>& part_of_cell, PartMerges& merges);
 

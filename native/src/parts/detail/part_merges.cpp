@@ -139,6 +139,14 @@ void Decomposer::merge_joint_stubs(PartMerges& merges, std::vector<int64_t>& cou
   }
 }
 
+// Every object cell's part relabelled to the part's current root, in place (no grid-sized copy).
+void Decomposer::relabel_cells_to_roots(std::vector<int32_t>& part_of_cell, PartMerges& merges) const {
+  const std::vector<int> root = merges.roots();
+  for_each_object_voxel([&](std::size_t c, const Voxel&) {
+    if (part_of_cell[c] >= 0) part_of_cell[c] = root[std::size_t(part_of_cell[c])];
+  });
+}
+
 // Cuts the shape does not justify (parts/cut_justification.h) are removed by merging their two
 // sides, after the tiny parts are gone (their cuts are noise, not evidence). The cells are
 // relabelled to their part's current root in place (no grid-sized copy): every later step
@@ -148,11 +156,7 @@ void Decomposer::merge_unjustified_cuts(std::vector<int32_t>& part_of_cell, Part
                                         const std::vector<char>* judged) const {
   if (!opt_.merge_unjustified_cuts) return;
   const int np = int(parts_.size());
-  std::vector<int> root(np);
-  for (int p = 0; p < np; ++p) root[p] = merges.find(p);
-  for_each_object_voxel([&](std::size_t c, const Voxel&) {
-    if (part_of_cell[c] >= 0) part_of_cell[c] = root[part_of_cell[c]];
-  });
+  relabel_cells_to_roots(part_of_cell, merges);
   CutJustificationInput in;
   in.solid = &solid_;
   in.part_of_cell = &part_of_cell;
@@ -186,8 +190,7 @@ void Decomposer::split_plate_waists(std::vector<int32_t>& part_of_cell, PartMerg
   const PlateWaistOptions& wo = opt_.plate_waist;
   // find_plate_waist looks no further than a part's moments unless it is a plate of at least
   // min_voxels voxels: one pass of moments picks those, and only their voxels are gathered.
-  std::vector<int> root(np);
-  for (int p = 0; p < np; ++p) root[p] = merges.find(p);
+  const std::vector<int> root = merges.roots();
   // A cell's part is its SV's owner (label_voxels_by_owner; the merges since only relabelled
   // cells to roots), so a part's moments are the sums of its SVs' (exact in any order: sums of
   // whole numbers far below 2^53).

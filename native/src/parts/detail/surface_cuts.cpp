@@ -97,11 +97,7 @@ void Decomposer::split_profile_cuts(std::vector<int32_t>& label) {
 // does (later steps read them through merges.find()).
 void Decomposer::merge_curved_plates(std::vector<int32_t>& part_of_cell, PartMerges& merges, int main_base) const {
   if (!(opt_.shell_thickness_ratio > 0)) return;
-  std::vector<int> root(parts_.size());
-  for (std::size_t p = 0; p < root.size(); ++p) root[p] = merges.find(int(p));
-  for_each_object_voxel([&](std::size_t c, const Voxel&) {
-    if (part_of_cell[c] >= 0) part_of_cell[c] = root[part_of_cell[c]];
-  });
+  relabel_cells_to_roots(part_of_cell, merges);
   ShellMergeOptions so;
   so.shell_thickness_ratio = opt_.shell_thickness_ratio;
   so.max_normal_angle_deg = opt_.shell_normal_angle_deg;
@@ -121,8 +117,7 @@ std::vector<char> Decomposer::split_solid_waists(std::vector<int32_t>& part_of_c
   const SolidWaistOptions& wo = opt_.solid_waist;
   if (!(wo.ratio > 0)) return judged;
   const int np = int(parts_.size());
-  std::vector<int> root(np);
-  for (int p = 0; p < np; ++p) root[p] = merges.find(p);
+  const std::vector<int> root = merges.roots();
   std::vector<std::vector<Voxel>> voxels(np);
   std::vector<std::vector<char>> surface(np);  // per gathered voxel: a surface voxel
   int64_t surface_total = 0;
