@@ -10,7 +10,6 @@ divided by the source's bounding-box diagonal (docs/thumbnails.md, "Proxies insi
 source", says why the diagonal and not the per-axis extent). Prints one line per model and
 exits 1 when any excess is above --tolerance (default 0.05). No Blender needed.
 """
-import argparse
 import os
 import sys
 import time
@@ -18,7 +17,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from eval_models import REPO as ROOT, default_models, write_figures  # noqa: E402
+from eval_models import REPO as ROOT, budget_list, default_models, proxy_eval_parser, write_figures  # noqa: E402
 
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 
@@ -47,14 +46,10 @@ def model_excess(path, budgets, resolution):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--models", nargs="*")
-    ap.add_argument("--budgets", default="7,20,50,200")
-    ap.add_argument("--resolution", type=int, default=80)
+    ap = proxy_eval_parser(__doc__, "7,20,50,200")
     ap.add_argument("--tolerance", type=float, default=0.05)
-    ap.add_argument("--json", default=None, help="write the figures here")
     args = ap.parse_args(argv)
-    budgets = [int(b) for b in args.budgets.split(",")]
+    budgets = budget_list(args)
     models = args.models or default_models()
     rows, worst = [], 0.0
     t0 = time.perf_counter()

@@ -14,7 +14,6 @@ end, the mean over models of their worst end, and how many ends stand out by mor
 0.03 of the diagonal. `--fit` passes keyword options to the native fit_thumbnail (e.g.
 pull_flat_ends=0) to measure a rule's effect. docs/thumbnails.md, "Proxies inside their source".
 """
-import argparse
 import os
 import sys
 
@@ -26,7 +25,7 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from eval_models import (  # noqa: E402
-    default_models, fit_with_options, model_name, parse_fit_options, write_figures)
+    budget_list, default_models, fit_with_options, model_name, parse_fit_options, proxy_eval_parser, write_figures)
 
 AROUND = 32
 PAD = 8  # voxels of outside kept round the grid, so points near the source get exact distances
@@ -96,15 +95,11 @@ def model_ends(path, budgets, resolution, grid, options):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--models", nargs="*")
-    ap.add_argument("--budgets", default="7,20,50")
-    ap.add_argument("--resolution", type=int, default=80)
+    ap = proxy_eval_parser(__doc__, "7,20,50")
     ap.add_argument("--grid", type=int, default=160)
     ap.add_argument("--fit", nargs="*", default=[])
-    ap.add_argument("--json", default=None, help="write the figures here")
     args = ap.parse_args(argv)
-    budgets = [int(b) for b in args.budgets.split(",")]
+    budgets = budget_list(args)
     options = parse_fit_options(args.fit)
     figures = {}
     for path in args.models or default_models():

@@ -5,6 +5,7 @@ of the shared data folder (SKELFORM_SHARED_DATA, else ../shared/data beside the 
 the repository's own samples/*.obj. Used by eval_rotation.py, eval_budget.py,
 check_proxy_bounds.py and eval_ring_twist.py, so their figures are over the same models.
 """
+import argparse
 import glob
 import json
 import os
@@ -25,6 +26,23 @@ def model_name(path):
     """Category/name of a model (its folder and file stem), as the tables print it."""
     parent = os.path.basename(os.path.dirname(path))
     return "%s/%s" % (parent, os.path.splitext(os.path.basename(path))[0])
+
+
+def proxy_eval_parser(doc, budgets):
+    """The options every proxy evaluation takes: --models (default: default_models()), --budgets
+    (comma-separated, default `budgets`), --resolution of the decomposition and --json; the
+    script adds its own. Parsed budgets: `budget_list(args)`."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
+    ap.add_argument("--models", nargs="*", help="mesh files (default: shared data and samples)")
+    ap.add_argument("--budgets", default=budgets, help="d-cylinder budgets, comma-separated")
+    ap.add_argument("--resolution", type=int, default=80)
+    ap.add_argument("--json", default=None, help="write the figures here")
+    return ap
+
+
+def budget_list(args):
+    """--budgets as integers."""
+    return [int(b) for b in args.budgets.split(",")]
 
 
 def write_figures(path, figures):

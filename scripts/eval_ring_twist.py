@@ -15,7 +15,6 @@ same counts for the part's slices at the ring positions (what the measurements s
 in brackets. --verbose prints every part's rings; --save-npz DIR writes each proxy mesh as
 DIR/<model>_b<budget>.npz for scripts/render_part_labels.py (--keys ours). No Blender needed.
 """
-import argparse
 import os
 import sys
 import time
@@ -24,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # The same models as the bounds check (eval_models).
-from eval_models import REPO as ROOT, default_models, write_figures  # noqa: E402
+from eval_models import REPO as ROOT, budget_list, default_models, proxy_eval_parser, write_figures  # noqa: E402
 
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 
@@ -91,18 +90,14 @@ def model_stats(path, budgets, resolution, flat, round_, verbose, save_npz=None)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--models", nargs="*")
-    ap.add_argument("--budgets", default="20")
-    ap.add_argument("--resolution", type=int, default=80)
+    ap = proxy_eval_parser(__doc__, "20")
     ap.add_argument("--flat", type=float, default=0.25, help="a ring flatter than this (min / max) counts as flat")
     ap.add_argument("--round", type=float, default=0.8,
                     help="a swap counts when both rings' min / max are below this")
     ap.add_argument("--verbose", action="store_true")
-    ap.add_argument("--json", default=None)
     ap.add_argument("--save-npz", default=None, help="write every proxy mesh here (.npz)")
     args = ap.parse_args(argv)
-    budgets = [int(b) for b in args.budgets.split(",")]
+    budgets = budget_list(args)
     models = args.models or default_models()
     t0 = time.perf_counter()
     rows = []
